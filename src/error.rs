@@ -1,0 +1,73 @@
+//! The one error type of the library.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in drmap, each variant naming what is wrong and where.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A robot description (TOML) is invalid: which file, which link (if any), which field.
+    #[error("{source_name}: {location}: {message}")]
+    Robot {
+        /// The file (or preset name) the description came from.
+        source_name: String,
+        /// `link 2 field 'mass'`, `field 'gravity'`, or `document`.
+        location: String,
+        /// What was expected.
+        message: String,
+    },
+    /// A preset name that does not exist.
+    #[error("unknown preset '{name}' (known: {known})")]
+    UnknownPreset {
+        /// The name asked for.
+        name: String,
+        /// The presets that exist, comma-separated.
+        known: String,
+    },
+    /// A slice (axes, fixed joints, linear expressions) is invalid.
+    #[error("slice: {0}")]
+    Slice(String),
+    /// A CSV input is invalid: which file, which line, what is wrong.
+    #[error("{path}: {message}")]
+    Csv {
+        /// The CSV file.
+        path: String,
+        /// What is wrong (line and column included).
+        message: String,
+    },
+    /// A command-line argument is invalid.
+    #[error("{0}")]
+    Argument(String),
+    /// No GPU adapter could be found or none matches the request.
+    #[error("no compatible GPU adapter: {0}")]
+    NoAdapter(String),
+    /// The GPU device could not be created, was lost, or ran out of memory.
+    #[error("GPU device: {0}")]
+    Device(String),
+    /// The map's results disagree with the reference beyond the accuracy contract.
+    #[error("accuracy check failed: {0}")]
+    Accuracy(String),
+    /// Sharded map parts that cannot be merged.
+    #[error("merge: {0}")]
+    Merge(String),
+    /// An I/O error on a named path.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+}
+
+impl Error {
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}
+
+/// drmap's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

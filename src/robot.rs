@@ -1,0 +1,287 @@
+//! The arm: links, their inertial parameters, the TOML description (SPEC §2) and the presets.
+
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// The smallest and largest number of links drmap handles.
+pub const MIN_LINKS: usize = 2;
+/// The largest number of links (the shader's fixed array size).
+pub const MAX_LINKS: usize = 8;
+
+/// One rigid link, turning about +x at its own joint.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Link {
+    /// Length lᵢ from its joint to its tip, m.
+    pub length: f64,
+    /// Mass mᵢ, kg.
+    pub mass: f64,
+    /// Distance of the centre of mass from the link's joint along the link, m.
+    pub com: f64,
+    /// Moment of inertia about the centre of mass, normal to the plane, kg·m².
+    pub inertia: f64,
+    /// Viscous joint friction dᵢ, N·m·s/rad.
+    pub friction: f64,
+}
+
+/// A planar serial arm of 2…8 revolute joints in the y–z plane.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Robot {
+    /// A name for titles and metadata.
+    pub name: String,
+    /// Gravity along −z, m/s².
+    pub gravity: f64,
+    /// The links, base to hand.
+    pub links: Vec<Link>,
+}
+
+/// The names of the built-in presets.
+pub const PRESETS: [&str; 2] = ["paper", "paper-rod"];
+
+impl Robot {
+    /// Number of links n.
+    pub fn n(&self) -> usize {
+        self.links.len()
+    }
+
+    /// A built-in robot by name (`paper`, `paper-rod`).
+    pub fn preset(name: &str) -> Result<Robot> {
+        let inertia = match name {
+            // m l² / 3: the only value that reproduces the paper's Fig. 5 peaks.
+            "paper" => 1.0 * 0.3 * 0.3 / 3.0,
+            // The uniform rod about its centre, m l² / 12.
+            "paper-rod" => 1.0 * 0.3 * 0.3 / 12.0,
+            _ => {
+                return Err(Error::UnknownPreset {
+                    name: name.to_string(),
+                    known: PRESETS.join(", "),
+                });
+            }
+        };
+        let link = Link {
+            length: 0.3,
+            mass: 1.0,
+            com: 0.15,
+            inertia,
+            friction: 2.0,
+        };
+        Ok(Robot {
+            name: name.to_string(),
+            gravity: 9.81,
+            links: vec![link; 4],
+        })
+    }
+
+    /// Reads and validates a robot description file.
+    pub fn load(path: &Path) -> Result<Robot> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Robot::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Parses and validates a robot description; `source_name` names it in errors.
+    pub fn from_toml(text: &str, source_name: &str) -> Result<Robot> {
+        let err = |location: String, message: String| Error::Robot {
+            source_name: source_name.to_string(),
+            location,
+            message,
+        };
+        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            err(
+                "document".into(),
+                e.message().to_string() + &line_of(text, e.span()),
+            )
+        })?;
+        let mut name = Path::new(source_name)
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "robot".into());
+        let mut gravity = 9.81;
+        let mut links = None;
+        for (key, value) in &table {
+            match key.as_str() {
+                "name" => {
+                    name = value
+                        .as_str()
+                        .ok_or_else(|| err("field 'name'".into(), "expected a string".into()))?
+                        .to_string()
+                }
+                "gravity" => {
+                    gravity = number(value).ok_or_else(|| {
+                        err(
+                            "field 'gravity'".into(),
+                            "expected a finite number (m/s²)".into(),
+                        )
+                    })?;
+                    if gravity < 0.0 {
+                        return Err(err(
+                            "field 'gravity'".into(),
+                            format!("expected ≥ 0 (it pulls along −z), got {gravity}"),
+                        ));
+                    }
+                }
+                "link" => links = Some(value),
+                other => {
+                    return Err(err(
+                        format!("key '{other}'"),
+                        "unknown key (expected name, gravity, [[link]])".into(),
+                    ));
+                }
+            }
+        }
+        let links = links
+            .ok_or_else(|| err("document".into(), "no [[link]] tables".into()))?
+            .as_array()
+            .ok_or_else(|| err("key 'link'".into(), "expected [[link]] tables".into()))?;
+        if !(MIN_LINKS..=MAX_LINKS).contains(&links.len()) {
+            return Err(err(
+                "document".into(),
+                format!(
+                    "{} links; drmap handles {MIN_LINKS} to {MAX_LINKS}",
+                    links.len()
+                ),
+            ));
+        }
+        let mut parsed = Vec::with_capacity(links.len());
+        for (i, link) in links.iter().enumerate() {
+            let at = |field: &str| format!("link {} field '{field}'", i + 1);
+            let link = link
+                .as_table()
+                .ok_or_else(|| err(format!("link {}", i + 1), "expected a table".into()))?;
+            for key in link.keys() {
+                if !["length", "mass", "com", "inertia", "friction"].contains(&key.as_str()) {
+                    return Err(err(
+                        at(key),
+                        "unknown field (expected length, mass, com, inertia, friction)".into(),
+                    ));
+                }
+            }
+            let field = |key: &str, required: bool| -> Result<Option<f64>> {
+                match link.get(key) {
+                    None if required => Err(err(at(key), "missing".into())),
+                    None => Ok(None),
+                    Some(v) => match number(v) {
+                        Some(x) if x >= 0.0 => Ok(Some(x)),
+                        Some(x) => Err(err(at(key), format!("expected ≥ 0, got {x}"))),
+                        None => Err(err(at(key), "expected a finite number".into())),
+                    },
+                }
+            };
+            let length = field("length", true)?.unwrap_or_default();
+            let mass = field("mass", true)?.unwrap_or_default();
+            let com = field("com", true)?.unwrap_or_default();
+            let inertia = field("inertia", true)?.unwrap_or_default();
+            let friction = field("friction", false)?.unwrap_or(0.0);
+            if length <= 0.0 {
+                return Err(err(at("length"), format!("expected > 0, got {length}")));
+            }
+            if mass <= 0.0 {
+                return Err(err(at("mass"), format!("expected > 0, got {mass}")));
+            }
+            if com > length {
+                return Err(err(
+                    at("com"),
+                    format!("expected 0 ≤ com ≤ length = {length}, got {com}"),
+                ));
+            }
+            parsed.push(Link {
+                length,
+                mass,
+                com,
+                inertia,
+                friction,
+            });
+        }
+        Ok(Robot {
+            name,
+            gravity,
+            links: parsed,
+        })
+    }
+
+    /// The description as TOML, which [`Robot::from_toml`] reads back.
+    pub fn to_toml(&self) -> String {
+        let mut s = format!("name = {:?}\ngravity = {}\n", self.name, self.gravity);
+        for l in &self.links {
+            s += &format!(
+                "\n[[link]]\nlength = {}\nmass = {}\ncom = {}\ninertia = {}\nfriction = {}\n",
+                l.length, l.mass, l.com, l.inertia, l.friction
+            );
+        }
+        s
+    }
+}
+
+/// A finite number from an integer or float TOML value.
+fn number(v: &toml::Value) -> Option<f64> {
+    let x = match v {
+        toml::Value::Float(f) => *f,
+        toml::Value::Integer(i) => *i as f64,
+        _ => return None,
+    };
+    x.is_finite().then_some(x)
+}
+
+/// " (line N)" for a byte span of `text`, or "" if unknown.
+fn line_of(text: &str, span: Option<std::ops::Range<usize>>) -> String {
+    span.map(|s| {
+        let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
+        format!(" (line {line})")
+    })
+    .unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = "[[link]]\nlength = 0.3\nmass = 1\ncom = 0.15\ninertia = 0.03\n\
+                        [[link]]\nlength = 0.2\nmass = 0.5\ncom = 0.1\ninertia = 0.01\nfriction = 1\n";
+
+    #[test]
+    fn round_trip_through_toml() {
+        let r = Robot::from_toml(GOOD, "arm.toml").unwrap();
+        assert_eq!(r.n(), 2);
+        assert_eq!(r.name, "arm");
+        assert_eq!(r.links[1].friction, 1.0);
+        assert_eq!(r.links[0].friction, 0.0);
+        assert_eq!(Robot::from_toml(&r.to_toml(), "x").unwrap(), r);
+        let p = Robot::preset("paper").unwrap();
+        assert_eq!(Robot::from_toml(&p.to_toml(), "x").unwrap(), p);
+    }
+
+    #[test]
+    fn every_invalid_field_is_named() {
+        let cases = [
+            ("length = 0.3", "length = -0.3", "link 1 field 'length'"),
+            ("length = 0.3", "length = 0.0", "link 1 field 'length'"),
+            ("mass = 1", "mass = 0", "link 1 field 'mass'"),
+            ("mass = 1", "mass = nan", "link 1 field 'mass'"),
+            ("mass = 1", "mass = \"heavy\"", "link 1 field 'mass'"),
+            ("com = 0.15", "com = 0.5", "link 1 field 'com'"),
+            ("com = 0.15", "com = -0.1", "link 1 field 'com'"),
+            ("inertia = 0.03", "inertia = -1", "link 1 field 'inertia'"),
+            ("inertia = 0.03", "inertia = inf", "link 1 field 'inertia'"),
+            ("inertia = 0.03", "", "link 1 field 'inertia': missing"),
+            ("inertia = 0.03", "inertia = 0.03\ncolour = 1", "link 1 field 'colour'"),
+            ("friction = 1", "friction = -2", "link 2 field 'friction'"),
+        ];
+        for (from, to, expected) in cases {
+            let text = GOOD.replacen(from, to, 1);
+            let e = Robot::from_toml(&text, "arm.toml").unwrap_err().to_string();
+            assert!(e.starts_with("arm.toml: "), "{e}");
+            assert!(e.contains(expected), "{to:?}: {e}");
+        }
+        let one = "[[link]]\nlength = 0.3\nmass = 1\ncom = 0.15\ninertia = 0.03\n";
+        let e = Robot::from_toml(one, "a.toml").unwrap_err().to_string();
+        assert!(e.contains("1 links"), "{e}");
+        let nine = one.repeat(9);
+        assert!(Robot::from_toml(&nine, "a.toml").is_err());
+        assert!(Robot::from_toml(&one.repeat(8), "a.toml").is_ok());
+        let e = Robot::from_toml(&format!("speed = 3\n{GOOD}"), "a.toml").unwrap_err();
+        assert!(e.to_string().contains("key 'speed'"));
+        let e = Robot::from_toml("gravity = -1\n", "a.toml").unwrap_err();
+        assert!(e.to_string().contains("gravity"));
+        let e = Robot::from_toml("[[link]\n", "a.toml").unwrap_err();
+        assert!(e.to_string().contains("line 1"), "{e}");
+        assert!(Robot::preset("nope").is_err());
+    }
+}

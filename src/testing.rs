@@ -1,0 +1,40 @@
+//! Random robots and configurations for tests (also used by integration tests and benches).
+
+use crate::robot::{Link, Robot};
+use rand::Rng;
+
+/// A random arm of `n` links with plausible, well-conditioned parameters.
+pub fn random_robot(rng: &mut impl Rng, n: usize) -> Robot {
+    let links = (0..n)
+        .map(|_| {
+            let length = rng.random_range(0.1..0.6);
+            let mass = rng.random_range(0.3..3.0);
+            Link {
+                length,
+                mass,
+                com: rng.random_range(0.1..0.9) * length,
+                inertia: mass * length * length * rng.random_range(0.02..0.3),
+                friction: rng.random_range(0.0..3.0),
+            }
+        })
+        .collect();
+    Robot {
+        name: format!("random-{n}"),
+        gravity: 9.81,
+        links,
+    }
+}
+
+/// Random joint angles (rad) that keep away from the stretched, singular arm.
+pub fn random_config(rng: &mut impl Rng, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| {
+            let a = rng.random_range(0.3..2.6);
+            if i == 0 || rng.random_bool(0.5) {
+                a
+            } else {
+                -a
+            }
+        })
+        .collect()
+}
