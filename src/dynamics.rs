@@ -145,9 +145,15 @@ pub fn rk4_step(
     };
     let k1v = state.qd.clone();
     let k1a = accel(&state.q, &state.qd);
-    let (q2, v2) = (add(&state.q, &k1v, dt / 2.0), add(&state.qd, k1a.as_slice(), dt / 2.0));
+    let (q2, v2) = (
+        add(&state.q, &k1v, dt / 2.0),
+        add(&state.qd, k1a.as_slice(), dt / 2.0),
+    );
     let k2a = accel(&q2, &v2);
-    let (q3, v3) = (add(&state.q, &v2, dt / 2.0), add(&state.qd, k2a.as_slice(), dt / 2.0));
+    let (q3, v3) = (
+        add(&state.q, &v2, dt / 2.0),
+        add(&state.qd, k2a.as_slice(), dt / 2.0),
+    );
     let k3a = accel(&q3, &v3);
     let (q4, v4) = (add(&state.q, &v3, dt), add(&state.qd, k3a.as_slice(), dt));
     let k4a = accel(&q4, &v4);
@@ -279,7 +285,9 @@ mod tests {
         };
         let mut e = energy(&robot, &state.q, &state.qd);
         for _ in 0..20 {
-            state = rk4_step(&state, 1e-3, |q, qd| forward_dynamics(&robot, q, qd, &[0.0; 4]));
+            state = rk4_step(&state, 1e-3, |q, qd| {
+                forward_dynamics(&robot, q, qd, &[0.0; 4])
+            });
             let e1 = energy(&robot, &state.q, &state.qd);
             assert!(e1 < e);
             e = e1;

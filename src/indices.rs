@@ -81,14 +81,24 @@ pub fn pinv(a: &DMatrix<f64>) -> DMatrix<f64> {
 
 /// Singular values, largest first.
 pub fn singular_values(a: &DMatrix<f64>) -> Vec<f64> {
-    let mut s: Vec<f64> = a.clone().svd(false, false).singular_values.iter().copied().collect();
+    let mut s: Vec<f64> = a
+        .clone()
+        .svd(false, false)
+        .singular_values
+        .iter()
+        .copied()
+        .collect();
     s.sort_by(|a, b| b.total_cmp(a));
     s
 }
 
 /// Product of the first `r` singular values; 0 for rank 0 (nothing can move).
 fn product(s: &[f64], r: usize) -> f64 {
-    if r == 0 { 0.0 } else { s.iter().take(r).product() }
+    if r == 0 {
+        0.0
+    } else {
+        s.iter().take(r).product()
+    }
 }
 
 /// The quantities of one configuration that every index shares.
@@ -165,12 +175,22 @@ pub fn reference(robot: &Robot, q: &[f64], opts: &IndexOptions) -> Indices {
     for j in 1..n {
         let jac = model.jacobian(j);
         let s = singular_values(&model.lambda(j));
-        let r = rank_of(opts.rank, &s, n, j, singular_values(&(&jac * &model.m_inv))[0]);
+        let r = rank_of(
+            opts.rank,
+            &s,
+            n,
+            j,
+            singular_values(&(&jac * &model.m_inv))[0],
+        );
         let w = product(&s, r);
         drmm.push(if undefined { f64::NAN } else { w });
         let sk = singular_values(&model.lambda_kinematic(j));
         let rk = rank_of(opts.rank, &sk, n, j, singular_values(&jac)[0]);
-        rmm.push(if undefined { f64::NAN } else { product(&sk, rk) });
+        rmm.push(if undefined {
+            f64::NAN
+        } else {
+            product(&sk, rk)
+        });
         let volume = match r {
             2 => std::f64::consts::PI * opts.scale * opts.scale * s[0] * s[1],
             1 => 2.0 * opts.scale * s[0],
@@ -185,7 +205,12 @@ pub fn reference(robot: &Robot, q: &[f64], opts: &IndexOptions) -> Indices {
         .map(|j| product(&singular_values(&model.jacobian(j)), 2.min(j)))
         .collect();
     let dynmanip = (1..=n)
-        .map(|j| product(&singular_values(&(model.jacobian(j) * &model.m_inv)), 2.min(j)))
+        .map(|j| {
+            product(
+                &singular_values(&(model.jacobian(j) * &model.m_inv)),
+                2.min(j),
+            )
+        })
         .collect();
     Indices {
         drmm,
@@ -227,7 +252,8 @@ pub fn drme(robot: &Robot, q: &[f64], qd: &[f64], hand_acc: Vector2<f64>, j: usi
     let n = model.n;
     let a = model.jacobian(n) * &model.m_inv;
     let rel = hand_acc - model.pose.tip_jdot_qdot(robot, qd, n);
-    let shift = model.jacobian(j) * &model.m_inv * pinv(&a) * DVector::from_column_slice(&[rel.x, rel.y]);
+    let shift =
+        model.jacobian(j) * &model.m_inv * pinv(&a) * DVector::from_column_slice(&[rel.x, rel.y]);
     let centre = model.pose.tip_jdot_qdot(robot, qd, j) + Vector2::new(shift[0], shift[1]);
     ellipse_of(&model.lambda(j), centre)
 }
@@ -293,7 +319,8 @@ mod tests {
                 let q = random_config(&mut rng, n);
                 let model = Model::new(&robot, &q);
                 for j in 1..n {
-                    let scale = (model.jacobian(j) * &model.m_inv).norm() + model.jacobian(j).norm();
+                    let scale =
+                        (model.jacobian(j) * &model.m_inv).norm() + model.jacobian(j).norm();
                     for lam in [model.lambda(j), model.lambda_kinematic(j)] {
                         let s = singular_values(&lam);
                         let numerical = s.iter().filter(|&&x| x > 1e-9 * scale).count();
@@ -318,9 +345,14 @@ mod tests {
             q[0] += 1.234;
             let b = reference(&robot, &q, &opts);
             let close = |x: &[f64], y: &[f64]| {
-                x.iter().zip(y).all(|(u, v)| (u - v).abs() <= 1e-10 * u.abs().max(1e-12))
+                x.iter()
+                    .zip(y)
+                    .all(|(u, v)| (u - v).abs() <= 1e-10 * u.abs().max(1e-12))
             };
-            assert!(close(&a.drmm, &b.drmm) && close(&a.rmm, &b.rmm), "{a:?} {b:?}");
+            assert!(
+                close(&a.drmm, &b.drmm) && close(&a.rmm, &b.rmm),
+                "{a:?} {b:?}"
+            );
             assert!(close(&a.manip, &b.manip) && close(&a.dynmanip, &b.dynmanip));
             assert!(close(&[a.drmsi], &[b.drmsi]));
             assert!(a.drmm.iter().all(|&x| x > 0.0));
@@ -335,12 +367,16 @@ mod tests {
             for _ in 0..5 {
                 let q = random_config(&mut rng, n);
                 let qd: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
-                let hand_acc = Vector2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+                let hand_acc =
+                    Vector2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
                 let mut l = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
                 l *= rng.random_range(0.0..1.0) / l.norm();
                 let tau_tilde = null_space_torque(&robot, &q, &qd, hand_acc, &l);
                 let pose = Pose::new(&robot, &q);
-                let tau = &tau_tilde + coriolis(&robot, &pose, &qd) + gravity(&robot, &pose) + friction(&robot, &qd);
+                let tau = &tau_tilde
+                    + coriolis(&robot, &pose, &qd)
+                    + gravity(&robot, &pose)
+                    + friction(&robot, &qd);
                 let qdd = forward_dynamics(&robot, &q, &qd, tau.as_slice());
                 let acc = |j: usize| {
                     let a = pose.tip_jacobian(j) * &qdd;

@@ -21,7 +21,12 @@ impl Pose {
     /// The pose at joint angles `q` (rad, relative).
     pub fn new(robot: &Robot, q: &[f64]) -> Pose {
         let n = robot.n();
-        assert_eq!(q.len(), n, "configuration has {} angles, robot {n} links", q.len());
+        assert_eq!(
+            q.len(),
+            n,
+            "configuration has {} angles, robot {n} links",
+            q.len()
+        );
         let mut theta = Vec::with_capacity(n);
         let mut dir = Vec::with_capacity(n);
         let mut origin = vec![Vector2::zeros()];
@@ -122,7 +127,8 @@ mod tests {
                     let mut qm = q.clone();
                     qp[c] += h;
                     qm[c] -= h;
-                    let d = (Pose::new(&robot, &qp).tip(j) - Pose::new(&robot, &qm).tip(j)) / (2.0 * h);
+                    let d =
+                        (Pose::new(&robot, &qp).tip(j) - Pose::new(&robot, &qm).tip(j)) / (2.0 * h);
                     assert!((d.x - jac[(0, c)]).abs() < 1e-8 && (d.y - jac[(1, c)]).abs() < 1e-8);
                 }
                 // J̇q̇ = d/dt (J(q(t)) q̇) along q(t) = q + t q̇.
@@ -132,7 +138,10 @@ mod tests {
                 };
                 let fd = (at(h) - at(-h)) / (2.0 * h);
                 let jdqd = pose.tip_jdot_qdot(&robot, &qd, j);
-                assert!((fd - jdqd).norm() < 1e-6 * (1.0 + jdqd.norm()), "{fd} {jdqd}");
+                assert!(
+                    (fd - jdqd).norm() < 1e-6 * (1.0 + jdqd.norm()),
+                    "{fd} {jdqd}"
+                );
             }
         }
     }

@@ -2,6 +2,7 @@
 
 pub mod dynamics;
 pub mod error;
+pub mod export;
 pub mod indices;
 pub mod kinematics;
 pub mod robot;

@@ -1,1 +1,7 @@
-fn main(){}
+//! The `drmap` command line (SPEC §7).
+
+mod cli;
+
+fn main() -> std::process::ExitCode {
+    cli::main()
+}

@@ -261,7 +261,11 @@ mod tests {
             ("inertia = 0.03", "inertia = -1", "link 1 field 'inertia'"),
             ("inertia = 0.03", "inertia = inf", "link 1 field 'inertia'"),
             ("inertia = 0.03", "", "link 1 field 'inertia': missing"),
-            ("inertia = 0.03", "inertia = 0.03\ncolour = 1", "link 1 field 'colour'"),
+            (
+                "inertia = 0.03",
+                "inertia = 0.03\ncolour = 1",
+                "link 1 field 'colour'",
+            ),
             ("friction = 1", "friction = -2", "link 2 field 'friction'"),
         ];
         for (from, to, expected) in cases {
