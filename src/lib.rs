@@ -1,11 +1,15 @@
 //! drmap: Dynamic Reconfiguration Manipulability maps of redundant planar arms.
 
+pub mod csv;
 pub mod dynamics;
+pub mod engine;
 pub mod error;
 pub mod export;
 pub mod indices;
 pub mod kinematics;
 pub mod robot;
+pub mod simulate;
+pub mod slice;
 pub mod testing;
 
 pub use error::{Error, Result};

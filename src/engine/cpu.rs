@@ -1,0 +1,562 @@
+//! The CPU fast path: the closed form of SPEC §5, the twin of `shaders/drm.wgsl`.
+//!
+//! [`eval_pack`] reads line by line like the shader's `evaluate`, with the same names
+//! (`x_hand`, `x_link`, `y_link`, `s_link`), but each variable is a [`Pack`] of [`LANES`]
+//! configurations so that the compiler emits SIMD; it is generic over f32 and f64. Tiles are
+//! split across cores with rayon.
+#![allow(clippy::needless_range_loop)] // index loops keep the code comparable to the shader
+
+use super::lanes::{LANES, Pack, Scalar};
+use super::{
+    Backend, BackendInfo, Job, Kind, Needs, Precision, Tile, TileData, TrigTables,
+    check_closed_form, ranks,
+};
+use crate::error::Result;
+use crate::robot::MAX_LINKS;
+use rayon::prelude::*;
+
+/// Configurations per parallel work item.
+const CHUNK: usize = 1024;
+
+/// Relative threshold ‖x̂₂‖/‖x₂‖ of the Gram–Schmidt step under which the hand is singular and
+/// the reconfiguration indices are NaN: 64 ε of the precision (the shader uses the same).
+pub fn singular_tol<T: Scalar>() -> T {
+    T::of(64.0) * T::EPSILON
+}
+
+/// Robot and job constants in the kernel's precision: the twin of the shader's `Params` uniform.
+#[derive(Debug, Clone)]
+pub struct Params<T> {
+    /// Number of links.
+    pub n: usize,
+    /// lᵢ.
+    pub length: [T; MAX_LINKS],
+    /// mᵢ.
+    pub mass: [T; MAX_LINKS],
+    /// Distance of the centre of mass from the joint.
+    pub com: [T; MAX_LINKS],
+    /// Iᵢ about the centre of mass.
+    pub inertia: [T; MAX_LINKS],
+    /// Generic rank rⱼ of Λⱼ.
+    pub rank: [u32; MAX_LINKS],
+    /// Which intermediate results each link needs.
+    pub needs: Needs,
+    /// DRMSI weights aⱼ.
+    pub weight: [T; MAX_LINKS],
+    /// DRMSI singular-value scale s.
+    pub scale: T,
+    /// Unit direction of `reach_j(u)`.
+    pub reach_dir: [T; 2],
+}
+
+impl<T: Scalar> Params<T> {
+    /// The constants of a job.
+    pub fn new(job: &Job) -> Params<T> {
+        let n = job.robot.n();
+        let per_link = |f: &dyn Fn(&crate::robot::Link) -> f64| {
+            let mut a = [T::default(); MAX_LINKS];
+            for (i, l) in job.robot.links.iter().enumerate() {
+                a[i] = T::of(f(l));
+            }
+            a
+        };
+        let mut weight = [T::default(); MAX_LINKS];
+        for j in 1..n {
+            weight[j - 1] = T::of(job.opts.weight(j));
+        }
+        Params {
+            n,
+            length: per_link(&|l| l.length),
+            mass: per_link(&|l| l.mass),
+            com: per_link(&|l| l.com),
+            inertia: per_link(&|l| l.inertia),
+            rank: ranks(n),
+            needs: Needs::of(job),
+            weight,
+            scale: T::of(job.opts.scale),
+            reach_dir: job.reach_dir.map(T::of),
+        }
+    }
+}
+
+/// A vector of up to [`MAX_LINKS`] packs (one n-vector per configuration).
+type Vector<T> = [Pack<T>; MAX_LINKS];
+
+/// Every index at one pack of configurations (unrequested entries stay 0).
+#[derive(Debug, Clone, Copy)]
+pub struct Results<T> {
+    /// `drmm_j` at `[j − 1]`.
+    pub drmm: Vector<T>,
+    /// `rmm_j`.
+    pub rmm: Vector<T>,
+    /// `reach_j(u)`.
+    pub reach: Vector<T>,
+    /// `manip_j`.
+    pub manip: Vector<T>,
+    /// `dynmanip_j`.
+    pub dynmanip: Vector<T>,
+    /// `drmsi`.
+    pub drmsi: Pack<T>,
+}
+
+impl<T: Scalar> Results<T> {
+    /// The pack of one quantity.
+    fn get(&self, kind: Kind, link: usize) -> Pack<T> {
+        match kind {
+            Kind::Drmm => self.drmm[link - 1],
+            Kind::Rmm => self.rmm[link - 1],
+            Kind::Reach => self.reach[link - 1],
+            Kind::Manip => self.manip[link - 1],
+            Kind::Dynmanip => self.dynmanip[link - 1],
+            Kind::Drmsi => self.drmsi,
+        }
+    }
+}
+
+#[inline(always)]
+fn dot<T: Scalar>(a: &Vector<T>, b: &Vector<T>, n: usize) -> Pack<T> {
+    let mut s = a[0] * b[0];
+    for i in 1..n {
+        s = s + a[i] * b[i];
+    }
+    s
+}
+
+/// a − k b.
+#[inline(always)]
+fn axpy<T: Scalar>(a: &Vector<T>, k: Pack<T>, b: &Vector<T>, n: usize) -> Vector<T> {
+    let mut out = *a;
+    for i in 0..n {
+        out[i] = a[i] - k * b[i];
+    }
+    out
+}
+
+/// The product of the first `rank` singular values of the 2×n matrix whose rows are a and b
+/// (equivalently of the n×2 matrix with columns a, b): SPEC §5's closed form.
+/// Rank 2: σ₁σ₂ = ‖a‖·‖b − proj_a b‖; rank 1: σ₁ = √λ_max(S), S = [a·a a·b; a·b b·b].
+#[inline(always)]
+fn sigma_product<T: Scalar>(a: &Vector<T>, b: &Vector<T>, n: usize, rank: u32) -> Pack<T> {
+    match rank {
+        0 => Pack::splat(T::default()),
+        1 => {
+            let (s00, s01, s11) = (dot(a, a, n), dot(a, b, n), dot(b, b, n));
+            let half = Pack::splat(T::of(0.5));
+            let mean = half * (s00 + s11);
+            let diff = half * (s00 - s11);
+            (mean + (diff * diff + s01 * s01).sqrt()).sqrt()
+        }
+        _ => {
+            let n0 = dot(a, a, n);
+            let r = axpy(b, dot(a, b, n) / n0, a, n);
+            (n0 * dot(&r, &r, n)).sqrt()
+        }
+    }
+}
+
+/// The rows (y, z) of the 2×n Jacobian Jⱼ of link j's tip: column i < j is
+/// (−(p − oᵢ)_z, (p − oᵢ)_y), columns i ≥ j are zero.
+#[inline(always)]
+fn tip_jacobian<T: Scalar>(
+    oy: &[Pack<T>; MAX_LINKS + 1],
+    oz: &[Pack<T>; MAX_LINKS + 1],
+    j: usize,
+) -> [Vector<T>; 2] {
+    let zero = Pack::splat(T::default());
+    let mut jac = [[zero; MAX_LINKS]; 2];
+    for i in 0..j {
+        jac[0][i] = -(oz[j] - oz[i]);
+        jac[1][i] = oy[j] - oy[i];
+    }
+    jac
+}
+
+/// Solves M x = v with the Cholesky factor L (lower) and its inverse diagonal.
+#[inline(always)]
+fn solve<T: Scalar>(
+    l: &[Vector<T>; MAX_LINKS],
+    inv_diag: &Vector<T>,
+    v: &Vector<T>,
+    n: usize,
+) -> Vector<T> {
+    let mut y = *v;
+    for i in 0..n {
+        let mut s = v[i];
+        for p in 0..i {
+            s = s - l[i][p] * y[p];
+        }
+        y[i] = s * inv_diag[i];
+    }
+    for i in (0..n).rev() {
+        let mut s = y[i];
+        for p in i + 1..n {
+            s = s - l[p][i] * y[p];
+        }
+        y[i] = s * inv_diag[i];
+    }
+    y
+}
+
+/// Orthonormal basis (u₁, u₂) of span(a, b) by Gram–Schmidt, and the lanes where b is
+/// (numerically) parallel to a, where the basis is undefined: (u1, u2, ‖b̂‖, ‖b‖).
+#[inline(always)]
+fn gram_schmidt<T: Scalar>(
+    a: &Vector<T>,
+    b: &Vector<T>,
+    n: usize,
+) -> (Vector<T>, Vector<T>, Pack<T>, Pack<T>) {
+    let one = Pack::splat(T::of(1.0));
+    let inv_a = one / dot(a, a, n).sqrt();
+    let mut u1 = *a;
+    for i in 0..n {
+        u1[i] = a[i] * inv_a;
+    }
+    let b_hat = axpy(b, dot(&u1, b, n), &u1, n);
+    let norm_b_hat = dot(&b_hat, &b_hat, n).sqrt();
+    let inv_b = one / norm_b_hat;
+    let mut u2 = b_hat;
+    for i in 0..n {
+        u2[i] = b_hat[i] * inv_b;
+    }
+    (u1, u2, norm_b_hat, dot(b, b, n).sqrt())
+}
+
+/// x − U Uᵀ x: removes span(u₁, u₂) from x.
+#[inline(always)]
+fn project_out<T: Scalar>(x: &Vector<T>, u1: &Vector<T>, u2: &Vector<T>, n: usize) -> Vector<T> {
+    let x1 = axpy(x, dot(u1, x, n), u1, n);
+    axpy(&x1, dot(u2, &x1, n), u2, n)
+}
+
+/// Every requested index at one pack of configurations, from the cos and sin of the absolute
+/// link angles θᵢ. The twin of `evaluate` in `shaders/drm.wgsl`.
+#[inline(always)]
+pub fn eval_pack<T: Scalar>(p: &Params<T>, cos: &Vector<T>, sin: &Vector<T>) -> Results<T> {
+    let n = p.n;
+    let zero = Pack::splat(T::default());
+    let tol = Pack::splat(singular_tol::<T>());
+
+    // 1. Joint origins oᵢ and centres of mass cᵢ (SPEC §1), eᵢ = (−sin θᵢ, cos θᵢ).
+    let mut oy = [zero; MAX_LINKS + 1];
+    let mut oz = [zero; MAX_LINKS + 1];
+    let mut cy = [zero; MAX_LINKS];
+    let mut cz = [zero; MAX_LINKS];
+    for i in 0..n {
+        let (ey, ez) = (-sin[i], cos[i]);
+        cy[i] = oy[i] + Pack::splat(p.com[i]) * ey;
+        cz[i] = oz[i] + Pack::splat(p.com[i]) * ez;
+        oy[i + 1] = oy[i] + Pack::splat(p.length[i]) * ey;
+        oz[i + 1] = oz[i] + Pack::splat(p.length[i]) * ez;
+    }
+
+    // 2. Inertia matrix M_kl = Σ_{i ≥ max(k,l)} mᵢ (cᵢ − o_k)·(cᵢ − o_l) + Iᵢ (upper triangle).
+    let mut m = [[zero; MAX_LINKS]; MAX_LINKS];
+    for i in 0..n {
+        let mass = Pack::splat(p.mass[i]);
+        let inertia = Pack::splat(p.inertia[i]);
+        let mut dy = [zero; MAX_LINKS];
+        let mut dz = [zero; MAX_LINKS];
+        for k in 0..=i {
+            dy[k] = cy[i] - oy[k];
+            dz[k] = cz[i] - oz[k];
+        }
+        for k in 0..=i {
+            let (my, mz) = (mass * dy[k], mass * dz[k]);
+            for l in k..=i {
+                m[k][l] = m[k][l] + my * dy[l] + mz * dz[l] + inertia;
+            }
+        }
+    }
+
+    // 3. Cholesky factor M = L Lᵀ (never invert M).
+    let one = Pack::splat(T::of(1.0));
+    let mut l = [[zero; MAX_LINKS]; MAX_LINKS];
+    let mut inv_diag = [zero; MAX_LINKS];
+    for j in 0..n {
+        let mut d = m[j][j];
+        for q in 0..j {
+            d = d - l[j][q] * l[j][q];
+        }
+        let ljj = d.sqrt();
+        l[j][j] = ljj;
+        inv_diag[j] = one / ljj;
+        for i in j + 1..n {
+            let mut s = m[j][i];
+            for q in 0..j {
+                s = s - l[i][q] * l[j][q];
+            }
+            l[i][j] = s * inv_diag[j];
+        }
+    }
+
+    // 4. The hand: Xₙ = M⁻¹Jₙᵀ and an orthonormal basis U of its span (the row space of Jₙ M⁻¹).
+    let j_hand = tip_jacobian(&oy, &oz, n);
+    let reconfig = p.needs.y_dyn != 0;
+    let x_hand = if reconfig || p.needs.dynmanip >> (n - 1) & 1 == 1 {
+        [
+            solve(&l, &inv_diag, &j_hand[0], n),
+            solve(&l, &inv_diag, &j_hand[1], n),
+        ]
+    } else {
+        [[zero; MAX_LINKS]; 2]
+    };
+    let none = ([zero; MAX_LINKS], [zero; MAX_LINKS], one, zero);
+    let (u1, u2, resid, norm) = if reconfig {
+        gram_schmidt(&x_hand[0], &x_hand[1], n)
+    } else {
+        none
+    };
+    let (k1, k2, k_resid, k_norm) = if p.needs.y_kin != 0 {
+        gram_schmidt(&j_hand[0], &j_hand[1], n)
+    } else {
+        none
+    };
+
+    let mut out = Results {
+        drmm: [zero; MAX_LINKS],
+        rmm: [zero; MAX_LINKS],
+        reach: [zero; MAX_LINKS],
+        manip: [zero; MAX_LINKS],
+        dynmanip: [zero; MAX_LINKS],
+        drmsi: zero,
+    };
+    let pi = Pack::splat(T::of(std::f64::consts::PI));
+    let s = Pack::splat(p.scale);
+    for j in 1..=n {
+        let bit = 1u32 << (j - 1);
+        let j_link = tip_jacobian(&oy, &oz, j);
+        let full_rank = 2.min(j) as u32;
+        if p.needs.manip & bit != 0 {
+            out.manip[j - 1] = sigma_product(&j_link[0], &j_link[1], n, full_rank);
+        }
+        let dyn_needed = p.needs.dynmanip & bit != 0 || (j < n && p.needs.y_dyn & bit != 0);
+        if !dyn_needed && !(j < n && p.needs.y_kin & bit != 0) {
+            continue;
+        }
+        // 5. Xⱼ = M⁻¹Jⱼᵀ; Yⱼ = Xⱼ − U Uᵀ Xⱼ; Λⱼ Λⱼᵀ = Yⱼᵀ Yⱼ = Sⱼ (paper Eq. 15, SPEC §5).
+        let x_link = if j == n {
+            x_hand
+        } else if dyn_needed {
+            [
+                solve(&l, &inv_diag, &j_link[0], n),
+                solve(&l, &inv_diag, &j_link[1], n),
+            ]
+        } else {
+            [[zero; MAX_LINKS]; 2]
+        };
+        if p.needs.dynmanip & bit != 0 {
+            out.dynmanip[j - 1] = sigma_product(&x_link[0], &x_link[1], n, full_rank);
+        }
+        if j == n {
+            continue;
+        }
+        let rank = p.rank[j - 1];
+        if p.needs.y_dyn & bit != 0 {
+            let y_link = [
+                project_out(&x_link[0], &u1, &u2, n),
+                project_out(&x_link[1], &u1, &u2, n),
+            ];
+            // DRMM (paper Eq. 23): σ₁⋯σ_r of Λⱼ.
+            let w = sigma_product(&y_link[0], &y_link[1], n, rank);
+            out.drmm[j - 1] = w.nan_where_le(resid, tol * norm);
+            // s_link = Sⱼ, for reach_j(u) = √(uᵀ Sⱼ u).
+            let s_link = [
+                dot(&y_link[0], &y_link[0], n),
+                dot(&y_link[0], &y_link[1], n),
+                dot(&y_link[1], &y_link[1], n),
+            ];
+            let (uy, uz) = (Pack::splat(p.reach_dir[0]), Pack::splat(p.reach_dir[1]));
+            let two = Pack::splat(T::of(2.0));
+            // Without a null space (n = 2) Λⱼ = 0 exactly; the projection leaves only rounding.
+            let reach = if rank == 0 {
+                zero
+            } else {
+                (uy * uy * s_link[0] + two * uy * uz * s_link[1] + uz * uz * s_link[2]).sqrt()
+            };
+            out.reach[j - 1] = reach.nan_where_le(resid, tol * norm);
+            // DRMSI (paper Eq. 24): Vⱼ = π s² σ₁σ₂ (r = 2) or 2 s σ₁ (r = 1).
+            let volume = match rank {
+                2 => pi * s * s * w,
+                1 => Pack::splat(T::of(2.0)) * s * w,
+                _ => zero,
+            };
+            out.drmsi = out.drmsi + Pack::splat(p.weight[j - 1]) * volume;
+        }
+        if p.needs.y_kin & bit != 0 {
+            // The kinematic twin (M = I): Yᵏⱼ = Jⱼᵀ − K Kᵀ Jⱼᵀ.
+            let y_kin = [
+                project_out(&j_link[0], &k1, &k2, n),
+                project_out(&j_link[1], &k1, &k2, n),
+            ];
+            out.rmm[j - 1] =
+                sigma_product(&y_kin[0], &y_kin[1], n, rank).nan_where_le(k_resid, tol * k_norm);
+        }
+    }
+    out.drmsi = out.drmsi.nan_where_le(resid, tol * norm);
+    out
+}
+
+/// The trig tables in the kernel's precision.
+struct Tables<T> {
+    table: Vec<[T; 2]>,
+    offset: [usize; 3],
+}
+
+/// Computes `len` configurations of `job` from flat index `start` into `out` (planar, quantity
+/// after quantity), in parallel.
+fn compute_tile<T: Scalar>(
+    job: &Job,
+    params: &Params<T>,
+    tables: &Tables<T>,
+    tile: Tile,
+    out: &mut [T],
+) {
+    let n = params.n;
+    let slice = &job.slice;
+    let n_axes = slice.axes.len();
+    let mut per_chunk: Vec<Vec<&mut [T]>> =
+        (0..tile.len.div_ceil(CHUNK)).map(|_| Vec::new()).collect();
+    for plane in out.chunks_mut(tile.len) {
+        for (c, part) in plane.chunks_mut(CHUNK).enumerate() {
+            per_chunk[c].push(part);
+        }
+    }
+    per_chunk
+        .into_par_iter()
+        .enumerate()
+        .for_each(|(chunk, mut planes)| {
+            let first = chunk * CHUNK;
+            let count = planes[0].len();
+            for base in (0..count).step_by(LANES) {
+                let zero = Pack::splat(T::default());
+                let (mut cos, mut sin) = ([zero; MAX_LINKS], [zero; MAX_LINKS]);
+                for lane in 0..LANES {
+                    // Padding lanes repeat the last configuration; their results are dropped.
+                    let c = (base + lane).min(count - 1);
+                    let idx = slice.unravel(tile.start + (first + c) as u64);
+                    for i in 0..n {
+                        let [mut co, mut si] = tables.table[tables.offset[0] + idx[0] * n + i];
+                        for a in 1..n_axes {
+                            let [tc, ts] = tables.table[tables.offset[a] + idx[a] * n + i];
+                            (co, si) = (co * tc - si * ts, si * tc + co * ts);
+                        }
+                        cos[i].0[lane] = co;
+                        sin[i].0[lane] = si;
+                    }
+                }
+                let res = eval_pack(params, &cos, &sin);
+                let valid = LANES.min(count - base);
+                for (q, qty) in job.quantities.iter().enumerate() {
+                    let v = res.get(qty.kind, qty.link);
+                    planes[q][base..base + valid].copy_from_slice(&v.0[..valid]);
+                }
+            }
+        });
+}
+
+/// Every quantity of `job` at explicit configurations `q` (rad), planar (for `drmap eval`).
+pub fn evaluate_configs<T: Scalar>(job: &Job, configs: &[Vec<f64>]) -> Vec<T> {
+    let params = Params::<T>::new(job);
+    let len = configs.len();
+    let nq = job.quantities.len();
+    let mut out = vec![T::default(); nq * len];
+    let zero = Pack::splat(T::default());
+    for base in (0..len).step_by(LANES) {
+        let (mut cos, mut sin) = ([zero; MAX_LINKS], [zero; MAX_LINKS]);
+        for lane in 0..LANES {
+            let q = &configs[(base + lane).min(len - 1)];
+            let mut theta = 0.0;
+            for i in 0..params.n {
+                theta += q[i];
+                cos[i].0[lane] = T::of(theta.cos());
+                sin[i].0[lane] = T::of(theta.sin());
+            }
+        }
+        let res = eval_pack(&params, &cos, &sin);
+        let valid = LANES.min(len - base);
+        for (q, qty) in job.quantities.iter().enumerate() {
+            out[q * len + base..q * len + base + valid]
+                .copy_from_slice(&res.get(qty.kind, qty.link).0[..valid]);
+        }
+    }
+    out
+}
+
+/// Scalars whose slices are [`TileData`].
+pub trait TileScalar: Sized {
+    /// Wraps computed values.
+    fn tile_data(values: &[Self]) -> TileData<'_>;
+}
+
+impl TileScalar for f32 {
+    fn tile_data(values: &[f32]) -> TileData<'_> {
+        TileData::F32(values)
+    }
+}
+
+impl TileScalar for f64 {
+    fn tile_data(values: &[f64]) -> TileData<'_> {
+        TileData::F64(values)
+    }
+}
+
+/// The CPU fast path as a [`Backend`].
+#[derive(Debug, Clone)]
+pub struct CpuBackend {
+    /// f32 or f64.
+    pub precision: Precision,
+}
+
+impl CpuBackend {
+    fn run_typed<T: Scalar + TileScalar>(
+        job: &Job,
+        tiles: &[Tile],
+        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
+    ) -> Result<()> {
+        let params = Params::<T>::new(job);
+        let trig = TrigTables::new(&job.slice);
+        let tables = Tables {
+            table: trig.table.iter().map(|p| p.map(T::of)).collect(),
+            offset: trig.offset,
+        };
+        let mut buf = Vec::new();
+        for &tile in tiles {
+            buf.clear();
+            buf.resize(job.quantities.len() * tile.len, T::default());
+            compute_tile(job, &params, &tables, tile, &mut buf);
+            sink(tile, T::tile_data(&buf))?;
+        }
+        Ok(())
+    }
+}
+
+impl Backend for CpuBackend {
+    fn info(&self) -> BackendInfo {
+        BackendInfo {
+            backend: "cpu".into(),
+            adapter: format!(
+                "CPU, {} threads, {LANES}-lane packs",
+                rayon::current_num_threads()
+            ),
+            precision: self.precision,
+        }
+    }
+
+    fn tile_len(&self, job: &Job) -> usize {
+        // About 64 MiB of results per tile.
+        ((64 << 20) / (job.quantities.len() * self.precision.bytes())).max(CHUNK)
+    }
+
+    fn run(
+        &mut self,
+        job: &Job,
+        tiles: &[Tile],
+        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
+    ) -> Result<()> {
+        check_closed_form(job)?;
+        match self.precision {
+            Precision::F32 => Self::run_typed::<f32>(job, tiles, sink),
+            Precision::F64 => Self::run_typed::<f64>(job, tiles, sink),
+        }
+    }
+}
