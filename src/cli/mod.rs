@@ -6,6 +6,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod eval;
+mod gpu;
+mod map;
+mod select;
 mod simulate;
 
 /// Dynamic Reconfiguration Manipulability maps of redundant planar arms.
@@ -22,6 +25,75 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Integrate the arm's dynamics under a policy and write the trajectory.
     Simulate(simulate::SimulateArgs),
+    /// Map indices over a slice of configuration space into NPY files and map.json.
+    Map(map::MapArgs),
+}
+
+/// How much to print.
+#[derive(Args, Debug, Clone)]
+pub struct Output {
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Print the result as JSON on stdout (for scripts).
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl Output {
+    /// A message on stderr, unless quiet.
+    pub fn note(&self, message: &str) {
+        if !self.quiet {
+            eprintln!("{message}");
+        }
+    }
+
+    /// A progress bar on stderr, drawn only on a terminal and when not quiet.
+    pub fn progress(&self, total: u64) -> indicatif::ProgressBar {
+        use std::io::IsTerminal;
+        if self.quiet || !std::io::stderr().is_terminal() {
+            return indicatif::ProgressBar::hidden();
+        }
+        let bar = indicatif::ProgressBar::new(total);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} configurations ({per_sec}, eta {eta})",
+            )
+            .expect("valid template"),
+        );
+        bar
+    }
+}
+
+/// Refuses a map whose files would not fit on the output's disk, with the estimate.
+pub fn check_size(
+    job: &drmap::engine::Job,
+    cells: u64,
+    precision: drmap::engine::Precision,
+    out: &std::path::Path,
+) -> anyhow::Result<()> {
+    let bytes = cells as u128 * job.quantities.len() as u128 * precision.bytes() as u128;
+    let mut probe = out;
+    while !probe.exists() {
+        match probe.parent() {
+            Some(p) if !p.as_os_str().is_empty() => probe = p,
+            _ => {
+                probe = std::path::Path::new(".");
+                break;
+            }
+        }
+    }
+    if let Ok(free) = fs2::available_space(probe)
+        && bytes > free as u128
+    {
+        anyhow::bail!(
+            "the map needs {:.2} GiB for its files, {} has {:.2} GiB free",
+            bytes as f64 / (1u64 << 30) as f64,
+            probe.display(),
+            free as f64 / (1u64 << 30) as f64
+        );
+    }
+    Ok(())
 }
 
 /// Which robot: a preset or a TOML file.
@@ -54,6 +126,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Eval(args) => eval::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Map(args) => map::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,3 +1,6 @@
 //! Writing results: atomic files, NPY maps with their JSON description, CSV, pictures.
 
 pub mod atomic;
+pub mod map;
+pub mod npy;
+pub mod plot;

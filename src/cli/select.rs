@@ -1,0 +1,184 @@
+//! The selection shared by `map`, `check` and `bench`: robot, slice, indices, backend.
+
+use super::RobotArgs;
+use anyhow::Context;
+use drmap::engine::cpu::CpuBackend;
+use drmap::engine::reference::ReferenceBackend;
+use drmap::engine::{Backend, Job, Kind, Precision, Quantity};
+use drmap::indices::{IndexOptions, RankRule};
+use drmap::slice::{Axis, Slice};
+use std::path::Path;
+
+/// Which backend computes.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BackendChoice {
+    /// The GPU if one is found, else the CPU fast path (saying why).
+    Auto,
+    /// The WGSL shader on a GPU adapter.
+    Gpu,
+    /// The CPU fast path (closed form, SIMD, all cores).
+    Cpu,
+    /// The literal f64 formulas (slow; the yardstick).
+    Reference,
+}
+
+/// f32 or f64.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PrecisionChoice {
+    /// 32-bit floats (default for gpu and cpu).
+    F32,
+    /// 64-bit floats (the reference always uses f64).
+    F64,
+}
+
+impl From<PrecisionChoice> for Precision {
+    fn from(p: PrecisionChoice) -> Precision {
+        match p {
+            PrecisionChoice::F32 => Precision::F32,
+            PrecisionChoice::F64 => Precision::F64,
+        }
+    }
+}
+
+/// The rank rule of `drmm_j` and `rmm_j`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RankChoice {
+    /// rⱼ = min(2, j, n − j) (SPEC §3; continuous at singularities).
+    Generic,
+    /// The paper-literal count of singular values above 1e-9 σ₁ (reference backend only).
+    Numerical,
+}
+
+/// Robot, slice and indices.
+#[derive(clap::Args, Debug, Clone)]
+pub struct JobArgs {
+    #[command(flatten)]
+    pub robot: RobotArgs,
+    /// A named slice (`paper`) or a slice file (TOML: axes = ["q2=1:179:179", …], set = ["q1=-q2/2", …]).
+    #[arg(long)]
+    pub slice: Option<String>,
+    /// A swept joint, `qK=from:to:steps` in degrees (linspace, both ends). With --slice, replaces
+    /// that slice's axis of the same joint (e.g. to change the resolution).
+    #[arg(long = "axis", value_name = "qK=FROM:TO:STEPS")]
+    pub axes: Vec<String>,
+    /// A joint fixed or set to a linear expression of the axes, degrees: `q1=-q2/2`, `q3=30`.
+    /// Joints neither swept nor set are 0°.
+    #[arg(long = "set", value_name = "qK=EXPR", allow_hyphen_values = true)]
+    pub set: Vec<String>,
+    /// Indices to compute, comma-separated: drmm, rmm, drmsi, manip, dynmanip, reach.
+    #[arg(long, value_delimiter = ',', default_value = "drmm")]
+    pub index: Vec<String>,
+    /// Links (1-based), comma-separated; default every link each index exists for.
+    #[arg(long, value_delimiter = ',')]
+    pub link: Vec<usize>,
+    /// DRMSI singular-value scale s (the paper uses 100).
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
+    /// DRMSI weights a₁,…,aₙ₋₁ (default all 1).
+    #[arg(long, value_delimiter = ',')]
+    pub weights: Option<Vec<f64>>,
+    /// Rank rule of the reconfiguration products.
+    #[arg(long, value_enum, default_value_t = RankChoice::Generic)]
+    pub rank: RankChoice,
+    /// Direction u = (y, z) of reach_j(u); normalised.
+    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [0.0, 1.0], allow_hyphen_values = true)]
+    pub reach_dir: Vec<f64>,
+}
+
+impl JobArgs {
+    /// Builds and checks the job.
+    pub fn job(&self) -> anyhow::Result<Job> {
+        let robot = self.robot.load()?;
+        let n = robot.n();
+        let slice = match &self.slice {
+            Some(name) => {
+                let mut slice = if Path::new(name).exists() || name.ends_with(".toml") {
+                    Slice::load(Path::new(name), n)?
+                } else {
+                    Slice::named(name, n)?
+                };
+                for a in &self.axes {
+                    slice = slice.with_axis(Axis::parse(a, n)?)?;
+                }
+                if !self.set.is_empty() {
+                    anyhow::bail!(
+                        "--set cannot change a --slice; give the whole slice with --axis and --set"
+                    );
+                }
+                slice
+            }
+            None => {
+                if self.axes.is_empty() {
+                    anyhow::bail!(
+                        "no slice: give --slice NAME|FILE or at least one --axis qK=from:to:steps"
+                    );
+                }
+                Slice::parse(n, &self.axes, &self.set)?
+            }
+        };
+        let kinds = self
+            .index
+            .iter()
+            .map(|k| Kind::parse(k.trim()))
+            .collect::<drmap::Result<Vec<_>>>()?;
+        let quantities = Quantity::select(n, &kinds, &self.link)?;
+        if !(self.scale.is_finite() && self.scale > 0.0) {
+            anyhow::bail!("--scale {}: expected a positive number", self.scale);
+        }
+        if let Some(w) = &self.weights
+            && w.iter().any(|x| !x.is_finite())
+        {
+            anyhow::bail!("--weights: expected finite numbers, got {w:?}");
+        }
+        let opts = IndexOptions {
+            rank: match self.rank {
+                RankChoice::Generic => RankRule::Generic,
+                RankChoice::Numerical => RankRule::Numerical { tol: 1e-9 },
+            },
+            scale: self.scale,
+            weights: self.weights.clone(),
+        };
+        Ok(Job::new(
+            robot,
+            slice,
+            quantities,
+            opts,
+            [self.reach_dir[0], self.reach_dir[1]],
+        )?)
+    }
+}
+
+/// Backend, precision, adapter.
+#[derive(clap::Args, Debug, Clone)]
+pub struct BackendArgs {
+    /// Which backend computes.
+    #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
+    pub backend: BackendChoice,
+    /// Precision of gpu and cpu (the reference is f64).
+    #[arg(long, value_enum, default_value_t = PrecisionChoice::F32)]
+    pub precision: PrecisionChoice,
+    /// GPU adapter whose name contains this text (default: the first high-performance one).
+    #[arg(long)]
+    pub adapter: Option<String>,
+}
+
+impl BackendArgs {
+    /// Opens the backend; `note` receives messages such as why `auto` fell back to the CPU.
+    pub fn open(&self, note: &mut dyn FnMut(String)) -> anyhow::Result<Box<dyn Backend>> {
+        let precision = Precision::from(self.precision);
+        match self.backend {
+            BackendChoice::Reference => Ok(Box::new(ReferenceBackend)),
+            BackendChoice::Cpu => Ok(Box::new(CpuBackend { precision })),
+            BackendChoice::Gpu => {
+                super::gpu::open(self.adapter.as_deref(), precision).context("--backend gpu")
+            }
+            BackendChoice::Auto => match super::gpu::open(self.adapter.as_deref(), precision) {
+                Ok(b) => Ok(b),
+                Err(e) => {
+                    note(format!("no GPU backend ({e:#}); using the CPU fast path"));
+                    Ok(Box::new(CpuBackend { precision }))
+                }
+            },
+        }
+    }
+}

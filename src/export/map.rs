@@ -1,0 +1,393 @@
+//! A map on disk (SPEC §6): one NPY per quantity, C order, dimensions in axis order, and
+//! `map.json` describing the robot, the slice, the backend and each map's min, max, NaN count
+//! and peak. Tiles stream in; every file appears only once complete.
+
+use super::atomic::write_bytes;
+use super::npy::NpyStream;
+use crate::engine::{BackendInfo, Job, Precision, Tile, TileData};
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Running statistics of one map, combinable across tiles and shards in flat-index order.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Stats {
+    /// Smallest finite value (None if there is none).
+    pub min: Option<f64>,
+    /// Largest finite value.
+    pub max: Option<f64>,
+    /// Number of NaN (undefined) cells.
+    pub nan_count: u64,
+    /// Flat index of the first cell holding the maximum.
+    pub peak_index: Option<u64>,
+}
+
+impl Default for Stats {
+    fn default() -> Self {
+        Stats {
+            min: None,
+            max: None,
+            nan_count: 0,
+            peak_index: None,
+        }
+    }
+}
+
+impl Stats {
+    /// Takes value `v` at flat index `i` (indices must arrive in increasing order).
+    pub fn push(&mut self, i: u64, v: f64) {
+        if v.is_nan() {
+            self.nan_count += 1;
+            return;
+        }
+        if self.min.is_none_or(|m| v < m) {
+            self.min = Some(v);
+        }
+        if self.max.is_none_or(|m| v > m) {
+            self.max = Some(v);
+            self.peak_index = Some(i);
+        }
+    }
+
+    /// Combines with the statistics of the cells that follow.
+    pub fn then(self, later: Stats) -> Stats {
+        let later_wins = match (self.max, later.max) {
+            (_, None) => false,
+            (None, Some(_)) => true,
+            (Some(a), Some(b)) => b > a,
+        };
+        Stats {
+            min: match (self.min, later.min) {
+                (Some(a), Some(b)) => Some(a.min(b)),
+                (a, b) => a.or(b),
+            },
+            max: if later_wins { later.max } else { self.max },
+            nan_count: self.nan_count + later.nan_count,
+            peak_index: if later_wins {
+                later.peak_index
+            } else {
+                self.peak_index
+            },
+        }
+    }
+}
+
+/// The peak of a map: its value and where it is.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Peak {
+    /// The largest value.
+    pub value: f64,
+    /// Its flat (C-order) index.
+    pub index: u64,
+    /// Axis coordinates, degrees, in axis order.
+    pub at: Vec<f64>,
+}
+
+/// One map's entry in `map.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapEntry {
+    /// `drmm_2`.
+    pub name: String,
+    /// The NPY file beside `map.json`.
+    pub file: String,
+    /// Running statistics.
+    pub stats: Stats,
+    /// The peak, if any cell is finite.
+    pub peak: Option<Peak>,
+}
+
+/// A swept axis as `map.json` describes it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AxisEntry {
+    /// `q2`.
+    pub name: String,
+    /// First sample.
+    pub from: f64,
+    /// Last sample.
+    pub to: f64,
+    /// Samples.
+    pub steps: usize,
+    /// Always `deg`.
+    pub unit: String,
+}
+
+/// The part of the grid a shard holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// K of K/N, 1-based.
+    pub index: u64,
+    /// N.
+    pub count: u64,
+    /// First flat index it holds.
+    pub start: u64,
+    /// How many cells.
+    pub len: u64,
+}
+
+impl Shard {
+    /// Shard K of N of `total` cells: the K-th of N near-equal contiguous ranges.
+    pub fn new(index: u64, count: u64, total: u64) -> Result<Shard> {
+        if count == 0 || index == 0 || index > count {
+            return Err(Error::Argument(format!(
+                "shard {index}/{count}: expected K/N with 1 ≤ K ≤ N"
+            )));
+        }
+        let start = (index - 1) * total / count;
+        let end = index * total / count;
+        Ok(Shard {
+            index,
+            count,
+            start,
+            len: end - start,
+        })
+    }
+}
+
+/// Seconds spent, for `map.json`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Timings {
+    /// Computing (and, on a GPU, reading back), seconds.
+    pub compute_s: f64,
+    /// Writing files, seconds.
+    pub write_s: f64,
+    /// Wall time of the whole map, seconds.
+    pub total_s: f64,
+}
+
+/// `map.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapMeta {
+    /// drmap's version.
+    pub drmap_version: String,
+    /// The robot, as its TOML fields.
+    pub robot: serde_json::Value,
+    /// The axes.
+    pub axes: Vec<AxisEntry>,
+    /// The joints' expressions, as given.
+    pub set: Vec<String>,
+    /// Every joint as an affine function of the axes (degrees).
+    pub joints: serde_json::Value,
+    /// Dimensions of every NPY (the whole grid; a shard's NPY is 1-D, its `len`).
+    pub shape: Vec<u64>,
+    /// Index options (rank rule, DRMSI weights and scale) and the reach direction.
+    pub options: serde_json::Value,
+    /// `gpu`, `cpu`, `reference`.
+    pub backend: String,
+    /// Adapter or CPU description.
+    pub adapter: String,
+    /// `f32` or `f64`.
+    pub precision: Precision,
+    /// Set when this is one shard of a map.
+    pub shard: Option<Shard>,
+    /// The maps.
+    pub maps: Vec<MapEntry>,
+    /// Where the time went.
+    pub timings: Timings,
+}
+
+impl MapMeta {
+    /// Reads `DIR/map.json`.
+    pub fn load(dir: &Path) -> Result<MapMeta> {
+        let path = dir.join("map.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+        serde_json::from_str(&text).map_err(|e| {
+            Error::io(
+                &path,
+                std::io::Error::new(std::io::ErrorKind::InvalidData, e),
+            )
+        })
+    }
+
+    /// Writes `DIR/map.json` atomically.
+    pub fn save(&self, dir: &Path) -> Result<()> {
+        let text = serde_json::to_string_pretty(self).expect("map metadata serialises");
+        write_bytes(&dir.join("map.json"), text.as_bytes())
+    }
+}
+
+/// Writes a map tile by tile.
+pub struct MapWriter {
+    dir: PathBuf,
+    streams: Vec<NpyStream>,
+    stats: Vec<Stats>,
+    precision: Precision,
+    shard: Option<Shard>,
+    names: Vec<String>,
+}
+
+impl MapWriter {
+    /// Starts the NPY files of `job` in `dir` (created if missing), for the whole grid or a shard.
+    pub fn create(
+        dir: &Path,
+        job: &Job,
+        precision: Precision,
+        shard: Option<Shard>,
+    ) -> Result<MapWriter> {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        let shape: Vec<u64> = match shard {
+            Some(s) => vec![s.len],
+            None => job.slice.dims().iter().map(|&d| d as u64).collect(),
+        };
+        let names: Vec<String> = job.quantities.iter().map(|q| q.name()).collect();
+        let streams = names
+            .iter()
+            .map(|name| NpyStream::create(&dir.join(format!("{name}.npy")), precision, &shape))
+            .collect::<Result<_>>()?;
+        Ok(MapWriter {
+            dir: dir.to_path_buf(),
+            streams,
+            stats: vec![Stats::default(); names.len()],
+            precision,
+            shard,
+            names,
+        })
+    }
+
+    /// Appends a tile (tiles must arrive in order).
+    pub fn write(&mut self, tile: Tile, data: TileData<'_>) -> Result<()> {
+        for (q, stream) in self.streams.iter_mut().enumerate() {
+            let range = q * tile.len..(q + 1) * tile.len;
+            let stats = &mut self.stats[q];
+            match (data, self.precision) {
+                (TileData::F32(v), Precision::F32) => {
+                    let part = &v[range];
+                    for (c, x) in part.iter().enumerate() {
+                        stats.push(tile.start + c as u64, *x as f64);
+                    }
+                    stream.append_f32(part)?;
+                }
+                (TileData::F64(v), Precision::F64) => {
+                    let part = &v[range];
+                    for (c, x) in part.iter().enumerate() {
+                        stats.push(tile.start + c as u64, *x);
+                    }
+                    stream.append_f64(part)?;
+                }
+                _ => {
+                    return Err(Error::Argument(format!(
+                        "internal: tile precision differs from the map's {}",
+                        self.precision.name()
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Commits every NPY and writes `map.json` last.
+    pub fn finish(self, job: &Job, info: &BackendInfo, timings: Timings) -> Result<MapMeta> {
+        for s in self.streams {
+            s.commit()?;
+        }
+        let maps = self
+            .names
+            .iter()
+            .zip(&self.stats)
+            .map(|(name, stats)| entry(job, name, *stats))
+            .collect();
+        let meta = describe(job, info, self.precision, self.shard, maps, timings);
+        meta.save(&self.dir)?;
+        Ok(meta)
+    }
+}
+
+/// A map's entry with its peak located on the grid.
+pub fn entry(job: &Job, name: &str, stats: Stats) -> MapEntry {
+    MapEntry {
+        name: name.to_string(),
+        file: format!("{name}.npy"),
+        stats,
+        peak: stats.peak_index.zip(stats.max).map(|(index, value)| Peak {
+            value,
+            index,
+            at: job.slice.coords(index),
+        }),
+    }
+}
+
+/// The metadata of a map of `job`.
+pub fn describe(
+    job: &Job,
+    info: &BackendInfo,
+    precision: Precision,
+    shard: Option<Shard>,
+    maps: Vec<MapEntry>,
+    timings: Timings,
+) -> MapMeta {
+    let axes = job
+        .slice
+        .axes
+        .iter()
+        .map(|a| AxisEntry {
+            name: a.name(),
+            from: a.from,
+            to: a.to,
+            steps: a.steps,
+            unit: "deg".into(),
+        })
+        .collect();
+    MapMeta {
+        drmap_version: env!("CARGO_PKG_VERSION").into(),
+        robot: serde_json::to_value(&job.robot).expect("robot serialises"),
+        axes,
+        set: job.slice.set.clone(),
+        joints: serde_json::to_value(&job.slice.joints).expect("joints serialise"),
+        shape: job.slice.dims().iter().map(|&d| d as u64).collect(),
+        options: serde_json::json!({
+            "index": job.opts,
+            "reach_dir": job.reach_dir,
+        }),
+        backend: info.backend.clone(),
+        adapter: info.adapter.clone(),
+        precision,
+        shard,
+        maps,
+        timings,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stats_combine_like_one_pass() {
+        let values = [3.0, f64::NAN, 7.0, -1.0, 7.0, 2.0, f64::NAN, 9.0, 9.0];
+        let mut whole = Stats::default();
+        for (i, v) in values.iter().enumerate() {
+            whole.push(i as u64, *v);
+        }
+        assert_eq!(whole.peak_index, Some(7));
+        assert_eq!(
+            (whole.min, whole.max, whole.nan_count),
+            (Some(-1.0), Some(9.0), 2)
+        );
+        for cut in 0..values.len() {
+            let (mut a, mut b) = (Stats::default(), Stats::default());
+            for (i, v) in values.iter().enumerate() {
+                if i < cut {
+                    a.push(i as u64, *v)
+                } else {
+                    b.push(i as u64, *v)
+                }
+            }
+            assert_eq!(a.then(b), whole, "cut at {cut}");
+        }
+    }
+
+    #[test]
+    fn shards_partition_the_grid() {
+        for total in [0u64, 1, 7, 100, 179 * 179] {
+            for count in 1..6 {
+                let mut next = 0;
+                for k in 1..=count {
+                    let s = Shard::new(k, count, total).unwrap();
+                    assert_eq!(s.start, next);
+                    next += s.len;
+                }
+                assert_eq!(next, total);
+            }
+        }
+        assert!(Shard::new(0, 4, 10).is_err() && Shard::new(5, 4, 10).is_err());
+    }
+}

@@ -1,0 +1,426 @@
+//! Drawings of the arm in the y–z plane: links as thick lines, joints as circles, the base as a
+//! grounded triangle, and acceleration ellipses (DRME, DME, …) at link tips. Panels share one
+//! scale with equal aspect ratio, so configurations and ellipses compare across panels.
+
+use super::axes::{Axis, Frame, Style};
+use super::canvas::{BLACK, Canvas, Color, WHITE};
+use super::font::{self, HAlign, VAlign};
+use crate::indices::Ellipse;
+use image::RgbImage;
+use nalgebra::Vector2;
+
+/// An ellipse drawn at a point of the arm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlacedEllipse {
+    /// The ellipse, in m/s² (its centre is an acceleration offset from the point).
+    pub ellipse: Ellipse,
+    /// Where it is drawn (y, z) in m, usually the tip of link j (`Pose::tip(j)`).
+    pub at: Vector2<f64>,
+    /// Outline colour (the fill is a light tint of it).
+    pub color: Color,
+    /// Metres of drawing per m/s² of acceleration.
+    pub scale: f64,
+    /// Its kind in the legend, e.g. "DRME link 2"; ellipses with the same label and colour
+    /// share one entry; empty to leave it out.
+    pub label: String,
+}
+
+impl PlacedEllipse {
+    /// The ellipse as a closed polygon of `n` points (y, z) in m.
+    pub fn outline(&self, n: usize) -> Vec<Vector2<f64>> {
+        let c = self.at + self.scale * self.ellipse.centre;
+        let [a, b] = self.ellipse.semi_axes.map(|s| s * self.scale);
+        let [u, v] = self.ellipse.axes;
+        (0..n)
+            .map(|k| {
+                let t = k as f64 / n as f64 * std::f64::consts::TAU;
+                c + a * t.cos() * u + b * t.sin() * v
+            })
+            .collect()
+    }
+
+    /// Its bounding box (y_min, y_max, z_min, z_max) in m.
+    fn bounds(&self) -> [f64; 4] {
+        let c = self.at + self.scale * self.ellipse.centre;
+        let [a, b] = self.ellipse.semi_axes.map(|s| (s * self.scale).abs());
+        let [u, v] = self.ellipse.axes;
+        let hy = ((a * u.x).powi(2) + (b * v.x).powi(2)).sqrt();
+        let hz = ((a * u.y).powi(2) + (b * v.y).powi(2)).sqrt();
+        [c.x - hy, c.x + hy, c.y - hz, c.y + hz]
+    }
+}
+
+/// One drawing of the arm.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ArmPanel {
+    /// Title above the panel, e.g. "q2 = 60°".
+    pub title: String,
+    /// Joint origins o₁ … oₙ₊₁ (y, z) in m, base first, hand last (`Pose::origin`).
+    pub joints: Vec<Vector2<f64>>,
+    /// Ellipses to draw.
+    pub ellipses: Vec<PlacedEllipse>,
+}
+
+/// How to draw arm panels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmOptions {
+    /// A title over all panels; empty for none.
+    pub title: String,
+    /// Plot area of each panel in px [width, height]; the shared data range is widened to this
+    /// aspect ratio so that one metre is as long along y as along z.
+    pub panel_size: [u32; 2],
+    /// Panels per row; `None`: all in one row.
+    pub columns: Option<usize>,
+    /// y range in m shared by all panels; `None`: fits every arm and ellipse. The shown range
+    /// contains it, widened about its centre where equal aspect needs more.
+    pub y_range: Option<(f64, f64)>,
+    /// z range in m shared by all panels; `None`: fits every arm and ellipse (and the base
+    /// symbol). Widened like `y_range`.
+    pub z_range: Option<(f64, f64)>,
+    /// Horizontal axis label.
+    pub y_label: String,
+    /// Vertical axis label.
+    pub z_label: String,
+    /// Font size of tick labels and legend in px.
+    pub font_size: f32,
+    /// Colour of the links.
+    pub link_color: Color,
+    /// Width of the links in px.
+    pub link_width: f32,
+}
+
+impl Default for ArmOptions {
+    fn default() -> ArmOptions {
+        ArmOptions {
+            title: String::new(),
+            panel_size: [380, 380],
+            columns: None,
+            y_range: None,
+            z_range: None,
+            y_label: "y [m]".into(),
+            z_label: "z [m]".into(),
+            font_size: 20.0,
+            link_color: [60, 60, 70],
+            link_width: 7.0,
+        }
+    }
+}
+
+/// The shared (y, z) ranges of all panels, widened to the aspect ratio of a panel.
+fn shared_ranges(panels: &[ArmPanel], opts: &ArmOptions) -> ((f64, f64), (f64, f64)) {
+    let mut b = [
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    let mut grow = |y0: f64, y1: f64, z0: f64, z1: f64| {
+        if y0.is_finite() && y1.is_finite() && z0.is_finite() && z1.is_finite() {
+            b = [b[0].min(y0), b[1].max(y1), b[2].min(z0), b[3].max(z1)];
+        }
+    };
+    for p in panels {
+        for j in &p.joints {
+            grow(j.x, j.x, j.y, j.y);
+        }
+        for e in &p.ellipses {
+            let [y0, y1, z0, z1] = e.bounds();
+            grow(y0, y1, z0, z1);
+        }
+    }
+    if !b[0].is_finite() {
+        b = [-1.0, 1.0, -1.0, 1.0];
+    }
+    let span = (b[1] - b[0]).max(b[3] - b[2]).max(1e-3);
+    let margin = 0.08 * span;
+    let (y, z) = (
+        opts.y_range.unwrap_or((b[0] - margin, b[1] + margin)),
+        // room under the base for its ground symbol
+        opts.z_range.unwrap_or((b[2] - margin * 1.5, b[3] + margin)),
+    );
+    let [w, h] = opts.panel_size.map(|s| s.max(10) as f64);
+    // metres per pixel: the larger need of the two axes; widen the other about its centre
+    let mpp = ((y.1 - y.0) / w).max((z.1 - z.0) / h);
+    let (cy, cz) = (0.5 * (y.0 + y.1), 0.5 * (z.0 + z.1));
+    (
+        (cy - 0.5 * mpp * w, cy + 0.5 * mpp * w),
+        (cz - 0.5 * mpp * h, cz + 0.5 * mpp * h),
+    )
+}
+
+/// Renders arm panels side by side (or in a grid of `columns`), with a legend of the ellipse
+/// kinds under them.
+pub fn render_arms(panels: &[ArmPanel], opts: &ArmOptions) -> RgbImage {
+    render(panels, opts).0
+}
+
+/// [`render_arms`], also returning each panel's frame (for tests).
+pub(crate) fn render(panels: &[ArmPanel], opts: &ArmOptions) -> (RgbImage, Vec<Frame>) {
+    let style = Style::new(opts.font_size);
+    let (pad, gap) = (style.pad(), style.gap());
+    let [pw, ph] = opts.panel_size.map(|s| s.max(10) as i32);
+    let ((y_lo, y_hi), (z_lo, z_hi)) = shared_ranges(panels, opts);
+    let y_axis = Axis::linear(
+        &opts.y_label,
+        y_lo,
+        y_hi,
+        (pw as f32 / (style.font * 4.0)).round().clamp(3.0, 8.0) as usize,
+        false,
+    );
+    let z_axis = Axis::linear(
+        &opts.z_label,
+        z_lo,
+        z_hi,
+        (ph as f32 / (style.font * 3.5)).round().clamp(3.0, 8.0) as usize,
+        false,
+    );
+    let n = panels.len().max(1);
+    let cols = opts.columns.unwrap_or(n).clamp(1, n);
+    let rows = n.div_ceil(cols);
+    let panel_title_h = if panels.iter().any(|p| !p.title.is_empty()) {
+        style.text_height(style.title_font()) + 2 * gap
+    } else {
+        gap
+    };
+    let left_m = Frame::left_margin(&style, &z_axis);
+    let right_m = Frame::right_overhang(&style, &y_axis).max(gap) + 2 * gap;
+    let cell_w = left_m + pw + right_m;
+    let cell_h = panel_title_h
+        + Frame::top_margin(&style, &z_axis)
+        + ph
+        + Frame::bottom_margin(&style, &y_axis)
+        + gap;
+    let title_h = if opts.title.is_empty() {
+        0
+    } else {
+        style.text_height(style.title_font()) + 2 * gap
+    };
+
+    // legend entries: unique (label, colour), first seen first
+    let mut entries: Vec<(String, Color)> = Vec::new();
+    for p in panels {
+        for e in &p.ellipses {
+            if !e.label.is_empty() && !entries.iter().any(|(l, c)| *l == e.label && *c == e.color) {
+                entries.push((e.label.clone(), e.color));
+            }
+        }
+    }
+    let swatch = 1.6 * style.font;
+    let entry_w: Vec<f32> = entries
+        .iter()
+        .map(|(l, _)| swatch + gap as f32 + font::text_width(l, style.font))
+        .collect();
+    let legend_w =
+        entry_w.iter().sum::<f32>() + 3.0 * gap as f32 * entries.len().saturating_sub(1) as f32;
+    let legend_h = if entries.is_empty() {
+        0
+    } else {
+        style.text_height(style.font) + 3 * gap
+    };
+
+    let content_w = cols as i32 * cell_w;
+    let width = (2 * pad + content_w)
+        .max(2 * pad + legend_w.ceil() as i32)
+        .max(2 * pad + font::text_width(&opts.title, style.title_font()).ceil() as i32);
+    let height = pad + title_h + rows as i32 * cell_h + legend_h + pad;
+    let x_start = (width - content_w) / 2;
+    let mut canvas = Canvas::new(width as u32, height as u32, WHITE);
+    if !opts.title.is_empty() {
+        canvas.text(
+            &opts.title,
+            width as f32 / 2.0,
+            (pad + gap) as f32,
+            style.title_font(),
+            BLACK,
+            HAlign::Center,
+            VAlign::Top,
+        );
+    }
+    let mut frames = Vec::new();
+    for (k, panel) in panels.iter().enumerate() {
+        let (r, c) = ((k / cols) as i32, (k % cols) as i32);
+        let cell_x = x_start + c * cell_w;
+        let cell_y = pad + title_h + r * cell_h;
+        let frame = Frame {
+            x0: cell_x + left_m,
+            y0: cell_y + panel_title_h + Frame::top_margin(&style, &z_axis),
+            w: pw,
+            h: ph,
+            x: y_axis.clone(),
+            y: z_axis.clone(),
+        };
+        draw_panel(&mut canvas, &frame, &style, panel, opts);
+        if !panel.title.is_empty() {
+            canvas.text(
+                &panel.title,
+                frame.x0 as f32 + pw as f32 / 2.0,
+                (cell_y + gap) as f32,
+                style.title_font(),
+                BLACK,
+                HAlign::Center,
+                VAlign::Top,
+            );
+        }
+        frames.push(frame);
+    }
+
+    // legend row, centred under the panels
+    if !entries.is_empty() {
+        let cy = (pad + title_h + rows as i32 * cell_h + legend_h / 2) as f32;
+        let mut x = (width as f32 - legend_w) / 2.0;
+        for ((label, color), w) in entries.iter().zip(&entry_w) {
+            let (ex, ey) = (x + swatch / 2.0, cy);
+            let (a, b) = (swatch / 2.0, swatch * 0.28);
+            let pts: Vec<(f32, f32)> = (0..48)
+                .map(|i| {
+                    let t = i as f32 / 48.0 * std::f32::consts::TAU;
+                    (ex + a * t.cos(), ey + b * t.sin())
+                })
+                .collect();
+            canvas.fill_polygon(&pts, *color, 0.2);
+            let mut closed = pts.clone();
+            closed.push(pts[0]);
+            canvas.polyline(&closed, 2.5, *color, None);
+            canvas.text(
+                label,
+                x + swatch + gap as f32,
+                cy,
+                style.font,
+                BLACK,
+                HAlign::Left,
+                VAlign::Center,
+            );
+            x += w + 3.0 * gap as f32;
+        }
+    }
+    (canvas.img, frames)
+}
+
+fn draw_panel(
+    canvas: &mut Canvas,
+    frame: &Frame,
+    style: &Style,
+    panel: &ArmPanel,
+    opts: &ArmOptions,
+) {
+    frame.draw_grid(canvas, [232, 232, 232]);
+    let to_px = |p: Vector2<f64>| (frame.px(p.x) as f32, frame.py(p.y) as f32);
+    canvas.clip = Some([frame.x0, frame.y0, frame.x0 + frame.w, frame.y0 + frame.h]);
+    let lw = opts.link_width;
+    // ellipse fills under the arm
+    for e in &panel.ellipses {
+        let pts: Vec<(f32, f32)> = e.outline(96).into_iter().map(to_px).collect();
+        canvas.fill_polygon(&pts, e.color, 0.16);
+    }
+    // the base: a triangle under o₁ standing on a hatched ground line
+    if let Some(&base) = panel.joints.first() {
+        let (bx, by) = to_px(base);
+        let s = (style.font * 0.75).max(lw * 1.6);
+        let tri = [(bx, by), (bx - s * 0.7, by + s), (bx + s * 0.7, by + s)];
+        canvas.fill_polygon(&tri, [150, 150, 160], 1.0);
+        canvas.polyline(&[tri[0], tri[1], tri[2], tri[0]], 2.0, BLACK, None);
+        let gy = by + s;
+        canvas.line((bx - s * 1.2, gy), (bx + s * 1.2, gy), 2.0, BLACK);
+        let hatch = s * 0.35;
+        let mut hx = bx - s * 1.1;
+        while hx <= bx + s * 1.2 {
+            canvas.line((hx, gy), (hx - hatch, gy + hatch), 1.5, BLACK);
+            hx += hatch;
+        }
+    }
+    // links
+    let pts: Vec<(f32, f32)> = panel.joints.iter().map(|&p| to_px(p)).collect();
+    canvas.polyline(&pts, lw, opts.link_color, None);
+    // joints: white discs ringed in black; the hand a filled dot
+    let r = lw * 0.95;
+    for (k, &(x, y)) in pts.iter().enumerate() {
+        if k + 1 == pts.len() && k > 0 {
+            canvas.disc(x, y, r * 0.8, BLACK);
+        } else {
+            canvas.disc(x, y, r, WHITE);
+            canvas.ring(x, y, r, 2.0, BLACK);
+        }
+    }
+    // ellipse outlines over the arm, with the point they belong to
+    for e in &panel.ellipses {
+        let mut pts: Vec<(f32, f32)> = e.outline(96).into_iter().map(to_px).collect();
+        pts.push(pts[0]);
+        canvas.polyline(&pts, 2.5, e.color, None);
+        let (ax, ay) = to_px(e.at);
+        canvas.disc(ax, ay, 2.5, e.color);
+    }
+    canvas.clip = None;
+    frame.draw_axes(canvas, style);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::Pose;
+    use crate::robot::Robot;
+
+    #[test]
+    fn the_arm_is_drawn_at_equal_scale_where_its_joints_are() {
+        let robot = Robot::preset("paper").unwrap();
+        let q = [0.3, 0.6, -0.9, 1.2];
+        let pose = Pose::new(&robot, &q);
+        let circle = Ellipse {
+            centre: Vector2::zeros(),
+            semi_axes: [1.0, 1.0],
+            axes: [Vector2::new(1.0, 0.0), Vector2::new(0.0, 1.0)],
+        };
+        let red = [230, 30, 30];
+        let panel = ArmPanel {
+            title: "test".into(),
+            joints: pose.origin.clone(),
+            ellipses: vec![PlacedEllipse {
+                ellipse: circle,
+                at: pose.tip(2),
+                color: red,
+                scale: 0.1,
+                label: "circle".into(),
+            }],
+        };
+        let opts = ArmOptions {
+            panel_size: [300, 200],
+            ..ArmOptions::default()
+        };
+        let (img, frames) = render(&[panel.clone(), panel], &opts);
+        assert_eq!(frames.len(), 2);
+        let f = &frames[1];
+        assert!(f.x0 > frames[0].x0 + 300, "side by side");
+        // equal aspect: a metre is as many pixels along y as along z
+        let (sy, sz) = (f.px(1.0) - f.px(0.0), f.py(0.0) - f.py(1.0));
+        assert!((sy - sz).abs() < 1e-9 && sy > 0.0, "{sy} {sz}");
+        // the circle of radius 0.1 m around the tip of link 2 is a circle of radius 0.1·sy px:
+        // its outline colour is found left and right of the centre at that distance
+        let (cx, cy) = (f.px(pose.tip(2).x), f.py(pose.tip(2).y));
+        let rad = 0.1 * sy;
+        let red_near = |x: f64, y: f64| {
+            (-2..=2).any(|d| {
+                let p = img.get_pixel((x as i32 + d) as u32, y as u32).0;
+                p[0] > 200 && p[1] < 90 && p[2] < 90
+            })
+        };
+        assert!(
+            red_near(cx - rad, cy) && red_near(cx, cy - rad),
+            "circle not at the tip"
+        );
+        // every joint lies inside the panel and is drawn (dark ring or link colour nearby)
+        for o in &pose.origin {
+            let (x, y) = (f.px(o.x), f.py(o.y));
+            assert!(
+                x > f.x0 as f64
+                    && x < (f.x0 + f.w) as f64
+                    && y > f.y0 as f64
+                    && y < (f.y0 + f.h) as f64
+            );
+        }
+        // the base sits at (0, 0): the hand dot (black) is where o₅ is
+        let hand = pose.origin[4];
+        assert_eq!(
+            img.get_pixel(f.px(hand.x) as u32, f.py(hand.y) as u32).0,
+            BLACK
+        );
+    }
+}
