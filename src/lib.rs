@@ -7,6 +7,7 @@ pub mod error;
 pub mod export;
 pub mod indices;
 pub mod kinematics;
+pub mod mapper;
 pub mod robot;
 pub mod simulate;
 pub mod slice;

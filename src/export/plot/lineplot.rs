@@ -389,14 +389,13 @@ mod tests {
             ..LinePlotOptions::default()
         };
         let (img, frame) = render(&[s], &opts);
-        img.save("/tmp/lp_debug.png").unwrap();
         // at x = 5 the curve is at y = 0.5: the middle of the plot
         let (px, py) = (frame.px(5.0) as u32, frame.py(0.5) as u32);
         assert_eq!((px, py), ((frame.x0 + 150) as u32, (frame.y0 + 100) as u32));
         assert_eq!(img.get_pixel(px, py).0, red);
         // the upper left corner is empty of the curve, so the legend goes there (its text is black)
         let dark_in = |x0: i32, y0: i32| {
-            (x0..x0 + 60)
+            (x0..x0 + 120)
                 .flat_map(|x| (y0..y0 + 25).map(move |y| (x, y)))
                 .filter(|&(x, y)| img.get_pixel(x as u32, y as u32).0 == BLACK)
                 .count()
@@ -405,7 +404,7 @@ mod tests {
             dark_in(frame.x0 + 5, frame.y0 + 5) > 0,
             "no legend upper left"
         );
-        assert_eq!(dark_in(frame.x0 + frame.w - 65, frame.y0 + 5), 0);
+        assert_eq!(dark_in(frame.x0 + frame.w - 125, frame.y0 + 5), 0);
         // the frame and tick labels exist outside the plot area
         assert_eq!(img.get_pixel((frame.x0 - 1) as u32, py).0, BLACK);
     }

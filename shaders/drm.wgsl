@@ -1,0 +1,442 @@
+// drm.wgsl — the closed form of SPEC §5: every requested index of one configuration per
+// invocation. The twin of `eval_pack` in src/engine/cpu.rs: the same steps, in the same order,
+// with the same names (`x_hand`, `x_link`, `y_link`, `s_link`, …); keep the two in sync.
+//
+// One shader text, two precisions: src/engine/gpu.rs builds the f64 variant by swapping the
+// `alias real` line below (the only line that names the float type).
+
+alias real = f32;
+
+const MAX_LINKS: u32 = 8u;
+const MAX_AXES: u32 = 3u;
+const MAX_QUANTITIES: u32 = 64u;
+const WORKGROUP_SIZE: u32 = 64u;
+const PI: real = 3.141592653589793;
+
+// Output kinds: the order of `Kind::ALL` in src/engine/mod.rs.
+const KIND_DRMM: u32 = 0u;
+const KIND_RMM: u32 = 1u;
+const KIND_DRMSI: u32 = 2u;
+const KIND_MANIP: u32 = 3u;
+const KIND_DYNMANIP: u32 = 4u;
+const KIND_REACH: u32 = 5u;
+
+// Which links need which intermediate results (bit j−1 for link j): `Needs` in mod.rs.
+struct Needs {
+    y_dyn: u32,
+    y_kin: u32,
+    manip: u32,
+    dynmanip: u32,
+}
+
+// The integer constants of a job and tile. Twin of `GpuParams` in src/engine/gpu.rs (keep in sync).
+struct Params {
+    // Number of links.
+    n: u32,
+    // Number of slice axes (1…3).
+    n_axes: u32,
+    // Number of output slots.
+    n_quantities: u32,
+    // Configurations in this tile.
+    tile_len: u32,
+    // Workgroups along x: the dispatch is folded into 2-D.
+    groups_x: u32,
+    // 0x7fc00000, a quiet NaN's bits: read at run time, so no compiler can fold it away.
+    nan_bits: u32,
+    pad0: u32,
+    pad1: u32,
+    needs: Needs,
+    // Samples along each axis.
+    dims: vec4<u32>,
+    // Where each axis' block starts in `trig`.
+    offset: vec4<u32>,
+    // Grid index along each axis of the tile's first configuration.
+    start: vec4<u32>,
+    // Generic rank rⱼ of Λⱼ at [(j − 1) / 4][(j − 1) % 4].
+    rank: array<vec4<u32>, 2>,
+    // Output slot q: (kind, link, 0, 0), in the order of the job's quantities.
+    slot: array<vec4<u32>, MAX_QUANTITIES>,
+}
+
+// The real constants of a job, in the kernel's precision (a storage buffer, so that one layout
+// serves f32 and f64). Twin of `GpuReals` in src/engine/gpu.rs (keep in sync).
+struct Reals {
+    // lᵢ.
+    length: array<real, MAX_LINKS>,
+    // mᵢ.
+    mass: array<real, MAX_LINKS>,
+    // Distance of the centre of mass from the joint.
+    com: array<real, MAX_LINKS>,
+    // Iᵢ about the centre of mass.
+    inertia: array<real, MAX_LINKS>,
+    // DRMSI weights aⱼ.
+    weight: array<real, MAX_LINKS>,
+    // DRMSI singular-value scale s.
+    scale: real,
+    // 64 ε of the precision: `singular_tol` in cpu.rs.
+    tol: real,
+    // Unit direction (y, z) of `reach_j(u)`.
+    reach_dir: array<real, 2>,
+}
+
+@group(0) @binding(0) var<uniform> p: Params;
+@group(0) @binding(1) var<storage, read> reals: Reals;
+// Per-axis (cos, sin) tables: `TrigTables` in mod.rs.
+@group(0) @binding(2) var<storage, read> trig: array<vec2<real>>;
+// Planar results: quantity q of configuration c at [q * tile_len + c].
+@group(0) @binding(3) var<storage, read_write> values: array<real>;
+
+// A vector of up to MAX_LINKS entries (one n-vector).
+alias Vector = array<real, MAX_LINKS>;
+// Joint origins o₁ … oₙ₊₁ along one coordinate.
+alias Points = array<real, 9>;
+// Two n-vectors: the rows of a 2×n Jacobian, or the columns of an n×2 matrix.
+alias Pair = array<Vector, 2>;
+// n×n.
+alias Matrix = array<Vector, MAX_LINKS>;
+
+// Every index of one configuration (unrequested entries stay 0).
+struct Results {
+    drmm: Vector,
+    rmm: Vector,
+    reach: Vector,
+    manip: Vector,
+    dynmanip: Vector,
+    drmsi: real,
+}
+
+// Orthonormal basis (u1, u2) of span(a, b), ‖b̂‖ and ‖b‖ (`gram_schmidt`'s tuple in cpu.rs).
+struct Basis {
+    u1: Vector,
+    u2: Vector,
+    resid: real,
+    norm: real,
+}
+
+fn nan() -> real {
+    return real(bitcast<f32>(p.nan_bits));
+}
+
+// NaN where a ≤ b, x elsewhere (`Pack::nan_where_le`).
+fn nan_where_le(x: real, a: real, b: real) -> real {
+    if a <= b {
+        return nan();
+    }
+    return x;
+}
+
+fn dot(a: Vector, b: Vector, n: u32) -> real {
+    var s = a[0] * b[0];
+    for (var i = 1u; i < n; i++) {
+        s = s + a[i] * b[i];
+    }
+    return s;
+}
+
+// a − k b.
+fn axpy(a: Vector, k: real, b: Vector, n: u32) -> Vector {
+    var out = a;
+    for (var i = 0u; i < n; i++) {
+        out[i] = a[i] - k * b[i];
+    }
+    return out;
+}
+
+// The product of the first `rank` singular values of the 2×n matrix whose rows are a and b:
+// SPEC §5's closed form. Rank 2: σ₁σ₂ = ‖a‖·‖b − proj_a b‖; rank 1: σ₁ = √λ_max(S).
+fn sigma_product(a: Vector, b: Vector, n: u32, rank: u32) -> real {
+    switch rank {
+        case 0u: {
+            return 0.0;
+        }
+        case 1u: {
+            let s00 = dot(a, a, n);
+            let s01 = dot(a, b, n);
+            let s11 = dot(b, b, n);
+            let half: real = 0.5;
+            let mean = half * (s00 + s11);
+            let diff = half * (s00 - s11);
+            return sqrt(mean + sqrt(diff * diff + s01 * s01));
+        }
+        default: {
+            let n0 = dot(a, a, n);
+            let r = axpy(b, dot(a, b, n) / n0, a, n);
+            return sqrt(n0 * dot(r, r, n));
+        }
+    }
+}
+
+// The rows (y, z) of the 2×n Jacobian Jⱼ of link j's tip: column i < j is
+// (−(p − oᵢ)_z, (p − oᵢ)_y), columns i ≥ j are zero.
+fn tip_jacobian(oy: Points, oz: Points, j: u32) -> Pair {
+    var jac: Pair;
+    for (var i = 0u; i < j; i++) {
+        jac[0][i] = -(oz[j] - oz[i]);
+        jac[1][i] = oy[j] - oy[i];
+    }
+    return jac;
+}
+
+// Solves M x = v with the Cholesky factor L (lower) and its inverse diagonal.
+fn solve(l: ptr<function, Matrix>, inv_diag: Vector, v: Vector, n: u32) -> Vector {
+    var y = v;
+    for (var i = 0u; i < n; i++) {
+        var s = v[i];
+        for (var q = 0u; q < i; q++) {
+            s = s - (*l)[i][q] * y[q];
+        }
+        y[i] = s * inv_diag[i];
+    }
+    for (var i = i32(n) - 1; i >= 0; i--) {
+        var s = y[i];
+        for (var q = u32(i) + 1u; q < n; q++) {
+            s = s - (*l)[q][i] * y[q];
+        }
+        y[i] = s * inv_diag[i];
+    }
+    return y;
+}
+
+// Orthonormal basis (u₁, u₂) of span(a, b) by Gram–Schmidt, with ‖b̂‖ and ‖b‖: where ‖b̂‖ is
+// tiny against ‖b‖, b is (numerically) parallel to a and the basis is undefined.
+fn gram_schmidt(a: Vector, b: Vector, n: u32) -> Basis {
+    let one: real = 1.0;
+    let inv_a = one / sqrt(dot(a, a, n));
+    var u1 = a;
+    for (var i = 0u; i < n; i++) {
+        u1[i] = a[i] * inv_a;
+    }
+    let b_hat = axpy(b, dot(u1, b, n), u1, n);
+    let norm_b_hat = sqrt(dot(b_hat, b_hat, n));
+    let inv_b = one / norm_b_hat;
+    var u2 = b_hat;
+    for (var i = 0u; i < n; i++) {
+        u2[i] = b_hat[i] * inv_b;
+    }
+    return Basis(u1, u2, norm_b_hat, sqrt(dot(b, b, n)));
+}
+
+// x − U Uᵀ x: removes span(u₁, u₂) from x.
+fn project_out(x: Vector, u1: Vector, u2: Vector, n: u32) -> Vector {
+    let x1 = axpy(x, dot(u1, x, n), u1, n);
+    return axpy(x1, dot(u2, x1, n), u2, n);
+}
+
+// Every requested index of one configuration, from the cos and sin of the absolute link angles
+// θᵢ. The twin of `eval_pack` in src/engine/cpu.rs.
+fn evaluate(cos: Vector, sin: Vector) -> Results {
+    let n = p.n;
+    let tol = reals.tol;
+
+    // 1. Joint origins oᵢ and centres of mass cᵢ (SPEC §1), eᵢ = (−sin θᵢ, cos θᵢ).
+    var oy: Points;
+    var oz: Points;
+    var cy: Vector;
+    var cz: Vector;
+    for (var i = 0u; i < n; i++) {
+        let ey = -sin[i];
+        let ez = cos[i];
+        cy[i] = oy[i] + reals.com[i] * ey;
+        cz[i] = oz[i] + reals.com[i] * ez;
+        oy[i + 1u] = oy[i] + reals.length[i] * ey;
+        oz[i + 1u] = oz[i] + reals.length[i] * ez;
+    }
+
+    // 2. Inertia matrix M_kl = Σ_{i ≥ max(k,l)} mᵢ (cᵢ − o_k)·(cᵢ − o_l) + Iᵢ (upper triangle).
+    var m: Matrix;
+    for (var i = 0u; i < n; i++) {
+        let mass = reals.mass[i];
+        let inertia = reals.inertia[i];
+        var dy: Vector;
+        var dz: Vector;
+        for (var k = 0u; k <= i; k++) {
+            dy[k] = cy[i] - oy[k];
+            dz[k] = cz[i] - oz[k];
+        }
+        for (var k = 0u; k <= i; k++) {
+            let my = mass * dy[k];
+            let mz = mass * dz[k];
+            for (var l = k; l <= i; l++) {
+                m[k][l] = m[k][l] + my * dy[l] + mz * dz[l] + inertia;
+            }
+        }
+    }
+
+    // 3. Cholesky factor M = L Lᵀ (never invert M).
+    let one: real = 1.0;
+    var l: Matrix;
+    var inv_diag: Vector;
+    for (var j = 0u; j < n; j++) {
+        var d = m[j][j];
+        for (var q = 0u; q < j; q++) {
+            d = d - l[j][q] * l[j][q];
+        }
+        let ljj = sqrt(d);
+        l[j][j] = ljj;
+        inv_diag[j] = one / ljj;
+        for (var i = j + 1u; i < n; i++) {
+            var s = m[j][i];
+            for (var q = 0u; q < j; q++) {
+                s = s - l[i][q] * l[j][q];
+            }
+            l[i][j] = s * inv_diag[j];
+        }
+    }
+
+    // 4. The hand: Xₙ = M⁻¹Jₙᵀ and an orthonormal basis U of its span (the row space of Jₙ M⁻¹).
+    let j_hand = tip_jacobian(oy, oz, n);
+    let reconfig = p.needs.y_dyn != 0u;
+    var x_hand: Pair;
+    if reconfig || ((p.needs.dynmanip >> (n - 1u)) & 1u) == 1u {
+        x_hand = Pair(solve(&l, inv_diag, j_hand[0], n), solve(&l, inv_diag, j_hand[1], n));
+    }
+    let none = Basis(Vector(), Vector(), one, 0.0);
+    var hand = none;
+    if reconfig {
+        hand = gram_schmidt(x_hand[0], x_hand[1], n);
+    }
+    let u1 = hand.u1;
+    let u2 = hand.u2;
+    let resid = hand.resid;
+    let norm = hand.norm;
+    var kin = none;
+    if p.needs.y_kin != 0u {
+        kin = gram_schmidt(j_hand[0], j_hand[1], n);
+    }
+    let k1 = kin.u1;
+    let k2 = kin.u2;
+    let k_resid = kin.resid;
+    let k_norm = kin.norm;
+
+    var out: Results;
+    let s = reals.scale;
+    for (var j = 1u; j <= n; j++) {
+        let bit = 1u << (j - 1u);
+        let j_link = tip_jacobian(oy, oz, j);
+        let full_rank = min(2u, j);
+        if (p.needs.manip & bit) != 0u {
+            out.manip[j - 1u] = sigma_product(j_link[0], j_link[1], n, full_rank);
+        }
+        let dyn_needed = (p.needs.dynmanip & bit) != 0u || (j < n && (p.needs.y_dyn & bit) != 0u);
+        if !dyn_needed && !(j < n && (p.needs.y_kin & bit) != 0u) {
+            continue;
+        }
+        // 5. Xⱼ = M⁻¹Jⱼᵀ; Yⱼ = Xⱼ − U Uᵀ Xⱼ; Λⱼ Λⱼᵀ = Yⱼᵀ Yⱼ = Sⱼ (paper Eq. 15, SPEC §5).
+        var x_link: Pair;
+        if j == n {
+            x_link = x_hand;
+        } else if dyn_needed {
+            x_link = Pair(solve(&l, inv_diag, j_link[0], n), solve(&l, inv_diag, j_link[1], n));
+        }
+        if (p.needs.dynmanip & bit) != 0u {
+            out.dynmanip[j - 1u] = sigma_product(x_link[0], x_link[1], n, full_rank);
+        }
+        if j == n {
+            continue;
+        }
+        let rank = p.rank[(j - 1u) / 4u][(j - 1u) % 4u];
+        if (p.needs.y_dyn & bit) != 0u {
+            let y_link = Pair(project_out(x_link[0], u1, u2, n), project_out(x_link[1], u1, u2, n));
+            // DRMM (paper Eq. 23): σ₁⋯σ_r of Λⱼ.
+            let w = sigma_product(y_link[0], y_link[1], n, rank);
+            out.drmm[j - 1u] = nan_where_le(w, resid, tol * norm);
+            // s_link = Sⱼ, for reach_j(u) = √(uᵀ Sⱼ u).
+            let s_link = array<real, 3>(
+                dot(y_link[0], y_link[0], n),
+                dot(y_link[0], y_link[1], n),
+                dot(y_link[1], y_link[1], n),
+            );
+            let uy = reals.reach_dir[0];
+            let uz = reals.reach_dir[1];
+            let two: real = 2.0;
+            // Without a null space (n = 2) Λⱼ = 0 exactly; the projection leaves only rounding.
+            var reach: real = 0.0;
+            if rank != 0u {
+                reach = sqrt(uy * uy * s_link[0] + two * uy * uz * s_link[1] + uz * uz * s_link[2]);
+            }
+            out.reach[j - 1u] = nan_where_le(reach, resid, tol * norm);
+            // DRMSI (paper Eq. 24): Vⱼ = π s² σ₁σ₂ (r = 2) or 2 s σ₁ (r = 1).
+            var volume: real = 0.0;
+            if rank == 2u {
+                volume = PI * s * s * w;
+            } else if rank == 1u {
+                volume = two * s * w;
+            }
+            out.drmsi = out.drmsi + reals.weight[j - 1u] * volume;
+        }
+        if (p.needs.y_kin & bit) != 0u {
+            // The kinematic twin (M = I): Yᵏⱼ = Jⱼᵀ − K Kᵀ Jⱼᵀ.
+            let y_kin = Pair(project_out(j_link[0], k1, k2, n), project_out(j_link[1], k1, k2, n));
+            out.rmm[j - 1u] = nan_where_le(sigma_product(y_kin[0], y_kin[1], n, rank), k_resid, tol * k_norm);
+        }
+    }
+    out.drmsi = nan_where_le(out.drmsi, resid, tol * norm);
+    return out;
+}
+
+// The value of one output slot (`Results::get` in cpu.rs).
+fn get(res: Results, kind: u32, link: u32) -> real {
+    switch kind {
+        case KIND_DRMM: {
+            return res.drmm[link - 1u];
+        }
+        case KIND_RMM: {
+            return res.rmm[link - 1u];
+        }
+        case KIND_REACH: {
+            return res.reach[link - 1u];
+        }
+        case KIND_MANIP: {
+            return res.manip[link - 1u];
+        }
+        case KIND_DYNMANIP: {
+            return res.dynmanip[link - 1u];
+        }
+        default: {
+            return res.drmsi;
+        }
+    }
+}
+
+// One invocation per configuration: c = its index in the tile (`compute_tile` in cpu.rs).
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let c = gid.y * (p.groups_x * WORKGROUP_SIZE) + gid.x;
+    if c >= p.tile_len {
+        return;
+    }
+    let n = p.n;
+    // The grid index of each axis of flat index (tile start + c), unravelled in C order: the
+    // tile's start (unravelled on the CPU, in 64 bits) plus c, added digit by digit with carry,
+    // so maps of more than 2³² configurations need no 64-bit integers here.
+    var idx: array<u32, MAX_AXES>;
+    var rest = c;
+    var carry = 0u;
+    for (var a = i32(p.n_axes) - 1; a >= 0; a--) {
+        let d = p.dims[a];
+        let k = p.start[a] + rest % d + carry;
+        idx[a] = k % d;
+        carry = k / d;
+        rest = rest / d;
+    }
+    // (cos θᵢ, sin θᵢ): the complex product over the axes of table[offset[a] + k_a·n + i].
+    var cos: Vector;
+    var sin: Vector;
+    for (var i = 0u; i < n; i++) {
+        let t0 = trig[p.offset[0] + idx[0] * n + i];
+        var co = t0.x;
+        var si = t0.y;
+        for (var a = 1u; a < p.n_axes; a++) {
+            let t = trig[p.offset[a] + idx[a] * n + i];
+            let co_next = co * t.x - si * t.y;
+            si = si * t.x + co * t.y;
+            co = co_next;
+        }
+        cos[i] = co;
+        sin[i] = si;
+    }
+    let res = evaluate(cos, sin);
+    for (var q = 0u; q < p.n_quantities; q++) {
+        values[q * p.tile_len + c] = get(res, p.slot[q].x, p.slot[q].y);
+    }
+}

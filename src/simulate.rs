@@ -1,0 +1,393 @@
+//! Integrating the arm's dynamics (paper Eq. 1) under a torque policy: the `simulate` command of
+//! SPEC §7 and the paper's §3.2 experiment, with the classic RK4 step of [`dynamics::rk4_step`].
+//!
+//! The policy is a state feedback: its torque is evaluated at every RK4 stage, from the stage's
+//! (q, q̇), and turned into q̈ by [`dynamics::forward_dynamics`].
+
+use crate::dynamics::{self, State};
+use crate::error::{Error, Result};
+use crate::indices;
+use crate::kinematics::Pose;
+use crate::robot::Robot;
+use nalgebra::{DVector, Vector2};
+
+/// The most integration steps one simulation may take (duration / dt).
+pub const MAX_STEPS: usize = 10_000_000;
+
+/// The joint torque applied at each instant.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Policy {
+    /// τ = 0: the arm falls under gravity, slowed by its joint friction.
+    Free,
+    /// τ = g(q): gravity compensation only. Friction is not compensated, so an arm started at
+    /// rest stays at rest, and one started moving coasts as in zero gravity and slows down.
+    Hold,
+    /// The paper's §3.2 experiment: τ = h + g + Dq̇ + τ̃ with
+    /// τ̃ = (Jₙ M⁻¹)⁺ (r̈_nd − J̇ₙ q̇) + [I − (Jₙ M⁻¹)⁺ Jₙ M⁻¹] l  (paper Eq. 10),
+    /// so the hand accelerates at `hand_acc` while l, the unit null-space torque that pushes the
+    /// tip of `link` hardest along `dir` ([`indices::hardest_push`]), reconfigures the arm.
+    DrmPush {
+        /// The link j (1 ≤ j ≤ n − 1) whose tip is pushed.
+        link: usize,
+        /// The direction (y, z) of the push; only its direction matters.
+        dir: Vector2<f64>,
+        /// The commanded hand acceleration r̈_nd (y, z), m/s²; the paper holds it at 0.
+        hand_acc: Vector2<f64>,
+    },
+}
+
+impl Policy {
+    /// Checks the policy's parameters against the robot.
+    pub fn validate(&self, robot: &Robot) -> Result<()> {
+        if let Policy::DrmPush {
+            link,
+            dir,
+            hand_acc,
+        } = self
+        {
+            let n = robot.n();
+            if !(1..n).contains(link) {
+                return Err(Error::Argument(format!(
+                    "link {link} is out of range: drm-push pushes the tip of an intermediate \
+                     link, 1…{} for this {n}-link arm",
+                    n - 1
+                )));
+            }
+            if !dir.iter().all(|x| x.is_finite()) || dir.norm() == 0.0 {
+                return Err(Error::Argument(format!(
+                    "dir ({}, {}) must be a finite, non-zero direction (y, z)",
+                    dir.x, dir.y
+                )));
+            }
+            if !hand_acc.iter().all(|x| x.is_finite()) {
+                return Err(Error::Argument(
+                    "hand acceleration must be finite (m/s²)".into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The joint torque τ at (q, q̇) (rad, rad/s).
+    pub fn torque(&self, robot: &Robot, q: &[f64], qd: &[f64]) -> DVector<f64> {
+        let n = robot.n();
+        match self {
+            Policy::Free => DVector::zeros(n),
+            Policy::Hold => dynamics::gravity(robot, &Pose::new(robot, q)),
+            Policy::DrmPush {
+                link,
+                dir,
+                hand_acc,
+            } => {
+                let pose = Pose::new(robot, q);
+                let l = indices::hardest_push(robot, q, *link, *dir);
+                let tau_tilde = indices::null_space_torque(robot, q, qd, *hand_acc, &l);
+                tau_tilde
+                    + dynamics::coriolis(robot, &pose, qd)
+                    + dynamics::gravity(robot, &pose)
+                    + dynamics::friction(robot, qd)
+            }
+        }
+    }
+
+    /// q̈ at (q, q̇) under this policy; NaN where it is undefined (a non-finite state, or an
+    /// inertia matrix that is not positive definite), so that the caller stops instead of panicking.
+    pub fn acceleration(&self, robot: &Robot, q: &[f64], qd: &[f64]) -> DVector<f64> {
+        let undefined = || DVector::from_element(robot.n(), f64::NAN);
+        if !q.iter().chain(qd).all(|x| x.is_finite()) {
+            return undefined();
+        }
+        let pose = Pose::new(robot, q);
+        if dynamics::mass_matrix(robot, &pose).cholesky().is_none() {
+            return undefined();
+        }
+        let tau = self.torque(robot, q, qd);
+        if !tau.iter().all(|x| x.is_finite()) {
+            return undefined();
+        }
+        dynamics::forward_dynamics(robot, q, qd, tau.as_slice())
+    }
+}
+
+/// The state at one instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// Joint angles (rad) and rates (rad/s).
+    pub state: State,
+}
+
+/// Every sample of a simulation, from t = 0 to its duration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// The samples, in time order; the first is the initial state.
+    pub samples: Vec<Sample>,
+}
+
+/// A simulation in progress: an iterator over its samples, the initial state first, so that long
+/// runs can be written as they go. It yields an error, then stops, if the state stops being finite.
+pub struct Simulation<'a> {
+    robot: &'a Robot,
+    policy: Policy,
+    state: State,
+    dt: f64,
+    duration: f64,
+    steps: usize,
+    /// Samples yielded so far.
+    done: usize,
+    failed: bool,
+}
+
+/// Number of steps of `dt` that cover `duration`: the ratio rounded when it is an integer up to
+/// rounding, else rounded up (the last step is then shorter, so the run ends at `duration`).
+fn step_count(duration: f64, dt: f64) -> Result<usize> {
+    let ratio = duration / dt;
+    if !(ratio <= MAX_STEPS as f64 + 0.5) {
+        return Err(Error::Argument(format!(
+            "duration {duration} s at dt {dt} s is {ratio:.3e} steps; at most {MAX_STEPS} \
+             (raise dt or shorten the duration)"
+        )));
+    }
+    let nearest = ratio.round();
+    let steps = if (ratio - nearest).abs() <= 1e-9 * nearest.max(1.0) {
+        nearest
+    } else {
+        ratio.ceil()
+    };
+    Ok(steps as usize)
+}
+
+impl<'a> Simulation<'a> {
+    /// Validates the inputs and sets up the run: `q0` (rad) and `qd0` (rad/s) have one entry per
+    /// joint, `dt` > 0 (s), `duration` ≥ 0 (s), at most [`MAX_STEPS`] steps.
+    pub fn new(
+        robot: &'a Robot,
+        q0: &[f64],
+        qd0: &[f64],
+        policy: Policy,
+        duration: f64,
+        dt: f64,
+    ) -> Result<Simulation<'a>> {
+        let n = robot.n();
+        for (name, v) in [("q0", q0), ("qd0", qd0)] {
+            if v.len() != n {
+                return Err(Error::Argument(format!(
+                    "{name} has {} values; the robot '{}' has {n} joints",
+                    v.len(),
+                    robot.name
+                )));
+            }
+            if !v.iter().all(|x| x.is_finite()) {
+                return Err(Error::Argument(format!("{name} must be finite")));
+            }
+        }
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(Error::Argument(format!(
+                "dt must be a finite time > 0 s, got {dt}"
+            )));
+        }
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(Error::Argument(format!(
+                "duration must be a finite time ≥ 0 s, got {duration}"
+            )));
+        }
+        let steps = step_count(duration, dt)?;
+        policy.validate(robot)?;
+        Ok(Simulation {
+            robot,
+            policy,
+            state: State {
+                q: q0.to_vec(),
+                qd: qd0.to_vec(),
+            },
+            dt,
+            duration,
+            steps,
+            done: 0,
+            failed: false,
+        })
+    }
+
+    /// Number of integration steps; the simulation yields one more sample than this.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Time of sample k: k·dt, and exactly the duration for the last.
+    fn time(&self, k: usize) -> f64 {
+        if k == self.steps {
+            self.duration
+        } else {
+            k as f64 * self.dt
+        }
+    }
+}
+
+impl Iterator for Simulation<'_> {
+    type Item = Result<Sample>;
+
+    fn next(&mut self) -> Option<Result<Sample>> {
+        if self.failed || self.done > self.steps {
+            return None;
+        }
+        if self.done > 0 {
+            let (t0, t1) = (self.time(self.done - 1), self.time(self.done));
+            let h = if self.done == self.steps {
+                t1 - t0
+            } else {
+                self.dt
+            };
+            let (robot, policy) = (self.robot, &self.policy);
+            self.state =
+                dynamics::rk4_step(&self.state, h, |q, qd| policy.acceleration(robot, q, qd));
+            let finite = self
+                .state
+                .q
+                .iter()
+                .chain(&self.state.qd)
+                .all(|x| x.is_finite());
+            if !finite {
+                self.failed = true;
+                return Some(Err(Error::Argument(format!(
+                    "the simulation diverged between t = {t0} s and {t1} s (the state is no \
+                     longer finite); try a smaller dt"
+                ))));
+            }
+        }
+        let sample = Sample {
+            t: self.time(self.done),
+            state: self.state.clone(),
+        };
+        self.done += 1;
+        Some(Ok(sample))
+    }
+}
+
+/// Simulates the arm from (`q0`, `qd0`) (rad, rad/s) under `policy` for `duration` s with RK4
+/// steps of `dt` s, and returns every sample; see [`Simulation::new`] for what is checked.
+pub fn simulate(
+    robot: &Robot,
+    q0: &[f64],
+    qd0: &[f64],
+    policy: Policy,
+    duration: f64,
+    dt: f64,
+) -> Result<Trajectory> {
+    let samples = Simulation::new(robot, q0, qd0, policy, duration, dt)?.collect::<Result<_>>()?;
+    Ok(Trajectory { samples })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper_q0() -> Vec<f64> {
+        let (q2, q4) = (90f64, 130f64);
+        [-q2 / 2.0, q2, -(q2 + q4) / 2.0, q4]
+            .map(f64::to_radians)
+            .to_vec()
+    }
+
+    #[test]
+    fn steps_cover_the_duration() {
+        assert_eq!(step_count(0.2, 1e-3).unwrap(), 200);
+        assert_eq!(step_count(0.3, 0.1).unwrap(), 3);
+        assert_eq!(step_count(0.25, 0.1).unwrap(), 3);
+        assert_eq!(step_count(0.0, 0.1).unwrap(), 0);
+        assert!(step_count(1e3, 1e-5).is_err());
+        let robot = Robot::preset("paper").unwrap();
+        let t = simulate(&robot, &paper_q0(), &[0.0; 4], Policy::Free, 0.25, 0.1).unwrap();
+        let times: Vec<f64> = t.samples.iter().map(|s| s.t).collect();
+        assert_eq!(times, [0.0, 0.1, 0.2, 0.25]);
+        let t = simulate(&robot, &paper_q0(), &[0.0; 4], Policy::Free, 0.0, 0.1).unwrap();
+        assert_eq!(t.samples.len(), 1);
+    }
+
+    #[test]
+    fn hold_stays_and_free_falls() {
+        let robot = Robot::preset("paper").unwrap();
+        let q0 = paper_q0();
+        let hold = simulate(&robot, &q0, &[0.0; 4], Policy::Hold, 0.1, 1e-3).unwrap();
+        let last = &hold.samples.last().unwrap().state;
+        for i in 0..4 {
+            assert!((last.q[i] - q0[i]).abs() < 1e-12 && last.qd[i].abs() < 1e-10);
+        }
+        let free = simulate(&robot, &q0, &[0.0; 4], Policy::Free, 0.1, 1e-3).unwrap();
+        let last = &free.samples.last().unwrap().state;
+        assert!((0..4).any(|i| (last.q[i] - q0[i]).abs() > 1e-3));
+    }
+
+    #[test]
+    fn drm_push_keeps_the_hand_and_raises_link_2() {
+        let robot = Robot::preset("paper").unwrap();
+        let q0 = paper_q0();
+        let policy = Policy::DrmPush {
+            link: 2,
+            dir: Vector2::new(0.0, 1.0),
+            hand_acc: Vector2::zeros(),
+        };
+        let traj = simulate(&robot, &q0, &[0.0; 4], policy, 0.1, 1e-3).unwrap();
+        let start = Pose::new(&robot, &q0);
+        let end = Pose::new(&robot, &traj.samples.last().unwrap().state.q);
+        assert!((end.tip(4) - start.tip(4)).norm() < 1e-8);
+        assert!(end.tip(2).y - start.tip(2).y > 1e-4);
+    }
+
+    #[test]
+    fn invalid_inputs_are_refused() {
+        let robot = Robot::preset("paper").unwrap();
+        let q0 = paper_q0();
+        let z = Vector2::new(0.0, 1.0);
+        let push = |link, dir| Policy::DrmPush {
+            link,
+            dir,
+            hand_acc: Vector2::zeros(),
+        };
+        let cases: [(&[f64], &[f64], Policy, f64, f64, &str); 8] = [
+            (
+                &q0[..3],
+                &[0.0; 4],
+                Policy::Free,
+                1.0,
+                1e-3,
+                "q0 has 3 values",
+            ),
+            (&q0, &[0.0; 5], Policy::Free, 1.0, 1e-3, "qd0 has 5 values"),
+            (&q0, &[0.0; 4], Policy::Free, 1.0, 0.0, "dt must be"),
+            (&q0, &[0.0; 4], Policy::Free, -1.0, 1e-3, "duration must be"),
+            (&q0, &[0.0; 4], Policy::Free, 1e9, 1e-3, "at most 10000000"),
+            (
+                &q0,
+                &[0.0; 4],
+                push(0, z),
+                1.0,
+                1e-3,
+                "link 0 is out of range",
+            ),
+            (
+                &q0,
+                &[0.0; 4],
+                push(4, z),
+                1.0,
+                1e-3,
+                "link 4 is out of range",
+            ),
+            (&q0, &[0.0; 4], push(2, Vector2::zeros()), 1.0, 1e-3, "dir"),
+        ];
+        for (q, qd, policy, duration, dt, expected) in cases {
+            let e = Simulation::new(&robot, q, qd, policy, duration, dt)
+                .err()
+                .unwrap()
+                .to_string();
+            assert!(e.contains(expected), "{e}");
+        }
+    }
+
+    #[test]
+    fn divergence_is_an_error_not_a_panic() {
+        let robot = Robot::preset("paper").unwrap();
+        let e = simulate(&robot, &paper_q0(), &[1e200; 4], Policy::Free, 0.1, 1e-2).unwrap_err();
+        assert!(e.to_string().contains("diverged"), "{e}");
+    }
+}
