@@ -79,22 +79,25 @@ impl<T: Scalar> Params<T> {
     }
 }
 
-/// A vector of up to [`MAX_LINKS`] packs (one n-vector per configuration).
-type Vector<T> = [Pack<T>; MAX_LINKS];
+/// An n-vector per configuration (n = N links, a constant so that loops unroll).
+type Vector<T, const N: usize> = [Pack<T>; N];
+
+/// Up to [`MAX_LINKS`] packs: one value per link.
+type PerLink<T> = [Pack<T>; MAX_LINKS];
 
 /// Every index at one pack of configurations (unrequested entries stay 0).
 #[derive(Debug, Clone, Copy)]
 pub struct Results<T> {
     /// `drmm_j` at `[j − 1]`.
-    pub drmm: Vector<T>,
+    pub drmm: PerLink<T>,
     /// `rmm_j`.
-    pub rmm: Vector<T>,
+    pub rmm: PerLink<T>,
     /// `reach_j(u)`.
-    pub reach: Vector<T>,
+    pub reach: PerLink<T>,
     /// `manip_j`.
-    pub manip: Vector<T>,
+    pub manip: PerLink<T>,
     /// `dynmanip_j`.
-    pub dynmanip: Vector<T>,
+    pub dynmanip: PerLink<T>,
     /// `drmsi`.
     pub drmsi: Pack<T>,
 }
@@ -114,7 +117,7 @@ impl<T: Scalar> Results<T> {
 }
 
 #[inline(always)]
-fn dot<T: Scalar>(a: &Vector<T>, b: &Vector<T>, n: usize) -> Pack<T> {
+fn dot<T: Scalar, const N: usize>(a: &Vector<T, N>, b: &Vector<T, N>, n: usize) -> Pack<T> {
     let mut s = a[0] * b[0];
     for i in 1..n {
         s = s + a[i] * b[i];
@@ -124,7 +127,12 @@ fn dot<T: Scalar>(a: &Vector<T>, b: &Vector<T>, n: usize) -> Pack<T> {
 
 /// a − k b.
 #[inline(always)]
-fn axpy<T: Scalar>(a: &Vector<T>, k: Pack<T>, b: &Vector<T>, n: usize) -> Vector<T> {
+fn axpy<T: Scalar, const N: usize>(
+    a: &Vector<T, N>,
+    k: Pack<T>,
+    b: &Vector<T, N>,
+    n: usize,
+) -> Vector<T, N> {
     let mut out = *a;
     for i in 0..n {
         out[i] = a[i] - k * b[i];
@@ -136,7 +144,12 @@ fn axpy<T: Scalar>(a: &Vector<T>, k: Pack<T>, b: &Vector<T>, n: usize) -> Vector
 /// (equivalently of the n×2 matrix with columns a, b): SPEC §5's closed form.
 /// Rank 2: σ₁σ₂ = ‖a‖·‖b − proj_a b‖; rank 1: σ₁ = √λ_max(S), S = [a·a a·b; a·b b·b].
 #[inline(always)]
-fn sigma_product<T: Scalar>(a: &Vector<T>, b: &Vector<T>, n: usize, rank: u32) -> Pack<T> {
+fn sigma_product<T: Scalar, const N: usize>(
+    a: &Vector<T, N>,
+    b: &Vector<T, N>,
+    n: usize,
+    rank: u32,
+) -> Pack<T> {
     match rank {
         0 => Pack::splat(T::default()),
         1 => {
@@ -157,13 +170,13 @@ fn sigma_product<T: Scalar>(a: &Vector<T>, b: &Vector<T>, n: usize, rank: u32) -
 /// The rows (y, z) of the 2×n Jacobian Jⱼ of link j's tip: column i < j is
 /// (−(p − oᵢ)_z, (p − oᵢ)_y), columns i ≥ j are zero.
 #[inline(always)]
-fn tip_jacobian<T: Scalar>(
+fn tip_jacobian<T: Scalar, const N: usize>(
     oy: &[Pack<T>; MAX_LINKS + 1],
     oz: &[Pack<T>; MAX_LINKS + 1],
     j: usize,
-) -> [Vector<T>; 2] {
+) -> [Vector<T, N>; 2] {
     let zero = Pack::splat(T::default());
-    let mut jac = [[zero; MAX_LINKS]; 2];
+    let mut jac = [[zero; N]; 2];
     for i in 0..j {
         jac[0][i] = -(oz[j] - oz[i]);
         jac[1][i] = oy[j] - oy[i];
@@ -173,12 +186,12 @@ fn tip_jacobian<T: Scalar>(
 
 /// Solves M x = v with the Cholesky factor L (lower) and its inverse diagonal.
 #[inline(always)]
-fn solve<T: Scalar>(
-    l: &[Vector<T>; MAX_LINKS],
-    inv_diag: &Vector<T>,
-    v: &Vector<T>,
+fn solve<T: Scalar, const N: usize>(
+    l: &[Vector<T, N>; N],
+    inv_diag: &Vector<T, N>,
+    v: &Vector<T, N>,
     n: usize,
-) -> Vector<T> {
+) -> Vector<T, N> {
     let mut y = *v;
     for i in 0..n {
         let mut s = v[i];
@@ -200,11 +213,11 @@ fn solve<T: Scalar>(
 /// Orthonormal basis (u₁, u₂) of span(a, b) by Gram–Schmidt, and the lanes where b is
 /// (numerically) parallel to a, where the basis is undefined: (u1, u2, ‖b̂‖, ‖b‖).
 #[inline(always)]
-fn gram_schmidt<T: Scalar>(
-    a: &Vector<T>,
-    b: &Vector<T>,
+fn gram_schmidt<T: Scalar, const N: usize>(
+    a: &Vector<T, N>,
+    b: &Vector<T, N>,
     n: usize,
-) -> (Vector<T>, Vector<T>, Pack<T>, Pack<T>) {
+) -> (Vector<T, N>, Vector<T, N>, Pack<T>, Pack<T>) {
     let one = Pack::splat(T::of(1.0));
     let inv_a = one / dot(a, a, n).sqrt();
     let mut u1 = *a;
@@ -223,7 +236,12 @@ fn gram_schmidt<T: Scalar>(
 
 /// x − U Uᵀ x: removes span(u₁, u₂) from x.
 #[inline(always)]
-fn project_out<T: Scalar>(x: &Vector<T>, u1: &Vector<T>, u2: &Vector<T>, n: usize) -> Vector<T> {
+fn project_out<T: Scalar, const N: usize>(
+    x: &Vector<T, N>,
+    u1: &Vector<T, N>,
+    u2: &Vector<T, N>,
+    n: usize,
+) -> Vector<T, N> {
     let x1 = axpy(x, dot(u1, x, n), u1, n);
     axpy(&x1, dot(u2, &x1, n), u2, n)
 }
@@ -231,16 +249,22 @@ fn project_out<T: Scalar>(x: &Vector<T>, u1: &Vector<T>, u2: &Vector<T>, n: usiz
 /// Every requested index at one pack of configurations, from the cos and sin of the absolute
 /// link angles θᵢ. The twin of `evaluate` in `shaders/drm.wgsl`.
 #[inline(always)]
-pub fn eval_pack<T: Scalar>(p: &Params<T>, cos: &Vector<T>, sin: &Vector<T>) -> Results<T> {
-    let n = p.n;
+pub fn eval_pack<T: Scalar, const N: usize>(
+    p: &Params<T>,
+    cos: &Vector<T, N>,
+    sin: &Vector<T, N>,
+) -> Results<T> {
+    // The number of links as a constant, so that every loop unrolls (see `with_links`).
+    debug_assert_eq!(p.n, N);
+    let n = N;
     let zero = Pack::splat(T::default());
     let tol = Pack::splat(singular_tol::<T>());
 
     // 1. Joint origins oᵢ and centres of mass cᵢ (SPEC §1), eᵢ = (−sin θᵢ, cos θᵢ).
     let mut oy = [zero; MAX_LINKS + 1];
     let mut oz = [zero; MAX_LINKS + 1];
-    let mut cy = [zero; MAX_LINKS];
-    let mut cz = [zero; MAX_LINKS];
+    let mut cy = [zero; N];
+    let mut cz = [zero; N];
     for i in 0..n {
         let (ey, ez) = (-sin[i], cos[i]);
         cy[i] = oy[i] + Pack::splat(p.com[i]) * ey;
@@ -250,12 +274,12 @@ pub fn eval_pack<T: Scalar>(p: &Params<T>, cos: &Vector<T>, sin: &Vector<T>) -> 
     }
 
     // 2. Inertia matrix M_kl = Σ_{i ≥ max(k,l)} mᵢ (cᵢ − o_k)·(cᵢ − o_l) + Iᵢ (upper triangle).
-    let mut m = [[zero; MAX_LINKS]; MAX_LINKS];
+    let mut m = [[zero; N]; N];
     for i in 0..n {
         let mass = Pack::splat(p.mass[i]);
         let inertia = Pack::splat(p.inertia[i]);
-        let mut dy = [zero; MAX_LINKS];
-        let mut dz = [zero; MAX_LINKS];
+        let mut dy = [zero; N];
+        let mut dz = [zero; N];
         for k in 0..=i {
             dy[k] = cy[i] - oy[k];
             dz[k] = cz[i] - oz[k];
@@ -270,8 +294,8 @@ pub fn eval_pack<T: Scalar>(p: &Params<T>, cos: &Vector<T>, sin: &Vector<T>) -> 
 
     // 3. Cholesky factor M = L Lᵀ (never invert M).
     let one = Pack::splat(T::of(1.0));
-    let mut l = [[zero; MAX_LINKS]; MAX_LINKS];
-    let mut inv_diag = [zero; MAX_LINKS];
+    let mut l = [[zero; N]; N];
+    let mut inv_diag = [zero; N];
     for j in 0..n {
         let mut d = m[j][j];
         for q in 0..j {
@@ -290,7 +314,7 @@ pub fn eval_pack<T: Scalar>(p: &Params<T>, cos: &Vector<T>, sin: &Vector<T>) -> 
     }
 
     // 4. The hand: Xₙ = M⁻¹Jₙᵀ and an orthonormal basis U of its span (the row space of Jₙ M⁻¹).
-    let j_hand = tip_jacobian(&oy, &oz, n);
+    let j_hand = tip_jacobian::<T, N>(&oy, &oz, n);
     let reconfig = p.needs.y_dyn != 0;
     let x_hand = if reconfig || p.needs.dynmanip >> (n - 1) & 1 == 1 {
         [
@@ -298,9 +322,9 @@ pub fn eval_pack<T: Scalar>(p: &Params<T>, cos: &Vector<T>, sin: &Vector<T>) -> 
             solve(&l, &inv_diag, &j_hand[1], n),
         ]
     } else {
-        [[zero; MAX_LINKS]; 2]
+        [[zero; N]; 2]
     };
-    let none = ([zero; MAX_LINKS], [zero; MAX_LINKS], one, zero);
+    let none = ([zero; N], [zero; N], one, zero);
     let (u1, u2, resid, norm) = if reconfig {
         gram_schmidt(&x_hand[0], &x_hand[1], n)
     } else {
@@ -324,7 +348,7 @@ pub fn eval_pack<T: Scalar>(p: &Params<T>, cos: &Vector<T>, sin: &Vector<T>) -> 
     let s = Pack::splat(p.scale);
     for j in 1..=n {
         let bit = 1u32 << (j - 1);
-        let j_link = tip_jacobian(&oy, &oz, j);
+        let j_link = tip_jacobian::<T, N>(&oy, &oz, j);
         let full_rank = 2.min(j) as u32;
         if p.needs.manip & bit != 0 {
             out.manip[j - 1] = sigma_product(&j_link[0], &j_link[1], n, full_rank);
@@ -342,7 +366,7 @@ pub fn eval_pack<T: Scalar>(p: &Params<T>, cos: &Vector<T>, sin: &Vector<T>) -> 
                 solve(&l, &inv_diag, &j_link[1], n),
             ]
         } else {
-            [[zero; MAX_LINKS]; 2]
+            [[zero; N]; 2]
         };
         if p.needs.dynmanip & bit != 0 {
             out.dynmanip[j - 1] = sigma_product(&x_link[0], &x_link[1], n, full_rank);
@@ -402,8 +426,22 @@ struct Tables<T> {
     offset: [usize; 3],
 }
 
-/// Computes `len` configurations of `job` from flat index `start` into `out` (planar, quantity
-/// after quantity), in parallel.
+/// Calls `f::<N>()` with the number of links `n` as a constant (2…8).
+macro_rules! with_links {
+    ($n:expr, $f:ident :: <$t:ty>($($arg:expr),*)) => {
+        match $n {
+            2 => $f::<$t, 2>($($arg),*),
+            3 => $f::<$t, 3>($($arg),*),
+            4 => $f::<$t, 4>($($arg),*),
+            5 => $f::<$t, 5>($($arg),*),
+            6 => $f::<$t, 6>($($arg),*),
+            7 => $f::<$t, 7>($($arg),*),
+            _ => $f::<$t, 8>($($arg),*),
+        }
+    };
+}
+
+/// Computes the configurations of `tile` into `out` (planar, quantity after quantity), in parallel.
 fn compute_tile<T: Scalar>(
     job: &Job,
     params: &Params<T>,
@@ -411,7 +449,21 @@ fn compute_tile<T: Scalar>(
     tile: Tile,
     out: &mut [T],
 ) {
-    let n = params.n;
+    with_links!(
+        params.n,
+        compute_tile_n::<T>(job, params, tables, tile, out)
+    )
+}
+
+/// [`compute_tile`] for an arm of N links.
+fn compute_tile_n<T: Scalar, const N: usize>(
+    job: &Job,
+    params: &Params<T>,
+    tables: &Tables<T>,
+    tile: Tile,
+    out: &mut [T],
+) {
+    let n = N;
     let slice = &job.slice;
     let n_axes = slice.axes.len();
     let mut per_chunk: Vec<Vec<&mut [T]>> =
@@ -427,13 +479,23 @@ fn compute_tile<T: Scalar>(
         .for_each(|(chunk, mut planes)| {
             let first = chunk * CHUNK;
             let count = planes[0].len();
+            let dims = slice.dims();
+            // The grid index of the configuration at hand, advanced like an odometer (C order).
+            let mut idx = slice.unravel(tile.start + first as u64);
+            let zero = Pack::splat(T::default());
+            let (mut cos, mut sin) = ([zero; N], [zero; N]);
             for base in (0..count).step_by(LANES) {
-                let zero = Pack::splat(T::default());
-                let (mut cos, mut sin) = ([zero; MAX_LINKS], [zero; MAX_LINKS]);
-                for lane in 0..LANES {
-                    // Padding lanes repeat the last configuration; their results are dropped.
-                    let c = (base + lane).min(count - 1);
-                    let idx = slice.unravel(tile.start + (first + c) as u64);
+                // Padding lanes of the last pack keep earlier values; their results are dropped.
+                for lane in 0..LANES.min(count - base) {
+                    if base + lane > 0 {
+                        for a in (0..n_axes).rev() {
+                            idx[a] += 1;
+                            if idx[a] < dims[a] {
+                                break;
+                            }
+                            idx[a] = 0;
+                        }
+                    }
                     for i in 0..n {
                         let [mut co, mut si] = tables.table[tables.offset[0] + idx[0] * n + i];
                         for a in 1..n_axes {
@@ -444,7 +506,7 @@ fn compute_tile<T: Scalar>(
                         sin[i].0[lane] = si;
                     }
                 }
-                let res = eval_pack(params, &cos, &sin);
+                let res = eval_pack::<T, N>(params, &cos, &sin);
                 let valid = LANES.min(count - base);
                 for (q, qty) in job.quantities.iter().enumerate() {
                     let v = res.get(qty.kind, qty.link);
@@ -457,12 +519,21 @@ fn compute_tile<T: Scalar>(
 /// Every quantity of `job` at explicit configurations `q` (rad), planar (for `drmap eval`).
 pub fn evaluate_configs<T: Scalar>(job: &Job, configs: &[Vec<f64>]) -> Vec<T> {
     let params = Params::<T>::new(job);
+    with_links!(params.n, evaluate_configs_n::<T>(job, &params, configs))
+}
+
+/// [`evaluate_configs`] for an arm of N links.
+fn evaluate_configs_n<T: Scalar, const N: usize>(
+    job: &Job,
+    params: &Params<T>,
+    configs: &[Vec<f64>],
+) -> Vec<T> {
     let len = configs.len();
     let nq = job.quantities.len();
     let mut out = vec![T::default(); nq * len];
     let zero = Pack::splat(T::default());
     for base in (0..len).step_by(LANES) {
-        let (mut cos, mut sin) = ([zero; MAX_LINKS], [zero; MAX_LINKS]);
+        let (mut cos, mut sin) = ([zero; N], [zero; N]);
         for lane in 0..LANES {
             let q = &configs[(base + lane).min(len - 1)];
             let mut theta = 0.0;
@@ -472,7 +543,7 @@ pub fn evaluate_configs<T: Scalar>(job: &Job, configs: &[Vec<f64>]) -> Vec<T> {
                 sin[i].0[lane] = T::of(theta.sin());
             }
         }
-        let res = eval_pack(&params, &cos, &sin);
+        let res = eval_pack::<T, N>(params, &cos, &sin);
         let valid = LANES.min(len - base);
         for (q, qty) in job.quantities.iter().enumerate() {
             out[q * len + base..q * len + base + valid]
@@ -521,7 +592,7 @@ impl CpuBackend {
         };
         let mut buf = Vec::new();
         for &tile in tiles {
-            buf.clear();
+            // Every value is overwritten: only grow, never re-zero.
             buf.resize(job.quantities.len() * tile.len, T::default());
             compute_tile(job, &params, &tables, tile, &mut buf);
             sink(tile, T::tile_data(&buf))?;

@@ -5,7 +5,7 @@
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// Configurations per pack.
-pub const LANES: usize = 16;
+pub const LANES: usize = 8;
 
 /// f32 or f64: the arithmetic the kernels are generic over.
 pub trait Scalar:

@@ -3,6 +3,7 @@
 //! literal f64 reference ([`reference`]).
 
 pub mod cpu;
+pub mod gpu;
 pub mod lanes;
 pub mod reference;
 

@@ -29,6 +29,12 @@ pub fn header(precision: Precision, shape: &[u64]) -> Vec<u8> {
     out
 }
 
+// The NPY files say little-endian ('<f4', '<f8') and the values are written as they lie in memory.
+const _: () = assert!(
+    cfg!(target_endian = "little"),
+    "drmap writes NPY on little-endian machines"
+);
+
 /// An NPY file being written atomically, values appended in C order.
 pub struct NpyStream {
     file: AtomicFile,
@@ -54,18 +60,16 @@ impl NpyStream {
     /// Appends f32 values.
     pub fn append_f32(&mut self, values: &[f32]) -> Result<()> {
         self.written += values.len() as u64;
-        let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
         self.file
-            .write_all(&bytes)
+            .write_all(bytemuck::cast_slice(values))
             .map_err(|e| Error::io(&self.path, e))
     }
 
     /// Appends f64 values.
     pub fn append_f64(&mut self, values: &[f64]) -> Result<()> {
         self.written += values.len() as u64;
-        let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
         self.file
-            .write_all(&bytes)
+            .write_all(bytemuck::cast_slice(values))
             .map_err(|e| Error::io(&self.path, e))
     }
 

@@ -1,0 +1,767 @@
+//! The GPU backend: `shaders/drm.wgsl` run with wgpu, one invocation per configuration.
+//!
+//! Set-up is kept apart from the work, as in wgpu's examples: [`GpuContext::new`] chooses the
+//! adapter and creates the device; [`GpuBackend::new`] compiles the shader for a precision on
+//! such a context; [`Backend::run`] computes tiles. Tiles are double-buffered: tile k + 1 is
+//! dispatched before tile k is mapped and copied out, so the GPU computes while the CPU reads.
+//!
+//! Every GPU failure is an [`Error`]: no adapter is [`Error::NoAdapter`]; validation errors,
+//! out-of-memory, failed mappings and a lost device are [`Error::Device`]. Nothing panics.
+
+use super::cpu::{Params, TileScalar, singular_tol};
+use super::lanes::Scalar;
+use super::{
+    Backend, BackendInfo, Job, Kind, Needs, Precision, Tile, TileData, TrigTables,
+    check_closed_form,
+};
+use crate::error::{Error, Result};
+use crate::robot::MAX_LINKS;
+use crate::slice::MAX_AXES;
+use std::sync::{Arc, Mutex, mpsc};
+use std::time::{Duration, Instant};
+use wgpu::util::DeviceExt;
+
+/// The shader text, f32 variant (`alias real = f32;`).
+pub const SHADER: &str = include_str!("../../shaders/drm.wgsl");
+
+/// The one line of [`SHADER`] that names the float type.
+pub const REAL_ALIAS_F32: &str = "alias real = f32;";
+
+/// Its replacement in the f64 variant.
+pub const REAL_ALIAS_F64: &str = "alias real = f64;";
+
+/// Invocations per workgroup (`WORKGROUP_SIZE` in the shader).
+pub const WORKGROUP_SIZE: u32 = 64;
+
+/// The most output slots one pass computes (`MAX_QUANTITIES` in the shader).
+pub const MAX_QUANTITIES: usize = 64;
+
+/// Workgroups per dispatch dimension never exceed this (WebGPU's default limit).
+pub const MAX_WORKGROUPS_PER_DIMENSION: u32 = 65535;
+
+/// Results of one tile never exceed this many bytes, whatever the adapter allows.
+pub const MAX_TILE_BYTES: u64 = 256 << 20;
+
+/// The shader text in a precision: for f64 the `alias real` line is swapped, nothing else.
+pub fn shader_source(precision: Precision) -> String {
+    match precision {
+        Precision::F32 => SHADER.to_string(),
+        Precision::F64 => SHADER.replacen(REAL_ALIAS_F32, REAL_ALIAS_F64, 1),
+    }
+}
+
+/// The kind code of the shader's output slots (`KIND_DRMM` …): the position in [`Kind::ALL`].
+pub fn kind_code(kind: Kind) -> u32 {
+    Kind::ALL
+        .iter()
+        .position(|&k| k == kind)
+        .expect("every kind is in Kind::ALL") as u32
+}
+
+/// The integer constants of a job and tile: the shader's uniform.
+///
+/// WGSL twin: `struct Params` in `shaders/drm.wgsl` — keep in sync (the layout is tested
+/// against naga's reflection of the shader in `tests/gpu.rs`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuParams {
+    /// Number of links.
+    pub n: u32,
+    /// Number of slice axes.
+    pub n_axes: u32,
+    /// Number of output slots.
+    pub n_quantities: u32,
+    /// Configurations in this tile.
+    pub tile_len: u32,
+    /// Workgroups along x of the folded 2-D dispatch.
+    pub groups_x: u32,
+    /// The bits of a quiet NaN (0x7fc00000), read by the shader at run time.
+    pub nan_bits: u32,
+    /// Padding.
+    pub pad0: u32,
+    /// Padding.
+    pub pad1: u32,
+    /// Which links need which intermediate results.
+    pub needs: Needs,
+    /// Samples along each axis (unused axes 1).
+    pub dims: [u32; 4],
+    /// Where each axis' block starts in the trig table.
+    pub offset: [u32; 4],
+    /// Grid index along each axis of the tile's first configuration.
+    pub start: [u32; 4],
+    /// Generic rank rⱼ at `[(j − 1) / 4][(j − 1) % 4]`.
+    pub rank: [[u32; 4]; 2],
+    /// Output slot q: `[kind_code, link, 0, 0]`.
+    pub slot: [[u32; 4]; MAX_QUANTITIES],
+}
+
+impl GpuParams {
+    /// The job's constants (the tile's fields are set by [`GpuParams::for_tile`]).
+    pub fn new(job: &Job, tables: &TrigTables) -> Result<GpuParams> {
+        let n = job.robot.n();
+        let nq = job.quantities.len();
+        if nq > MAX_QUANTITIES {
+            return Err(Error::Argument(format!(
+                "{nq} maps requested; the GPU computes at most {MAX_QUANTITIES} in one pass"
+            )));
+        }
+        let mut params = GpuParams {
+            n: n as u32,
+            n_axes: job.slice.axes.len() as u32,
+            n_quantities: nq as u32,
+            nan_bits: f32::NAN.to_bits(),
+            needs: Needs::of(job),
+            dims: [1; 4],
+            ..bytemuck::Zeroable::zeroed()
+        };
+        for (a, axis) in job.slice.axes.iter().enumerate() {
+            // The shader adds grid indices with carry in u32: 2·steps must fit.
+            if axis.steps >= 1 << 31 {
+                return Err(Error::Slice(format!(
+                    "axis {} has {} steps; the GPU takes fewer than 2³¹",
+                    axis.name(),
+                    axis.steps
+                )));
+            }
+            params.dims[a] = axis.steps as u32;
+        }
+        for a in 0..MAX_AXES {
+            params.offset[a] = u32::try_from(tables.offset[a]).map_err(|_| {
+                Error::Slice("the slice's trig tables are too large for the GPU".into())
+            })?;
+        }
+        for (j, r) in super::ranks(n).into_iter().enumerate() {
+            params.rank[j / 4][j % 4] = r;
+        }
+        for (q, qty) in job.quantities.iter().enumerate() {
+            params.slot[q] = [kind_code(qty.kind), qty.link as u32, 0, 0];
+        }
+        Ok(params)
+    }
+
+    /// The constants of one tile, dispatched with `groups_x` workgroups along x.
+    pub fn for_tile(mut self, job: &Job, tile: Tile, groups_x: u32) -> GpuParams {
+        let idx = job.slice.unravel(tile.start);
+        for a in 0..MAX_AXES {
+            self.start[a] = idx[a] as u32;
+        }
+        self.tile_len = tile.len as u32;
+        self.groups_x = groups_x;
+        self
+    }
+}
+
+macro_rules! gpu_reals {
+    ($name:ident, $t:ty, $doc:literal) => {
+        #[doc = $doc]
+        ///
+        /// WGSL twin: `struct Reals` in `shaders/drm.wgsl` — keep in sync (the layout is tested
+        /// against naga's reflection of both shader variants in `tests/gpu.rs`).
+        #[repr(C)]
+        #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+        pub struct $name {
+            /// lᵢ.
+            pub length: [$t; MAX_LINKS],
+            /// mᵢ.
+            pub mass: [$t; MAX_LINKS],
+            /// Distance of the centre of mass from the joint.
+            pub com: [$t; MAX_LINKS],
+            /// Iᵢ about the centre of mass.
+            pub inertia: [$t; MAX_LINKS],
+            /// DRMSI weights aⱼ.
+            pub weight: [$t; MAX_LINKS],
+            /// DRMSI singular-value scale s.
+            pub scale: $t,
+            /// 64 ε: the Gram–Schmidt residual under which the hand is singular.
+            pub tol: $t,
+            /// Unit direction (y, z) of `reach_j(u)`.
+            pub reach_dir: [$t; 2],
+        }
+
+        impl $name {
+            /// From the CPU twin's constants (the same conversions, so both see the same numbers).
+            pub fn new(p: &Params<$t>) -> $name {
+                $name {
+                    length: p.length,
+                    mass: p.mass,
+                    com: p.com,
+                    inertia: p.inertia,
+                    weight: p.weight,
+                    scale: p.scale,
+                    tol: singular_tol::<$t>(),
+                    reach_dir: p.reach_dir,
+                }
+            }
+        }
+    };
+}
+
+gpu_reals!(
+    GpuReals32,
+    f32,
+    "The real constants of a job in f32: the shader's `Reals` storage buffer."
+);
+gpu_reals!(
+    GpuReals64,
+    f64,
+    "The real constants of a job in f64: the `Reals` storage buffer of the f64 variant."
+);
+
+/// The float types the shader runs in.
+pub trait GpuScalar: Scalar + TileScalar {
+    /// Its `Reals` buffer.
+    type Reals: bytemuck::Pod;
+    /// The `Reals` of a job's constants.
+    fn reals(p: &Params<Self>) -> Self::Reals;
+}
+
+impl GpuScalar for f32 {
+    type Reals = GpuReals32;
+    fn reals(p: &Params<f32>) -> GpuReals32 {
+        GpuReals32::new(p)
+    }
+}
+
+impl GpuScalar for f64 {
+    type Reals = GpuReals64;
+    fn reals(p: &Params<f64>) -> GpuReals64 {
+        GpuReals64::new(p)
+    }
+}
+
+/// Which adapter to use. Fields left `None` fall back to the environment variables
+/// `WGPU_ADAPTER_NAME` and `WGPU_BACKEND` (`vulkan`, `metal`, `dx12`, `gl`, comma-separated).
+#[derive(Debug, Clone)]
+pub struct GpuSelect {
+    /// A case-insensitive substring of the adapter's name (`llvmpipe`, `nvidia`, …).
+    pub name: Option<String>,
+    /// The graphics APIs to look on.
+    pub backend: Option<wgpu::Backends>,
+    /// Request `SHADER_F64` where the adapter has it (default true).
+    pub shader_f64: bool,
+}
+
+impl Default for GpuSelect {
+    fn default() -> Self {
+        GpuSelect {
+            name: None,
+            backend: None,
+            shader_f64: true,
+        }
+    }
+}
+
+/// Errors the device reported outside error scopes (validation, out of memory, device loss).
+type ErrorLog = Arc<Mutex<Vec<String>>>;
+
+fn take_errors(log: &ErrorLog) -> Option<String> {
+    let mut log = log.lock().unwrap_or_else(|e| e.into_inner());
+    if log.is_empty() {
+        None
+    } else {
+        Some(std::mem::take(&mut *log).join("; "))
+    }
+}
+
+/// An adapter, its device and queue: what every [`GpuBackend`] on it shares.
+#[derive(Debug, Clone)]
+pub struct GpuContext {
+    /// The adapter chosen.
+    pub adapter: wgpu::Adapter,
+    /// The logical device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// Name, API and kind of the adapter.
+    pub info: wgpu::AdapterInfo,
+    /// The device's limits (the adapter's own).
+    pub limits: wgpu::Limits,
+    errors: ErrorLog,
+}
+
+/// Preference among adapters of the same request: real GPUs first, then the API.
+fn preference(info: &wgpu::AdapterInfo) -> (u8, u8) {
+    let kind = match info.device_type {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Other => 3,
+        wgpu::DeviceType::Cpu => 4,
+    };
+    let api = match info.backend {
+        wgpu::Backend::Vulkan | wgpu::Backend::Metal | wgpu::Backend::Dx12 => 0,
+        _ => 1,
+    };
+    (kind, api)
+}
+
+impl GpuContext {
+    /// Chooses an adapter that can run compute shaders (a name or API in `select` or the
+    /// environment narrows the choice; otherwise discrete before integrated before software)
+    /// and creates its device with the adapter's own limits, and `SHADER_F64` where present
+    /// and asked for.
+    pub fn new(select: &GpuSelect) -> Result<GpuContext> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        if let Some(backends) = select.backend {
+            desc.backends = backends;
+        }
+        let backends = desc.backends;
+        let name = select
+            .name
+            .clone()
+            .or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok())
+            .filter(|s| !s.is_empty());
+        let instance = wgpu::Instance::new(desc);
+        let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+        let describe = |a: &wgpu::Adapter| {
+            let info = a.get_info();
+            format!("{} ({})", info.name, info.backend)
+        };
+        if adapters.is_empty() {
+            return Err(Error::NoAdapter(format!(
+                "none found on {backends:?}; install a GPU driver (mesa-vulkan-drivers gives the \
+                 software Vulkan GPU lavapipe) or use --backend cpu"
+            )));
+        }
+        let available: Vec<String> = adapters.iter().map(describe).collect();
+        let mut candidates: Vec<wgpu::Adapter> = adapters
+            .into_iter()
+            .filter(|a| {
+                a.get_downlevel_capabilities()
+                    .flags
+                    .contains(wgpu::DownlevelFlags::COMPUTE_SHADERS)
+            })
+            .filter(|a| match &name {
+                Some(want) => a
+                    .get_info()
+                    .name
+                    .to_lowercase()
+                    .contains(&want.to_lowercase()),
+                None => true,
+            })
+            .collect();
+        candidates.sort_by_key(|a| preference(&a.get_info()));
+        let Some(adapter) = candidates.into_iter().next() else {
+            return Err(Error::NoAdapter(format!(
+                "none with compute shaders{} among: {}",
+                name.map(|n| format!(" named like '{n}'"))
+                    .unwrap_or_default(),
+                available.join(", ")
+            )));
+        };
+        let info = adapter.get_info();
+        let limits = adapter.limits();
+        let mut features = wgpu::Features::empty();
+        if select.shader_f64 && adapter.features().contains(wgpu::Features::SHADER_F64) {
+            features |= wgpu::Features::SHADER_F64;
+        }
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("drmap"),
+            required_features: features,
+            required_limits: limits.clone(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            ..Default::default()
+        }))
+        .map_err(|e| Error::Device(format!("{}: {e}", describe(&adapter))))?;
+        let errors: ErrorLog = Arc::default();
+        let log = errors.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            log.lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(e.to_string());
+        }));
+        let log = errors.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            if reason != wgpu::DeviceLostReason::Destroyed {
+                log.lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .push(format!("device lost ({reason:?}): {message}"));
+            }
+        });
+        Ok(GpuContext {
+            adapter,
+            device,
+            queue,
+            info,
+            limits,
+            errors,
+        })
+    }
+
+    /// `llvmpipe (LLVM 15.0.6, 256 bits) (vulkan)`.
+    pub fn describe(&self) -> String {
+        format!("{} ({})", self.info.name, self.info.backend)
+    }
+
+    /// Whether f64 shaders run on this device.
+    pub fn has_f64(&self) -> bool {
+        self.device.features().contains(wgpu::Features::SHADER_F64)
+    }
+}
+
+/// Where the time of the last [`Backend::run`] went (wall clock, on the CPU side).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct GpuTimings {
+    /// Tiles computed.
+    pub tiles: usize,
+    /// Configurations computed.
+    pub configs: u64,
+    /// Creating and filling the buffers.
+    pub setup: Duration,
+    /// Blocked waiting for the GPU to finish a tile (its compute and its copy to the staging
+    /// buffer, less what overlapped with the CPU's work on the previous tile).
+    pub compute: Duration,
+    /// Copying mapped results into host memory and unmapping.
+    pub readback: Duration,
+    /// Inside the caller's sink.
+    pub sink: Duration,
+    /// The whole run.
+    pub total: Duration,
+}
+
+/// One of the two sets of per-tile buffers.
+struct Slot {
+    params: wgpu::Buffer,
+    output: wgpu::Buffer,
+    staging: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+}
+
+/// The GPU backend: the shader compiled for one precision on a [`GpuContext`].
+#[derive(Debug)]
+pub struct GpuBackend {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    adapter: String,
+    limits: wgpu::Limits,
+    precision: Precision,
+    pipeline: wgpu::ComputePipeline,
+    errors: ErrorLog,
+    tile_len: Option<usize>,
+    timings: GpuTimings,
+}
+
+/// Runs `f` inside validation and out-of-memory error scopes; the first error becomes
+/// [`Error::Device`], prefixed with `what`.
+fn scoped<R>(device: &wgpu::Device, what: &str, f: impl FnOnce() -> R) -> Result<R> {
+    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let r = f();
+    let invalid = pollster::block_on(validation.pop());
+    let out_of_memory = pollster::block_on(oom.pop());
+    match invalid.or(out_of_memory) {
+        Some(e) => Err(Error::Device(format!("{what}: {e}"))),
+        None => Ok(r),
+    }
+}
+
+impl GpuBackend {
+    /// Compiles the shader in `precision` on `ctx`'s device. f64 needs `SHADER_F64`.
+    pub fn new(ctx: &GpuContext, precision: Precision) -> Result<GpuBackend> {
+        if precision == Precision::F64 && !ctx.has_f64() {
+            let why = if ctx.adapter.features().contains(wgpu::Features::SHADER_F64) {
+                "its device was created without SHADER_F64 (GpuSelect::shader_f64 is false)"
+            } else {
+                "the adapter has no SHADER_F64"
+            };
+            return Err(Error::Argument(format!(
+                "f64 is not available on the GPU {}: {why}; use --precision f32 or --backend cpu",
+                ctx.describe()
+            )));
+        }
+        let device = &ctx.device;
+        let source = shader_source(precision);
+        let pipeline = scoped(device, "compiling shaders/drm.wgsl", || {
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("drm.wgsl"),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            });
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("drm"),
+                layout: None,
+                module: &module,
+                entry_point: Some("main"),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        })?;
+        Ok(GpuBackend {
+            device: ctx.device.clone(),
+            queue: ctx.queue.clone(),
+            adapter: ctx.describe(),
+            limits: ctx.limits.clone(),
+            precision,
+            pipeline,
+            errors: ctx.errors.clone(),
+            tile_len: None,
+            timings: GpuTimings::default(),
+        })
+    }
+
+    /// Forces tiles of at most `n` configurations (at least 1; never above [`Self::max_tile_len`]).
+    pub fn with_tile_len(mut self, n: usize) -> Self {
+        self.tile_len = Some(n.max(1));
+        self
+    }
+
+    /// The precision it computes in.
+    pub fn precision(&self) -> Precision {
+        self.precision
+    }
+
+    /// The timings of the last run.
+    pub fn timings(&self) -> GpuTimings {
+        self.timings
+    }
+
+    /// Workgroups per dispatch dimension on this device.
+    fn max_groups(&self) -> u32 {
+        self.limits
+            .max_compute_workgroups_per_dimension
+            .min(MAX_WORKGROUPS_PER_DIMENSION)
+    }
+
+    /// The largest tile: its results (quantities × tile × bytes) fit the storage binding, the
+    /// buffer size and [`MAX_TILE_BYTES`], and its workgroups a 2-D dispatch.
+    pub fn max_tile_len(&self, job: &Job) -> usize {
+        let per_config = (job.quantities.len().max(1) * self.precision.bytes()) as u64;
+        let bytes = self
+            .limits
+            .max_storage_buffer_binding_size
+            .min(self.limits.max_buffer_size)
+            .min(MAX_TILE_BYTES);
+        let groups = self.max_groups() as u64;
+        let by_dispatch = groups * groups * WORKGROUP_SIZE as u64;
+        let len = (bytes / per_config).min(by_dispatch).min(u32::MAX as u64);
+        let rounded = len / WORKGROUP_SIZE as u64 * WORKGROUP_SIZE as u64;
+        if rounded == 0 {
+            len.max(1) as usize
+        } else {
+            rounded as usize
+        }
+    }
+
+    fn device_errors(&self, what: &str) -> Result<()> {
+        match take_errors(&self.errors) {
+            Some(e) => Err(Error::Device(format!("{what}: {e}"))),
+            None => Ok(()),
+        }
+    }
+
+    /// Writes tile's constants and submits its dispatch and its copy to the staging buffer.
+    fn submit(
+        &self,
+        job: &Job,
+        params: &GpuParams,
+        slot: &Slot,
+        tile: Tile,
+    ) -> Result<wgpu::SubmissionIndex> {
+        let groups = (tile.len as u64).div_ceil(WORKGROUP_SIZE as u64) as u32;
+        let groups_x = groups.clamp(1, self.max_groups());
+        let groups_y = groups.div_ceil(groups_x);
+        let params = params.for_tile(job, tile, groups_x);
+        let bytes = (job.quantities.len() * tile.len * self.precision.bytes()) as u64;
+        scoped(&self.device, "dispatching a tile", || {
+            self.queue
+                .write_buffer(&slot.params, 0, bytemuck::bytes_of(&params));
+            let mut encoder = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("tile"),
+                });
+            {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("drm"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &slot.bind_group, &[]);
+                pass.dispatch_workgroups(groups_x, groups_y, 1);
+            }
+            encoder.copy_buffer_to_buffer(&slot.output, 0, &slot.staging, 0, bytes);
+            self.queue.submit([encoder.finish()])
+        })
+    }
+
+    /// Waits for `index`, maps the staging buffer and copies the tile's results into `host`.
+    fn read<T: GpuScalar>(
+        &mut self,
+        slot: &Slot,
+        index: wgpu::SubmissionIndex,
+        values: usize,
+        host: &mut Vec<T>,
+    ) -> Result<()> {
+        let bytes = (values * std::mem::size_of::<T>()) as u64;
+        let started = Instant::now();
+        let (tx, rx) = mpsc::channel();
+        slot.staging
+            .map_async(wgpu::MapMode::Read, ..bytes, move |r| {
+                // The receiver lives until the result arrives; a send error cannot happen.
+                let _ = tx.send(r);
+            });
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(index),
+                timeout: None,
+            })
+            .map_err(|e| Error::Device(format!("waiting for a tile: {e}")))?;
+        let mapped = rx
+            .recv()
+            .map_err(|_| Error::Device("the results were never mapped".into()))?;
+        self.device_errors("computing a tile")?;
+        mapped.map_err(|e| Error::Device(format!("mapping the results: {e}")))?;
+        let ready = Instant::now();
+        self.timings.compute += ready - started;
+        {
+            let view = slot
+                .staging
+                .get_mapped_range(..bytes)
+                .map_err(|e| Error::Device(format!("reading the results: {e}")))?;
+            host.clear();
+            host.resize(values, T::default());
+            bytemuck::cast_slice_mut::<T, u8>(host.as_mut_slice()).copy_from_slice(&view);
+        }
+        slot.staging.unmap();
+        self.timings.readback += ready.elapsed();
+        Ok(())
+    }
+
+    fn run_typed<T: GpuScalar>(
+        &mut self,
+        job: &Job,
+        tiles: &[Tile],
+        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
+    ) -> Result<()> {
+        let started = Instant::now();
+        self.timings = GpuTimings::default();
+        let Some(longest) = tiles.iter().map(|t| t.len).max() else {
+            return Ok(());
+        };
+        let max = self.max_tile_len(job);
+        if longest > max {
+            return Err(Error::Argument(format!(
+                "a tile of {longest} configurations exceeds this GPU's limit of {max}"
+            )));
+        }
+        self.device_errors("before the run")?;
+        let nq = job.quantities.len();
+        let trig = TrigTables::new(&job.slice);
+        let params = GpuParams::new(job, &trig)?;
+        let table: Vec<[T; 2]> = trig.table.iter().map(|p| p.map(T::of)).collect();
+        let reals = T::reals(&Params::<T>::new(job));
+        let out_bytes = (nq * longest * self.precision.bytes()) as u64;
+        let device = &self.device;
+        let slots = scoped(device, "creating the buffers", || {
+            let storage = |label, contents: &[u8]| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(label),
+                    contents,
+                    usage: wgpu::BufferUsages::STORAGE,
+                })
+            };
+            let reals_buffer = storage("reals", bytemuck::bytes_of(&reals));
+            let trig_buffer = storage("trig", bytemuck::cast_slice(&table));
+            let layout = self.pipeline.get_bind_group_layout(0);
+            let slot = |k: usize| {
+                let params = device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(["params 0", "params 1"][k]),
+                    size: std::mem::size_of::<GpuParams>() as u64,
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                let output = device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(["output 0", "output 1"][k]),
+                    size: out_bytes,
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                });
+                let staging = device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(["staging 0", "staging 1"][k]),
+                    size: out_bytes,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("drm"),
+                    layout: &layout,
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: params.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: reals_buffer.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 2,
+                            resource: trig_buffer.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 3,
+                            resource: output.as_entire_binding(),
+                        },
+                    ],
+                });
+                Slot {
+                    params,
+                    output,
+                    staging,
+                    bind_group,
+                }
+            };
+            [slot(0), slot(1)]
+        })?;
+        self.timings.setup = started.elapsed();
+
+        // Tile k + 1 is on the GPU while tile k is mapped, copied out and handed to the sink.
+        let mut host: Vec<T> = Vec::new();
+        let mut pending = self.submit(job, &params, &slots[0], tiles[0])?;
+        for (k, &tile) in tiles.iter().enumerate() {
+            let next = match tiles.get(k + 1) {
+                Some(&t) => Some(self.submit(job, &params, &slots[(k + 1) % 2], t)?),
+                None => None,
+            };
+            self.read(&slots[k % 2], pending, nq * tile.len, &mut host)?;
+            let t = Instant::now();
+            sink(tile, T::tile_data(&host))?;
+            self.timings.sink += t.elapsed();
+            self.timings.tiles += 1;
+            self.timings.configs += tile.len as u64;
+            match next {
+                Some(index) => pending = index,
+                None => break,
+            }
+        }
+        self.timings.total = started.elapsed();
+        Ok(())
+    }
+}
+
+impl Backend for GpuBackend {
+    fn info(&self) -> BackendInfo {
+        BackendInfo {
+            backend: "gpu".into(),
+            adapter: self.adapter.clone(),
+            precision: self.precision,
+        }
+    }
+
+    fn tile_len(&self, job: &Job) -> usize {
+        let max = self.max_tile_len(job);
+        self.tile_len.map_or(max, |n| n.min(max))
+    }
+
+    fn run(
+        &mut self,
+        job: &Job,
+        tiles: &[Tile],
+        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
+    ) -> Result<()> {
+        check_closed_form(job)?;
+        match self.precision {
+            Precision::F32 => self.run_typed::<f32>(job, tiles, sink),
+            Precision::F64 => self.run_typed::<f64>(job, tiles, sink),
+        }
+    }
+}
