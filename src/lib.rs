@@ -1,5 +1,6 @@
 //! drmap: Dynamic Reconfiguration Manipulability maps of redundant planar arms.
 
+pub mod accuracy;
 pub mod csv;
 pub mod dynamics;
 pub mod engine;

@@ -5,6 +5,7 @@ use drmap::robot::Robot;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+mod check;
 mod eval;
 mod gpu;
 mod map;
@@ -27,6 +28,8 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Map indices over a slice of configuration space into NPY files and map.json.
     Map(map::MapArgs),
+    /// Compare a backend with the reference on a slice; fails beyond the accuracy contract.
+    Check(check::CheckArgs),
 }
 
 /// How much to print.
@@ -127,6 +130,7 @@ pub fn main() -> ExitCode {
         Command::Eval(args) => eval::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Map(args) => map::run(args),
+        Command::Check(args) => check::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,197 @@
+//! The accuracy contract (SPEC §8): a backend's maps against the reference's, map by map.
+//!
+//! - f64: relative error ≤ 1e−9 wherever the reference exceeds 1e−6 of the map's max;
+//! - f32: max |Δ| ≤ 1e−3 · max|reference| over cells where σ_min(Jₙ)/σ_max(Jₙ) ≥ 1e−3;
+//! - both: the peak on the same grid cell, or on a neighbour whose reference value is within
+//!   1e−5 relative of the reference peak; NaN in the same cells.
+
+use crate::engine::{Job, Precision};
+use crate::indices::singular_values;
+use crate::kinematics::Pose;
+use crate::slice::{Axis, Slice};
+use rayon::prelude::*;
+
+/// Relative tolerance of f64 backends.
+pub const F64_RELATIVE: f64 = 1e-9;
+/// Tolerance of f32 backends, relative to the map's largest reference value.
+pub const F32_OF_MAX: f64 = 1e-3;
+/// σ_min(Jₙ)/σ_max(Jₙ) under which f32 cells are not compared (the DRMM is discontinuous there).
+pub const WELL_CONDITIONED: f64 = 1e-3;
+/// How close a neighbouring peak's reference value must be.
+pub const PEAK_NEIGHBOUR: f64 = 1e-5;
+
+/// One map's comparison.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Comparison {
+    /// `drmm_2`.
+    pub name: String,
+    /// Largest |reference| over the compared cells.
+    pub max_reference: f64,
+    /// Largest |Δ| over the compared cells.
+    pub max_abs_error: f64,
+    /// Largest relative error where the reference exceeds 1e−6 of its max.
+    pub max_rel_error: f64,
+    /// Cells compared.
+    pub cells: usize,
+    /// Cells where one is NaN and the other is not (within the compared cells).
+    pub nan_mismatches: usize,
+    /// Peak cells (flat indices) of the reference and of the backend.
+    pub peaks: (Option<u64>, Option<u64>),
+    /// Whether the peaks agree by the rule above.
+    pub peak_agrees: bool,
+    /// Whether the map meets the contract.
+    pub pass: bool,
+}
+
+/// Whether each configuration of the slice is well-conditioned for f32 comparisons.
+pub fn well_conditioned(job: &Job) -> Vec<bool> {
+    let n = job.robot.n();
+    (0..job.len())
+        .into_par_iter()
+        .map(|i| {
+            let pose = Pose::new(&job.robot, &job.slice.config(i));
+            let s = singular_values(&pose.tip_jacobian(n));
+            s[1] >= WELL_CONDITIONED * s[0]
+        })
+        .collect()
+}
+
+fn argmax(map: &[f64]) -> Option<u64> {
+    let mut best: Option<usize> = None;
+    for (i, v) in map.iter().enumerate() {
+        if v.is_finite() && best.is_none_or(|b| *v > map[b]) {
+            best = Some(i);
+        }
+    }
+    best.map(|b| b as u64)
+}
+
+/// Whether grid cells `a` and `b` are the same or neighbours (Chebyshev distance 1).
+fn neighbours(slice: &Slice, a: u64, b: u64) -> bool {
+    let (ia, ib) = (slice.unravel(a), slice.unravel(b));
+    ia.iter().zip(&ib).all(|(x, y)| x.abs_diff(*y) <= 1)
+}
+
+/// Compares `got` (a backend of `precision`) against `want` (the reference), map by map.
+pub fn compare(
+    job: &Job,
+    want: &[Vec<f64>],
+    got: &[Vec<f64>],
+    precision: Precision,
+) -> Vec<Comparison> {
+    let mask = match precision {
+        Precision::F32 => Some(well_conditioned(job)),
+        Precision::F64 => None,
+    };
+    job.quantities
+        .iter()
+        .zip(want.iter().zip(got))
+        .map(|(q, (w, g))| {
+            let compared = |i: usize| mask.as_ref().is_none_or(|m| m[i]);
+            let max_ref = (0..w.len())
+                .filter(|&i| compared(i) && w[i].is_finite())
+                .fold(0.0f64, |m, i| m.max(w[i].abs()));
+            let (mut abs, mut rel, mut cells, mut nan) = (0.0f64, 0.0f64, 0, 0);
+            for i in (0..w.len()).filter(|&i| compared(i)) {
+                cells += 1;
+                if w[i].is_nan() != g[i].is_nan() {
+                    nan += 1;
+                    continue;
+                }
+                if w[i].is_finite() {
+                    let d = (g[i] - w[i]).abs();
+                    abs = abs.max(d);
+                    if w[i].abs() > 1e-6 * max_ref {
+                        rel = rel.max(d / w[i].abs());
+                    }
+                }
+            }
+            let peaks = (argmax(w), argmax(g));
+            let peak_agrees = match peaks {
+                (Some(a), Some(b)) => {
+                    a == b
+                        || (neighbours(&job.slice, a, b)
+                            && (w[b as usize] - w[a as usize]).abs()
+                                <= PEAK_NEIGHBOUR * w[a as usize].abs())
+                }
+                (None, None) => true,
+                _ => false,
+            };
+            let within = match precision {
+                Precision::F64 => rel <= F64_RELATIVE,
+                Precision::F32 => abs <= F32_OF_MAX * max_ref,
+            };
+            Comparison {
+                name: q.name(),
+                max_reference: max_ref,
+                max_abs_error: abs,
+                max_rel_error: rel,
+                cells,
+                nan_mismatches: nan,
+                peaks,
+                peak_agrees,
+                pass: within && nan == 0 && peak_agrees,
+            }
+        })
+        .collect()
+}
+
+/// A coarser version of `slice` with at most about `max_cells` configurations: each swept axis
+/// keeps its range and gets fewer samples (the reference is slow; the check needs a sample).
+pub fn coarsen(slice: &Slice, max_cells: u64) -> Slice {
+    if slice.len() <= max_cells {
+        return slice.clone();
+    }
+    let factor = (slice.len() as f64 / max_cells as f64).powf(1.0 / slice.axes.len() as f64);
+    let mut out = slice.clone();
+    out.axes = slice
+        .axes
+        .iter()
+        .map(|a| Axis {
+            steps: if a.steps > 1 {
+                ((a.steps as f64 / factor).floor() as usize).max(2)
+            } else {
+                1
+            },
+            ..a.clone()
+        })
+        .collect();
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coarsening_keeps_ranges_and_bounds_the_size() {
+        let s = Slice::paper(4096);
+        let c = coarsen(&s, 40_000);
+        assert!(c.len() <= 40_000 && c.len() > 20_000, "{}", c.len());
+        assert_eq!((c.axes[0].from, c.axes[0].to), (1.0, 179.0));
+        assert_eq!(coarsen(&Slice::paper(11), 40_000), Slice::paper(11));
+    }
+
+    #[test]
+    fn a_wrong_value_or_a_moved_peak_fails() {
+        let robot = crate::robot::Robot::preset("paper").unwrap();
+        let kinds = [crate::engine::Kind::Drmm];
+        let q = crate::engine::Quantity::select(4, &kinds, &[2]).unwrap();
+        let job = Job::new(robot, Slice::paper(5), q, Default::default(), [0.0, 1.0]).unwrap();
+        let want = vec![(0..25).map(|i| i as f64).collect::<Vec<_>>()];
+        assert!(compare(&job, &want, &want, Precision::F64)[0].pass);
+        let mut got = want.clone();
+        got[0][3] *= 1.0 + 1e-6;
+        assert!(!compare(&job, &want, &got, Precision::F64)[0].pass);
+        let mut moved = want.clone();
+        moved[0][0] = 30.0;
+        let c = &compare(&job, &want, &moved, Precision::F64)[0];
+        assert!(!c.peak_agrees && !c.pass);
+        let mut nan = want.clone();
+        nan[0][5] = f64::NAN;
+        assert_eq!(
+            compare(&job, &want, &nan, Precision::F64)[0].nan_mismatches,
+            1
+        );
+    }
+}
