@@ -37,25 +37,31 @@ struct Params {
     n_axes: u32,
     // Number of output slots.
     n_quantities: u32,
-    // Configurations in this tile.
-    tile_len: u32,
-    // Workgroups along x: the dispatch is folded into 2-D.
-    groups_x: u32,
     // 0x7fc00000, a quiet NaN's bits: read at run time, so no compiler can fold it away.
     nan_bits: u32,
-    pad0: u32,
-    pad1: u32,
     needs: Needs,
     // Samples along each axis.
     dims: vec4<u32>,
     // Where each axis' block starts in `trig`.
     offset: vec4<u32>,
-    // Grid index along each axis of the tile's first configuration.
-    start: vec4<u32>,
     // Generic rank rⱼ of Λⱼ at [(j − 1) / 4][(j − 1) % 4].
     rank: array<vec4<u32>, 2>,
     // Output slot q: (kind, link, 0, 0), in the order of the job's quantities.
     slot: array<vec4<u32>, MAX_QUANTITIES>,
+}
+
+// Where the tile lies. Twin of `GpuTile` in src/engine/gpu.rs (keep in sync). A storage buffer,
+// not part of the uniform: software drivers (lavapipe) compile a shader variant for each distinct
+// uniform content they see, and this changes with every tile.
+struct Tile {
+    // Grid index along each axis of the tile's first configuration.
+    start: vec4<u32>,
+    // Configurations in this tile.
+    len: u32,
+    // Workgroups along x: the dispatch is folded into 2-D.
+    groups_x: u32,
+    pad0: u32,
+    pad1: u32,
 }
 
 // The real constants of a job, in the kernel's precision (a storage buffer, so that one layout
@@ -79,8 +85,9 @@ struct Reals {
     reach_dir: array<real, 2>,
 }
 
-@group(0) @binding(0) var<uniform> p: Params;
+@group(0) @binding(0) var<storage, read> p: Params;
 @group(0) @binding(1) var<storage, read> reals: Reals;
+@group(0) @binding(4) var<storage, read> tile: Tile;
 // Per-axis (cos, sin) tables: `TrigTables` in mod.rs.
 @group(0) @binding(2) var<storage, read> trig: array<vec2<real>>;
 // Planar results: quantity q of configuration c at [q * tile_len + c].
@@ -375,7 +382,7 @@ fn evaluate(cos: Vector, sin: Vector) -> Results {
 }
 
 // The value of one output slot (`Results::get` in cpu.rs).
-fn get(res: Results, kind: u32, link: u32) -> real {
+fn pick(res: Results, kind: u32, link: u32) -> real {
     switch kind {
         case KIND_DRMM: {
             return res.drmm[link - 1u];
@@ -401,8 +408,8 @@ fn get(res: Results, kind: u32, link: u32) -> real {
 // One invocation per configuration: c = its index in the tile (`compute_tile` in cpu.rs).
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let c = gid.y * (p.groups_x * WORKGROUP_SIZE) + gid.x;
-    if c >= p.tile_len {
+    let c = gid.y * (tile.groups_x * WORKGROUP_SIZE) + gid.x;
+    if c >= tile.len {
         return;
     }
     let n = p.n;
@@ -414,7 +421,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var carry = 0u;
     for (var a = i32(p.n_axes) - 1; a >= 0; a--) {
         let d = p.dims[a];
-        let k = p.start[a] + rest % d + carry;
+        let k = tile.start[a] + rest % d + carry;
         idx[a] = k % d;
         carry = k / d;
         rest = rest / d;
@@ -437,6 +444,6 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let res = evaluate(cos, sin);
     for (var q = 0u; q < p.n_quantities; q++) {
-        values[q * p.tile_len + c] = get(res, p.slot[q].x, p.slot[q].y);
+        values[q * tile.len + c] = pick(res, p.slot[q].x, p.slot[q].y);
     }
 }

@@ -46,6 +46,9 @@ pub enum Error {
     /// The map's results disagree with the reference beyond the accuracy contract.
     #[error("accuracy check failed: {0}")]
     Accuracy(String),
+    /// A simulation that cannot go on (the state diverged).
+    #[error("simulation: {0}")]
+    Simulation(String),
     /// Sharded map parts that cannot be merged.
     #[error("merge: {0}")]
     Merge(String),

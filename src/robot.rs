@@ -182,6 +182,12 @@ impl Robot {
                     format!("expected 0 ≤ com ≤ length = {length}, got {com}"),
                 ));
             }
+            if com == 0.0 && inertia == 0.0 {
+                return Err(err(
+                    at("inertia"),
+                    "the link has no inertia about its joint (com = 0 and inertia = 0): M would be singular".into(),
+                ));
+            }
             parsed.push(Link {
                 length,
                 mass,
@@ -267,6 +273,7 @@ mod tests {
                 "link 1 field 'colour'",
             ),
             ("friction = 1", "friction = -2", "link 2 field 'friction'"),
+            ("com = 0.15\ninertia = 0.03", "com = 0\ninertia = 0", "no inertia about its joint"),
         ];
         for (from, to, expected) in cases {
             let text = GOOD.replacen(from, to, 1);

@@ -143,7 +143,8 @@ pub struct Simulation<'a> {
 /// rounding, else rounded up (the last step is then shorter, so the run ends at `duration`).
 fn step_count(duration: f64, dt: f64) -> Result<usize> {
     let ratio = duration / dt;
-    if !(ratio <= MAX_STEPS as f64 + 0.5) {
+    // duration and dt are finite, dt > 0: the ratio is a number, possibly +∞
+    if ratio > MAX_STEPS as f64 + 0.5 {
         return Err(Error::Argument(format!(
             "duration {duration} s at dt {dt} s is {ratio:.3e} steps; at most {MAX_STEPS} \
              (raise dt or shorten the duration)"
@@ -249,7 +250,7 @@ impl Iterator for Simulation<'_> {
                 .all(|x| x.is_finite());
             if !finite {
                 self.failed = true;
-                return Some(Err(Error::Argument(format!(
+                return Some(Err(Error::Simulation(format!(
                     "the simulation diverged between t = {t0} s and {t1} s (the state is no \
                      longer finite); try a smaller dt"
                 ))));
@@ -344,7 +345,9 @@ mod tests {
             dir,
             hand_acc: Vector2::zeros(),
         };
-        let cases: [(&[f64], &[f64], Policy, f64, f64, &str); 8] = [
+        // q0, qd0, policy, duration, dt, what the error says
+        type Case<'a> = (&'a [f64], &'a [f64], Policy, f64, f64, &'a str);
+        let cases: [Case; 8] = [
             (
                 &q0[..3],
                 &[0.0; 4],

@@ -11,7 +11,7 @@ use std::path::Path;
 pub const MAX_AXES: usize = 3;
 
 /// One swept joint.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Axis {
     /// Joint index, 0-based (q1 is 0).
     pub joint: usize,
@@ -99,7 +99,7 @@ fn joint_index(name: &str, n: usize) -> Result<usize> {
 }
 
 /// A joint angle as an affine function of the axis values: c + Σₐ kₐ uₐ (degrees).
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Affine {
     /// Constant term, degrees.
     pub constant: f64,
@@ -108,7 +108,7 @@ pub struct Affine {
 }
 
 /// A slice of configuration space.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Slice {
     /// Number of joints.
     pub n: usize,
@@ -453,7 +453,7 @@ mod tests {
             let pose = crate::kinematics::Pose::new(&robot, &slice.config(flat));
             assert!(pose.tip(2).x.abs() < 1e-15 && pose.tip(4).x.abs() < 1e-15);
         }
-        let q = slice.config(7 + 2); // q2 = 1°, q4 = 60°
+        let q = Slice::paper(179).config(59); // q2 = 1°, q4 = 60°
         let deg: Vec<f64> = q.iter().map(|x| x.to_degrees()).collect();
         for (a, b) in deg.iter().zip([-0.5, 1.0, -30.5, 60.0]) {
             assert!((a - b).abs() < 1e-12, "{deg:?}");

@@ -363,7 +363,8 @@ fn every_invalid_robot_file_is_refused_naming_file_link_and_field() {
 
 #[test]
 fn a_degenerate_robot_is_an_error_not_a_panic() {
-    // The last link has all its mass at its joint and no inertia: M is singular everywhere.
+    // The last link has all its mass at its joint and no inertia: M would be singular everywhere,
+    // so the robot file is refused.
     let dir = tempfile::tempdir().unwrap();
     write(&dir.path().join("in.csv"), "q1,q2,q3\n10,20,30\n");
     let link = "[[link]]\nlength = 0.3\nmass = 1.0\ncom = 0.15\ninertia = 0.03\n";
@@ -381,5 +382,5 @@ fn a_degenerate_robot_is_an_error_not_a_panic() {
         "--out",
         "out.csv",
     ];
-    assert_refused(dir.path(), &args, &["in.csv", "line 2", "singular"]);
+    assert_refused(dir.path(), &args, &["point.toml", "link 3", "singular"]);
 }

@@ -162,7 +162,9 @@ fn free_arm_without_friction_conserves_energy() {
         let (q, qd) = t.state(k, 4);
         worst = worst.max(((energy(&robot, &q, &qd) - e0) / e0).abs());
     }
-    assert!(worst < 1e-6, "relative energy error {worst}");
+    // RK4 at 1e-4 s keeps it to ~1e-13; 1e-9 (tighter than the 1e-6 asked) also catches a CSV
+    // that rounds its angles (six decimals of a degree already give ~1e-8).
+    assert!(worst < 1e-9, "relative energy error {worst}");
     // and it really moved: the energy went between kinetic and potential
     let (q, qd) = t.state(5000, 4);
     assert!((q[0] - q0[0]).abs() > 0.1);

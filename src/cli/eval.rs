@@ -192,7 +192,7 @@ fn evaluate(
                     );
                 }
                 let ind = indices::reference(robot, &q, opts);
-                let reach: Vec<f64> = (1..n).rev().map(|j| indices::reach(robot, &q, j, dir)).collect();
+                let reach: Vec<f64> = (1..n).map(|j| indices::reach(robot, &q, j, dir)).collect();
                 Ok(csv::index_row(&ind, &reach))
             })
             .collect(),

@@ -9,6 +9,7 @@ mod check;
 mod eval;
 mod gpu;
 mod map;
+mod merge;
 mod select;
 mod simulate;
 
@@ -30,6 +31,8 @@ enum Command {
     Map(map::MapArgs),
     /// Compare a backend with the reference on a slice; fails beyond the accuracy contract.
     Check(check::CheckArgs),
+    /// Join map shards (`map --shard K/N`) into the files one run writes.
+    Merge(merge::MergeArgs),
 }
 
 /// How much to print.
@@ -131,6 +134,7 @@ pub fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(args),
         Command::Map(args) => map::run(args),
         Command::Check(args) => check::run(args),
+        Command::Merge(args) => merge::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -71,24 +71,14 @@ pub struct GpuParams {
     pub n_axes: u32,
     /// Number of output slots.
     pub n_quantities: u32,
-    /// Configurations in this tile.
-    pub tile_len: u32,
-    /// Workgroups along x of the folded 2-D dispatch.
-    pub groups_x: u32,
     /// The bits of a quiet NaN (0x7fc00000), read by the shader at run time.
     pub nan_bits: u32,
-    /// Padding.
-    pub pad0: u32,
-    /// Padding.
-    pub pad1: u32,
     /// Which links need which intermediate results.
     pub needs: Needs,
     /// Samples along each axis (unused axes 1).
     pub dims: [u32; 4],
     /// Where each axis' block starts in the trig table.
     pub offset: [u32; 4],
-    /// Grid index along each axis of the tile's first configuration.
-    pub start: [u32; 4],
     /// Generic rank rⱼ at `[(j − 1) / 4][(j − 1) % 4]`.
     pub rank: [[u32; 4]; 2],
     /// Output slot q: `[kind_code, link, 0, 0]`.
@@ -96,7 +86,7 @@ pub struct GpuParams {
 }
 
 impl GpuParams {
-    /// The job's constants (the tile's fields are set by [`GpuParams::for_tile`]).
+    /// The constants of a job.
     pub fn new(job: &Job, tables: &TrigTables) -> Result<GpuParams> {
         let n = job.robot.n();
         let nq = job.quantities.len();
@@ -138,16 +128,43 @@ impl GpuParams {
         }
         Ok(params)
     }
+}
 
-    /// The constants of one tile, dispatched with `groups_x` workgroups along x.
-    pub fn for_tile(mut self, job: &Job, tile: Tile, groups_x: u32) -> GpuParams {
+/// Where a tile lies: the shader's per-tile storage buffer. Kept out of [`GpuParams`] because
+/// software drivers (lavapipe) compile a shader variant per distinct uniform content, which
+/// would recompile the shader for every tile.
+///
+/// WGSL twin: `struct Tile` in `shaders/drm.wgsl` — keep in sync (layout tested in `tests/gpu.rs`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuTile {
+    /// Grid index along each axis of the tile's first configuration.
+    pub start: [u32; 4],
+    /// Configurations in this tile.
+    pub len: u32,
+    /// Workgroups along x of the folded 2-D dispatch.
+    pub groups_x: u32,
+    /// Padding.
+    pub pad0: u32,
+    /// Padding.
+    pub pad1: u32,
+}
+
+impl GpuTile {
+    /// Tile `tile` of `job`, dispatched with `groups_x` workgroups along x.
+    pub fn new(job: &Job, tile: Tile, groups_x: u32) -> GpuTile {
         let idx = job.slice.unravel(tile.start);
+        let mut start = [0; 4];
         for a in 0..MAX_AXES {
-            self.start[a] = idx[a] as u32;
+            start[a] = idx[a] as u32;
         }
-        self.tile_len = tile.len as u32;
-        self.groups_x = groups_x;
-        self
+        GpuTile {
+            start,
+            len: tile.len as u32,
+            groups_x,
+            pad0: 0,
+            pad1: 0,
+        }
     }
 }
 
@@ -421,7 +438,7 @@ pub struct GpuTimings {
 
 /// One of the two sets of per-tile buffers.
 struct Slot {
-    params: wgpu::Buffer,
+    tile: wgpu::Buffer,
     output: wgpu::Buffer,
     staging: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
@@ -548,22 +565,16 @@ impl GpuBackend {
         }
     }
 
-    /// Writes tile's constants and submits its dispatch and its copy to the staging buffer.
-    fn submit(
-        &self,
-        job: &Job,
-        params: &GpuParams,
-        slot: &Slot,
-        tile: Tile,
-    ) -> Result<wgpu::SubmissionIndex> {
+    /// Writes the tile's place and submits its dispatch and its copy to the staging buffer.
+    fn submit(&self, job: &Job, slot: &Slot, tile: Tile) -> Result<wgpu::SubmissionIndex> {
         let groups = (tile.len as u64).div_ceil(WORKGROUP_SIZE as u64) as u32;
         let groups_x = groups.clamp(1, self.max_groups());
         let groups_y = groups.div_ceil(groups_x);
-        let params = params.for_tile(job, tile, groups_x);
+        let place = GpuTile::new(job, tile, groups_x);
         let bytes = (job.quantities.len() * tile.len * self.precision.bytes()) as u64;
         scoped(&self.device, "dispatching a tile", || {
             self.queue
-                .write_buffer(&slot.params, 0, bytemuck::bytes_of(&params));
+                .write_buffer(&slot.tile, 0, bytemuck::bytes_of(&place));
             let mut encoder = self
                 .device
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -659,14 +670,19 @@ impl GpuBackend {
                     usage: wgpu::BufferUsages::STORAGE,
                 })
             };
+            let params_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("params"),
+                contents: bytemuck::bytes_of(&params),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
             let reals_buffer = storage("reals", bytemuck::bytes_of(&reals));
             let trig_buffer = storage("trig", bytemuck::cast_slice(&table));
             let layout = self.pipeline.get_bind_group_layout(0);
             let slot = |k: usize| {
-                let params = device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(["params 0", "params 1"][k]),
-                    size: std::mem::size_of::<GpuParams>() as u64,
-                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                let tile = device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(["tile 0", "tile 1"][k]),
+                    size: std::mem::size_of::<GpuTile>() as u64,
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
                     mapped_at_creation: false,
                 });
                 let output = device.create_buffer(&wgpu::BufferDescriptor {
@@ -687,7 +703,7 @@ impl GpuBackend {
                     entries: &[
                         wgpu::BindGroupEntry {
                             binding: 0,
-                            resource: params.as_entire_binding(),
+                            resource: params_buffer.as_entire_binding(),
                         },
                         wgpu::BindGroupEntry {
                             binding: 1,
@@ -701,10 +717,14 @@ impl GpuBackend {
                             binding: 3,
                             resource: output.as_entire_binding(),
                         },
+                        wgpu::BindGroupEntry {
+                            binding: 4,
+                            resource: tile.as_entire_binding(),
+                        },
                     ],
                 });
                 Slot {
-                    params,
+                    tile,
                     output,
                     staging,
                     bind_group,
@@ -716,10 +736,10 @@ impl GpuBackend {
 
         // Tile k + 1 is on the GPU while tile k is mapped, copied out and handed to the sink.
         let mut host: Vec<T> = Vec::new();
-        let mut pending = self.submit(job, &params, &slots[0], tiles[0])?;
+        let mut pending = self.submit(job, &slots[0], tiles[0])?;
         for (k, &tile) in tiles.iter().enumerate() {
             let next = match tiles.get(k + 1) {
-                Some(&t) => Some(self.submit(job, &params, &slots[(k + 1) % 2], t)?),
+                Some(&t) => Some(self.submit(job, &slots[(k + 1) % 2], t)?),
                 None => None,
             };
             self.read(&slots[k % 2], pending, nq * tile.len, &mut host)?;

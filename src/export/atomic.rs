@@ -38,15 +38,18 @@ impl AtomicFile {
         self.writer.as_mut().expect("not yet committed")
     }
 
-    /// Flushes, syncs and renames the file into place.
+    /// Flushes, syncs and renames the file into place; on failure the temporary file is removed.
     pub fn commit(mut self) -> Result<()> {
         let writer = self.writer.take().expect("committed once");
-        let file = writer
+        let result = writer
             .into_inner()
-            .map_err(|e| Error::io(&self.target, e.into_error()))?;
-        file.sync_all().map_err(|e| Error::io(&self.target, e))?;
-        drop(file);
-        std::fs::rename(&self.temp, &self.target).map_err(|e| Error::io(&self.target, e))
+            .map_err(|e| e.into_error())
+            .and_then(|file| file.sync_all())
+            .and_then(|()| std::fs::rename(&self.temp, &self.target));
+        if result.is_err() {
+            let _ = std::fs::remove_file(&self.temp);
+        }
+        result.map_err(|e| Error::io(&self.target, e))
     }
 }
 
@@ -95,5 +98,9 @@ mod tests {
         assert!(!other.exists());
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
         assert!(write_bytes(&dir.path().join("no/such/dir.txt"), b"x").is_err());
+        // a rename onto an existing folder fails and leaves no temporary file
+        std::fs::create_dir(dir.path().join("c")).unwrap();
+        assert!(write_bytes(&dir.path().join("c"), b"x").is_err());
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
     }
 }

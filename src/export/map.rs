@@ -6,6 +6,7 @@ use super::atomic::write_bytes;
 use super::npy::NpyStream;
 use crate::engine::{BackendInfo, Job, Precision, Tile, TileData};
 use crate::error::{Error, Result};
+use crate::slice::Slice;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -163,10 +164,9 @@ pub struct MapMeta {
     pub robot: serde_json::Value,
     /// The axes.
     pub axes: Vec<AxisEntry>,
-    /// The joints' expressions, as given.
-    pub set: Vec<String>,
-    /// Every joint as an affine function of the axes (degrees).
-    pub joints: serde_json::Value,
+    /// The whole slice: axes, every joint as an affine function of the axes (degrees), and the
+    /// expressions as given.
+    pub slice: Slice,
     /// Dimensions of every NPY (the whole grid; a shard's NPY is 1-D, its `len`).
     pub shape: Vec<u64>,
     /// Index options (rank rule, DRMSI weights and scale) and the reach direction.
@@ -283,7 +283,7 @@ impl MapWriter {
             .names
             .iter()
             .zip(&self.stats)
-            .map(|(name, stats)| entry(job, name, *stats))
+            .map(|(name, stats)| entry_at(&job.slice, name, *stats))
             .collect();
         let meta = describe(job, info, self.precision, self.shard, maps, timings);
         meta.save(&self.dir)?;
@@ -291,8 +291,8 @@ impl MapWriter {
     }
 }
 
-/// A map's entry with its peak located on the grid.
-pub fn entry(job: &Job, name: &str, stats: Stats) -> MapEntry {
+/// A map's entry with its peak located on the grid of `slice`.
+pub fn entry_at(slice: &Slice, name: &str, stats: Stats) -> MapEntry {
     MapEntry {
         name: name.to_string(),
         file: format!("{name}.npy"),
@@ -300,7 +300,7 @@ pub fn entry(job: &Job, name: &str, stats: Stats) -> MapEntry {
         peak: stats.peak_index.zip(stats.max).map(|(index, value)| Peak {
             value,
             index,
-            at: job.slice.coords(index),
+            at: slice.coords(index),
         }),
     }
 }
@@ -330,8 +330,7 @@ pub fn describe(
         drmap_version: env!("CARGO_PKG_VERSION").into(),
         robot: serde_json::to_value(&job.robot).expect("robot serialises"),
         axes,
-        set: job.slice.set.clone(),
-        joints: serde_json::to_value(&job.slice.joints).expect("joints serialise"),
+        slice: job.slice.clone(),
         shape: job.slice.dims().iter().map(|&d| d as u64).collect(),
         options: serde_json::json!({
             "index": job.opts,

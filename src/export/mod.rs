@@ -2,5 +2,6 @@
 
 pub mod atomic;
 pub mod map;
+pub mod merge;
 pub mod npy;
 pub mod plot;

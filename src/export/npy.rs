@@ -96,7 +96,7 @@ mod tests {
     fn npyz_reads_what_we_write() {
         let dir = tempfile::tempdir().unwrap();
         for (precision, shape) in [
-            (Precision::F32, vec![3u64, 4]),
+            (Precision::F32, vec![4u64, 6]),
             (Precision::F64, vec![24]),
             (Precision::F32, vec![2, 3, 4]),
         ] {

@@ -52,7 +52,7 @@ impl Style {
 /// One axis: the values at the two edges of the plot, its ticks and labels.
 #[derive(Debug, Clone)]
 pub(crate) struct Axis {
-    /// Axis label ("q2 [deg]"); empty for none.
+    /// Axis label (`"q2 [deg]"`); empty for none.
     pub label: String,
     /// The value at the left (x) or bottom (y) edge.
     pub lo: f64,

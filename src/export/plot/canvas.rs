@@ -319,6 +319,7 @@ impl Canvas {
     }
 
     /// Draws `text` at `size` px anchored at (x, y) with the given alignment.
+    #[allow(clippy::too_many_arguments)]
     pub fn text(
         &mut self,
         text: &str,

@@ -16,7 +16,7 @@ use image::RgbImage;
 /// One axis of a map: its label and the coordinates of its first and last sample.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapAxis {
-    /// Axis label, e.g. "q2 [deg]".
+    /// Axis label, e.g. `"q2 [deg]"`.
     pub label: String,
     /// Coordinate of the first sample.
     pub from: f64,
@@ -178,9 +178,7 @@ impl Default for HeatmapOptions {
 /// The default plot size along an axis of `n` samples (see [`HeatmapOptions::plot_size`]).
 fn auto_size(n: usize) -> u32 {
     const TARGET: usize = 540;
-    if n == 0 {
-        TARGET as u32
-    } else if n > TARGET * 3 / 2 {
+    if n == 0 || n > TARGET * 3 / 2 {
         TARGET as u32
     } else {
         let k = ((TARGET as f64 / n as f64).round() as usize).max(1);
@@ -374,10 +372,10 @@ pub(crate) fn render(
         &opts.y.label,
         y_lo,
         y_hi,
-        (ph as f32 / (style.font * 3.0)).round().clamp(3.0, 10.0) as usize,
+        (ph as f32 / per_tick).round().clamp(3.0, 10.0) as usize,
         opts.y.degrees,
     );
-    let cb_target = (ph as f32 / (style.font * 3.0)).round().clamp(3.0, 8.0) as usize;
+    let cb_target = (ph as f32 / (style.font * 4.0)).round().clamp(3.0, 8.0) as usize;
     let cb_axis = if scale.log {
         Axis::log(&opts.colorbar_label, scale.lo, scale.hi, cb_target)
     } else {
@@ -764,6 +762,45 @@ mod tests {
             img.get_pixel((x0 + 75) as u32, (y0 + 50) as u32).0,
             [255, 0, 255]
         );
+    }
+
+    #[test]
+    fn degenerate_maps_render_in_the_documented_colours() {
+        let plot_pixels = |values: &[f64], dims: [usize; 2], o: &HeatmapOptions| {
+            let (img, l) = render(values, dims, o);
+            let [x0, y0, w, h] = l.plot;
+            (x0..x0 + w)
+                .flat_map(|x| (y0..y0 + h).map(move |y| (x, y)))
+                .map(|(x, y)| img.get_pixel(x as u32, y as u32).0)
+                .collect::<Vec<_>>()
+        };
+        let o = opts([40, 30]);
+        // all NaN: every pixel is the NaN colour
+        let px = plot_pixels(&[f64::NAN; 6], [3, 2], &o);
+        assert!(px.iter().all(|&p| p == NAN_COLOR));
+        // a constant map is drawn in the middle colour
+        let px = plot_pixels(&[0.25; 6], [3, 2], &o);
+        assert!(px.iter().all(|&p| p == Colormap::Viridis.color(0.5)));
+        // a single sample fills the plot; log scale without positive values falls back to linear
+        let px = plot_pixels(
+            &[-1.0],
+            [1, 1],
+            &HeatmapOptions {
+                log: true,
+                ..o.clone()
+            },
+        );
+        assert!(px.iter().all(|&p| p == Colormap::Viridis.color(0.5)));
+        // an explicit range wins over the data's
+        let (_, l) = render(
+            &[0.0, 1.0],
+            [2, 1],
+            &HeatmapOptions {
+                range: Some((-1.0, 3.0)),
+                ..o
+            },
+        );
+        assert_eq!((l.scale.lo, l.scale.hi), (-1.0, 3.0));
     }
 
     #[test]

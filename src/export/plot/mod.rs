@@ -139,6 +139,50 @@ mod tests {
         )
         .unwrap();
 
+        // a large map (area averaged) with large values (a ×10ⁿ factor) and a tiny one
+        let (a, b) = (1000, 600);
+        let big: Vec<f64> = (0..a * b)
+            .map(|k| {
+                let (i, j) = ((k / b) as f64 / a as f64, (k % b) as f64 / b as f64);
+                3e4 * (12.0 * i).sin() * (7.0 * j).cos() + 2e4
+            })
+            .collect();
+        let (bx, by) = (
+            MapAxis::degrees("q2 [deg]", -180.0, 180.0),
+            MapAxis::degrees("q3 [deg]", -90.0, 90.0),
+        );
+        let big_opts = HeatmapOptions {
+            peak: Peak::of_map(&big, [a, b], &bx, &by),
+            x: bx,
+            y: by,
+            title: "DRMSI, s = 100".into(),
+            colorbar_label: "DRMSI".into(),
+            colormap: Colormap::Turbo,
+            ..HeatmapOptions::default()
+        };
+        save_png(
+            &render_heatmap(&big, [a, b], &big_opts),
+            &dir.join("heatmap_large.png"),
+        )
+        .unwrap();
+        let tiny = [0.1, 0.2, 0.3, 0.4, f64::NAN, 0.6, 0.7, 0.8, 0.9];
+        let (tx, ty) = (
+            MapAxis::degrees("q2 [deg]", 0.0, 90.0),
+            MapAxis::degrees("q4 [deg]", 0.0, 90.0),
+        );
+        let tiny_opts = HeatmapOptions {
+            peak: Peak::of_map(&tiny, [3, 3], &tx, &ty),
+            x: tx,
+            y: ty,
+            title: "3 × 3".into(),
+            ..HeatmapOptions::default()
+        };
+        save_png(
+            &render_heatmap(&tiny, [3, 3], &tiny_opts),
+            &dir.join("heatmap_tiny.png"),
+        )
+        .unwrap();
+
         // two curves
         let q: Vec<f64> = (1..=179).map(|d| d as f64).collect();
         let s1: Vec<f64> = q.iter().map(|d| d.to_radians().sin()).collect();
@@ -203,5 +247,15 @@ mod tests {
             },
         );
         save_png(&arms, &dir.join("arms.png")).unwrap();
+        let grid = render_arms(
+            &[panels.clone(), panels].concat(),
+            &ArmOptions {
+                columns: Some(2),
+                panel_size: [300, 300],
+                font_size: 16.0,
+                ..ArmOptions::default()
+            },
+        );
+        save_png(&grid, &dir.join("arms_grid.png")).unwrap();
     }
 }

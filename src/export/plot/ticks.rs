@@ -134,7 +134,7 @@ pub fn labels(ticks: &[f64], exponent: i32) -> Vec<String> {
         .map(|w| (w[1] - w[0]).abs())
         .fold(f64::INFINITY, f64::min);
     let decimals = if step.is_finite() && step > 0.0 {
-        (-(step.log10() - 1e-9).floor()).max(0.0) as usize
+        (-(step.log10() + 1e-9).floor()).max(0.0) as usize
     } else {
         scaled
             .first()
@@ -154,13 +154,19 @@ pub fn labels(ticks: &[f64], exponent: i32) -> Vec<String> {
 }
 
 /// Labels for log ticks: "10⁻³" for powers of ten outside [0.01, 1000], plain numbers otherwise.
+/// When every tick is a power of ten and one of them needs "10ⁿ", all are written so.
 pub fn log_labels(ticks: &[f64]) -> Vec<String> {
+    let exponent = |t: f64| t.log10().round() as i32;
+    let is_power = |t: f64| (t / 10f64.powi(exponent(t)) - 1.0).abs() < 1e-9;
+    let all_powers = ticks.iter().all(|&t| is_power(t));
+    let any_far = ticks
+        .iter()
+        .any(|&t| is_power(t) && !(-2..=3).contains(&exponent(t)));
     ticks
         .iter()
         .map(|&t| {
-            let e = t.log10().round() as i32;
-            let is_power = (t / 10f64.powi(e) - 1.0).abs() < 1e-9;
-            if is_power && !(-2..=3).contains(&e) {
+            let e = exponent(t);
+            if is_power(t) && (!(-2..=3).contains(&e) || (all_powers && any_far)) {
                 format!("10{}", superscript(e))
             } else {
                 format_significant(t, 3)
@@ -265,6 +271,9 @@ mod tests {
             ["−0.5", "0.0", "0.5", "1.0"]
         );
         assert_eq!(labels(&[30.0, 60.0, 90.0], 0), ["30", "60", "90"]);
+        assert_eq!(labels(&[0.0, 1e4, 2e4], 4), ["0", "1", "2"]);
+        assert_eq!(labels(&[0.1, 0.2, 0.3], 0), ["0.1", "0.2", "0.3"]);
+        assert_eq!(labels(&[0.0, 0.05, 0.1], 0), ["0.00", "0.05", "0.10"]);
         assert_eq!(labels(&[0.0, 2e-4, 4e-4], -4), ["0", "2", "4"]);
         assert_eq!(offset_exponent(0.0, 3.3e-6), -6);
         assert_eq!(offset_exponent(0.0, 0.5), 0);
@@ -275,6 +284,11 @@ mod tests {
         assert_eq!(format_significant(118.0, 3), "118");
         assert_eq!(log_ticks(1e-4, 1.0, 6), vec![1e-4, 1e-3, 1e-2, 1e-1, 1.0]);
         assert_eq!(log_ticks(0.15, 3.0, 6), vec![0.2, 0.5, 1.0, 2.0]);
-        assert_eq!(log_labels(&[1e-4, 0.1, 1.0]), ["10⁻⁴", "0.1", "1"]);
+        assert_eq!(log_labels(&[1e-4, 0.1, 1.0]), ["10⁻⁴", "10⁻¹", "10⁰"]);
+        assert_eq!(log_labels(&[0.01, 0.1, 1.0]), ["0.01", "0.1", "1"]);
+        assert_eq!(
+            log_labels(&[2e-5, 1e-4, 5e-4]),
+            ["2×10⁻⁵", "10⁻⁴", "5×10⁻⁴"]
+        );
     }
 }
