@@ -354,7 +354,8 @@ pub fn eval_pack<T: Scalar, const N: usize>(
             out.manip[j - 1] = sigma_product(&j_link[0], &j_link[1], n, full_rank);
         }
         let dyn_needed = p.needs.dynmanip & bit != 0 || (j < n && p.needs.y_dyn & bit != 0);
-        if !dyn_needed && !(j < n && p.needs.y_kin & bit != 0) {
+        let kin_needed = j < n && p.needs.y_kin & bit != 0;
+        if !dyn_needed && !kin_needed {
             continue;
         }
         // 5. Xⱼ = M⁻¹Jⱼᵀ; Yⱼ = Xⱼ − U Uᵀ Xⱼ; Λⱼ Λⱼᵀ = Yⱼᵀ Yⱼ = Sⱼ (paper Eq. 15, SPEC §5).

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// Running statistics of one map, combinable across tiles and shards in flat-index order.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Stats {
     /// Smallest finite value (None if there is none).
     pub min: Option<f64>,
@@ -21,17 +21,6 @@ pub struct Stats {
     pub nan_count: u64,
     /// Flat index of the first cell holding the maximum.
     pub peak_index: Option<u64>,
-}
-
-impl Default for Stats {
-    fn default() -> Self {
-        Stats {
-            min: None,
-            max: None,
-            nan_count: 0,
-            peak_index: None,
-        }
-    }
 }
 
 impl Stats {
