@@ -1,6 +1,7 @@
 //! drmap: Dynamic Reconfiguration Manipulability maps of redundant planar arms.
 
 pub mod accuracy;
+pub mod bench;
 pub mod csv;
 pub mod dynamics;
 pub mod engine;
@@ -9,6 +10,7 @@ pub mod export;
 pub mod indices;
 pub mod kinematics;
 pub mod mapper;
+pub mod paper;
 pub mod robot;
 pub mod simulate;
 pub mod slice;

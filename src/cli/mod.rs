@@ -5,11 +5,13 @@ use drmap::robot::Robot;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+mod bench;
 mod check;
 mod eval;
 mod gpu;
 mod map;
 mod merge;
+mod paper;
 mod select;
 mod simulate;
 
@@ -33,6 +35,10 @@ enum Command {
     Check(check::CheckArgs),
     /// Join map shards (`map --shard K/N`) into the files one run writes.
     Merge(merge::MergeArgs),
+    /// Measure the throughput of every backend against the machine's limits.
+    Bench(bench::BenchArgs),
+    /// Reproduce the seed paper's figures (Figs. 2, 5–8) and its table of peaks.
+    Paper(paper::PaperArgs),
 }
 
 /// How much to print.
@@ -135,6 +141,8 @@ pub fn main() -> ExitCode {
         Command::Map(args) => map::run(args),
         Command::Check(args) => check::run(args),
         Command::Merge(args) => merge::run(args),
+        Command::Paper(args) => paper::run(args),
+        Command::Bench(args) => bench::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

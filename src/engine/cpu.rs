@@ -120,7 +120,7 @@ impl<T: Scalar> Results<T> {
 fn dot<T: Scalar, const N: usize>(a: &Vector<T, N>, b: &Vector<T, N>, n: usize) -> Pack<T> {
     let mut s = a[0] * b[0];
     for i in 1..n {
-        s = s + a[i] * b[i];
+        s = a[i].mul_add(b[i], s);
     }
     s
 }
@@ -135,7 +135,7 @@ fn axpy<T: Scalar, const N: usize>(
 ) -> Vector<T, N> {
     let mut out = *a;
     for i in 0..n {
-        out[i] = a[i] - k * b[i];
+        out[i] = (-k).mul_add(b[i], a[i]);
     }
     out
 }
@@ -196,14 +196,14 @@ fn solve<T: Scalar, const N: usize>(
     for i in 0..n {
         let mut s = v[i];
         for p in 0..i {
-            s = s - l[i][p] * y[p];
+            s = (-l[i][p]).mul_add(y[p], s);
         }
         y[i] = s * inv_diag[i];
     }
     for i in (0..n).rev() {
         let mut s = y[i];
         for p in i + 1..n {
-            s = s - l[p][i] * y[p];
+            s = (-l[p][i]).mul_add(y[p], s);
         }
         y[i] = s * inv_diag[i];
     }
@@ -287,7 +287,7 @@ pub fn eval_pack<T: Scalar, const N: usize>(
         for k in 0..=i {
             let (my, mz) = (mass * dy[k], mass * dz[k]);
             for l in k..=i {
-                m[k][l] = m[k][l] + my * dy[l] + mz * dz[l] + inertia;
+                m[k][l] = my.mul_add(dy[l], mz.mul_add(dz[l], m[k][l] + inertia));
             }
         }
     }
@@ -299,7 +299,7 @@ pub fn eval_pack<T: Scalar, const N: usize>(
     for j in 0..n {
         let mut d = m[j][j];
         for q in 0..j {
-            d = d - l[j][q] * l[j][q];
+            d = (-l[j][q]).mul_add(l[j][q], d);
         }
         let ljj = d.sqrt();
         l[j][j] = ljj;
@@ -307,7 +307,7 @@ pub fn eval_pack<T: Scalar, const N: usize>(
         for i in j + 1..n {
             let mut s = m[j][i];
             for q in 0..j {
-                s = s - l[i][q] * l[j][q];
+                s = (-l[i][q]).mul_add(l[j][q], s);
             }
             l[i][j] = s * inv_diag[j];
         }

@@ -30,6 +30,8 @@ pub trait Scalar:
     fn of(x: f64) -> Self;
     /// Square root.
     fn sqrt(self) -> Self;
+    /// self · a + b, fused where the CPU can.
+    fn mul_add(self, a: Self, b: Self) -> Self;
 }
 
 impl Scalar for f32 {
@@ -43,6 +45,10 @@ impl Scalar for f32 {
     fn sqrt(self) -> f32 {
         f32::sqrt(self)
     }
+    #[inline(always)]
+    fn mul_add(self, a: f32, b: f32) -> f32 {
+        f32::mul_add(self, a, b)
+    }
 }
 
 impl Scalar for f64 {
@@ -55,6 +61,10 @@ impl Scalar for f64 {
     #[inline(always)]
     fn sqrt(self) -> f64 {
         f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn mul_add(self, a: f64, b: f64) -> f64 {
+        f64::mul_add(self, a, b)
     }
 }
 
@@ -85,6 +95,16 @@ impl<T: Scalar> Pack<T> {
     #[inline(always)]
     pub fn sqrt(self) -> Self {
         self.map(T::sqrt)
+    }
+
+    /// Element-wise self · a + b.
+    #[inline(always)]
+    pub fn mul_add(self, a: Self, b: Self) -> Self {
+        let mut out = self;
+        for l in 0..LANES {
+            out.0[l] = self.0[l].mul_add(a.0[l], b.0[l]);
+        }
+        out
     }
 
     /// NaN in the lanes where `a ≤ b`, `self` elsewhere.

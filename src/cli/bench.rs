@@ -1,0 +1,230 @@
+//! `drmap bench`: throughput of every backend over growing maps, against the machine's limits.
+
+use super::select::PrecisionChoice;
+use drmap::bench::{
+    fma_peak_f32, linear_fit, operations_per_configuration, peak_rss, reset_peak_rss,
+};
+use drmap::engine::cpu::CpuBackend;
+use drmap::engine::reference::ReferenceBackend;
+use drmap::engine::{Backend, Job, Kind, Precision, Quantity};
+use drmap::mapper::run_map;
+use drmap::robot::Robot;
+use drmap::slice::Slice;
+use std::path::PathBuf;
+
+/// Arguments of `drmap bench`.
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    /// Backends to measure, comma-separated: gpu, cpu, reference (default: all that exist here).
+    #[arg(long, value_delimiter = ',')]
+    pub backend: Vec<String>,
+    /// Map sizes (samples per axis of the paper slice), comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [256, 1024, 2048, 4096, 8192])]
+    pub size: Vec<usize>,
+    /// Samples per axis of the 3-axis slice (q2, q3, q4; q1 = −q2/2); 0 skips it.
+    #[arg(long, default_value_t = 256)]
+    pub cube: usize,
+    /// Precisions of gpu and cpu, comma-separated.
+    #[arg(long, value_delimiter = ',', value_enum, default_values_t = [PrecisionChoice::F32, PrecisionChoice::F64])]
+    pub precision: Vec<PrecisionChoice>,
+    /// The reference is slow: it runs only sizes up to this.
+    #[arg(long, default_value_t = 256)]
+    pub reference_max: usize,
+    /// GPU adapter whose name contains this text.
+    #[arg(long)]
+    pub adapter: Option<String>,
+    /// Where the maps are written while measuring (removed afterwards).
+    #[arg(long, default_value = "out/bench-scratch")]
+    pub scratch: PathBuf,
+    /// Also write the results as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+/// One measurement.
+#[derive(Debug, Clone, serde::Serialize)]
+struct Row {
+    backend: String,
+    adapter: String,
+    precision: &'static str,
+    slice: String,
+    configurations: u64,
+    compute_s: f64,
+    write_s: f64,
+    total_s: f64,
+    rate: f64,
+    rate_per_thread: f64,
+    peak_rss_mib: Option<f64>,
+    threads: usize,
+}
+
+fn paper_job(steps: usize) -> Job {
+    let q = Quantity::select(4, &[Kind::Drmm], &[]).expect("drmm exists");
+    Job::new(
+        Robot::preset("paper").expect("preset"),
+        Slice::paper(steps),
+        q,
+        Default::default(),
+        [0.0, 1.0],
+    )
+    .expect("valid job")
+}
+
+fn cube_job(steps: usize) -> Job {
+    let axes = [2, 3, 4].map(|k| format!("q{k}=1:179:{steps}"));
+    let slice = Slice::parse(4, &axes, &["q1=-q2/2".into()]).expect("valid slice");
+    let q = Quantity::select(4, &[Kind::Drmm], &[]).expect("drmm exists");
+    Job::new(
+        Robot::preset("paper").expect("preset"),
+        slice,
+        q,
+        Default::default(),
+        [0.0, 1.0],
+    )
+    .expect("valid job")
+}
+
+/// Runs `drmap bench`.
+pub fn run(args: BenchArgs) -> anyhow::Result<()> {
+    let threads = rayon::current_num_threads();
+    eprintln!("measuring the FMA peak of {threads} threads …");
+    let fma = fma_peak_f32(0.5);
+    let ops = operations_per_configuration(&paper_job(16));
+    let wanted = |name: &str| args.backend.is_empty() || args.backend.iter().any(|b| b == name);
+    let mut backends: Vec<(Box<dyn Backend>, bool)> = Vec::new();
+    for p in &args.precision {
+        let precision = Precision::from(*p);
+        if wanted("gpu") {
+            match super::gpu::open(args.adapter.as_deref(), precision) {
+                Ok(b) => backends.push((b, false)),
+                Err(e) => eprintln!("gpu {}: skipped ({e:#})", precision.name()),
+            }
+        }
+        if wanted("cpu") {
+            backends.push((Box::new(CpuBackend { precision }), false));
+        }
+    }
+    if wanted("reference") {
+        backends.push((Box::new(ReferenceBackend), true));
+    }
+    let mut rows = Vec::new();
+    let mut jobs: Vec<(String, Job)> = args
+        .size
+        .iter()
+        .map(|&s| (format!("paper {s}²"), paper_job(s)))
+        .collect();
+    if args.cube > 0 {
+        jobs.push((format!("3-axis {}³", args.cube), cube_job(args.cube)));
+    }
+    for (backend, is_reference) in &mut backends {
+        for (name, job) in &jobs {
+            if *is_reference && job.slice.axes[0].steps > args.reference_max {
+                continue;
+            }
+            let info = backend.info();
+            let dir = args
+                .scratch
+                .join(format!("{}-{}", info.backend, info.precision.name()));
+            reset_peak_rss();
+            let meta = run_map(backend.as_mut(), job, &dir, None, &mut |_, _| {})?;
+            let _ = std::fs::remove_dir_all(&dir);
+            let t = meta.timings;
+            let row = Row {
+                backend: info.backend.clone(),
+                adapter: info.adapter.clone(),
+                precision: info.precision.name(),
+                slice: name.clone(),
+                configurations: job.len(),
+                compute_s: t.compute_s,
+                write_s: t.write_s,
+                total_s: t.total_s,
+                rate: job.len() as f64 / t.compute_s,
+                rate_per_thread: job.len() as f64 / t.compute_s / threads as f64,
+                peak_rss_mib: peak_rss().map(|b| b as f64 / (1 << 20) as f64),
+                threads,
+            };
+            eprintln!(
+                "{:<10} {:<4} {:<14} {:>12.3e} configurations/s",
+                row.backend, row.precision, row.slice, row.rate
+            );
+            rows.push(row);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&args.scratch);
+
+    println!(
+        "machine: {threads} threads; measured peak {:.3e} f32 FMA/s ({:.3e} per thread)",
+        fma,
+        fma / threads as f64
+    );
+    println!(
+        "CPU twin: {ops:.0} arithmetic operations per configuration (paper arm, drmm_1..3, counted)"
+    );
+    println!(
+        "{:<10} {:<4} {:<14} {:>12} {:>9} {:>9} {:>12} {:>12} {:>9} {:>8}",
+        "backend",
+        "prec",
+        "slice",
+        "configs",
+        "compute",
+        "write",
+        "configs/s",
+        "per thread",
+        "RSS MiB",
+        "of peak"
+    );
+    for r in &rows {
+        let of_peak = if r.backend == "cpu" {
+            format!("{:.1}%", 100.0 * r.rate * ops / (2.0 * fma))
+        } else {
+            "-".into()
+        };
+        println!(
+            "{:<10} {:<4} {:<14} {:>12} {:>8.3}s {:>8.3}s {:>12.3e} {:>12.3e} {:>9.0} {:>8}",
+            r.backend,
+            r.precision,
+            r.slice,
+            r.configurations,
+            r.compute_s,
+            r.write_s,
+            r.rate,
+            r.rate_per_thread,
+            r.peak_rss_mib.unwrap_or(f64::NAN),
+            of_peak
+        );
+    }
+    let mut fits = Vec::new();
+    for (backend, _) in &backends {
+        let info = backend.info();
+        let mine: Vec<&Row> = rows
+            .iter()
+            .filter(|r| {
+                r.backend == info.backend
+                    && r.precision == info.precision.name()
+                    && r.slice.starts_with("paper")
+            })
+            .collect();
+        if mine.len() >= 3 {
+            let x: Vec<f64> = mine.iter().map(|r| r.configurations as f64).collect();
+            let y: Vec<f64> = mine.iter().map(|r| r.compute_s).collect();
+            let (a, b, r2) = linear_fit(&x, &y);
+            println!(
+                "scaling {} {}: compute time = {a:.3e} s + {b:.3e} s × configurations (R² = {r2:.5})",
+                info.backend,
+                info.precision.name()
+            );
+            fits.push(serde_json::json!({"backend": info.backend, "precision": info.precision.name(), "intercept_s": a, "slope_s": b, "r2": r2}));
+        }
+    }
+    if let Some(path) = &args.json {
+        let out = serde_json::json!({
+            "threads": threads,
+            "fma_peak_f32_per_s": fma,
+            "operations_per_configuration": ops,
+            "rows": rows,
+            "scaling": fits,
+        });
+        drmap::export::atomic::write_bytes(path, serde_json::to_string_pretty(&out)?.as_bytes())?;
+    }
+    Ok(())
+}
