@@ -1,0 +1,1201 @@
+//! Reproducing the seed paper (§3, Figs. 2, 5–8) in one call: the maps, the simulations, the
+//! figures and a table of the paper's reported values beside drmap's ([`reproduce`], the
+//! `drmap paper` command).
+//!
+//! What is reproduced, with the paper's arm (SPEC §2) on its slice (SPEC §4):
+//! - Fig. 5: DRMM and RMM of link 2 over q2, q4 ∈ 1…179°, drawn at a chosen resolution with the
+//!   peaks of the paper's own 1° grid marked, for the inertia presets `paper` (I = m l²/3, which
+//!   reproduces the paper's peaks) and `paper-rod` (I = m l²/12, whose DRMM peak moves).
+//! - Fig. 7: the paper's "(DRME)z", `reach_2(z)`, against q2 at q4 = 130°.
+//! - Fig. 6: how far link 2's tip rises in 0.2 s under the paper's §3.2 push (policy `drm-push`:
+//!   hand acceleration 0, the unit null-space torque that pushes the tip hardest along +z),
+//!   against q2 at q4 = 130°, beside Fig. 7 and with their Pearson correlation.
+//! - Fig. 8: the arm at q4 = 130° and several q2 with the DRMEs of links 1–3 at their tips.
+//! - Fig. 2: the dynamic manipulability ellipses (DMEs) beside the DRMEs of one configuration.
+//!
+//! The maps are written as NPY + `map.json` (SPEC §6) under `maps/`, so they can be reused.
+//! [`map_pictures`] draws any map folder (it is also what `drmap map --png` uses).
+
+use crate::engine::{Backend, BackendInfo, Job, Kind, Precision, Quantity};
+use crate::error::{Error, Result};
+use crate::export::atomic::write_bytes;
+use crate::export::map::MapMeta;
+use crate::export::plot::{
+    ArmOptions, ArmPanel, Colormap, HeatmapOptions, LegendPosition, LinePlotOptions, MapAxis, Peak,
+    PlacedEllipse, Series, palette, render_arms, render_heatmap, render_lines, save_png,
+};
+use crate::indices::{self, IndexOptions, generic_rank};
+use crate::kinematics::Pose;
+use crate::mapper::run_map;
+use crate::robot::Robot;
+use crate::simulate::{Policy, simulate};
+use crate::slice::Slice;
+use image::RgbImage;
+use nalgebra::Vector2;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+/// The DRMM peak of link 2 on the paper's 1° grid, as the paper reports it (q2, q4), degrees.
+pub const PAPER_DRMM_PEAK: [f64; 2] = [118.0, 141.0];
+/// The RMM peak of link 2 on the 1° grid, as the paper reports it (q2, q4), degrees.
+pub const PAPER_RMM_PEAK: [f64; 2] = [90.0, 90.0];
+/// Samples per axis of the paper's own grid (1…179° in 1° steps).
+pub const PAPER_GRID: usize = 179;
+/// The largest `resolution` accepted (4096² cells × 4 maps stay below 1 GiB in f32).
+pub const MAX_RESOLUTION: usize = 4096;
+
+/// What to reproduce, and how finely.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PaperOptions {
+    /// Samples per axis of the Fig. 5 maps and heatmaps (the 1° grid is computed as well).
+    pub resolution: usize,
+    /// q4 of Figs. 6–8, degrees (the paper's 130°).
+    pub q4: f64,
+    /// Spacing along q2 of the Fig. 6 simulations, degrees (q2 = 1°, 1° + step, … ≤ 179°).
+    pub sim_step: f64,
+    /// Duration of each Fig. 6 simulation, s.
+    pub duration: f64,
+    /// Integration step (RK4), s.
+    pub dt: f64,
+    /// The q2 of the Fig. 8 drawings, degrees.
+    pub arm_q2: Vec<f64>,
+    /// The colour map of the heatmaps.
+    pub colormap: Colormap,
+}
+
+impl Default for PaperOptions {
+    fn default() -> PaperOptions {
+        PaperOptions {
+            resolution: 512,
+            q4: 130.0,
+            sim_step: 2.0,
+            duration: 0.2,
+            dt: 1e-3,
+            arm_q2: vec![30.0, 60.0, 90.0, 118.0, 150.0],
+            colormap: Colormap::Viridis,
+        }
+    }
+}
+
+impl PaperOptions {
+    /// Checks the options, naming the one that is wrong.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::Argument(m));
+        if !(2..=MAX_RESOLUTION).contains(&self.resolution) {
+            return bad(format!(
+                "resolution {}: expected 2…{MAX_RESOLUTION} samples per axis",
+                self.resolution
+            ));
+        }
+        if !(self.q4.is_finite() && self.q4 > 0.0 && self.q4 < 180.0) {
+            return bad(format!("q4 = {}°: expected 0° < q4 < 180°", self.q4));
+        }
+        if !(self.sim_step.is_finite() && self.sim_step >= 0.1) {
+            return bad(format!(
+                "simulation spacing {}°: expected at least 0.1°",
+                self.sim_step
+            ));
+        }
+        if !(self.duration.is_finite() && self.duration > 0.0) {
+            return bad(format!(
+                "duration {} s: expected a positive time",
+                self.duration
+            ));
+        }
+        if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= self.duration) {
+            return bad(format!(
+                "dt {} s: expected 0 < dt ≤ the duration {} s",
+                self.dt, self.duration
+            ));
+        }
+        if self.arm_q2.is_empty() || self.arm_q2.iter().any(|q| !q.is_finite()) {
+            return bad("the Fig. 8 configurations need at least one finite q2".into());
+        }
+        Ok(())
+    }
+}
+
+/// One peak of the table: where the paper puts it and where drmap finds it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PeakRow {
+    /// `paper` or `paper-rod`.
+    pub preset: String,
+    /// `drmm_2` or `rmm_2`.
+    pub map: String,
+    /// The grid it was found on, e.g. "1° (179 × 179)".
+    pub grid: String,
+    /// The paper's reported (q2, q4), degrees; `None` where the paper reports nothing.
+    pub paper_at: Option<[f64; 2]>,
+    /// drmap's (q2, q4) of the largest value, degrees.
+    pub at: [f64; 2],
+    /// The largest value.
+    pub value: f64,
+    /// Its unit.
+    pub unit: String,
+    /// Whether drmap's peak is the paper's (`None` where the paper reports nothing).
+    pub matches_paper: Option<bool>,
+}
+
+/// The Fig. 6 / Fig. 7 comparison.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PushSummary {
+    /// q4, degrees.
+    pub q4: f64,
+    /// The q2 of the simulations, degrees.
+    pub q2: Vec<f64>,
+    /// z displacement of link 2's tip after `duration`, m, per q2.
+    pub tip_dz: Vec<f64>,
+    /// `reach_2(z)` at rest, m s⁻² per N m, per q2 (from the Fig. 7 map).
+    pub reach: Vec<f64>,
+    /// The largest hand drift over the run, m, per q2.
+    pub hand_drift: Vec<f64>,
+    /// Pearson correlation of `tip_dz` and `reach`.
+    pub pearson: f64,
+    /// The largest hand drift over all runs and samples, m.
+    pub max_hand_drift: f64,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// RK4 step, s.
+    pub dt: f64,
+}
+
+/// One picture written.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Figure {
+    /// The file, relative to the output folder.
+    pub file: String,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// What it shows.
+    pub caption: String,
+}
+
+/// Seconds spent.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct PaperTimings {
+    /// Computing and writing the maps.
+    pub maps_s: f64,
+    /// The Fig. 6 simulations.
+    pub simulate_s: f64,
+    /// Drawing and writing the pictures.
+    pub plots_s: f64,
+    /// Everything.
+    pub total_s: f64,
+}
+
+/// What a reproduction found: the content of `summary.json` (and, as a table, `summary.md`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// drmap's version.
+    pub drmap_version: String,
+    /// The backend that computed the maps.
+    pub backend: BackendInfo,
+    /// Samples per axis of the Fig. 5 heatmaps.
+    pub resolution: usize,
+    /// The peaks of DRMM₂ and RMM₂ on the 1° grid, both presets.
+    pub peaks: Vec<PeakRow>,
+    /// Fig. 6 against Fig. 7.
+    pub push: PushSummary,
+    /// The pictures, in the order written.
+    pub figures: Vec<Figure>,
+    /// The map folders (NPY + map.json), relative to the output folder.
+    pub maps: Vec<String>,
+    /// Other data files (CSV), relative to the output folder.
+    pub data: Vec<String>,
+    /// Where the time went.
+    pub timings: PaperTimings,
+}
+
+impl Summary {
+    /// The summary as a Markdown document: the table of reported against reproduced values,
+    /// the run's settings and the files.
+    pub fn markdown(&self) -> String {
+        let mut s = String::new();
+        let b = &self.backend;
+        let _ = writeln!(s, "# drmap paper: the seed paper's §3 reproduced\n");
+        let _ = writeln!(
+            s,
+            "4-link arm, l = 0.3 m, m = 1 kg, com = 0.15 m, friction 2 N m s/rad; slice q1 = −q2/2, \
+             q3 = −(q2+q4)/2. Maps on **{}** ({}, {}); peaks on the paper's 1° grid (179 × 179), \
+             heatmaps at {r} × {r}.\n",
+            b.backend,
+            b.adapter,
+            b.precision.name(),
+            r = self.resolution
+        );
+        let _ = writeln!(s, "| quantity | paper | drmap | agrees |");
+        let _ = writeln!(s, "|---|---|---|---|");
+        for p in &self.peaks {
+            let inertia = if p.preset == "paper-rod" {
+                "I = m l²/12"
+            } else {
+                "I = m l²/3"
+            };
+            let name = if p.map.starts_with("drmm") {
+                "DRMM₂"
+            } else {
+                "RMM₂"
+            };
+            let paper = p.paper_at.map_or_else(
+                || {
+                    if p.preset == "paper-rod" && p.map.starts_with("drmm") {
+                        "— (SPEC §2: about (144°, 149°))".to_string()
+                    } else {
+                        "—".to_string()
+                    }
+                },
+                |[a, c]| format!("({a}°, {c}°)"),
+            );
+            let agrees = match p.matches_paper {
+                Some(true) => "yes",
+                Some(false) => "**no**",
+                None => "—",
+            };
+            let _ = writeln!(
+                s,
+                "| {name} peak (q2, q4), `{}` ({inertia}) | {paper} | ({}°, {}°), {} = {} {} | {agrees} |",
+                p.preset,
+                fmt_deg(p.at[0]),
+                fmt_deg(p.at[1]),
+                name,
+                sig(p.value, 4),
+                p.unit
+            );
+        }
+        let push = &self.push;
+        let _ = writeln!(
+            s,
+            "| Fig. 6 vs Fig. 7 at q4 = {}°: Pearson r of Δz(tip 2) and (DRME)z, {} runs | \"similar trend\" | r = {:.4} | {} |",
+            fmt_deg(push.q4),
+            push.q2.len(),
+            push.pearson,
+            if push.pearson >= 0.99 {
+                "yes (r ≥ 0.99)"
+            } else {
+                "**no** (r < 0.99)"
+            }
+        );
+        let _ = writeln!(
+            s,
+            "| largest hand drift during the pushes ({} s, dt = {} s) | 0 (hand acceleration 0) | {:.3e} m | {} |",
+            push.duration,
+            push.dt,
+            push.max_hand_drift,
+            if push.max_hand_drift < 1e-6 {
+                "yes (< 1e-6 m)"
+            } else {
+                "**no**"
+            }
+        );
+        let (k, dz) = argmax(&push.tip_dz);
+        let (kr, r) = argmax(&push.reach);
+        let _ = writeln!(
+            s,
+            "| largest Δz of tip 2 in {} s / largest (DRME)z | — | {:.3} mm at q2 = {}° / {} m s⁻² per N m at q2 = {}° | — |",
+            push.duration,
+            dz * 1e3,
+            fmt_deg(push.q2.get(k).copied().unwrap_or(f64::NAN)),
+            sig(r, 4),
+            fmt_deg(push.q2.get(kr).copied().unwrap_or(f64::NAN)),
+        );
+        let t = &self.timings;
+        let _ = writeln!(
+            s,
+            "\nTime: {:.2} s in all ({:.2} s maps, {:.2} s simulations, {:.2} s pictures).\n",
+            t.total_s, t.maps_s, t.simulate_s, t.plots_s
+        );
+        let _ = writeln!(s, "## Figures\n");
+        for f in &self.figures {
+            let _ = writeln!(
+                s,
+                "- `{}` ({} × {} px): {}",
+                f.file, f.width, f.height, f.caption
+            );
+        }
+        let _ = writeln!(s, "\n## Data\n");
+        for m in &self.maps {
+            let _ = writeln!(s, "- `{m}/`: NPY maps with map.json");
+        }
+        for d in &self.data {
+            let _ = writeln!(s, "- `{d}`");
+        }
+        s
+    }
+}
+
+/// Where in the run we are, for progress messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// Computing the maps of Figs. 5 and 7.
+    Maps,
+    /// Simulating the pushes of Fig. 6.
+    Simulate,
+    /// Drawing the figures.
+    Plots,
+}
+
+/// The slice of Figs. 6–8: q2 = 1:179:`steps` at fixed `q4`, q1 = −q2/2, q3 = −(q2+q4)/2.
+pub fn line_slice(q4: f64, steps: usize) -> Result<Slice> {
+    Slice::parse(
+        4,
+        &[format!("q2=1:179:{steps}")],
+        &[
+            "q1=-q2/2".into(),
+            format!("q3=-(q2+{q4})/2"),
+            format!("q4={q4}"),
+        ],
+    )
+}
+
+/// The paper's configuration (rad) at (q2, q4) in degrees: [−q2/2, q2, −(q2+q4)/2, q4].
+pub fn paper_config(q2: f64, q4: f64) -> [f64; 4] {
+    [-q2 / 2.0, q2, -(q2 + q4) / 2.0, q4].map(f64::to_radians)
+}
+
+/// Pearson's correlation coefficient of two equally long series (NaN if either is constant).
+pub fn pearson(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len(), "series of different lengths");
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        let (dx, dy) = (x - ma, y - mb);
+        sab += dx * dy;
+        saa += dx * dx;
+        sbb += dy * dy;
+    }
+    sab / (saa * sbb).sqrt()
+}
+
+/// Reproduces the paper into `out` (created if missing) with `backend` computing the maps;
+/// `progress` hears of each stage as it starts. Every file is written atomically.
+pub fn reproduce(
+    backend: &mut dyn Backend,
+    opts: &PaperOptions,
+    out: &Path,
+    progress: &mut dyn FnMut(Stage),
+) -> Result<Summary> {
+    opts.validate()?;
+    let start = Instant::now();
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    let info = backend.info();
+
+    // Figs. 5 and 7: the maps
+    progress(Stage::Maps);
+    let t = Instant::now();
+    let presets = ["paper", "paper-rod"];
+    let mut fine = Vec::new();
+    let mut grid = Vec::new();
+    let mut maps = Vec::new();
+    for preset in presets {
+        let robot = Robot::preset(preset)?;
+        let job = |steps: usize| {
+            Job::new(
+                robot.clone(),
+                Slice::paper(steps),
+                Quantity::select(4, &[Kind::Drmm, Kind::Rmm], &[2])?,
+                IndexOptions::default(),
+                [0.0, 1.0],
+            )
+        };
+        let dir = format!("maps/{preset}");
+        let meta = run_map(
+            backend,
+            &job(opts.resolution)?,
+            &out.join(&dir),
+            None,
+            &mut |_, _| {},
+        )?;
+        fine.push((dir.clone(), meta));
+        maps.push(dir);
+        let dir = format!("maps/{preset}-1deg");
+        let meta = run_map(
+            backend,
+            &job(PAPER_GRID)?,
+            &out.join(&dir),
+            None,
+            &mut |_, _| {},
+        )?;
+        grid.push(meta);
+        maps.push(dir);
+    }
+    let reach_job = Job::new(
+        Robot::preset("paper")?,
+        line_slice(opts.q4, PAPER_GRID)?,
+        vec![Quantity {
+            kind: Kind::Reach,
+            link: 2,
+        }],
+        IndexOptions::default(),
+        [0.0, 1.0],
+    )?;
+    let reach_dir = "maps/fig7-reach".to_string();
+    let reach_meta = run_map(
+        backend,
+        &reach_job,
+        &out.join(&reach_dir),
+        None,
+        &mut |_, _| {},
+    )?;
+    let reach_values = read_map(&out.join(&reach_dir), &reach_meta, 0)?;
+    maps.push(reach_dir);
+    let maps_s = t.elapsed().as_secs_f64();
+
+    let mut peaks = Vec::new();
+    for (preset, meta) in presets.iter().zip(&grid) {
+        for (k, entry) in meta.maps.iter().enumerate() {
+            let p = entry.peak.as_ref().ok_or_else(|| {
+                Error::Argument(format!("{preset}: {} has no finite value", entry.name))
+            })?;
+            let reported = match (*preset, k) {
+                ("paper", 0) => Some(PAPER_DRMM_PEAK),
+                (_, 1) => Some(PAPER_RMM_PEAK),
+                _ => None,
+            };
+            let at = [p.at[0], p.at[1]];
+            peaks.push(PeakRow {
+                preset: preset.to_string(),
+                map: entry.name.clone(),
+                grid: format!("1° ({PAPER_GRID} × {PAPER_GRID})"),
+                paper_at: reported,
+                at,
+                value: p.value,
+                unit: unit_of(meta.maps[k].name.as_str(), 4),
+                matches_paper: reported.map(|r| r == at),
+            });
+        }
+    }
+
+    // Fig. 6: the pushes
+    progress(Stage::Simulate);
+    let t = Instant::now();
+    let mut q2s = Vec::new();
+    let mut q2 = 1.0;
+    while q2 <= 179.0 + 1e-9 {
+        q2s.push(q2);
+        q2 += opts.sim_step;
+    }
+    let robot = Robot::preset("paper")?;
+    let runs: Vec<(f64, f64)> = q2s
+        .par_iter()
+        .map(|&q2| push_run(&robot, q2, opts))
+        .collect::<Result<_>>()?;
+    let reach_axis = &reach_job.slice.axes[0];
+    let reach_at = |q2: f64| {
+        // the Fig. 7 sample nearest to q2 (the 1° grid holds every whole degree)
+        let k = ((q2 - reach_axis.from) / reach_axis.spacing()).round() as usize;
+        reach_values[k.min(reach_values.len() - 1)]
+    };
+    let reach: Vec<f64> = q2s.iter().map(|&q| reach_at(q)).collect();
+    let tip_dz: Vec<f64> = runs.iter().map(|r| r.0).collect();
+    let hand_drift: Vec<f64> = runs.iter().map(|r| r.1).collect();
+    let push = PushSummary {
+        q4: opts.q4,
+        pearson: pearson(&tip_dz, &reach),
+        max_hand_drift: hand_drift.iter().copied().fold(0.0, f64::max),
+        q2: q2s,
+        tip_dz,
+        reach,
+        hand_drift,
+        duration: opts.duration,
+        dt: opts.dt,
+    };
+    let simulate_s = t.elapsed().as_secs_f64();
+    let mut csv = String::from("q2_deg,tip2_dz_m,reach_2_z,hand_drift_m\n");
+    for k in 0..push.q2.len() {
+        let _ = writeln!(
+            csv,
+            "{},{:e},{:e},{:e}",
+            push.q2[k], push.tip_dz[k], push.reach[k], push.hand_drift[k]
+        );
+    }
+    write_bytes(&out.join("fig6_fig7.csv"), csv.as_bytes())?;
+
+    // the pictures
+    progress(Stage::Plots);
+    let t = Instant::now();
+    let mut figures = Vec::new();
+    let mut save = |img: RgbImage, file: &str, caption: String| -> Result<()> {
+        save_png(&img, &out.join(file))?;
+        figures.push(Figure {
+            file: file.to_string(),
+            width: img.width(),
+            height: img.height(),
+            caption,
+        });
+        Ok(())
+    };
+    for (((dir, meta), grid_meta), preset) in fine.iter().zip(&grid).zip(presets) {
+        let inertia = if preset == "paper-rod" {
+            "I = m l²/12"
+        } else {
+            "I = m l²/3"
+        };
+        let mut panels = Vec::new();
+        for k in 0..2 {
+            let values = read_map(&out.join(dir), meta, k)?;
+            let name = &meta.maps[k].name;
+            let p = grid_meta.maps[k]
+                .peak
+                .as_ref()
+                .expect("peaks checked above");
+            let label = if name.starts_with("drmm") {
+                "DRMM"
+            } else {
+                "RMM"
+            };
+            let reported = match (preset, label) {
+                ("paper", "DRMM") => "; paper: (118°, 141°)",
+                (_, "RMM") => "; paper: (90°, 90°)",
+                _ => "",
+            };
+            let hm = HeatmapOptions {
+                x: MapAxis::degrees("q2 [deg]", 1.0, 179.0),
+                y: MapAxis::degrees("q4 [deg]", 1.0, 179.0),
+                title: format!(
+                    "({}) {label} of link 2, `{preset}` ({inertia})",
+                    ["a", "b"][k]
+                ),
+                colorbar_label: format!("{label}₂ [{}]", unit_of(name, 4)),
+                colormap: opts.colormap,
+                peak: Some(Peak {
+                    x: p.at[0],
+                    y: p.at[1],
+                    label: Some(format!(
+                        "1° grid peak at ({}°, {}°){reported}",
+                        fmt_deg(p.at[0]),
+                        fmt_deg(p.at[1])
+                    )),
+                }),
+                ..HeatmapOptions::default()
+            };
+            let dims = [meta.shape[0] as usize, meta.shape[1] as usize];
+            panels.push(render_heatmap(&values, dims, &hm));
+        }
+        save(
+            side_by_side(&panels),
+            &format!("fig5_{preset}.png"),
+            format!(
+                "Fig. 5: DRMM (a) and RMM (b) of link 2 over q2, q4 for `{preset}` ({inertia}), \
+                 {r} × {r} samples, the peaks of the 1° grid marked",
+                r = opts.resolution
+            ),
+        )?;
+    }
+
+    let q2_line: Vec<f64> = (0..reach_axis.steps).map(|k| reach_axis.value(k)).collect();
+    let q4 = fmt_deg(opts.q4);
+    save(
+        render_lines(
+            &[Series::new(
+                "(DRME)z = reach₂(z), at rest",
+                q2_line.clone(),
+                reach_values.clone(),
+            )
+            .with_color(palette(0))],
+            &LinePlotOptions {
+                title: format!("Fig. 7: (DRME)z of link 2 at q4 = {q4}°"),
+                x_label: "q2 [deg]".into(),
+                y_label: "(DRME)z [m s⁻² / (N m)]".into(),
+                x_degrees: true,
+                legend: LegendPosition::Hidden,
+                ..LinePlotOptions::default()
+            },
+        ),
+        "fig7_drme_z.png",
+        format!(
+            "Fig. 7: reach₂(z), the largest +z reconfiguration acceleration of link 2's tip per unit \
+             null-space torque, against q2 at q4 = {q4}°"
+        ),
+    )?;
+    let dz_mm: Vec<f64> = push.tip_dz.iter().map(|d| d * 1e3).collect();
+    save(
+        render_lines(
+            &[Series::new("Δz", push.q2.clone(), dz_mm).with_color(palette(1))],
+            &LinePlotOptions {
+                title: format!(
+                    "Fig. 6: rise of link 2's tip in {} s of DRM push, q4 = {q4}°",
+                    opts.duration
+                ),
+                x_label: "q2 [deg]".into(),
+                y_label: "Δz of link 2's tip [mm]".into(),
+                x_degrees: true,
+                legend: LegendPosition::Hidden,
+                ..LinePlotOptions::default()
+            },
+        ),
+        "fig6_displacement.png",
+        format!(
+            "Fig. 6: z displacement of link 2's tip after {} s of `drm-push` (link 2, +z, hand \
+             acceleration 0) from rest, against q2 at q4 = {q4}°, one run every {}°",
+            opts.duration, opts.sim_step
+        ),
+    )?;
+    let (_, dz_max) = argmax(&push.tip_dz);
+    let (_, reach_max) = argmax(&reach_values);
+    save(
+        render_lines(
+            &[
+                Series::new(
+                    format!("Fig. 7: (DRME)z / {} m s⁻²/(N m)", sig(reach_max, 3)),
+                    q2_line,
+                    reach_values.iter().map(|v| v / reach_max).collect(),
+                )
+                .with_color(palette(0)),
+                Series::new(
+                    format!("Fig. 6: Δz / {} mm", sig(dz_max * 1e3, 3)),
+                    push.q2.clone(),
+                    push.tip_dz.iter().map(|v| v / dz_max).collect(),
+                )
+                .with_color(palette(1))
+                .dashed(),
+            ],
+            &LinePlotOptions {
+                title: format!(
+                    "Fig. 6 vs Fig. 7 at q4 = {q4}°: Pearson r = {:.4}",
+                    push.pearson
+                ),
+                x_label: "q2 [deg]".into(),
+                y_label: "value / its maximum".into(),
+                x_degrees: true,
+                y_range: Some((0.0, 1.05)),
+                legend: LegendPosition::Best,
+                ..LinePlotOptions::default()
+            },
+        ),
+        "fig6_vs_fig7.png",
+        format!(
+            "Figs. 6 and 7 on one axis, each divided by its maximum: the rise of link 2's tip and \
+             (DRME)z, Pearson r = {:.4}",
+            push.pearson
+        ),
+    )?;
+
+    let paper_robot = Robot::preset("paper")?;
+    let (img, scale) = fig8(&paper_robot, opts);
+    save(
+        img,
+        "fig8_drme.png",
+        format!(
+            "Fig. 8: the arm at q4 = {q4}° and q2 = {}°, DRMEs of links 1–3 at their tips (at rest, \
+             hand acceleration 0), drawn at {} m per m s⁻²/(N m)",
+            opts.arm_q2
+                .iter()
+                .map(|q| fmt_deg(*q))
+                .collect::<Vec<_>>()
+                .join(", "),
+            sig(scale, 3)
+        ),
+    )?;
+    let at = peaks[0].at;
+    let (img, scale) = fig2(&paper_robot, at);
+    save(
+        img,
+        "fig2_dme_drme.png",
+        format!(
+            "Fig. 2: (a) DMEs of links 1–4 and (b) DRMEs of links 1–3 at the DRMM peak \
+             (q2, q4) = ({}°, {}°), at rest, one scale ({} m per m s⁻²/(N m))",
+            fmt_deg(at[0]),
+            fmt_deg(at[1]),
+            sig(scale, 3)
+        ),
+    )?;
+    let plots_s = t.elapsed().as_secs_f64();
+
+    let mut summary = Summary {
+        drmap_version: env!("CARGO_PKG_VERSION").into(),
+        backend: info,
+        resolution: opts.resolution,
+        peaks,
+        push,
+        figures,
+        maps,
+        data: vec!["fig6_fig7.csv".into()],
+        timings: PaperTimings {
+            maps_s,
+            simulate_s,
+            plots_s,
+            total_s: 0.0,
+        },
+    };
+    summary.timings.total_s = start.elapsed().as_secs_f64();
+    write_bytes(&out.join("summary.md"), summary.markdown().as_bytes())?;
+    let json = serde_json::to_string_pretty(&summary).expect("the summary serialises");
+    write_bytes(&out.join("summary.json"), json.as_bytes())?;
+    Ok(summary)
+}
+
+/// One Fig. 6 run from rest at (q2, q4): the z rise of link 2's tip after the duration and the
+/// largest distance of the hand from where it started, both in m.
+fn push_run(robot: &Robot, q2: f64, opts: &PaperOptions) -> Result<(f64, f64)> {
+    let q0 = paper_config(q2, opts.q4);
+    let policy = Policy::DrmPush {
+        link: 2,
+        dir: Vector2::new(0.0, 1.0),
+        hand_acc: Vector2::zeros(),
+    };
+    let traj = simulate(robot, &q0, &[0.0; 4], policy, opts.duration, opts.dt)?;
+    let start = Pose::new(robot, &q0);
+    let mut drift: f64 = 0.0;
+    for s in &traj.samples {
+        let pose = Pose::new(robot, &s.state.q);
+        drift = drift.max((pose.tip(4) - start.tip(4)).norm());
+    }
+    let end = Pose::new(robot, &traj.samples.last().expect("one sample").state.q);
+    // Vector2 holds (y, z)
+    Ok((end.tip(2).y - start.tip(2).y, drift))
+}
+
+/// Arm panels at q4 with the DRMEs of links 1–3; returns the picture and the ellipse scale.
+fn fig8(robot: &Robot, opts: &PaperOptions) -> (RgbImage, f64) {
+    let states: Vec<(f64, [f64; 4], Vec<indices::Ellipse>)> = opts
+        .arm_q2
+        .iter()
+        .map(|&q2| {
+            let q = paper_config(q2, opts.q4);
+            let e = (1..4)
+                .map(|j| indices::drme(robot, &q, &[0.0; 4], Vector2::zeros(), j))
+                .collect();
+            (q2, q, e)
+        })
+        .collect();
+    let largest = states
+        .iter()
+        .flat_map(|s| s.2.iter().map(|e| e.semi_axes[0]))
+        .fold(0.0, f64::max);
+    let scale = nice_scale(largest, 0.22);
+    let panels = states
+        .iter()
+        .map(|(q2, q, ellipses)| {
+            let pose = Pose::new(robot, q);
+            ArmPanel {
+                title: format!("q2 = {}°", fmt_deg(*q2)),
+                joints: pose.origin.clone(),
+                ellipses: ellipses
+                    .iter()
+                    .enumerate()
+                    .map(|(k, e)| PlacedEllipse {
+                        ellipse: e.clone(),
+                        at: pose.tip(k + 1),
+                        color: palette(k),
+                        scale,
+                        label: format!("DRME link {}", k + 1),
+                    })
+                    .collect(),
+            }
+        })
+        .collect::<Vec<_>>();
+    let img = render_arms(
+        &panels,
+        &ArmOptions {
+            title: format!(
+                "Fig. 8: DRMEs at q4 = {}°, at rest, hand acceleration 0 (1 m s⁻²/(N m) drawn as {} m)",
+                fmt_deg(opts.q4),
+                sig(scale, 3)
+            ),
+            panel_size: [320, 380],
+            ..ArmOptions::default()
+        },
+    );
+    (img, scale)
+}
+
+/// DMEs of links 1–4 beside DRMEs of links 1–3 at `at` = (q2, q4), one scale.
+fn fig2(robot: &Robot, at: [f64; 2]) -> (RgbImage, f64) {
+    let q = paper_config(at[0], at[1]);
+    let pose = Pose::new(robot, &q);
+    let dmes: Vec<indices::Ellipse> = (1..=4).map(|j| indices::dme(robot, &q, j)).collect();
+    let drmes: Vec<indices::Ellipse> = (1..4)
+        .map(|j| indices::drme(robot, &q, &[0.0; 4], Vector2::zeros(), j))
+        .collect();
+    let largest = dmes
+        .iter()
+        .chain(&drmes)
+        .map(|e| e.semi_axes[0])
+        .fold(0.0, f64::max);
+    let scale = nice_scale(largest, 0.3);
+    let place = |es: &[indices::Ellipse], kind: &str| -> Vec<PlacedEllipse> {
+        es.iter()
+            .enumerate()
+            .map(|(k, e)| PlacedEllipse {
+                ellipse: e.clone(),
+                at: pose.tip(k + 1),
+                color: palette(k),
+                scale,
+                label: format!("{kind} link {}", k + 1),
+            })
+            .collect()
+    };
+    let panels = [
+        ArmPanel {
+            title: "(a) DMEs, links 1–4".into(),
+            joints: pose.origin.clone(),
+            ellipses: place(&dmes, "DME"),
+        },
+        ArmPanel {
+            title: "(b) DRMEs, links 1–3".into(),
+            joints: pose.origin.clone(),
+            ellipses: place(&drmes, "DRME"),
+        },
+    ];
+    let img = render_arms(
+        &panels,
+        &ArmOptions {
+            title: format!(
+                "Fig. 2 at (q2, q4) = ({}°, {}°), at rest (1 m s⁻²/(N m) drawn as {} m)",
+                fmt_deg(at[0]),
+                fmt_deg(at[1]),
+                sig(scale, 3)
+            ),
+            panel_size: [440, 440],
+            ..ArmOptions::default()
+        },
+    );
+    (img, scale)
+}
+
+/// A round drawing scale (1, 2 or 5 × 10ᵏ m per unit) that draws `largest` at most `target` m.
+fn nice_scale(largest: f64, target: f64) -> f64 {
+    if !(largest > 0.0 && largest.is_finite()) {
+        return 1.0;
+    }
+    let raw = target / largest;
+    let e = raw.log10().floor();
+    let base = 10f64.powf(e);
+    [5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|m| m * base)
+        .find(|&s| s <= raw)
+        .unwrap_or(base)
+}
+
+/// Pictures placed left to right on white, tops aligned.
+fn side_by_side(images: &[RgbImage]) -> RgbImage {
+    let w: u32 = images.iter().map(|i| i.width()).sum();
+    let h = images.iter().map(|i| i.height()).max().unwrap_or(1);
+    let mut out = RgbImage::from_pixel(w.max(1), h, image::Rgb([255, 255, 255]));
+    let mut x = 0;
+    for img in images {
+        image::imageops::replace(&mut out, img, x as i64, 0);
+        x += img.width();
+    }
+    out
+}
+
+/// The index (first) and value of the largest finite value; (0, NaN) if none is finite.
+fn argmax(v: &[f64]) -> (usize, f64) {
+    v.iter()
+        .copied()
+        .enumerate()
+        .filter(|(_, x)| x.is_finite())
+        .fold((0, f64::NAN), |(k, m), (i, x)| {
+            if m.is_nan() || x > m { (i, x) } else { (k, m) }
+        })
+}
+
+/// `v` with `digits` significant digits, without trailing zeros.
+fn sig(v: f64, digits: usize) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let e = v.abs().log10().floor() as i32;
+    if (-3..6).contains(&e) {
+        let decimals = (digits as i32 - 1 - e).max(0) as usize;
+        let s = format!("{v:.decimals$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        format!("{:.*e}", digits.saturating_sub(1), v)
+    }
+}
+
+/// Degrees without a needless fraction: `118`, `90.5`.
+fn fmt_deg(v: f64) -> String {
+    if (v - v.round()).abs() < 1e-9 {
+        format!("{}", v.round())
+    } else {
+        sig(v, 6)
+    }
+}
+
+/// The unit of a map named `drmm_2`, `rmm_1`, `manip_3`, `reach_2`, … on an n-link arm (torques in
+/// N m, lengths in m; a product of r singular values carries the r-th power). Empty for `drmsi`,
+/// whose terms mix areas and lengths.
+pub fn unit_of(name: &str, n: usize) -> String {
+    let (kind, link) = match name.split_once('_') {
+        Some((k, l)) => (k, l.parse::<usize>().unwrap_or(1)),
+        None => (name, 0),
+    };
+    let acc = "m s⁻²/(N m)";
+    let power = |base: &str, r: usize| match r {
+        0 => "1".to_string(),
+        1 => base.to_string(),
+        2 if base == "m" => "m²".to_string(),
+        2 => format!("({base})²"),
+        r => format!("({base})^{r}"),
+    };
+    match kind {
+        "drmm" => power(acc, generic_rank(n, link)),
+        "rmm" => power("m", generic_rank(n, link)),
+        "manip" => power("m", 2.min(link)),
+        "dynmanip" => power(acc, 2.min(link)),
+        "reach" => acc.to_string(),
+        _ => String::new(),
+    }
+}
+
+/// The values of map `k` of the map folder `dir`, as f64 in C order.
+pub fn read_map(dir: &Path, meta: &MapMeta, k: usize) -> Result<Vec<f64>> {
+    let entry = &meta.maps[k];
+    let path = dir.join(&entry.file);
+    let bad = |why: String| {
+        Error::io(
+            &path,
+            std::io::Error::new(std::io::ErrorKind::InvalidData, why),
+        )
+    };
+    let file = std::fs::File::open(&path).map_err(|e| Error::io(&path, e))?;
+    let npy = npyz::NpyFile::new(std::io::BufReader::new(file)).map_err(|e| bad(e.to_string()))?;
+    let expected: u64 = meta.shape.iter().product();
+    if npy.shape().iter().product::<u64>() != expected {
+        return Err(bad(format!(
+            "shape {:?}, map.json says {:?}",
+            npy.shape(),
+            meta.shape
+        )));
+    }
+    let values: std::result::Result<Vec<f64>, _> = match meta.precision {
+        Precision::F32 => npy
+            .data::<f32>()
+            .map_err(|e| bad(e.to_string()))?
+            .map(|v| v.map(f64::from))
+            .collect(),
+        Precision::F64 => npy.data::<f64>().map_err(|e| bad(e.to_string()))?.collect(),
+    };
+    values.map_err(|e| bad(e.to_string()))
+}
+
+/// How [`map_pictures`] draws maps.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapPictureOptions {
+    /// Colour map of heatmaps.
+    pub colormap: Colormap,
+    /// Colour heatmaps by log10 of the values.
+    pub log: bool,
+    /// Clip the heatmap colour range to these percentiles.
+    pub clip_percentiles: Option<(f64, f64)>,
+    /// Plot area [width, height] in px (`None`: the default of each kind of plot).
+    pub plot_size: Option<[u32; 2]>,
+}
+
+impl Default for MapPictureOptions {
+    fn default() -> MapPictureOptions {
+        MapPictureOptions {
+            colormap: Colormap::Viridis,
+            log: false,
+            clip_percentiles: None,
+            plot_size: None,
+        }
+    }
+}
+
+/// Draws every map of the map folder `dir` (described by `meta`) as `NAME.png` beside its NPY:
+/// a heatmap with its peak marked for a 2-axis map, a line plot for a 1-axis map. Refuses 3-axis
+/// maps and shards. Returns the pictures written (file names relative to `dir`).
+pub fn map_pictures(dir: &Path, meta: &MapMeta, opts: &MapPictureOptions) -> Result<Vec<Figure>> {
+    if meta.shard.is_some() {
+        return Err(Error::Argument(
+            "a shard holds part of a map: draw the merged map (drmap merge) instead".into(),
+        ));
+    }
+    let robot = meta
+        .robot
+        .get("name")
+        .and_then(|v| v.as_str())
+        .unwrap_or("robot")
+        .to_string();
+    let n = meta
+        .robot
+        .get("links")
+        .and_then(|v| v.as_array())
+        .map_or(4, |a| a.len());
+    let fixed = if meta.slice.set.is_empty() {
+        String::new()
+    } else {
+        format!(", {}", meta.slice.set.join(", "))
+    };
+    let mut figures = Vec::new();
+    for (k, entry) in meta.maps.iter().enumerate() {
+        let values = read_map(dir, meta, k)?;
+        let unit = unit_of(&entry.name, n);
+        let value_label = if unit.is_empty() {
+            entry.name.clone()
+        } else {
+            format!("{} [{unit}]", entry.name)
+        };
+        let title = format!("{} of `{robot}`{fixed}", entry.name);
+        let img = match meta.axes.as_slice() {
+            [a] => {
+                let x: Vec<f64> = meta.slice.axes[0..1]
+                    .iter()
+                    .flat_map(|ax| (0..ax.steps).map(|i| ax.value(i)))
+                    .collect();
+                render_lines(
+                    &[Series::new(entry.name.clone(), x, values).with_color(palette(0))],
+                    &LinePlotOptions {
+                        title,
+                        x_label: format!("{} [deg]", a.name),
+                        y_label: value_label,
+                        x_degrees: true,
+                        legend: LegendPosition::Hidden,
+                        plot_size: opts.plot_size.unwrap_or([640, 400]),
+                        ..LinePlotOptions::default()
+                    },
+                )
+            }
+            [a, b] => {
+                let x = MapAxis::degrees(format!("{} [deg]", a.name), a.from, a.to);
+                let y = MapAxis::degrees(format!("{} [deg]", b.name), b.from, b.to);
+                let dims = [a.steps, b.steps];
+                let peak = Peak::of_map(&values, dims, &x, &y);
+                render_heatmap(
+                    &values,
+                    dims,
+                    &HeatmapOptions {
+                        x,
+                        y,
+                        title,
+                        colorbar_label: value_label,
+                        colormap: opts.colormap,
+                        log: opts.log,
+                        clip_percentiles: opts.clip_percentiles,
+                        peak,
+                        plot_size: opts.plot_size,
+                        ..HeatmapOptions::default()
+                    },
+                )
+            }
+            axes => {
+                return Err(Error::Argument(format!(
+                    "a map of {} axes cannot be drawn as one picture (1 or 2 axes)",
+                    axes.len()
+                )));
+            }
+        };
+        let file = format!("{}.png", entry.name);
+        save_png(&img, &dir.join(&file))?;
+        figures.push(Figure {
+            file,
+            width: img.width(),
+            height: img.height(),
+            caption: format!(
+                "{} over {}",
+                entry.name,
+                meta.axes
+                    .iter()
+                    .map(|a| a.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(" × ")
+            ),
+        });
+    }
+    Ok(figures)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pearson_of_lines_and_noise() {
+        let a = [1.0, 2.0, 3.0, 4.0];
+        assert!((pearson(&a, &[2.0, 4.0, 6.0, 8.0]) - 1.0).abs() < 1e-15);
+        assert!((pearson(&a, &[8.0, 6.0, 4.0, 2.0]) + 1.0).abs() < 1e-15);
+        assert!(pearson(&a, &[1.0, 1.0, 1.0, 1.0]).is_nan());
+        // a symmetric bump is uncorrelated with the ramp under it
+        assert!(pearson(&[-2.0, -1.0, 1.0, 2.0], &[1.0, 3.0, 3.0, 1.0]).abs() < 1e-15);
+    }
+
+    #[test]
+    fn line_slice_is_the_paper_slice_at_fixed_q4() {
+        let s = line_slice(130.0, 179).unwrap();
+        for flat in [0u64, 89, 117, 178] {
+            let q2 = s.coords(flat)[0];
+            let q = s.config(flat);
+            let expected = paper_config(q2, 130.0);
+            for i in 0..4 {
+                assert!((q[i] - expected[i]).abs() < 1e-12, "{flat} {i}");
+            }
+        }
+        assert_eq!(s.coords(117), [118.0]);
+    }
+
+    #[test]
+    fn nice_scales_are_round_and_fit() {
+        for largest in [0.003, 0.7, 1.0, 42.0] {
+            let s = nice_scale(largest, 0.2);
+            assert!(
+                s * largest <= 0.2 + 1e-12 && s * largest > 0.2 / 2.6,
+                "{largest} {s}"
+            );
+            let m = s / 10f64.powf(s.log10().floor());
+            assert!([1.0, 2.0, 5.0].iter().any(|r| (m - r).abs() < 1e-9), "{s}");
+        }
+    }
+
+    #[test]
+    fn units_carry_the_rank() {
+        assert_eq!(unit_of("drmm_2", 4), "(m s⁻²/(N m))²");
+        assert_eq!(unit_of("drmm_1", 4), "m s⁻²/(N m)");
+        assert_eq!(unit_of("rmm_2", 4), "m²");
+        assert_eq!(unit_of("manip_1", 4), "m");
+        assert_eq!(unit_of("drmsi", 4), "");
+    }
+
+    #[test]
+    fn invalid_options_are_refused() {
+        let ok = PaperOptions::default();
+        assert!(ok.validate().is_ok());
+        for (bad, what) in [
+            (
+                PaperOptions {
+                    resolution: 1,
+                    ..ok.clone()
+                },
+                "resolution",
+            ),
+            (
+                PaperOptions {
+                    q4: 180.0,
+                    ..ok.clone()
+                },
+                "q4",
+            ),
+            (
+                PaperOptions {
+                    dt: 0.0,
+                    ..ok.clone()
+                },
+                "dt",
+            ),
+            (
+                PaperOptions {
+                    arm_q2: vec![],
+                    ..ok.clone()
+                },
+                "Fig. 8",
+            ),
+        ] {
+            let e = bad.validate().unwrap_err().to_string();
+            assert!(e.contains(what), "{e}");
+        }
+    }
+}
