@@ -1,4 +1,4 @@
-//! drmap: Dynamic Reconfiguration Manipulability maps of redundant planar arms.
+#![doc = include_str!("../README.md")]
 
 pub mod accuracy;
 pub mod bench;
