@@ -140,6 +140,19 @@ impl Slice {
             }
             joints[axis.joint].gain[a] = 1.0;
         }
+        if axes
+            .iter()
+            .try_fold(1u64, |total, a| total.checked_mul(a.steps as u64))
+            .is_none_or(|total| total > 1 << 53)
+        {
+            return Err(Error::Slice(format!(
+                "{} configurations is more than any map can hold (2^53)",
+                axes.iter()
+                    .map(|a| a.steps.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" × ")
+            )));
+        }
         let mut done = vec![false; n];
         for text in set {
             let (name, expr) = text
