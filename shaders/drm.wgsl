@@ -135,7 +135,7 @@ fn nan_where_le(x: real, a: real, b: real) -> real {
 fn dot(a: Vector, b: Vector, n: u32) -> real {
     var s = a[0] * b[0];
     for (var i = 1u; i < n; i++) {
-        s = s + a[i] * b[i];
+        s = fma(a[i], b[i], s);
     }
     return s;
 }
@@ -144,7 +144,7 @@ fn dot(a: Vector, b: Vector, n: u32) -> real {
 fn axpy(a: Vector, k: real, b: Vector, n: u32) -> Vector {
     var out = a;
     for (var i = 0u; i < n; i++) {
-        out[i] = a[i] - k * b[i];
+        out[i] = fma(-k, b[i], a[i]);
     }
     return out;
 }
@@ -190,14 +190,14 @@ fn solve(l: ptr<function, Matrix>, inv_diag: Vector, v: Vector, n: u32) -> Vecto
     for (var i = 0u; i < n; i++) {
         var s = v[i];
         for (var q = 0u; q < i; q++) {
-            s = s - (*l)[i][q] * y[q];
+            s = fma(-(*l)[i][q], y[q], s);
         }
         y[i] = s * inv_diag[i];
     }
     for (var i = i32(n) - 1; i >= 0; i--) {
         var s = y[i];
         for (var q = u32(i) + 1u; q < n; q++) {
-            s = s - (*l)[q][i] * y[q];
+            s = fma(-(*l)[q][i], y[q], s);
         }
         y[i] = s * inv_diag[i];
     }
@@ -264,7 +264,7 @@ fn evaluate(cos: Vector, sin: Vector) -> Results {
             let my = mass * dy[k];
             let mz = mass * dz[k];
             for (var l = k; l <= i; l++) {
-                m[k][l] = m[k][l] + my * dy[l] + mz * dz[l] + inertia;
+                m[k][l] = fma(my, dy[l], fma(mz, dz[l], m[k][l] + inertia));
             }
         }
     }
@@ -276,7 +276,7 @@ fn evaluate(cos: Vector, sin: Vector) -> Results {
     for (var j = 0u; j < n; j++) {
         var d = m[j][j];
         for (var q = 0u; q < j; q++) {
-            d = d - l[j][q] * l[j][q];
+            d = fma(-l[j][q], l[j][q], d);
         }
         let ljj = sqrt(d);
         l[j][j] = ljj;
@@ -284,7 +284,7 @@ fn evaluate(cos: Vector, sin: Vector) -> Results {
         for (var i = j + 1u; i < n; i++) {
             var s = m[j][i];
             for (var q = 0u; q < j; q++) {
-                s = s - l[i][q] * l[j][q];
+                s = fma(-l[i][q], l[j][q], s);
             }
             l[i][j] = s * inv_diag[j];
         }
@@ -325,7 +325,8 @@ fn evaluate(cos: Vector, sin: Vector) -> Results {
             out.manip[j - 1u] = sigma_product(j_link[0], j_link[1], n, full_rank);
         }
         let dyn_needed = (p.needs.dynmanip & bit) != 0u || (j < n && (p.needs.y_dyn & bit) != 0u);
-        if !dyn_needed && !(j < n && (p.needs.y_kin & bit) != 0u) {
+        let kin_needed = j < n && (p.needs.y_kin & bit) != 0u;
+        if !dyn_needed && !kin_needed {
             continue;
         }
         // 5. Xⱼ = M⁻¹Jⱼᵀ; Yⱼ = Xⱼ − U Uᵀ Xⱼ; Λⱼ Λⱼᵀ = Yⱼᵀ Yⱼ = Sⱼ (paper Eq. 15, SPEC §5).

@@ -359,10 +359,12 @@ impl GpuContext {
             .collect();
         candidates.sort_by_key(|a| preference(&a.get_info()));
         let Some(adapter) = candidates.into_iter().next() else {
+            let wanted = match name {
+                Some(n) => format!("none with compute shaders is named like '{n}'"),
+                None => "none can run compute shaders".into(),
+            };
             return Err(Error::NoAdapter(format!(
-                "none with compute shaders{} among: {}",
-                name.map(|n| format!(" named like '{n}'"))
-                    .unwrap_or_default(),
+                "{wanted}; found: {}",
                 available.join(", ")
             )));
         };
