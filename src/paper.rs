@@ -13,8 +13,20 @@
 //! - Fig. 8: the arm at q4 = 130° and several q2 with the DRMEs of links 1–3 at their tips.
 //! - Fig. 2: the dynamic manipulability ellipses (DMEs) beside the DRMEs of one configuration.
 //!
-//! The maps are written as NPY + `map.json` (SPEC §6) under `maps/`, so they can be reused.
-//! [`map_pictures`] draws any map folder (it is also what `drmap map --png` uses).
+//! The output folder holds `fig5_paper.png`, `fig5_paper-rod.png`, `fig7_drme_z.png`,
+//! `fig6_displacement.png`, `fig6_vs_fig7.png`, `fig8_drme.png`, `fig2_dme_drme.png`, the Fig. 6/7
+//! numbers as `fig6_fig7.csv`, `summary.md` and `summary.json` ([`Summary`]), and the maps as
+//! NPY + `map.json` (SPEC §6) under `maps/` (`paper`, `paper-1deg`, `paper-rod`,
+//! `paper-rod-1deg`, `fig7-reach`), so they can be reused. [`map_pictures`] draws any map folder
+//! (it is also what `drmap map --png` uses).
+//!
+//! Choices where the paper is silent: the pushes last 0.2 s from rest with RK4 steps of 1 ms,
+//! one every 2° of q2 (1°, 3°, …, 179°); Fig. 2 is drawn at the DRMM peak; ellipses are drawn at
+//! a round scale stated in the title. (DRME)z is an instantaneous acceleration, so it predicts the
+//! rise of short pushes exactly (Δz = ½ (DRME)z t²; Pearson r ≈ 0.9999 after 0.02 s) and long ones
+//! less well: after 0.2 s the tip has risen up to ~50 mm, the arm has changed shape and at small
+//! q2 link 2's tip meets the edge of its workspace (links 1 and 2 aligned), and r ≈ 0.73. Both
+//! are reported ([`PushSummary::pearson`], [`PushSummary::horizons`]).
 
 use crate::engine::{Backend, BackendInfo, Job, Kind, Precision, Quantity};
 use crate::error::{Error, Result};
@@ -54,12 +66,16 @@ pub struct PaperOptions {
     pub resolution: usize,
     /// q4 of Figs. 6–8, degrees (the paper's 130°).
     pub q4: f64,
-    /// Spacing along q2 of the Fig. 6 simulations, degrees (q2 = 1°, 1° + step, … ≤ 179°).
+    /// Spacing along q2 of the Fig. 6 simulations, whole degrees (q2 = 1°, 1° + step, … ≤ 179°,
+    /// all on the 1° grid of Fig. 7).
     pub sim_step: f64,
     /// Duration of each Fig. 6 simulation, s.
     pub duration: f64,
     /// Integration step (RK4), s.
     pub dt: f64,
+    /// Earlier instants (s, below `duration`) at which the Fig. 6 displacements are also taken,
+    /// to show how the correlation with the instantaneous (DRME)z fades as the arm moves.
+    pub horizons: Vec<f64>,
     /// The q2 of the Fig. 8 drawings, degrees.
     pub arm_q2: Vec<f64>,
     /// The colour map of the heatmaps.
@@ -74,6 +90,7 @@ impl Default for PaperOptions {
             sim_step: 2.0,
             duration: 0.2,
             dt: 1e-3,
+            horizons: vec![0.02, 0.05, 0.1],
             arm_q2: vec![30.0, 60.0, 90.0, 118.0, 150.0],
             colormap: Colormap::Viridis,
         }
@@ -93,9 +110,10 @@ impl PaperOptions {
         if !(self.q4.is_finite() && self.q4 > 0.0 && self.q4 < 180.0) {
             return bad(format!("q4 = {}°: expected 0° < q4 < 180°", self.q4));
         }
-        if !(self.sim_step.is_finite() && self.sim_step >= 0.1) {
+        if !(self.sim_step >= 1.0 && self.sim_step <= 178.0 && self.sim_step.fract() == 0.0) {
             return bad(format!(
-                "simulation spacing {}°: expected at least 0.1°",
+                "simulation spacing {}°: expected a whole number of degrees, 1…178, so that \
+                 every run sits on the 1° grid of Fig. 7",
                 self.sim_step
             ));
         }
@@ -109,6 +127,16 @@ impl PaperOptions {
             return bad(format!(
                 "dt {} s: expected 0 < dt ≤ the duration {} s",
                 self.dt, self.duration
+            ));
+        }
+        if let Some(h) = self
+            .horizons
+            .iter()
+            .find(|&&h| !(h.is_finite() && h >= self.dt && h < self.duration))
+        {
+            return bad(format!(
+                "horizon {h} s: expected dt ≤ horizon < the duration {} s",
+                self.duration
             ));
         }
         if self.arm_q2.is_empty() || self.arm_q2.iter().any(|q| !q.is_finite()) {
@@ -156,10 +184,23 @@ pub struct PushSummary {
     pub pearson: f64,
     /// The largest hand drift over all runs and samples, m.
     pub max_hand_drift: f64,
+    /// The same comparison at the earlier instants of [`PaperOptions::horizons`], in time order.
+    pub horizons: Vec<Horizon>,
     /// Simulated time, s.
     pub duration: f64,
     /// RK4 step, s.
     pub dt: f64,
+}
+
+/// The Fig. 6 displacements at one instant of the pushes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Horizon {
+    /// Time since the start of the push, s.
+    pub t: f64,
+    /// z displacement of link 2's tip at `t`, m, per q2.
+    pub tip_dz: Vec<f64>,
+    /// Pearson correlation of `tip_dz` with (DRME)z.
+    pub pearson: f64,
 }
 
 /// One picture written.
@@ -292,6 +333,18 @@ impl Summary {
                 "**no**"
             }
         );
+        if !push.horizons.is_empty() {
+            let rs: Vec<String> = push
+                .horizons
+                .iter()
+                .map(|h| format!("{} s: {:.4}", h.t, h.pearson))
+                .collect();
+            let _ = writeln!(
+                s,
+                "| the same r after shorter pushes (the DRME is an instantaneous measure) | — | {} | — |",
+                rs.join(", ")
+            );
+        }
         let (k, dz) = argmax(&push.tip_dz);
         let (kr, r) = argmax(&push.reach);
         let _ = writeln!(
@@ -481,23 +534,39 @@ pub fn reproduce(
         q2 += opts.sim_step;
     }
     let robot = Robot::preset("paper")?;
-    let runs: Vec<(f64, f64)> = q2s
+    let mut times = opts.horizons.clone();
+    times.sort_by(f64::total_cmp);
+    times.push(opts.duration);
+    let runs: Vec<(Vec<f64>, f64)> = q2s
         .par_iter()
-        .map(|&q2| push_run(&robot, q2, opts))
+        .map(|&q2| push_run(&robot, q2, opts, &times))
         .collect::<Result<_>>()?;
     let reach_axis = &reach_job.slice.axes[0];
     let reach_at = |q2: f64| {
-        // the Fig. 7 sample nearest to q2 (the 1° grid holds every whole degree)
+        // the Fig. 7 sample at q2 (the 1° grid holds every whole degree, and the runs are whole
+        // degrees apart from 1°)
         let k = ((q2 - reach_axis.from) / reach_axis.spacing()).round() as usize;
         reach_values[k.min(reach_values.len() - 1)]
     };
     let reach: Vec<f64> = q2s.iter().map(|&q| reach_at(q)).collect();
-    let tip_dz: Vec<f64> = runs.iter().map(|r| r.0).collect();
+    let dz_at = |k: usize| -> Vec<f64> { runs.iter().map(|r| r.0[k]).collect() };
+    let tip_dz = dz_at(times.len() - 1);
+    let horizons = (0..times.len() - 1)
+        .map(|k| {
+            let tip_dz = dz_at(k);
+            Horizon {
+                t: times[k],
+                pearson: pearson(&tip_dz, &reach),
+                tip_dz,
+            }
+        })
+        .collect();
     let hand_drift: Vec<f64> = runs.iter().map(|r| r.1).collect();
     let push = PushSummary {
         q4: opts.q4,
         pearson: pearson(&tip_dz, &reach),
         max_hand_drift: hand_drift.iter().copied().fold(0.0, f64::max),
+        horizons,
         q2: q2s,
         tip_dz,
         reach,
@@ -551,15 +620,20 @@ pub fn reproduce(
             };
             let reported = match (preset, label) {
                 ("paper", "DRMM") => "; paper: (118°, 141°)",
-                (_, "RMM") => "; paper: (90°, 90°)",
-                _ => "",
+                (_, "DRMM") => "; with I = m l²/3: (118°, 141°)",
+                _ => "; paper: (90°, 90°)",
             };
             let hm = HeatmapOptions {
                 x: MapAxis::degrees("q2 [deg]", 1.0, 179.0),
                 y: MapAxis::degrees("q4 [deg]", 1.0, 179.0),
                 title: format!(
-                    "({}) {label} of link 2, `{preset}` ({inertia})",
-                    ["a", "b"][k]
+                    "{}{label} of link 2, preset {preset}{}",
+                    ["Fig. 5 (a) ", "(b) "][k],
+                    if label == "RMM" {
+                        " (kinematic, independent of inertia)".to_string()
+                    } else {
+                        format!(" ({inertia})")
+                    }
                 ),
                 colorbar_label: format!("{label}₂ [{}]", unit_of(name, 4)),
                 colormap: opts.colormap,
@@ -567,7 +641,8 @@ pub fn reproduce(
                     x: p.at[0],
                     y: p.at[1],
                     label: Some(format!(
-                        "1° grid peak at ({}°, {}°){reported}",
+                        "1° grid peak {} at ({}°, {}°){reported}",
+                        sig(p.value, 3),
                         fmt_deg(p.at[0]),
                         fmt_deg(p.at[1])
                     )),
@@ -599,7 +674,7 @@ pub fn reproduce(
             )
             .with_color(palette(0))],
             &LinePlotOptions {
-                title: format!("Fig. 7: (DRME)z of link 2 at q4 = {q4}°"),
+                title: format!("Fig. 7: (DRME)z = reach₂(z) of link 2 at q4 = {q4}°"),
                 x_label: "q2 [deg]".into(),
                 y_label: "(DRME)z [m s⁻² / (N m)]".into(),
                 x_degrees: true,
@@ -636,43 +711,64 @@ pub fn reproduce(
             opts.duration, opts.sim_step
         ),
     )?;
-    let (_, dz_max) = argmax(&push.tip_dz);
     let (_, reach_max) = argmax(&reach_values);
+    let normalised = |label: String, dz: &[f64]| {
+        let (_, max) = argmax(dz);
+        Series::new(
+            format!("{label} / {} mm", sig(max * 1e3, 3)),
+            push.q2.clone(),
+            dz.iter().map(|v| v / max).collect(),
+        )
+    };
+    let mut curves = vec![
+        Series::new(
+            format!("Fig. 7: (DRME)z / {} m s⁻²/(N m)", sig(reach_max, 3)),
+            q2_line,
+            reach_values.iter().map(|v| v / reach_max).collect(),
+        )
+        .with_color(palette(0))
+        .with_width(3.5),
+        normalised(
+            format!(
+                "Fig. 6: Δz after {} s (r = {:.4})",
+                push.duration, push.pearson
+            ),
+            &push.tip_dz,
+        )
+        .with_color(palette(1)),
+    ];
+    for (k, h) in push.horizons.iter().enumerate().rev() {
+        curves.push(
+            normalised(
+                format!("Δz after {} s (r = {:.4})", h.t, h.pearson),
+                &h.tip_dz,
+            )
+            .with_color(palette(2 + k))
+            .dashed(),
+        );
+    }
     save(
         render_lines(
-            &[
-                Series::new(
-                    format!("Fig. 7: (DRME)z / {} m s⁻²/(N m)", sig(reach_max, 3)),
-                    q2_line,
-                    reach_values.iter().map(|v| v / reach_max).collect(),
-                )
-                .with_color(palette(0)),
-                Series::new(
-                    format!("Fig. 6: Δz / {} mm", sig(dz_max * 1e3, 3)),
-                    push.q2.clone(),
-                    push.tip_dz.iter().map(|v| v / dz_max).collect(),
-                )
-                .with_color(palette(1))
-                .dashed(),
-            ],
+            &curves,
             &LinePlotOptions {
                 title: format!(
-                    "Fig. 6 vs Fig. 7 at q4 = {q4}°: Pearson r = {:.4}",
-                    push.pearson
+                    "Figs. 6 and 7 at q4 = {q4}°: Pearson r = {:.3} after {} s of push",
+                    push.pearson, push.duration
                 ),
                 x_label: "q2 [deg]".into(),
-                y_label: "value / its maximum".into(),
+                y_label: "each curve / its maximum".into(),
                 x_degrees: true,
                 y_range: Some((0.0, 1.05)),
-                legend: LegendPosition::Best,
+                legend: LegendPosition::LowerRight,
+                plot_size: [720, 460],
                 ..LinePlotOptions::default()
             },
         ),
         "fig6_vs_fig7.png",
         format!(
-            "Figs. 6 and 7 on one axis, each divided by its maximum: the rise of link 2's tip and \
-             (DRME)z, Pearson r = {:.4}",
-            push.pearson
+            "Figs. 6 and 7 on one axis, each curve divided by its maximum: (DRME)z at rest and the \
+             rise of link 2's tip after {} s of push (Pearson r = {:.4}) and after shorter pushes",
+            push.duration, push.pearson
         ),
     )?;
 
@@ -730,9 +826,9 @@ pub fn reproduce(
     Ok(summary)
 }
 
-/// One Fig. 6 run from rest at (q2, q4): the z rise of link 2's tip after the duration and the
-/// largest distance of the hand from where it started, both in m.
-fn push_run(robot: &Robot, q2: f64, opts: &PaperOptions) -> Result<(f64, f64)> {
+/// One Fig. 6 run from rest at (q2, q4): the z rise of link 2's tip at each of `times` (the
+/// sample nearest to each) and the largest distance of the hand from where it started, in m.
+fn push_run(robot: &Robot, q2: f64, opts: &PaperOptions, times: &[f64]) -> Result<(Vec<f64>, f64)> {
     let q0 = paper_config(q2, opts.q4);
     let policy = Policy::DrmPush {
         link: 2,
@@ -746,9 +842,19 @@ fn push_run(robot: &Robot, q2: f64, opts: &PaperOptions) -> Result<(f64, f64)> {
         let pose = Pose::new(robot, &s.state.q);
         drift = drift.max((pose.tip(4) - start.tip(4)).norm());
     }
-    let end = Pose::new(robot, &traj.samples.last().expect("one sample").state.q);
-    // Vector2 holds (y, z)
-    Ok((end.tip(2).y - start.tip(2).y, drift))
+    let dz = times
+        .iter()
+        .map(|&t| {
+            let s = traj
+                .samples
+                .iter()
+                .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()))
+                .expect("a trajectory has its initial sample");
+            // Vector2 holds (y, z)
+            Pose::new(robot, &s.state.q).tip(2).y - start.tip(2).y
+        })
+        .collect();
+    Ok((dz, drift))
 }
 
 /// Arm panels at q4 with the DRMEs of links 1–3; returns the picture and the ellipse scale.
@@ -794,7 +900,7 @@ fn fig8(robot: &Robot, opts: &PaperOptions) -> (RgbImage, f64) {
         &panels,
         &ArmOptions {
             title: format!(
-                "Fig. 8: DRMEs at q4 = {}°, at rest, hand acceleration 0 (1 m s⁻²/(N m) drawn as {} m)",
+                "Fig. 8: DRMEs of links 1–3 at q4 = {}°, at rest, hand acceleration 0; 1 m s⁻² per N m drawn as {} m",
                 fmt_deg(opts.q4),
                 sig(scale, 3)
             ),
@@ -819,7 +925,7 @@ fn fig2(robot: &Robot, at: [f64; 2]) -> (RgbImage, f64) {
         .map(|e| e.semi_axes[0])
         .fold(0.0, f64::max);
     let scale = nice_scale(largest, 0.3);
-    let place = |es: &[indices::Ellipse], kind: &str| -> Vec<PlacedEllipse> {
+    let place = |es: &[indices::Ellipse]| -> Vec<PlacedEllipse> {
         es.iter()
             .enumerate()
             .map(|(k, e)| PlacedEllipse {
@@ -827,27 +933,27 @@ fn fig2(robot: &Robot, at: [f64; 2]) -> (RgbImage, f64) {
                 at: pose.tip(k + 1),
                 color: palette(k),
                 scale,
-                label: format!("{kind} link {}", k + 1),
+                label: format!("link {}", k + 1),
             })
             .collect()
     };
     let panels = [
         ArmPanel {
-            title: "(a) DMEs, links 1–4".into(),
+            title: "(a) DMEs (paper Eq. 8)".into(),
             joints: pose.origin.clone(),
-            ellipses: place(&dmes, "DME"),
+            ellipses: place(&dmes),
         },
         ArmPanel {
-            title: "(b) DRMEs, links 1–3".into(),
+            title: "(b) DRMEs (paper Eq. 18)".into(),
             joints: pose.origin.clone(),
-            ellipses: place(&drmes, "DRME"),
+            ellipses: place(&drmes),
         },
     ];
     let img = render_arms(
         &panels,
         &ArmOptions {
             title: format!(
-                "Fig. 2 at (q2, q4) = ({}°, {}°), at rest (1 m s⁻²/(N m) drawn as {} m)",
+                "Fig. 2: ellipses of links 1–4 at (q2, q4) = ({}°, {}°), at rest; 1 m s⁻² per N m drawn as {} m",
                 fmt_deg(at[0]),
                 fmt_deg(at[1]),
                 sig(scale, 3)
@@ -1030,18 +1136,25 @@ pub fn map_pictures(dir: &Path, meta: &MapMeta, opts: &MapPictureOptions) -> Res
     let fixed = if meta.slice.set.is_empty() {
         String::new()
     } else {
-        format!(", {}", meta.slice.set.join(", "))
+        format!("; {}", meta.slice.set.join(", "))
     };
+    let scale = meta
+        .options
+        .pointer("/index/scale")
+        .and_then(|v| v.as_f64())
+        .unwrap_or(1.0);
     let mut figures = Vec::new();
     for (k, entry) in meta.maps.iter().enumerate() {
         let values = read_map(dir, meta, k)?;
         let unit = unit_of(&entry.name, n);
-        let value_label = if unit.is_empty() {
+        let value_label = if entry.name == "drmsi" {
+            format!("drmsi (s = {})", sig(scale, 6))
+        } else if unit.is_empty() {
             entry.name.clone()
         } else {
             format!("{} [{unit}]", entry.name)
         };
-        let title = format!("{} of `{robot}`{fixed}", entry.name);
+        let title = format!("{}, {robot} arm{fixed}", entry.name);
         let img = match meta.axes.as_slice() {
             [a] => {
                 let x: Vec<f64> = meta.slice.axes[0..1]

@@ -7,6 +7,9 @@
 use crate::error::{Error, Result};
 use std::path::Path;
 
+/// The names of the built-in slices.
+pub const NAMED: [&str; 1] = ["paper"];
+
 /// The most axes a slice may have.
 pub const MAX_AXES: usize = 3;
 

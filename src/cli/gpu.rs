@@ -3,14 +3,35 @@
 use drmap::engine::gpu::{GpuBackend, GpuContext, GpuSelect};
 use drmap::engine::{Backend, Precision};
 
-/// The GPU backend on the adapter whose name contains `adapter` (the preferred one if None;
-/// `WGPU_ADAPTER_NAME` and `WGPU_BACKEND` narrow the choice too).
-pub fn open(adapter: Option<&str>, precision: Precision) -> anyhow::Result<Box<dyn Backend>> {
-    let select = GpuSelect {
+/// The adapter whose name contains `adapter` (the preferred one if None; `WGPU_ADAPTER_NAME`
+/// and `WGPU_BACKEND` narrow the choice too), with SHADER_F64 when f64 is asked for.
+fn context(adapter: Option<&str>, precision: Precision) -> drmap::Result<GpuContext> {
+    GpuContext::new(&GpuSelect {
         name: adapter.map(str::to_string),
         shader_f64: precision == Precision::F64,
         ..GpuSelect::default()
-    };
-    let ctx = GpuContext::new(&select)?;
+    })
+}
+
+/// The GPU backend (`--backend gpu`): any adapter, software ones included.
+pub fn open(adapter: Option<&str>, precision: Precision) -> anyhow::Result<Box<dyn Backend>> {
+    let ctx = context(adapter, precision)?;
+    Ok(Box::new(GpuBackend::new(&ctx, precision)?))
+}
+
+/// The GPU backend for `--backend auto`: a software adapter (lavapipe, llvmpipe, WARP — a CPU
+/// posing as a GPU) is far slower than the CPU fast path, so it is refused unless named with
+/// `--adapter`.
+pub fn open_hardware(
+    adapter: Option<&str>,
+    precision: Precision,
+) -> anyhow::Result<Box<dyn Backend>> {
+    let ctx = context(adapter, precision)?;
+    if adapter.is_none() && ctx.info.device_type == wgpu::DeviceType::Cpu {
+        anyhow::bail!(
+            "only a software adapter, {}, which is slower than the CPU fast path; --backend gpu uses it",
+            ctx.info.name
+        );
+    }
     Ok(Box::new(GpuBackend::new(&ctx, precision)?))
 }

@@ -3,7 +3,9 @@
 use super::Output;
 use super::select::{BackendArgs, JobArgs};
 use drmap::export::map::{MapMeta, Shard};
+use drmap::export::plot::{COLORMAPS, Colormap};
 use drmap::mapper::run_map;
+use drmap::paper::{MapPictureOptions, map_pictures};
 use std::path::PathBuf;
 
 /// Arguments of `drmap map`.
@@ -20,7 +22,91 @@ pub struct MapArgs {
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
     #[command(flatten)]
+    pub png: PngArgs,
+    #[command(flatten)]
     pub output: Output,
+}
+
+/// Pictures of the maps, drawn after they are computed.
+#[derive(clap::Args, Debug)]
+pub struct PngArgs {
+    /// Also draw each map as NAME.png beside NAME.npy: a heatmap with its peak marked for a
+    /// 2-axis map, a line plot for a 1-axis map (3-axis maps cannot be drawn).
+    #[arg(long)]
+    pub png: bool,
+    /// Colour map of the heatmaps: viridis (default), magma, inferno, plasma, cividis, turbo.
+    #[arg(long, value_name = "NAME", requires = "png")]
+    pub colormap: Option<String>,
+    /// Colour the heatmaps by log10 of the values.
+    #[arg(long, requires = "png")]
+    pub log: bool,
+    /// Clip the heatmaps' colour range to these percentiles of the finite values, e.g. 1,99.
+    #[arg(long, value_name = "LO,HI", value_delimiter = ',', requires = "png")]
+    pub clip: Option<Vec<f64>>,
+    /// Size of the plot area in pixels, e.g. 800,600 (default: about 540 px a side for
+    /// heatmaps, 640 × 400 for line plots).
+    #[arg(long, value_name = "W,H", value_delimiter = ',', requires = "png")]
+    pub png_size: Option<Vec<u32>>,
+}
+
+impl PngArgs {
+    /// The picture options, checked against the map's number of axes and sharding before
+    /// anything is computed; `None` without --png.
+    pub fn options(&self, axes: usize, sharded: bool) -> anyhow::Result<Option<MapPictureOptions>> {
+        if !self.png {
+            return Ok(None);
+        }
+        if sharded {
+            anyhow::bail!(
+                "--png cannot draw a shard (a part of a map): compute the whole map with --png, \
+                 or join the shards with drmap merge"
+            );
+        }
+        match axes {
+            1 if self.colormap.is_some() || self.log || self.clip.is_some() => anyhow::bail!(
+                "--colormap, --log and --clip shape heatmaps of 2-axis maps; this map has 1 axis \
+                 and is drawn as a line plot (only --png-size applies)"
+            ),
+            1 | 2 => {}
+            n => anyhow::bail!(
+                "--png: a map of {n} axes cannot be drawn as one picture; --png draws 1-axis maps \
+                 (line plots) and 2-axis maps (heatmaps)"
+            ),
+        }
+        let colormap = match &self.colormap {
+            None => Colormap::default(),
+            Some(name) => Colormap::from_name(name).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "--colormap {name}: unknown colour map (known: {})",
+                    COLORMAPS.join(", ")
+                )
+            })?,
+        };
+        let clip_percentiles = match self.clip.as_deref() {
+            None => None,
+            Some(&[lo, hi])
+                if (0.0..=100.0).contains(&lo) && (0.0..=100.0).contains(&hi) && lo < hi =>
+            {
+                Some((lo, hi))
+            }
+            Some(v) => anyhow::bail!(
+                "--clip {v:?}: expected two percentiles LO,HI with 0 ≤ LO < HI ≤ 100, e.g. 1,99"
+            ),
+        };
+        let plot_size = match self.png_size.as_deref() {
+            None => None,
+            Some(&[w, h]) if (16..=8192).contains(&w) && (16..=8192).contains(&h) => Some([w, h]),
+            Some(v) => anyhow::bail!(
+                "--png-size {v:?}: expected W,H in pixels, each 16…8192, e.g. 800,600"
+            ),
+        };
+        Ok(Some(MapPictureOptions {
+            colormap,
+            log: self.log,
+            clip_percentiles,
+            plot_size,
+        }))
+    }
 }
 
 /// Parses `K/N`.
@@ -47,6 +133,7 @@ pub fn run(args: MapArgs) -> anyhow::Result<()> {
         .as_deref()
         .map(|s| parse_shard(s, job.len()))
         .transpose()?;
+    let pictures = args.png.options(job.slice.axes.len(), shard.is_some())?;
     let mut backend = args.backend.open(&mut |m| args.output.note(&m))?;
     let info = backend.info();
     let cells = shard.map_or(job.len(), |s| s.len);
@@ -64,6 +151,16 @@ pub fn run(args: MapArgs) -> anyhow::Result<()> {
         bar.set_position(done)
     })?;
     bar.finish_and_clear();
+    if let Some(opts) = &pictures {
+        for f in map_pictures(&args.out, &meta, opts)? {
+            args.output.note(&format!(
+                "{} ({} × {} px)",
+                args.out.join(&f.file).display(),
+                f.width,
+                f.height
+            ));
+        }
+    }
     report(&meta, &args.output, &args.out);
     Ok(())
 }

@@ -92,7 +92,10 @@ impl JobArgs {
         let n = robot.n();
         let slice = match &self.slice {
             Some(name) => {
-                let mut slice = if Path::new(name).exists() || name.ends_with(".toml") {
+                // A built-in name first (a folder called `paper` must not shadow it), else a file.
+                let mut slice = if drmap::slice::NAMED.contains(&name.as_str()) {
+                    Slice::named(name, n)?
+                } else if Path::new(name).exists() || name.ends_with(".toml") {
                     Slice::load(Path::new(name), n)?
                 } else {
                     Slice::named(name, n)?
@@ -172,13 +175,15 @@ impl BackendArgs {
             BackendChoice::Gpu => {
                 super::gpu::open(self.adapter.as_deref(), precision).context("--backend gpu")
             }
-            BackendChoice::Auto => match super::gpu::open(self.adapter.as_deref(), precision) {
-                Ok(b) => Ok(b),
-                Err(e) => {
-                    note(format!("no GPU backend ({e:#}); using the CPU fast path"));
-                    Ok(Box::new(CpuBackend { precision }))
+            BackendChoice::Auto => {
+                match super::gpu::open_hardware(self.adapter.as_deref(), precision) {
+                    Ok(b) => Ok(b),
+                    Err(e) => {
+                        note(format!("no GPU backend ({e:#}); using the CPU fast path"));
+                        Ok(Box::new(CpuBackend { precision }))
+                    }
                 }
-            },
+            }
         }
     }
 }

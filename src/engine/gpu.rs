@@ -454,10 +454,28 @@ pub struct GpuBackend {
     adapter: String,
     limits: wgpu::Limits,
     precision: Precision,
-    pipeline: wgpu::ComputePipeline,
+    module: wgpu::ShaderModule,
+    /// One pipeline per link count, made on first use: drivers may specialise a pipeline on the
+    /// uniform's values (lavapipe inlines them, and stops for good once a job's inlined variant
+    /// is not smaller, after which it runs the generic code with different rounding), so a
+    /// pipeline that only ever sees jobs of one n gives the same bits whatever ran before.
+    pipelines: [Option<wgpu::ComputePipeline>; MAX_LINKS + 1],
+    /// The pipeline made in [`GpuBackend::new`] (to report compile errors there), for the first n.
+    spare: Option<wgpu::ComputePipeline>,
     errors: ErrorLog,
     tile_len: Option<usize>,
     timings: GpuTimings,
+}
+
+fn create_pipeline(device: &wgpu::Device, module: &wgpu::ShaderModule) -> wgpu::ComputePipeline {
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("drm"),
+        layout: None,
+        module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    })
 }
 
 /// Runs `f` inside validation and out-of-memory error scopes; the first error becomes
@@ -490,19 +508,13 @@ impl GpuBackend {
         }
         let device = &ctx.device;
         let source = shader_source(precision);
-        let pipeline = scoped(device, "compiling shaders/drm.wgsl", || {
+        let (module, pipeline) = scoped(device, "compiling shaders/drm.wgsl", || {
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("drm.wgsl"),
                 source: wgpu::ShaderSource::Wgsl(source.into()),
             });
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("drm"),
-                layout: None,
-                module: &module,
-                entry_point: Some("main"),
-                compilation_options: Default::default(),
-                cache: None,
-            })
+            let pipeline = create_pipeline(device, &module);
+            (module, pipeline)
         })?;
         Ok(GpuBackend {
             device: ctx.device.clone(),
@@ -510,7 +522,9 @@ impl GpuBackend {
             adapter: ctx.describe(),
             limits: ctx.limits.clone(),
             precision,
-            pipeline,
+            module,
+            pipelines: Default::default(),
+            spare: Some(pipeline),
             errors: ctx.errors.clone(),
             tile_len: None,
             timings: GpuTimings::default(),
@@ -560,6 +574,21 @@ impl GpuBackend {
         }
     }
 
+    /// The pipeline for arms of `n` links.
+    fn pipeline(&mut self, n: usize) -> Result<wgpu::ComputePipeline> {
+        if let Some(p) = &self.pipelines[n] {
+            return Ok(p.clone());
+        }
+        let p = match self.spare.take() {
+            Some(p) => p,
+            None => scoped(&self.device, "compiling shaders/drm.wgsl", || {
+                create_pipeline(&self.device, &self.module)
+            })?,
+        };
+        self.pipelines[n] = Some(p.clone());
+        Ok(p)
+    }
+
     fn device_errors(&self, what: &str) -> Result<()> {
         match take_errors(&self.errors) {
             Some(e) => Err(Error::Device(format!("{what}: {e}"))),
@@ -568,7 +597,13 @@ impl GpuBackend {
     }
 
     /// Writes the tile's place and submits its dispatch and its copy to the staging buffer.
-    fn submit(&self, job: &Job, slot: &Slot, tile: Tile) -> Result<wgpu::SubmissionIndex> {
+    fn submit(
+        &self,
+        job: &Job,
+        pipeline: &wgpu::ComputePipeline,
+        slot: &Slot,
+        tile: Tile,
+    ) -> Result<wgpu::SubmissionIndex> {
         let groups = (tile.len as u64).div_ceil(WORKGROUP_SIZE as u64) as u32;
         let groups_x = groups.clamp(1, self.max_groups());
         let groups_y = groups.div_ceil(groups_x);
@@ -587,7 +622,7 @@ impl GpuBackend {
                     label: Some("drm"),
                     timestamp_writes: None,
                 });
-                pass.set_pipeline(&self.pipeline);
+                pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &slot.bind_group, &[]);
                 pass.dispatch_workgroups(groups_x, groups_y, 1);
             }
@@ -663,6 +698,7 @@ impl GpuBackend {
         let table: Vec<[T; 2]> = trig.table.iter().map(|p| p.map(T::of)).collect();
         let reals = T::reals(&Params::<T>::new(job));
         let out_bytes = (nq * longest * self.precision.bytes()) as u64;
+        let pipeline = self.pipeline(job.robot.n())?;
         let device = &self.device;
         let slots = scoped(device, "creating the buffers", || {
             let storage = |label, contents: &[u8]| {
@@ -675,11 +711,11 @@ impl GpuBackend {
             let params_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("params"),
                 contents: bytemuck::bytes_of(&params),
-                usage: wgpu::BufferUsages::STORAGE,
+                usage: wgpu::BufferUsages::UNIFORM,
             });
             let reals_buffer = storage("reals", bytemuck::bytes_of(&reals));
             let trig_buffer = storage("trig", bytemuck::cast_slice(&table));
-            let layout = self.pipeline.get_bind_group_layout(0);
+            let layout = pipeline.get_bind_group_layout(0);
             let slot = |k: usize| {
                 let tile = device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(["tile 0", "tile 1"][k]),
@@ -738,10 +774,10 @@ impl GpuBackend {
 
         // Tile k + 1 is on the GPU while tile k is mapped, copied out and handed to the sink.
         let mut host: Vec<T> = Vec::new();
-        let mut pending = self.submit(job, &slots[0], tiles[0])?;
+        let mut pending = self.submit(job, &pipeline, &slots[0], tiles[0])?;
         for (k, &tile) in tiles.iter().enumerate() {
             let next = match tiles.get(k + 1) {
-                Some(&t) => Some(self.submit(job, &slots[(k + 1) % 2], t)?),
+                Some(&t) => Some(self.submit(job, &pipeline, &slots[(k + 1) % 2], t)?),
                 None => None,
             };
             self.read(&slots[k % 2], pending, nq * tile.len, &mut host)?;

@@ -1,6 +1,6 @@
 //! Map engines: what to compute over a slice ([`Job`]), how it is cut into tiles, and the
 //! backends that compute it — the WGSL shader ([`gpu`]), its CPU twin ([`cpu`]) and the
-//! literal f64 reference ([`reference`]).
+//! literal f64 reference ([`mod@reference`]).
 
 pub mod cpu;
 pub mod gpu;
