@@ -187,3 +187,48 @@ fn stretched_arm_is_nan_in_every_backend() {
         }
     }
 }
+
+#[test]
+fn cpu_maps_cut_into_odd_tiles_equal_one_tile_bit_for_bit() {
+    use drmap::engine::{Backend, TileData, tiles};
+    let robot = Robot::preset("paper").unwrap();
+    let slice = Slice::parse(
+        4,
+        &[
+            "q2=1:179:13".into(),
+            "q3=-40:40:7".into(),
+            "q4=1:179:11".into(),
+        ],
+        &["q1=-q2/2".into()],
+    )
+    .unwrap();
+    let job = job(robot, slice, &[Kind::Drmm, Kind::Reach, Kind::Drmsi], &[]);
+    for precision in [Precision::F32, Precision::F64] {
+        let run = |tile_len: usize| {
+            let mut values: Vec<Vec<u64>> = vec![Vec::new(); job.quantities.len()];
+            let mut backend = CpuBackend { precision };
+            backend
+                .run(&job, &tiles(job.len(), tile_len), &mut |tile, data| {
+                    for (q, v) in values.iter_mut().enumerate() {
+                        for c in 0..tile.len {
+                            v.push(match data {
+                                TileData::F32(d) => d[q * tile.len + c].to_bits() as u64,
+                                TileData::F64(d) => d[q * tile.len + c].to_bits(),
+                            });
+                        }
+                    }
+                    Ok(())
+                })
+                .unwrap();
+            values
+        };
+        let whole = run(1 << 20);
+        for tile_len in [1, 7, 37, 100] {
+            assert!(
+                run(tile_len) == whole,
+                "{} tiles of {tile_len}",
+                precision.name()
+            );
+        }
+    }
+}

@@ -13,6 +13,7 @@ use super::{
 };
 use crate::error::Result;
 use crate::robot::MAX_LINKS;
+use crate::slice::MAX_AXES;
 use rayon::prelude::*;
 
 /// Configurations per parallel work item.
@@ -425,6 +426,43 @@ pub fn eval_pack<T: Scalar, const N: usize>(
 struct Tables<T> {
     table: Vec<[T; 2]>,
     offset: [usize; 3],
+    /// The last axis' cos and sin, link-major (`[i · steps + k]`), so that the lanes of a pack
+    /// along that axis load as one vector.
+    last_cos: Vec<T>,
+    last_sin: Vec<T>,
+}
+
+impl<T: Scalar> Tables<T> {
+    fn new(slice: &crate::slice::Slice) -> Tables<T> {
+        let trig = TrigTables::new(slice);
+        let n = slice.n;
+        let last = slice.axes.len() - 1;
+        let steps = slice.axes[last].steps;
+        let entry = |i: usize, k: usize| trig.table[trig.offset[last] + k * n + i];
+        let link_major = |part: usize| {
+            (0..n)
+                .flat_map(|i| (0..steps).map(move |k| T::of(entry(i, k)[part])))
+                .collect()
+        };
+        Tables {
+            table: trig.table.iter().map(|p| p.map(T::of)).collect(),
+            offset: trig.offset,
+            last_cos: link_major(0),
+            last_sin: link_major(1),
+        }
+    }
+}
+
+/// Moves a grid index `by` cells on in C order.
+fn advance(idx: &mut [usize; MAX_AXES], dims: &[usize], by: usize) {
+    let last = dims.len() - 1;
+    idx[last] += by;
+    for a in (1..=last).rev() {
+        while idx[a] >= dims[a] {
+            idx[a] -= dims[a];
+            idx[a - 1] += 1;
+        }
+    }
 }
 
 /// Calls `f::<N>()` with the number of links `n` as a constant (2…8).
@@ -481,34 +519,53 @@ fn compute_tile_n<T: Scalar, const N: usize>(
             let first = chunk * CHUNK;
             let count = planes[0].len();
             let dims = slice.dims();
-            // The grid index of the configuration at hand, advanced like an odometer (C order).
+            // The grid index of the pack's first configuration (C order).
             let mut idx = slice.unravel(tile.start + first as u64);
+            let last = n_axes - 1;
+            let steps = dims[last];
             let zero = Pack::splat(T::default());
             let (mut cos, mut sin) = ([zero; N], [zero; N]);
             for base in (0..count).step_by(LANES) {
-                // Padding lanes of the last pack keep earlier values; their results are dropped.
-                for lane in 0..LANES.min(count - base) {
-                    if base + lane > 0 {
-                        for a in (0..n_axes).rev() {
-                            idx[a] += 1;
-                            if idx[a] < dims[a] {
-                                break;
-                            }
-                            idx[a] = 0;
-                        }
-                    }
+                let valid = LANES.min(count - base);
+                if valid == LANES && idx[last] + LANES <= steps {
+                    // The lanes run along the last axis and share the others: the other axes'
+                    // angle once, the last axis' as one vector load, one complex product.
                     for i in 0..n {
-                        let [mut co, mut si] = tables.table[tables.offset[0] + idx[0] * n + i];
-                        for a in 1..n_axes {
+                        let (mut co, mut si) = (T::of(1.0), T::default());
+                        for a in 0..last {
                             let [tc, ts] = tables.table[tables.offset[a] + idx[a] * n + i];
                             (co, si) = (co * tc - si * ts, si * tc + co * ts);
                         }
-                        cos[i].0[lane] = co;
-                        sin[i].0[lane] = si;
+                        let at = i * steps + idx[last];
+                        let mut tc = zero;
+                        let mut ts = zero;
+                        tc.0.copy_from_slice(&tables.last_cos[at..at + LANES]);
+                        ts.0.copy_from_slice(&tables.last_sin[at..at + LANES]);
+                        let (co, si) = (Pack::splat(co), Pack::splat(si));
+                        cos[i] = co * tc - si * ts;
+                        sin[i] = si * tc + co * ts;
+                    }
+                } else {
+                    // Padding lanes of the last pack keep earlier values; their results are dropped.
+                    let mut lane_idx = idx;
+                    for lane in 0..valid {
+                        if lane > 0 {
+                            advance(&mut lane_idx, &dims, 1);
+                        }
+                        for i in 0..n {
+                            let [mut co, mut si] =
+                                tables.table[tables.offset[0] + lane_idx[0] * n + i];
+                            for a in 1..n_axes {
+                                let [tc, ts] = tables.table[tables.offset[a] + lane_idx[a] * n + i];
+                                (co, si) = (co * tc - si * ts, si * tc + co * ts);
+                            }
+                            cos[i].0[lane] = co;
+                            sin[i].0[lane] = si;
+                        }
                     }
                 }
+                advance(&mut idx, &dims, valid);
                 let res = eval_pack::<T, N>(params, &cos, &sin);
-                let valid = LANES.min(count - base);
                 for (q, qty) in job.quantities.iter().enumerate() {
                     let v = res.get(qty.kind, qty.link);
                     planes[q][base..base + valid].copy_from_slice(&v.0[..valid]);
@@ -586,11 +643,7 @@ impl CpuBackend {
         sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
     ) -> Result<()> {
         let params = Params::<T>::new(job);
-        let trig = TrigTables::new(&job.slice);
-        let tables = Tables {
-            table: trig.table.iter().map(|p| p.map(T::of)).collect(),
-            offset: trig.offset,
-        };
+        let tables = Tables::<T>::new(&job.slice);
         let mut buf = Vec::new();
         for &tile in tiles {
             // Every value is overwritten: only grow, never re-zero.
