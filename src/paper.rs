@@ -17,7 +17,7 @@
 //! `fig6_displacement.png`, `fig6_vs_fig7.png`, `fig8_drme.png`, `fig2_dme_drme.png`, the Fig. 6/7
 //! numbers as `fig6_fig7.csv`, `summary.md` and `summary.json` ([`Summary`]), and the maps as
 //! NPY + `map.json` (SPEC §6) under `maps/` (`paper`, `paper-1deg`, `paper-rod`,
-//! `paper-rod-1deg`, `fig7-reach`), so they can be reused. [`map_pictures`] draws any map folder
+//! `paper-rod-1deg`, `fig7-reach`), so they can be reused. [`map_pictures`](crate::export::pictures::map_pictures) draws any map folder
 //! (it is also what `drmap map --png` uses).
 //!
 //! Choices where the paper is silent: the pushes last 0.2 s from rest with RK4 steps of 1 ms,
@@ -28,15 +28,16 @@
 //! q2 link 2's tip meets the edge of its workspace (links 1 and 2 aligned), and r ≈ 0.73. Both
 //! are reported ([`PushSummary::pearson`], [`PushSummary::horizons`]).
 
-use crate::engine::{Backend, BackendInfo, Job, Kind, Precision, Quantity};
+use crate::engine::{Backend, BackendInfo, Job, Kind, Quantity};
 use crate::error::{Error, Result};
 use crate::export::atomic::write_bytes;
-use crate::export::map::MapMeta;
+use crate::export::pictures::sig;
+pub use crate::export::pictures::{Figure, MapPictureOptions, map_pictures, read_map, unit_of};
 use crate::export::plot::{
     ArmOptions, ArmPanel, Colormap, HeatmapOptions, LegendPosition, LinePlotOptions, MapAxis, Peak,
     PlacedEllipse, Series, palette, render_arms, render_heatmap, render_lines, save_png,
 };
-use crate::indices::{self, IndexOptions, generic_rank};
+use crate::indices::{self, IndexOptions};
 use crate::kinematics::Pose;
 use crate::mapper::run_map;
 use crate::robot::Robot;
@@ -201,19 +202,6 @@ pub struct Horizon {
     pub tip_dz: Vec<f64>,
     /// Pearson correlation of `tip_dz` with (DRME)z.
     pub pearson: f64,
-}
-
-/// One picture written.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Figure {
-    /// The file, relative to the output folder.
-    pub file: String,
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// What it shows.
-    pub caption: String,
 }
 
 /// Seconds spent.
@@ -1004,25 +992,6 @@ fn argmax(v: &[f64]) -> (usize, f64) {
         })
 }
 
-/// `v` with `digits` significant digits, without trailing zeros.
-fn sig(v: f64, digits: usize) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let e = v.abs().log10().floor() as i32;
-    if (-3..6).contains(&e) {
-        let decimals = (digits as i32 - 1 - e).max(0) as usize;
-        let s = format!("{v:.decimals$}");
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
-    } else {
-        format!("{:.*e}", digits.saturating_sub(1), v)
-    }
-}
-
 /// Degrees without a needless fraction: `118`, `90.5`.
 fn fmt_deg(v: f64) -> String {
     if (v - v.round()).abs() < 1e-9 {
@@ -1030,197 +999,6 @@ fn fmt_deg(v: f64) -> String {
     } else {
         sig(v, 6)
     }
-}
-
-/// The unit of a map named `drmm_2`, `rmm_1`, `manip_3`, `reach_2`, … on an n-link arm (torques in
-/// N m, lengths in m; a product of r singular values carries the r-th power). Empty for `drmsi`,
-/// whose terms mix areas and lengths.
-pub fn unit_of(name: &str, n: usize) -> String {
-    let (kind, link) = match name.split_once('_') {
-        Some((k, l)) => (k, l.parse::<usize>().unwrap_or(1)),
-        None => (name, 0),
-    };
-    let acc = "m s⁻²/(N m)";
-    let power = |base: &str, r: usize| match r {
-        0 => "1".to_string(),
-        1 => base.to_string(),
-        2 if base == "m" => "m²".to_string(),
-        2 => format!("({base})²"),
-        r => format!("({base})^{r}"),
-    };
-    match kind {
-        "drmm" => power(acc, generic_rank(n, link)),
-        "rmm" => power("m", generic_rank(n, link)),
-        "manip" => power("m", 2.min(link)),
-        "dynmanip" => power(acc, 2.min(link)),
-        "reach" => acc.to_string(),
-        _ => String::new(),
-    }
-}
-
-/// The values of map `k` of the map folder `dir`, as f64 in C order.
-pub fn read_map(dir: &Path, meta: &MapMeta, k: usize) -> Result<Vec<f64>> {
-    let entry = &meta.maps[k];
-    let path = dir.join(&entry.file);
-    let bad = |why: String| {
-        Error::io(
-            &path,
-            std::io::Error::new(std::io::ErrorKind::InvalidData, why),
-        )
-    };
-    let file = std::fs::File::open(&path).map_err(|e| Error::io(&path, e))?;
-    let npy = npyz::NpyFile::new(std::io::BufReader::new(file)).map_err(|e| bad(e.to_string()))?;
-    let expected: u64 = meta.shape.iter().product();
-    if npy.shape().iter().product::<u64>() != expected {
-        return Err(bad(format!(
-            "shape {:?}, map.json says {:?}",
-            npy.shape(),
-            meta.shape
-        )));
-    }
-    let values: std::result::Result<Vec<f64>, _> = match meta.precision {
-        Precision::F32 => npy
-            .data::<f32>()
-            .map_err(|e| bad(e.to_string()))?
-            .map(|v| v.map(f64::from))
-            .collect(),
-        Precision::F64 => npy.data::<f64>().map_err(|e| bad(e.to_string()))?.collect(),
-    };
-    values.map_err(|e| bad(e.to_string()))
-}
-
-/// How [`map_pictures`] draws maps.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MapPictureOptions {
-    /// Colour map of heatmaps.
-    pub colormap: Colormap,
-    /// Colour heatmaps by log10 of the values.
-    pub log: bool,
-    /// Clip the heatmap colour range to these percentiles.
-    pub clip_percentiles: Option<(f64, f64)>,
-    /// Plot area [width, height] in px (`None`: the default of each kind of plot).
-    pub plot_size: Option<[u32; 2]>,
-}
-
-impl Default for MapPictureOptions {
-    fn default() -> MapPictureOptions {
-        MapPictureOptions {
-            colormap: Colormap::Viridis,
-            log: false,
-            clip_percentiles: None,
-            plot_size: None,
-        }
-    }
-}
-
-/// Draws every map of the map folder `dir` (described by `meta`) as `NAME.png` beside its NPY:
-/// a heatmap with its peak marked for a 2-axis map, a line plot for a 1-axis map. Refuses 3-axis
-/// maps and shards. Returns the pictures written (file names relative to `dir`).
-pub fn map_pictures(dir: &Path, meta: &MapMeta, opts: &MapPictureOptions) -> Result<Vec<Figure>> {
-    if meta.shard.is_some() {
-        return Err(Error::Argument(
-            "a shard holds part of a map: draw the merged map (drmap merge) instead".into(),
-        ));
-    }
-    let robot = meta
-        .robot
-        .get("name")
-        .and_then(|v| v.as_str())
-        .unwrap_or("robot")
-        .to_string();
-    let n = meta
-        .robot
-        .get("links")
-        .and_then(|v| v.as_array())
-        .map_or(4, |a| a.len());
-    let fixed = if meta.slice.set.is_empty() {
-        String::new()
-    } else {
-        format!("; {}", meta.slice.set.join(", "))
-    };
-    let scale = meta
-        .options
-        .pointer("/index/scale")
-        .and_then(|v| v.as_f64())
-        .unwrap_or(1.0);
-    let mut figures = Vec::new();
-    for (k, entry) in meta.maps.iter().enumerate() {
-        let values = read_map(dir, meta, k)?;
-        let unit = unit_of(&entry.name, n);
-        let value_label = if entry.name == "drmsi" {
-            format!("drmsi (s = {})", sig(scale, 6))
-        } else if unit.is_empty() {
-            entry.name.clone()
-        } else {
-            format!("{} [{unit}]", entry.name)
-        };
-        let title = format!("{}, {robot} arm{fixed}", entry.name);
-        let img = match meta.axes.as_slice() {
-            [a] => {
-                let x: Vec<f64> = meta.slice.axes[0..1]
-                    .iter()
-                    .flat_map(|ax| (0..ax.steps).map(|i| ax.value(i)))
-                    .collect();
-                render_lines(
-                    &[Series::new(entry.name.clone(), x, values).with_color(palette(0))],
-                    &LinePlotOptions {
-                        title,
-                        x_label: format!("{} [deg]", a.name),
-                        y_label: value_label,
-                        x_degrees: true,
-                        legend: LegendPosition::Hidden,
-                        plot_size: opts.plot_size.unwrap_or([640, 400]),
-                        ..LinePlotOptions::default()
-                    },
-                )
-            }
-            [a, b] => {
-                let x = MapAxis::degrees(format!("{} [deg]", a.name), a.from, a.to);
-                let y = MapAxis::degrees(format!("{} [deg]", b.name), b.from, b.to);
-                let dims = [a.steps, b.steps];
-                let peak = Peak::of_map(&values, dims, &x, &y);
-                render_heatmap(
-                    &values,
-                    dims,
-                    &HeatmapOptions {
-                        x,
-                        y,
-                        title,
-                        colorbar_label: value_label,
-                        colormap: opts.colormap,
-                        log: opts.log,
-                        clip_percentiles: opts.clip_percentiles,
-                        peak,
-                        plot_size: opts.plot_size,
-                        ..HeatmapOptions::default()
-                    },
-                )
-            }
-            axes => {
-                return Err(Error::Argument(format!(
-                    "a map of {} axes cannot be drawn as one picture (1 or 2 axes)",
-                    axes.len()
-                )));
-            }
-        };
-        let file = format!("{}.png", entry.name);
-        save_png(&img, &dir.join(&file))?;
-        figures.push(Figure {
-            file,
-            width: img.width(),
-            height: img.height(),
-            caption: format!(
-                "{} over {}",
-                entry.name,
-                meta.axes
-                    .iter()
-                    .map(|a| a.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(" × ")
-            ),
-        });
-    }
-    Ok(figures)
 }
 
 #[cfg(test)]

@@ -4,4 +4,5 @@ pub mod atomic;
 pub mod map;
 pub mod merge;
 pub mod npy;
+pub mod pictures;
 pub mod plot;
