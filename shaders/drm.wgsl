@@ -2,6 +2,8 @@
 // invocation. The twin of `eval_pack` in src/engine/cpu.rs: the same steps, in the same order,
 // with the same names (`x_hand`, `x_link`, `y_link`, `s_link`, …); keep the two in sync.
 //
+// Where the twin writes `a.mul_add(b, c)`, this writes `fma(a, b, c)`.
+//
 // One shader text, two precisions: src/engine/gpu.rs builds the f64 variant by swapping the
 // `alias real` line below (the only line that names the float type).
 
@@ -85,7 +87,8 @@ struct Reals {
     reach_dir: array<real, 2>,
 }
 
-@group(0) @binding(0) var<storage, read> p: Params;
+// Constant for a whole job (a software driver may specialise the pipeline on its values).
+@group(0) @binding(0) var<uniform> p: Params;
 @group(0) @binding(1) var<storage, read> reals: Reals;
 @group(0) @binding(4) var<storage, read> tile: Tile;
 // Per-axis (cos, sin) tables: `TrigTables` in mod.rs.
