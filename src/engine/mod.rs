@@ -102,7 +102,7 @@ impl Quantity {
                 continue;
             }
             let range = kind.links(n);
-            let chosen: Vec<usize> = if links.is_empty() {
+            let mut chosen: Vec<usize> = if links.is_empty() {
                 range.clone().collect()
             } else {
                 links
@@ -111,6 +111,8 @@ impl Quantity {
                     .filter(|l| range.contains(l))
                     .collect()
             };
+            chosen.sort_unstable();
+            chosen.dedup();
             if chosen.is_empty() {
                 return Err(Error::Argument(format!(
                     "{} exists for links {}…{} of this {n}-link arm, none of {links:?}",
@@ -206,6 +208,15 @@ impl Job {
         }
         if quantities.is_empty() {
             return Err(Error::Argument("no index selected".into()));
+        }
+        if let Some(q) = quantities
+            .iter()
+            .find(|q| q.kind != Kind::Drmsi && !q.kind.links(n).contains(&q.link))
+        {
+            return Err(Error::Argument(format!(
+                "{} does not exist on a {n}-link arm",
+                q.name()
+            )));
         }
         Ok(Job {
             robot,
@@ -454,7 +465,7 @@ mod tests {
 
     #[test]
     fn selection_names_and_refusals() {
-        let q = Quantity::select(4, &[Kind::Drmm, Kind::Drmsi, Kind::Manip], &[2, 4]).unwrap();
+        let q = Quantity::select(4, &[Kind::Drmm, Kind::Drmsi, Kind::Manip], &[4, 2, 2]).unwrap();
         let names: Vec<String> = q.iter().map(Quantity::name).collect();
         assert_eq!(names, ["drmm_2", "drmsi", "manip_2", "manip_4"]);
         assert!(Quantity::select(4, &[Kind::Drmm], &[4]).is_err());
