@@ -27,9 +27,9 @@ pub struct BenchArgs {
     /// Precisions of gpu and cpu, comma-separated.
     #[arg(long, value_delimiter = ',', value_enum, default_values_t = [PrecisionChoice::F32, PrecisionChoice::F64])]
     pub precision: Vec<PrecisionChoice>,
-    /// The reference is slow: it runs only sizes up to this.
-    #[arg(long, default_value_t = 256)]
-    pub reference_max: usize,
+    /// The reference is slow: it runs only maps of at most this many configurations.
+    #[arg(long, default_value_t = 1 << 16)]
+    pub reference_max: u64,
     /// GPU adapter whose name contains this text.
     #[arg(long)]
     pub adapter: Option<String>,
@@ -91,6 +91,17 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     let fma = fma_peak_f32(0.5);
     let ops = operations_per_configuration(&paper_job(16));
     let wanted = |name: &str| args.backend.is_empty() || args.backend.iter().any(|b| b == name);
+    let bandwidth = if wanted("gpu") {
+        let select = drmap::engine::gpu::GpuSelect {
+            name: args.adapter.clone(),
+            ..Default::default()
+        };
+        drmap::engine::gpu::GpuContext::new(&select)
+            .and_then(|ctx| Ok((ctx.info.name.clone(), ctx.bandwidth(256 << 20)?)))
+            .ok()
+    } else {
+        None
+    };
     let mut backends: Vec<(Box<dyn Backend>, bool)> = Vec::new();
     for p in &args.precision {
         let precision = Precision::from(*p);
@@ -118,7 +129,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     }
     for (backend, is_reference) in &mut backends {
         for (name, job) in &jobs {
-            if *is_reference && job.slice.axes[0].steps > args.reference_max {
+            if *is_reference && job.len() > args.reference_max {
                 continue;
             }
             let info = backend.info();
@@ -174,10 +185,14 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         "of peak"
     );
     for r in &rows {
-        let of_peak = if r.backend == "cpu" {
-            format!("{:.1}%", 100.0 * r.rate * ops / (2.0 * fma))
-        } else {
-            "-".into()
+        // The CPU's limit is its arithmetic; a GPU's is copying the results back.
+        let bytes_per_config = 3.0 * if r.precision == "f64" { 8.0 } else { 4.0 };
+        let of_peak = match (r.backend.as_str(), &bandwidth) {
+            ("cpu", _) => format!("{:.1}%", 100.0 * r.rate * ops / (2.0 * fma)),
+            ("gpu", Some((_, bw))) => {
+                format!("{:.1}%", 100.0 * r.rate * bytes_per_config / bw.readback)
+            }
+            _ => "-".into(),
         };
         println!(
             "{:<10} {:<4} {:<14} {:>12} {:>8.3}s {:>8.3}s {:>12.3e} {:>12.3e} {:>9.0} {:>8}",
@@ -221,6 +236,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             "threads": threads,
             "fma_peak_f32_per_s": fma,
             "operations_per_configuration": ops,
+            "gpu_bandwidth": bandwidth.as_ref().map(|(name, bw)| serde_json::json!({"adapter": name, "bytes_per_s": bw})),
             "rows": rows,
             "scaling": fits,
         });

@@ -418,6 +418,89 @@ impl GpuContext {
     }
 }
 
+/// The copy bandwidths of a GPU, bytes per second: the limit a map's readback runs against.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Bandwidth {
+    /// Buffer to buffer on the device.
+    pub device_copy: f64,
+    /// Device to a mapped host buffer, mapping included.
+    pub readback: f64,
+}
+
+impl GpuContext {
+    /// Measures [`Bandwidth`] with buffers of `bytes` (best of three of each copy).
+    pub fn bandwidth(&self, bytes: u64) -> Result<Bandwidth> {
+        let bytes = bytes.min(self.limits.max_buffer_size) & !3;
+        let buffer = |usage, label| {
+            self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: bytes,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let src = buffer(
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            "src",
+        );
+        let dst = buffer(
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            "dst",
+        );
+        let host = buffer(
+            wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            "host",
+        );
+        let copy = |to: &wgpu::Buffer| -> Result<f64> {
+            let started = Instant::now();
+            let mut encoder = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("copy"),
+                });
+            encoder.copy_buffer_to_buffer(&src, 0, to, 0, bytes);
+            let index = self.queue.submit([encoder.finish()]);
+            self.device
+                .poll(wgpu::PollType::Wait {
+                    submission_index: Some(index),
+                    timeout: None,
+                })
+                .map_err(|e| Error::Device(format!("measuring bandwidth: {e}")))?;
+            if std::ptr::eq(to, &host) {
+                let (tx, rx) = mpsc::channel();
+                host.map_async(wgpu::MapMode::Read, .., move |r| {
+                    let _ = tx.send(r);
+                });
+                self.device
+                    .poll(wgpu::PollType::wait_indefinitely())
+                    .map_err(|e| Error::Device(format!("measuring bandwidth: {e}")))?;
+                rx.recv()
+                    .map_err(|_| Error::Device("the buffer was never mapped".into()))?
+                    .map_err(|e| Error::Device(format!("mapping: {e}")))?;
+                {
+                    let view = host
+                        .get_mapped_range(..)
+                        .map_err(|e| Error::Device(format!("reading: {e}")))?;
+                    std::hint::black_box(view[view.len() - 1]);
+                }
+                host.unmap();
+            }
+            Ok(started.elapsed().as_secs_f64())
+        };
+        let best = |to: &wgpu::Buffer| -> Result<f64> {
+            let mut t = f64::INFINITY;
+            for _ in 0..3 {
+                t = t.min(copy(to)?);
+            }
+            Ok(bytes as f64 / t)
+        };
+        Ok(Bandwidth {
+            device_copy: best(&dst)?,
+            readback: best(&host)?,
+        })
+    }
+}
+
 /// Where the time of the last [`Backend::run`] went (wall clock, on the CPU side).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct GpuTimings {
