@@ -171,6 +171,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     println!(
         "CPU twin: {ops:.0} arithmetic operations per configuration (paper arm, drmm_1..3, counted)"
     );
+    if let Some((name, bw)) = &bandwidth {
+        println!(
+            "GPU {name}: device copy {:.2} GB/s, readback to the host {:.2} GB/s (256 MiB buffers)",
+            bw.device_copy / 1e9,
+            bw.readback / 1e9
+        );
+    }
     println!(
         "{:<10} {:<4} {:<14} {:>12} {:>9} {:>9} {:>12} {:>12} {:>9} {:>8}",
         "backend",
