@@ -17,7 +17,7 @@
 //! `fig6_displacement.png`, `fig6_vs_fig7.png`, `fig8_drme.png`, `fig2_dme_drme.png`, the Fig. 6/7
 //! numbers as `fig6_fig7.csv`, `summary.md` and `summary.json` ([`Summary`]), and the maps as
 //! NPY + `map.json` (SPEC §6) under `maps/` (`paper`, `paper-1deg`, `paper-rod`,
-//! `paper-rod-1deg`, `fig7-reach`), so they can be reused. [`map_pictures`](crate::export::pictures::map_pictures) draws any map folder
+//! `paper-rod-1deg`, `fig7-reach`), so they can be reused. [`map_pictures`] draws any map folder
 //! (it is also what `drmap map --png` uses).
 //!
 //! Choices where the paper is silent: the pushes last 0.2 s from rest with RK4 steps of 1 ms,
