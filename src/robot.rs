@@ -273,7 +273,11 @@ mod tests {
                 "link 1 field 'colour'",
             ),
             ("friction = 1", "friction = -2", "link 2 field 'friction'"),
-            ("com = 0.15\ninertia = 0.03", "com = 0\ninertia = 0", "no inertia about its joint"),
+            (
+                "com = 0.15\ninertia = 0.03",
+                "com = 0\ninertia = 0",
+                "no inertia about its joint",
+            ),
         ];
         for (from, to, expected) in cases {
             let text = GOOD.replacen(from, to, 1);
