@@ -49,6 +49,9 @@ pub struct Params<T> {
     pub scale: T,
     /// Unit direction of `reach_j(u)`.
     pub reach_dir: [T; 2],
+    /// Bit j−1: `reach_j` is requested (the shader computes it whenever Yⱼ is; the twin skips
+    /// the three dot products when it is not).
+    pub reach: u32,
 }
 
 impl<T: Scalar> Params<T> {
@@ -77,6 +80,11 @@ impl<T: Scalar> Params<T> {
             weight,
             scale: T::of(job.opts.scale),
             reach_dir: job.reach_dir.map(T::of),
+            reach: job
+                .quantities
+                .iter()
+                .filter(|q| q.kind == Kind::Reach)
+                .fold(0, |bits, q| bits | 1 << (q.link - 1)),
         }
     }
 }
@@ -386,21 +394,23 @@ pub fn eval_pack<T: Scalar, const N: usize>(
             // DRMM (paper Eq. 23): σ₁⋯σ_r of Λⱼ.
             let w = sigma_product(&y_link[0], &y_link[1], n, rank);
             out.drmm[j - 1] = w.nan_where_le(resid, tol * norm);
-            // s_link = Sⱼ, for reach_j(u) = √(uᵀ Sⱼ u).
-            let s_link = [
-                dot(&y_link[0], &y_link[0], n),
-                dot(&y_link[0], &y_link[1], n),
-                dot(&y_link[1], &y_link[1], n),
-            ];
-            let (uy, uz) = (Pack::splat(p.reach_dir[0]), Pack::splat(p.reach_dir[1]));
-            let two = Pack::splat(T::of(2.0));
-            // Without a null space (n = 2) Λⱼ = 0 exactly; the projection leaves only rounding.
-            let reach = if rank == 0 {
-                zero
-            } else {
-                (uy * uy * s_link[0] + two * uy * uz * s_link[1] + uz * uz * s_link[2]).sqrt()
-            };
-            out.reach[j - 1] = reach.nan_where_le(resid, tol * norm);
+            if p.reach & bit != 0 {
+                // s_link = Sⱼ, for reach_j(u) = √(uᵀ Sⱼ u).
+                let s_link = [
+                    dot(&y_link[0], &y_link[0], n),
+                    dot(&y_link[0], &y_link[1], n),
+                    dot(&y_link[1], &y_link[1], n),
+                ];
+                let (uy, uz) = (Pack::splat(p.reach_dir[0]), Pack::splat(p.reach_dir[1]));
+                let two = Pack::splat(T::of(2.0));
+                // Without a null space (n = 2) Λⱼ = 0 exactly; the projection leaves only rounding.
+                let reach = if rank == 0 {
+                    zero
+                } else {
+                    (uy * uy * s_link[0] + two * uy * uz * s_link[1] + uz * uz * s_link[2]).sqrt()
+                };
+                out.reach[j - 1] = reach.nan_where_le(resid, tol * norm);
+            }
             // DRMSI (paper Eq. 24): Vⱼ = π s² σ₁σ₂ (r = 2) or 2 s σ₁ (r = 1).
             let volume = match rank {
                 2 => pi * s * s * w,
