@@ -41,7 +41,7 @@ pub struct BenchArgs {
     pub json: Option<PathBuf>,
 }
 
-/// One measurement.
+/// One measurement (a GPU's compute time includes its readback, shown apart as well).
 #[derive(Debug, Clone, serde::Serialize)]
 struct Row {
     backend: String,
@@ -50,6 +50,7 @@ struct Row {
     slice: String,
     configurations: u64,
     compute_s: f64,
+    readback_s: Option<f64>,
     write_s: f64,
     total_s: f64,
     rate: f64,
@@ -147,6 +148,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
                 slice: name.clone(),
                 configurations: job.len(),
                 compute_s: t.compute_s,
+                readback_s: backend.readback_seconds(),
                 write_s: t.write_s,
                 total_s: t.total_s,
                 rate: job.len() as f64 / t.compute_s,
@@ -179,12 +181,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         );
     }
     println!(
-        "{:<10} {:<4} {:<14} {:>12} {:>9} {:>9} {:>12} {:>12} {:>9} {:>8}",
+        "{:<10} {:<4} {:<14} {:>12} {:>9} {:>9} {:>9} {:>12} {:>12} {:>9} {:>8}",
         "backend",
         "prec",
         "slice",
         "configs",
         "compute",
+        "readback",
         "write",
         "configs/s",
         "per thread",
@@ -202,12 +205,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             _ => "-".into(),
         };
         println!(
-            "{:<10} {:<4} {:<14} {:>12} {:>8.3}s {:>8.3}s {:>12.3e} {:>12.3e} {:>9.0} {:>8}",
+            "{:<10} {:<4} {:<14} {:>12} {:>8.3}s {:>9} {:>8.3}s {:>12.3e} {:>12.3e} {:>9.0} {:>8}",
             r.backend,
             r.precision,
             r.slice,
             r.configurations,
             r.compute_s,
+            r.readback_s.map_or("-".into(), |s| format!("{s:.3}s")),
             r.write_s,
             r.rate,
             r.rate_per_thread,

@@ -888,6 +888,10 @@ impl Backend for GpuBackend {
         }
     }
 
+    fn readback_seconds(&self) -> Option<f64> {
+        Some(self.timings.readback.as_secs_f64())
+    }
+
     fn tile_len(&self, job: &Job) -> usize {
         let max = self.max_tile_len(job);
         self.tile_len.map_or(max, |n| n.min(max))

@@ -299,6 +299,11 @@ pub trait Backend {
     /// A good tile length for this job (configurations per tile).
     fn tile_len(&self, job: &Job) -> usize;
 
+    /// Seconds the last [`Backend::run`] spent copying results back from a device (GPU only).
+    fn readback_seconds(&self) -> Option<f64> {
+        None
+    }
+
     /// Computes `tiles` of `job` in order, handing each to `sink` as soon as it is ready.
     fn run(
         &mut self,
