@@ -1,6 +1,9 @@
 //! Random robots and configurations for tests (also used by integration tests and benches).
 
+use crate::engine::{Job, Kind, Quantity};
+use crate::indices::IndexOptions;
 use crate::robot::{Link, Robot};
+use crate::slice::Slice;
 use rand::Rng;
 
 /// A random arm of `n` links with plausible, well-conditioned parameters.
@@ -37,4 +40,16 @@ pub fn random_config(rng: &mut impl Rng, n: usize) -> Vec<f64> {
             }
         })
         .collect()
+}
+
+/// A job of `kinds` for `links` (all links where empty) with the paper's DRMSI scale s = 100
+/// and an oblique reach direction, so that every option is exercised.
+pub fn job(robot: Robot, slice: Slice, kinds: &[Kind], links: &[usize]) -> Job {
+    let n = robot.n();
+    let opts = IndexOptions {
+        scale: 100.0,
+        ..Default::default()
+    };
+    let quantities = Quantity::select(n, kinds, links).expect("valid selection");
+    Job::new(robot, slice, quantities, opts, [0.3, 1.0]).expect("valid job")
 }

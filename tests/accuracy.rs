@@ -3,28 +3,11 @@
 
 use drmap::engine::cpu::CpuBackend;
 use drmap::engine::reference::ReferenceBackend;
-use drmap::engine::{Job, Kind, Precision, Quantity, collect};
-use drmap::indices::IndexOptions;
+use drmap::engine::{Job, Kind, Precision, collect};
 use drmap::robot::Robot;
 use drmap::slice::Slice;
-use drmap::testing::random_robot;
+use drmap::testing::{job, random_robot};
 use rand::SeedableRng;
-
-fn job(robot: Robot, slice: Slice, kinds: &[Kind], links: &[usize]) -> Job {
-    let n = robot.n();
-    let opts = IndexOptions {
-        scale: 100.0,
-        ..Default::default()
-    };
-    Job::new(
-        robot,
-        slice,
-        Quantity::select(n, kinds, links).unwrap(),
-        opts,
-        [0.3, 1.0],
-    )
-    .unwrap()
-}
 
 /// Worst relative error of `got` against `want` over cells where |want| > 1e-6 max|want|,
 /// NaN required in the same cells.

@@ -12,12 +12,12 @@ use drmap::engine::gpu::{
     MAX_QUANTITIES, WORKGROUP_SIZE,
 };
 use drmap::engine::reference::ReferenceBackend;
-use drmap::engine::{Backend, Job, Kind, Needs, Precision, Quantity, collect};
-use drmap::indices::{IndexOptions, singular_values};
+use drmap::engine::{Backend, Job, Kind, Needs, Precision, collect};
+use drmap::indices::singular_values;
 use drmap::kinematics::Pose;
 use drmap::robot::{MAX_LINKS, Robot};
 use drmap::slice::{MAX_AXES, Slice};
-use drmap::testing::random_robot;
+use drmap::testing::{job, random_robot};
 use drmap::{Error, Result};
 use rand::SeedableRng;
 use std::mem::{offset_of, size_of};
@@ -216,22 +216,6 @@ fn gpu_or_skip() -> Option<GpuContext> {
         }
         Err(e) => panic!("the GPU adapter exists but failed: {e}"),
     }
-}
-
-fn job(robot: Robot, slice: Slice, kinds: &[Kind], links: &[usize]) -> Job {
-    let n = robot.n();
-    let opts = IndexOptions {
-        scale: 100.0,
-        ..Default::default()
-    };
-    Job::new(
-        robot,
-        slice,
-        Quantity::select(n, kinds, links).unwrap(),
-        opts,
-        [0.3, 1.0],
-    )
-    .unwrap()
 }
 
 /// Random arms of 2…8 links on a small 2-axis slice, built as in tests/accuracy.rs but swept
