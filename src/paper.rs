@@ -870,17 +870,7 @@ fn fig8(robot: &Robot, opts: &PaperOptions) -> (RgbImage, f64) {
             ArmPanel {
                 title: format!("q2 = {}°", fmt_deg(*q2)),
                 joints: pose.origin.clone(),
-                ellipses: ellipses
-                    .iter()
-                    .enumerate()
-                    .map(|(k, e)| PlacedEllipse {
-                        ellipse: e.clone(),
-                        at: pose.tip(k + 1),
-                        color: palette(k),
-                        scale,
-                        label: format!("DRME link {}", k + 1),
-                    })
-                    .collect(),
+                ellipses: at_tips(ellipses, &pose, scale, "DRME link"),
             }
         })
         .collect::<Vec<_>>();
@@ -899,6 +889,26 @@ fn fig8(robot: &Robot, opts: &PaperOptions) -> (RgbImage, f64) {
     (img, scale)
 }
 
+/// The ellipses of links 1, 2, … placed at their tips, one colour per link.
+fn at_tips(
+    ellipses: &[indices::Ellipse],
+    pose: &Pose,
+    scale: f64,
+    label: &str,
+) -> Vec<PlacedEllipse> {
+    ellipses
+        .iter()
+        .enumerate()
+        .map(|(k, e)| PlacedEllipse {
+            ellipse: e.clone(),
+            at: pose.tip(k + 1),
+            color: palette(k),
+            scale,
+            label: format!("{label} {}", k + 1),
+        })
+        .collect()
+}
+
 /// DMEs of links 1–4 beside DRMEs of links 1–3 at `at` = (q2, q4), one scale.
 fn fig2(robot: &Robot, at: [f64; 2]) -> (RgbImage, f64) {
     let q = paper_config(at[0], at[1]);
@@ -913,28 +923,16 @@ fn fig2(robot: &Robot, at: [f64; 2]) -> (RgbImage, f64) {
         .map(|e| e.semi_axes[0])
         .fold(0.0, f64::max);
     let scale = nice_scale(largest, 0.3);
-    let place = |es: &[indices::Ellipse]| -> Vec<PlacedEllipse> {
-        es.iter()
-            .enumerate()
-            .map(|(k, e)| PlacedEllipse {
-                ellipse: e.clone(),
-                at: pose.tip(k + 1),
-                color: palette(k),
-                scale,
-                label: format!("link {}", k + 1),
-            })
-            .collect()
-    };
     let panels = [
         ArmPanel {
             title: "(a) DMEs (paper Eq. 8)".into(),
             joints: pose.origin.clone(),
-            ellipses: place(&dmes),
+            ellipses: at_tips(&dmes, &pose, scale, "link"),
         },
         ArmPanel {
             title: "(b) DRMEs (paper Eq. 18)".into(),
             joints: pose.origin.clone(),
-            ellipses: place(&drmes),
+            ellipses: at_tips(&drmes, &pose, scale, "link"),
         },
     ];
     let img = render_arms(

@@ -330,21 +330,7 @@ impl Canvas {
         h: HAlign,
         v: VAlign,
     ) {
-        let m = font::rasterize(text, size, h, v);
-        let (ax, ay) = (x.round() as i32, y.round() as i32);
-        for j in 0..m.height {
-            for i in 0..m.width {
-                let c = m.coverage[j * m.width + i];
-                if c > 0.0 {
-                    self.blend(
-                        ax + m.origin.0 + i as i32,
-                        ay + m.origin.1 + j as i32,
-                        color,
-                        c,
-                    );
-                }
-            }
-        }
+        self.blend_text(text, x, y, size, color, h, v, |mx, my| (mx, my));
     }
 
     /// Draws `text` turned 90° counter-clockwise (reading bottom to top), aligned as if unturned
@@ -361,16 +347,32 @@ impl Canvas {
         h: HAlign,
         v: VAlign,
     ) {
+        // the unturned pixel square at (mx, my) turns to (my, −mx − 1)
+        self.blend_text(text, x, y, size, color, h, v, |mx, my| (my, -mx - 1));
+    }
+
+    /// Blends the rasterized `text` anchored at (x, y), each glyph pixel at offset (mx, my) from
+    /// the anchor drawn at `place(mx, my)`.
+    #[allow(clippy::too_many_arguments)]
+    fn blend_text(
+        &mut self,
+        text: &str,
+        x: f32,
+        y: f32,
+        size: f32,
+        color: Color,
+        h: HAlign,
+        v: VAlign,
+        place: impl Fn(i32, i32) -> (i32, i32),
+    ) {
         let m = font::rasterize(text, size, h, v);
         let (ax, ay) = (x.round() as i32, y.round() as i32);
         for j in 0..m.height {
             for i in 0..m.width {
                 let c = m.coverage[j * m.width + i];
                 if c > 0.0 {
-                    // the unturned pixel square at (mx, my) turns to (my, −mx − 1)
-                    let mx = m.origin.0 + i as i32;
-                    let my = m.origin.1 + j as i32;
-                    self.blend(ax + my, ay - mx - 1, color, c);
+                    let (dx, dy) = place(m.origin.0 + i as i32, m.origin.1 + j as i32);
+                    self.blend(ax + dx, ay + dy, color, c);
                 }
             }
         }
