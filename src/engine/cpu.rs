@@ -187,33 +187,41 @@ fn tip_jacobian<T: Scalar, const N: usize>(
 ) -> [Vector<T, N>; 2] {
     let zero = Pack::splat(T::default());
     let mut jac = [[zero; N]; 2];
-    for i in 0..j {
-        jac[0][i] = -(oz[j] - oz[i]);
-        jac[1][i] = oy[j] - oy[i];
+    for i in 0..N {
+        if i < j {
+            jac[0][i] = -(oz[j] - oz[i]);
+            jac[1][i] = oy[j] - oy[i];
+        }
     }
     jac
 }
 
-/// Solves M x = v with the Cholesky factor L (lower) and its inverse diagonal.
+/// Solves M x = v with the Cholesky factor L (lower) and its inverse diagonal. The loops run
+/// over all N entries with a test (`p < i`) rather than over `0..i`, so that they unroll fully
+/// into straight-line code whose independent chains the CPU overlaps.
 #[inline(always)]
 fn solve<T: Scalar, const N: usize>(
     l: &[Vector<T, N>; N],
     inv_diag: &Vector<T, N>,
     v: &Vector<T, N>,
-    n: usize,
 ) -> Vector<T, N> {
     let mut y = *v;
-    for i in 0..n {
+    for i in 0..N {
         let mut s = v[i];
-        for p in 0..i {
-            s = (-l[i][p]).mul_add(y[p], s);
+        for p in 0..N {
+            if p < i {
+                s = (-l[i][p]).mul_add(y[p], s);
+            }
         }
         y[i] = s * inv_diag[i];
     }
-    for i in (0..n).rev() {
+    for k in 0..N {
+        let i = N - 1 - k;
         let mut s = y[i];
-        for p in i + 1..n {
-            s = (-l[p][i]).mul_add(y[p], s);
+        for p in 0..N {
+            if p > i {
+                s = (-l[p][i]).mul_add(y[p], s);
+            }
         }
         y[i] = s * inv_diag[i];
     }
@@ -270,34 +278,38 @@ pub fn eval_pack<T: Scalar, const N: usize>(
     let zero = Pack::splat(T::default());
     let tol = Pack::splat(singular_tol::<T>());
 
-    // 1. Joint origins oᵢ and centres of mass cᵢ (SPEC §1), eᵢ = (−sin θᵢ, cos θᵢ).
+    // 1. Joint origins oᵢ (SPEC §1) and link directions eᵢ = (−sin θᵢ, cos θᵢ).
     let mut oy = [zero; MAX_LINKS + 1];
     let mut oz = [zero; MAX_LINKS + 1];
-    let mut cy = [zero; N];
-    let mut cz = [zero; N];
-    for i in 0..n {
-        let (ey, ez) = (-sin[i], cos[i]);
-        cy[i] = oy[i] + Pack::splat(p.com[i]) * ey;
-        cz[i] = oz[i] + Pack::splat(p.com[i]) * ez;
-        oy[i + 1] = oy[i] + Pack::splat(p.length[i]) * ey;
-        oz[i + 1] = oz[i] + Pack::splat(p.length[i]) * ez;
+    for i in 0..N {
+        oy[i + 1] = Pack::splat(p.length[i]).mul_add(-sin[i], oy[i]);
+        oz[i + 1] = Pack::splat(p.length[i]).mul_add(cos[i], oz[i]);
     }
 
-    // 2. Inertia matrix M_kl = Σ_{i ≥ max(k,l)} mᵢ (cᵢ − o_k)·(cᵢ − o_l) + Iᵢ (upper triangle).
+    // 2. Inertia matrix M_kl = Σ_{i ≥ max(k,l)} mᵢ (cᵢ − o_k)·(cᵢ − o_l) + Iᵢ (SPEC §1), upper
+    // triangle, from the composite bodies of links l…n (the planar composite-rigid-body
+    // recursion): with W_l = Σ_{i≥l} mᵢ, E_l = Σ_{i≥l} mᵢ (cᵢ − o_l) and D_l = M_ll,
+    //   E_l = E_{l+1} + (m_l c_l + W_{l+1} l_l) e_l,
+    //   D_l = D_{l+1} + 2 l_l e_l·E_{l+1} + W_{l+1} l_l² + m_l c_l² + I_l,
+    //   M_kl = D_l + (o_l − o_k)·E_l  (k < l).
     let mut m = [[zero; N]; N];
-    for i in 0..n {
-        let mass = Pack::splat(p.mass[i]);
-        let inertia = Pack::splat(p.inertia[i]);
-        let mut dy = [zero; N];
-        let mut dz = [zero; N];
-        for k in 0..=i {
-            dy[k] = cy[i] - oy[k];
-            dz[k] = cz[i] - oz[k];
-        }
-        for k in 0..=i {
-            let (my, mz) = (mass * dy[k], mass * dz[k]);
-            for l in k..=i {
-                m[k][l] = my.mul_add(dy[l], mz.mul_add(dz[l], m[k][l] + inertia));
+    let (mut ey_sum, mut ez_sum, mut d_sum) = (zero, zero, zero);
+    let mut w_outer = T::default();
+    for k in 0..N {
+        let i = N - 1 - k;
+        let (len, com, mass) = (p.length[i], p.com[i], p.mass[i]);
+        let (ey, ez) = (-sin[i], cos[i]);
+        let along = ey.mul_add(ey_sum, ez * ez_sum);
+        let own = w_outer * len * len + mass * com * com + p.inertia[i];
+        d_sum = Pack::splat(T::of(2.0) * len).mul_add(along, d_sum + Pack::splat(own));
+        let arm = Pack::splat(mass * com + w_outer * len);
+        ey_sum = arm.mul_add(ey, ey_sum);
+        ez_sum = arm.mul_add(ez, ez_sum);
+        w_outer = w_outer + mass;
+        m[i][i] = d_sum;
+        for r in 0..N {
+            if r < i {
+                m[r][i] = (oy[i] - oy[r]).mul_add(ey_sum, (oz[i] - oz[r]).mul_add(ez_sum, d_sum));
             }
         }
     }
@@ -306,20 +318,26 @@ pub fn eval_pack<T: Scalar, const N: usize>(
     let one = Pack::splat(T::of(1.0));
     let mut l = [[zero; N]; N];
     let mut inv_diag = [zero; N];
-    for j in 0..n {
+    for j in 0..N {
         let mut d = m[j][j];
-        for q in 0..j {
-            d = (-l[j][q]).mul_add(l[j][q], d);
+        for q in 0..N {
+            if q < j {
+                d = (-l[j][q]).mul_add(l[j][q], d);
+            }
         }
         let ljj = d.sqrt();
         l[j][j] = ljj;
         inv_diag[j] = one / ljj;
-        for i in j + 1..n {
-            let mut s = m[j][i];
-            for q in 0..j {
-                s = (-l[i][q]).mul_add(l[j][q], s);
+        for i in 0..N {
+            if i > j {
+                let mut s = m[j][i];
+                for q in 0..N {
+                    if q < j {
+                        s = (-l[i][q]).mul_add(l[j][q], s);
+                    }
+                }
+                l[i][j] = s * inv_diag[j];
             }
-            l[i][j] = s * inv_diag[j];
         }
     }
 
@@ -328,8 +346,8 @@ pub fn eval_pack<T: Scalar, const N: usize>(
     let reconfig = p.needs.y_dyn != 0;
     let x_hand = if reconfig || p.needs.dynmanip >> (n - 1) & 1 == 1 {
         [
-            solve(&l, &inv_diag, &j_hand[0], n),
-            solve(&l, &inv_diag, &j_hand[1], n),
+            solve(&l, &inv_diag, &j_hand[0]),
+            solve(&l, &inv_diag, &j_hand[1]),
         ]
     } else {
         [[zero; N]; 2]
@@ -373,8 +391,8 @@ pub fn eval_pack<T: Scalar, const N: usize>(
             x_hand
         } else if dyn_needed {
             [
-                solve(&l, &inv_diag, &j_link[0], n),
-                solve(&l, &inv_diag, &j_link[1], n),
+                solve(&l, &inv_diag, &j_link[0]),
+                solve(&l, &inv_diag, &j_link[1]),
             ]
         } else {
             [[zero; N]; 2]
