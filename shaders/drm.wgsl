@@ -4,10 +4,15 @@
 //
 // Where the twin writes `a.mul_add(b, c)`, this writes `fma(a, b, c)`.
 //
-// One shader text, two precisions: src/engine/gpu.rs builds the f64 variant by swapping the
-// `alias real` line below (the only line that names the float type).
+// One shader text, every arm and both precisions: src/engine/gpu.rs compiles one module per
+// number of links by swapping the `const N` line below, and builds the f64 variant by swapping
+// the `alias real` line (the only line that names the float type). With N a constant every loop
+// has a fixed trip count and every array index is a constant once the loops are unrolled, so
+// that drivers keep the whole evaluation in registers. Loops run over all N entries with a test
+// (`if p < i`) rather than over a shorter range, for the same reason.
 
 alias real = f32;
+const N: u32 = 4u;
 
 const MAX_LINKS: u32 = 8u;
 const MAX_AXES: u32 = 3u;
@@ -31,9 +36,11 @@ struct Needs {
     dynmanip: u32,
 }
 
-// The integer constants of a job and tile. Twin of `GpuParams` in src/engine/gpu.rs (keep in sync).
+// The integer constants of a job. Twin of `GpuParams` in src/engine/gpu.rs (keep in sync). A
+// storage buffer like the others: software drivers (lavapipe) recompile a shader on the values of
+// a uniform buffer, and with N constant there is nothing left for them to specialise.
 struct Params {
-    // Number of links.
+    // Number of links (N, which the shader uses; kept for the layout and for checks).
     n: u32,
     // Number of slice axes (1…3).
     n_axes: u32,
@@ -52,9 +59,7 @@ struct Params {
     slot: array<vec4<u32>, MAX_QUANTITIES>,
 }
 
-// Where the tile lies. Twin of `GpuTile` in src/engine/gpu.rs (keep in sync). A storage buffer,
-// not part of the uniform: software drivers (lavapipe) compile a shader variant for each distinct
-// uniform content they see, and this changes with every tile.
+// Where the tile lies. Twin of `GpuTile` in src/engine/gpu.rs (keep in sync).
 struct Tile {
     // Grid index along each axis of the tile's first configuration.
     start: vec4<u32>,
@@ -88,7 +93,7 @@ struct Reals {
 }
 
 // Constant for a whole job (a software driver may specialise the pipeline on its values).
-@group(0) @binding(0) var<uniform> p: Params;
+@group(0) @binding(0) var<storage, read> p: Params;
 @group(0) @binding(1) var<storage, read> reals: Reals;
 @group(0) @binding(4) var<storage, read> tile: Tile;
 // Per-axis (cos, sin) tables: `TrigTables` in mod.rs.
@@ -96,14 +101,14 @@ struct Reals {
 // Planar results: quantity q of configuration c at [q * tile_len + c].
 @group(0) @binding(3) var<storage, read_write> values: array<real>;
 
-// A vector of up to MAX_LINKS entries (one n-vector).
-alias Vector = array<real, MAX_LINKS>;
+// One n-vector.
+alias Vector = array<real, N>;
 // Joint origins o₁ … oₙ₊₁ along one coordinate.
-alias Points = array<real, 9>;
+alias Points = array<real, N + 1u>;
 // Two n-vectors: the rows of a 2×n Jacobian, or the columns of an n×2 matrix.
 alias Pair = array<Vector, 2>;
 // n×n.
-alias Matrix = array<Vector, MAX_LINKS>;
+alias Matrix = array<Vector, N>;
 
 // Every index of one configuration (unrequested entries stay 0).
 struct Results {
@@ -123,6 +128,17 @@ struct Basis {
     norm: real,
 }
 
+// What every link's step reads besides the factor L of M: the arm's geometry, L's inverse
+// diagonal and the hand's bases (locals of `eval_pack` in cpu.rs).
+struct Shared {
+    oy: Points,
+    oz: Points,
+    inv_diag: Vector,
+    x_hand: Pair,
+    hand: Basis,
+    kin: Basis,
+}
+
 fn nan() -> real {
     return real(bitcast<f32>(p.nan_bits));
 }
@@ -135,18 +151,18 @@ fn nan_where_le(x: real, a: real, b: real) -> real {
     return x;
 }
 
-fn dot(a: Vector, b: Vector, n: u32) -> real {
+fn dot(a: Vector, b: Vector) -> real {
     var s = a[0] * b[0];
-    for (var i = 1u; i < n; i++) {
+    for (var i = 1u; i < N; i++) {
         s = fma(a[i], b[i], s);
     }
     return s;
 }
 
 // a − k b.
-fn axpy(a: Vector, k: real, b: Vector, n: u32) -> Vector {
+fn axpy(a: Vector, k: real, b: Vector) -> Vector {
     var out = a;
-    for (var i = 0u; i < n; i++) {
+    for (var i = 0u; i < N; i++) {
         out[i] = fma(-k, b[i], a[i]);
     }
     return out;
@@ -154,24 +170,24 @@ fn axpy(a: Vector, k: real, b: Vector, n: u32) -> Vector {
 
 // The product of the first `rank` singular values of the 2×n matrix whose rows are a and b:
 // SPEC §5's closed form. Rank 2: σ₁σ₂ = ‖a‖·‖b − proj_a b‖; rank 1: σ₁ = √λ_max(S).
-fn sigma_product(a: Vector, b: Vector, n: u32, rank: u32) -> real {
+fn sigma_product(a: Vector, b: Vector, rank: u32) -> real {
     switch rank {
         case 0u: {
             return 0.0;
         }
         case 1u: {
-            let s00 = dot(a, a, n);
-            let s01 = dot(a, b, n);
-            let s11 = dot(b, b, n);
+            let s00 = dot(a, a);
+            let s01 = dot(a, b);
+            let s11 = dot(b, b);
             let half: real = 0.5;
             let mean = half * (s00 + s11);
             let diff = half * (s00 - s11);
             return sqrt(mean + sqrt(diff * diff + s01 * s01));
         }
         default: {
-            let n0 = dot(a, a, n);
-            let r = axpy(b, dot(a, b, n) / n0, a, n);
-            return sqrt(n0 * dot(r, r, n));
+            let n0 = dot(a, a);
+            let r = axpy(b, dot(a, b) / n0, a);
+            return sqrt(n0 * dot(r, r));
         }
     }
 }
@@ -180,27 +196,34 @@ fn sigma_product(a: Vector, b: Vector, n: u32, rank: u32) -> real {
 // (−(p − oᵢ)_z, (p − oᵢ)_y), columns i ≥ j are zero.
 fn tip_jacobian(oy: Points, oz: Points, j: u32) -> Pair {
     var jac: Pair;
-    for (var i = 0u; i < j; i++) {
-        jac[0][i] = -(oz[j] - oz[i]);
-        jac[1][i] = oy[j] - oy[i];
+    for (var i = 0u; i < N; i++) {
+        if i < j {
+            jac[0][i] = -(oz[j] - oz[i]);
+            jac[1][i] = oy[j] - oy[i];
+        }
     }
     return jac;
 }
 
 // Solves M x = v with the Cholesky factor L (lower) and its inverse diagonal.
-fn solve(l: ptr<function, Matrix>, inv_diag: Vector, v: Vector, n: u32) -> Vector {
+fn solve(l: ptr<function, Matrix>, inv_diag: Vector, v: Vector) -> Vector {
     var y = v;
-    for (var i = 0u; i < n; i++) {
+    for (var i = 0u; i < N; i++) {
         var s = v[i];
-        for (var q = 0u; q < i; q++) {
-            s = fma(-(*l)[i][q], y[q], s);
+        for (var q = 0u; q < N; q++) {
+            if q < i {
+                s = fma(-(*l)[i][q], y[q], s);
+            }
         }
         y[i] = s * inv_diag[i];
     }
-    for (var i = i32(n) - 1; i >= 0; i--) {
+    for (var k = 0u; k < N; k++) {
+        let i = N - 1u - k;
         var s = y[i];
-        for (var q = u32(i) + 1u; q < n; q++) {
-            s = fma(-(*l)[q][i], y[q], s);
+        for (var q = 0u; q < N; q++) {
+            if q > i {
+                s = fma(-(*l)[q][i], y[q], s);
+            }
         }
         y[i] = s * inv_diag[i];
     }
@@ -209,65 +232,149 @@ fn solve(l: ptr<function, Matrix>, inv_diag: Vector, v: Vector, n: u32) -> Vecto
 
 // Orthonormal basis (u₁, u₂) of span(a, b) by Gram–Schmidt, with ‖b̂‖ and ‖b‖: where ‖b̂‖ is
 // tiny against ‖b‖, b is (numerically) parallel to a and the basis is undefined.
-fn gram_schmidt(a: Vector, b: Vector, n: u32) -> Basis {
+fn gram_schmidt(a: Vector, b: Vector) -> Basis {
     let one: real = 1.0;
-    let inv_a = one / sqrt(dot(a, a, n));
+    let inv_a = one / sqrt(dot(a, a));
     var u1 = a;
-    for (var i = 0u; i < n; i++) {
+    for (var i = 0u; i < N; i++) {
         u1[i] = a[i] * inv_a;
     }
-    let b_hat = axpy(b, dot(u1, b, n), u1, n);
-    let norm_b_hat = sqrt(dot(b_hat, b_hat, n));
+    let b_hat = axpy(b, dot(u1, b), u1);
+    let norm_b_hat = sqrt(dot(b_hat, b_hat));
     let inv_b = one / norm_b_hat;
     var u2 = b_hat;
-    for (var i = 0u; i < n; i++) {
+    for (var i = 0u; i < N; i++) {
         u2[i] = b_hat[i] * inv_b;
     }
-    return Basis(u1, u2, norm_b_hat, sqrt(dot(b, b, n)));
+    return Basis(u1, u2, norm_b_hat, sqrt(dot(b, b)));
 }
 
 // x − U Uᵀ x: removes span(u₁, u₂) from x.
-fn project_out(x: Vector, u1: Vector, u2: Vector, n: u32) -> Vector {
-    let x1 = axpy(x, dot(u1, x, n), u1, n);
-    return axpy(x1, dot(u2, x1, n), u2, n);
+fn project_out(x: Vector, u1: Vector, u2: Vector) -> Vector {
+    let x1 = axpy(x, dot(u1, x), u1);
+    return axpy(x1, dot(u2, x1), u2);
+}
+
+// Every requested index of link j (1 ≤ j ≤ N) into `out`: the body of the `for j in 1..=n` loop
+// of `eval_pack` in cpu.rs. It is called with each j as a literal, so that its arrays are indexed
+// by constants (the CPU compiler needs no such help: there the loop is faster).
+fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, out: ptr<function, Results>) {
+    let bit = 1u << (j - 1u);
+    let j_link = tip_jacobian((*sh).oy, (*sh).oz, j);
+    let full_rank = min(2u, j);
+    if (p.needs.manip & bit) != 0u {
+        (*out).manip[j - 1u] = sigma_product(j_link[0], j_link[1], full_rank);
+    }
+    let dyn_needed = (p.needs.dynmanip & bit) != 0u || (j < N && (p.needs.y_dyn & bit) != 0u);
+    let kin_needed = j < N && (p.needs.y_kin & bit) != 0u;
+    if !dyn_needed && !kin_needed {
+        return;
+    }
+    // 5. Xⱼ = M⁻¹Jⱼᵀ; Yⱼ = Xⱼ − U Uᵀ Xⱼ; Λⱼ Λⱼᵀ = Yⱼᵀ Yⱼ = Sⱼ (paper Eq. 15, SPEC §5).
+    var x_link: Pair;
+    if j == N {
+        x_link = (*sh).x_hand;
+    } else if dyn_needed {
+        x_link = Pair(
+            solve(l, (*sh).inv_diag, j_link[0]),
+            solve(l, (*sh).inv_diag, j_link[1]),
+        );
+    }
+    if (p.needs.dynmanip & bit) != 0u {
+        (*out).dynmanip[j - 1u] = sigma_product(x_link[0], x_link[1], full_rank);
+    }
+    if j == N {
+        return;
+    }
+    let rank = p.rank[(j - 1u) / 4u][(j - 1u) % 4u];
+    let tol = reals.tol;
+    if (p.needs.y_dyn & bit) != 0u {
+        let u1 = (*sh).hand.u1;
+        let u2 = (*sh).hand.u2;
+        let resid = (*sh).hand.resid;
+        let norm = (*sh).hand.norm;
+        let y_link = Pair(project_out(x_link[0], u1, u2), project_out(x_link[1], u1, u2));
+        // DRMM (paper Eq. 23): σ₁⋯σ_r of Λⱼ.
+        let w = sigma_product(y_link[0], y_link[1], rank);
+        (*out).drmm[j - 1u] = nan_where_le(w, resid, tol * norm);
+        // s_link = Sⱼ, for reach_j(u) = √(uᵀ Sⱼ u).
+        let s_link = array<real, 3>(
+            dot(y_link[0], y_link[0]),
+            dot(y_link[0], y_link[1]),
+            dot(y_link[1], y_link[1]),
+        );
+        let uy = reals.reach_dir[0];
+        let uz = reals.reach_dir[1];
+        let two: real = 2.0;
+        // Without a null space (n = 2) Λⱼ = 0 exactly; the projection leaves only rounding.
+        var reach: real = 0.0;
+        if rank != 0u {
+            reach = sqrt(uy * uy * s_link[0] + two * uy * uz * s_link[1] + uz * uz * s_link[2]);
+        }
+        (*out).reach[j - 1u] = nan_where_le(reach, resid, tol * norm);
+        // DRMSI (paper Eq. 24): Vⱼ = π s² σ₁σ₂ (r = 2) or 2 s σ₁ (r = 1).
+        let s = reals.scale;
+        var volume: real = 0.0;
+        if rank == 2u {
+            volume = PI * s * s * w;
+        } else if rank == 1u {
+            volume = two * s * w;
+        }
+        (*out).drmsi = (*out).drmsi + reals.weight[j - 1u] * volume;
+    }
+    if (p.needs.y_kin & bit) != 0u {
+        // The kinematic twin (M = I): Yᵏⱼ = Jⱼᵀ − K Kᵀ Jⱼᵀ.
+        let k1 = (*sh).kin.u1;
+        let k2 = (*sh).kin.u2;
+        let y_kin = Pair(project_out(j_link[0], k1, k2), project_out(j_link[1], k1, k2));
+        (*out).rmm[j - 1u] = nan_where_le(
+            sigma_product(y_kin[0], y_kin[1], rank),
+            (*sh).kin.resid,
+            tol * (*sh).kin.norm,
+        );
+    }
 }
 
 // Every requested index of one configuration, from the cos and sin of the absolute link angles
 // θᵢ. The twin of `eval_pack` in src/engine/cpu.rs.
 fn evaluate(cos: Vector, sin: Vector) -> Results {
-    let n = p.n;
-    let tol = reals.tol;
+    var sh: Shared;
 
-    // 1. Joint origins oᵢ and centres of mass cᵢ (SPEC §1), eᵢ = (−sin θᵢ, cos θᵢ).
-    var oy: Points;
-    var oz: Points;
-    var cy: Vector;
-    var cz: Vector;
-    for (var i = 0u; i < n; i++) {
-        let ey = -sin[i];
-        let ez = cos[i];
-        cy[i] = oy[i] + reals.com[i] * ey;
-        cz[i] = oz[i] + reals.com[i] * ez;
-        oy[i + 1u] = oy[i] + reals.length[i] * ey;
-        oz[i + 1u] = oz[i] + reals.length[i] * ez;
+    // 1. Joint origins oᵢ (SPEC §1) and link directions eᵢ = (−sin θᵢ, cos θᵢ).
+    for (var i = 0u; i < N; i++) {
+        sh.oy[i + 1u] = fma(reals.length[i], -sin[i], sh.oy[i]);
+        sh.oz[i + 1u] = fma(reals.length[i], cos[i], sh.oz[i]);
     }
 
-    // 2. Inertia matrix M_kl = Σ_{i ≥ max(k,l)} mᵢ (cᵢ − o_k)·(cᵢ − o_l) + Iᵢ (upper triangle).
+    // 2. Inertia matrix M_kl = Σ_{i ≥ max(k,l)} mᵢ (cᵢ − o_k)·(cᵢ − o_l) + Iᵢ (SPEC §1), upper
+    // triangle, from the composite bodies of links l…n (the planar composite-rigid-body
+    // recursion): with W_l = Σ_{i≥l} mᵢ, E_l = Σ_{i≥l} mᵢ (cᵢ − o_l) and D_l = M_ll,
+    //   E_l = E_{l+1} + (m_l c_l + W_{l+1} l_l) e_l,
+    //   D_l = D_{l+1} + 2 l_l e_l·E_{l+1} + W_{l+1} l_l² + m_l c_l² + I_l,
+    //   M_kl = D_l + (o_l − o_k)·E_l  (k < l).
     var m: Matrix;
-    for (var i = 0u; i < n; i++) {
+    var ey_sum: real = 0.0;
+    var ez_sum: real = 0.0;
+    var d_sum: real = 0.0;
+    var w_outer: real = 0.0;
+    for (var k = 0u; k < N; k++) {
+        let i = N - 1u - k;
+        let len = reals.length[i];
+        let com = reals.com[i];
         let mass = reals.mass[i];
-        let inertia = reals.inertia[i];
-        var dy: Vector;
-        var dz: Vector;
-        for (var k = 0u; k <= i; k++) {
-            dy[k] = cy[i] - oy[k];
-            dz[k] = cz[i] - oz[k];
-        }
-        for (var k = 0u; k <= i; k++) {
-            let my = mass * dy[k];
-            let mz = mass * dz[k];
-            for (var l = k; l <= i; l++) {
-                m[k][l] = fma(my, dy[l], fma(mz, dz[l], m[k][l] + inertia));
+        let ey = -sin[i];
+        let ez = cos[i];
+        let along = fma(ey, ey_sum, ez * ez_sum);
+        let own = w_outer * len * len + mass * com * com + reals.inertia[i];
+        d_sum = fma(2.0 * len, along, d_sum + own);
+        let arm = mass * com + w_outer * len;
+        ey_sum = fma(arm, ey, ey_sum);
+        ez_sum = fma(arm, ez, ez_sum);
+        w_outer = w_outer + mass;
+        m[i][i] = d_sum;
+        for (var r = 0u; r < N; r++) {
+            if r < i {
+                m[r][i] = fma(sh.oy[i] - sh.oy[r], ey_sum, fma(sh.oz[i] - sh.oz[r], ez_sum, d_sum));
             }
         }
     }
@@ -275,113 +382,70 @@ fn evaluate(cos: Vector, sin: Vector) -> Results {
     // 3. Cholesky factor M = L Lᵀ (never invert M).
     let one: real = 1.0;
     var l: Matrix;
-    var inv_diag: Vector;
-    for (var j = 0u; j < n; j++) {
+    for (var j = 0u; j < N; j++) {
         var d = m[j][j];
-        for (var q = 0u; q < j; q++) {
-            d = fma(-l[j][q], l[j][q], d);
+        for (var q = 0u; q < N; q++) {
+            if q < j {
+                d = fma(-l[j][q], l[j][q], d);
+            }
         }
         let ljj = sqrt(d);
         l[j][j] = ljj;
-        inv_diag[j] = one / ljj;
-        for (var i = j + 1u; i < n; i++) {
-            var s = m[j][i];
-            for (var q = 0u; q < j; q++) {
-                s = fma(-l[i][q], l[j][q], s);
+        sh.inv_diag[j] = one / ljj;
+        for (var i = 0u; i < N; i++) {
+            if i > j {
+                var s = m[j][i];
+                for (var q = 0u; q < N; q++) {
+                    if q < j {
+                        s = fma(-l[i][q], l[j][q], s);
+                    }
+                }
+                l[i][j] = s * sh.inv_diag[j];
             }
-            l[i][j] = s * inv_diag[j];
         }
     }
 
     // 4. The hand: Xₙ = M⁻¹Jₙᵀ and an orthonormal basis U of its span (the row space of Jₙ M⁻¹).
-    let j_hand = tip_jacobian(oy, oz, n);
+    let j_hand = tip_jacobian(sh.oy, sh.oz, N);
     let reconfig = p.needs.y_dyn != 0u;
-    var x_hand: Pair;
-    if reconfig || ((p.needs.dynmanip >> (n - 1u)) & 1u) == 1u {
-        x_hand = Pair(solve(&l, inv_diag, j_hand[0], n), solve(&l, inv_diag, j_hand[1], n));
+    if reconfig || ((p.needs.dynmanip >> (N - 1u)) & 1u) == 1u {
+        sh.x_hand = Pair(solve(&l, sh.inv_diag, j_hand[0]), solve(&l, sh.inv_diag, j_hand[1]));
     }
     let none = Basis(Vector(), Vector(), one, 0.0);
-    var hand = none;
+    sh.hand = none;
     if reconfig {
-        hand = gram_schmidt(x_hand[0], x_hand[1], n);
+        sh.hand = gram_schmidt(sh.x_hand[0], sh.x_hand[1]);
     }
-    let u1 = hand.u1;
-    let u2 = hand.u2;
-    let resid = hand.resid;
-    let norm = hand.norm;
-    var kin = none;
+    sh.kin = none;
     if p.needs.y_kin != 0u {
-        kin = gram_schmidt(j_hand[0], j_hand[1], n);
+        sh.kin = gram_schmidt(j_hand[0], j_hand[1]);
     }
-    let k1 = kin.u1;
-    let k2 = kin.u2;
-    let k_resid = kin.resid;
-    let k_norm = kin.norm;
 
     var out: Results;
-    let s = reals.scale;
-    for (var j = 1u; j <= n; j++) {
-        let bit = 1u << (j - 1u);
-        let j_link = tip_jacobian(oy, oz, j);
-        let full_rank = min(2u, j);
-        if (p.needs.manip & bit) != 0u {
-            out.manip[j - 1u] = sigma_product(j_link[0], j_link[1], n, full_rank);
-        }
-        let dyn_needed = (p.needs.dynmanip & bit) != 0u || (j < n && (p.needs.y_dyn & bit) != 0u);
-        let kin_needed = j < n && (p.needs.y_kin & bit) != 0u;
-        if !dyn_needed && !kin_needed {
-            continue;
-        }
-        // 5. Xⱼ = M⁻¹Jⱼᵀ; Yⱼ = Xⱼ − U Uᵀ Xⱼ; Λⱼ Λⱼᵀ = Yⱼᵀ Yⱼ = Sⱼ (paper Eq. 15, SPEC §5).
-        var x_link: Pair;
-        if j == n {
-            x_link = x_hand;
-        } else if dyn_needed {
-            x_link = Pair(solve(&l, inv_diag, j_link[0], n), solve(&l, inv_diag, j_link[1], n));
-        }
-        if (p.needs.dynmanip & bit) != 0u {
-            out.dynmanip[j - 1u] = sigma_product(x_link[0], x_link[1], n, full_rank);
-        }
-        if j == n {
-            continue;
-        }
-        let rank = p.rank[(j - 1u) / 4u][(j - 1u) % 4u];
-        if (p.needs.y_dyn & bit) != 0u {
-            let y_link = Pair(project_out(x_link[0], u1, u2, n), project_out(x_link[1], u1, u2, n));
-            // DRMM (paper Eq. 23): σ₁⋯σ_r of Λⱼ.
-            let w = sigma_product(y_link[0], y_link[1], n, rank);
-            out.drmm[j - 1u] = nan_where_le(w, resid, tol * norm);
-            // s_link = Sⱼ, for reach_j(u) = √(uᵀ Sⱼ u).
-            let s_link = array<real, 3>(
-                dot(y_link[0], y_link[0], n),
-                dot(y_link[0], y_link[1], n),
-                dot(y_link[1], y_link[1], n),
-            );
-            let uy = reals.reach_dir[0];
-            let uz = reals.reach_dir[1];
-            let two: real = 2.0;
-            // Without a null space (n = 2) Λⱼ = 0 exactly; the projection leaves only rounding.
-            var reach: real = 0.0;
-            if rank != 0u {
-                reach = sqrt(uy * uy * s_link[0] + two * uy * uz * s_link[1] + uz * uz * s_link[2]);
-            }
-            out.reach[j - 1u] = nan_where_le(reach, resid, tol * norm);
-            // DRMSI (paper Eq. 24): Vⱼ = π s² σ₁σ₂ (r = 2) or 2 s σ₁ (r = 1).
-            var volume: real = 0.0;
-            if rank == 2u {
-                volume = PI * s * s * w;
-            } else if rank == 1u {
-                volume = two * s * w;
-            }
-            out.drmsi = out.drmsi + reals.weight[j - 1u] * volume;
-        }
-        if (p.needs.y_kin & bit) != 0u {
-            // The kinematic twin (M = I): Yᵏⱼ = Jⱼᵀ − K Kᵀ Jⱼᵀ.
-            let y_kin = Pair(project_out(j_link[0], k1, k2, n), project_out(j_link[1], k1, k2, n));
-            out.rmm[j - 1u] = nan_where_le(sigma_product(y_kin[0], y_kin[1], n, rank), k_resid, tol * k_norm);
-        }
+    // Every link, each j a literal (links beyond N are not there).
+    link_step(1u, &l, &sh, &out);
+    if N >= 2u {
+        link_step(2u, &l, &sh, &out);
     }
-    out.drmsi = nan_where_le(out.drmsi, resid, tol * norm);
+    if N >= 3u {
+        link_step(3u, &l, &sh, &out);
+    }
+    if N >= 4u {
+        link_step(4u, &l, &sh, &out);
+    }
+    if N >= 5u {
+        link_step(5u, &l, &sh, &out);
+    }
+    if N >= 6u {
+        link_step(6u, &l, &sh, &out);
+    }
+    if N >= 7u {
+        link_step(7u, &l, &sh, &out);
+    }
+    if N >= 8u {
+        link_step(8u, &l, &sh, &out);
+    }
+    out.drmsi = nan_where_le(out.drmsi, sh.hand.resid, reals.tol * sh.hand.norm);
     return out;
 }
 
@@ -416,7 +480,6 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if c >= tile.len {
         return;
     }
-    let n = p.n;
     // The grid index of each axis of flat index (tile start + c), unravelled in C order: the
     // tile's start (unravelled on the CPU, in 64 bits) plus c, added digit by digit with carry,
     // so maps of more than 2³² configurations need no 64-bit integers here.
@@ -433,12 +496,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     // (cos θᵢ, sin θᵢ): the complex product over the axes of table[offset[a] + k_a·n + i].
     var cos: Vector;
     var sin: Vector;
-    for (var i = 0u; i < n; i++) {
-        let t0 = trig[p.offset[0] + idx[0] * n + i];
+    for (var i = 0u; i < N; i++) {
+        let t0 = trig[p.offset[0] + idx[0] * N + i];
         var co = t0.x;
         var si = t0.y;
         for (var a = 1u; a < p.n_axes; a++) {
-            let t = trig[p.offset[a] + idx[a] * n + i];
+            let t = trig[p.offset[a] + idx[a] * N + i];
             let co_next = co * t.x - si * t.y;
             si = si * t.x + co * t.y;
             co = co_next;

@@ -52,13 +52,14 @@ pub enum Error {
     /// Sharded map parts that cannot be merged.
     #[error("merge: {0}")]
     Merge(String),
-    /// An I/O error on a named path.
-    #[error("{}: {source}", path.display())]
+    /// An I/O error on a named path. The message already names the underlying error, so it is
+    /// not also reported as this error's source (which would print it twice in a chain).
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file or folder.
         path: PathBuf,
         /// The underlying error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
 }
 
@@ -67,7 +68,7 @@ impl Error {
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
-            source,
+            error: source,
         }
     }
 }

@@ -73,6 +73,28 @@ fn bad_slices_are_refused() {
 }
 
 #[test]
+fn a_missing_robot_file_is_named_with_its_error_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("no-such-arm.toml");
+    let missing = missing.to_str().unwrap();
+    let args = ["map", "--robot", missing, "--axis", "q2=0:10:3"];
+    refused(&args, &format!("{missing}: No such file or directory"));
+    let output = Command::cargo_bin("drmap")
+        .unwrap()
+        .args(args)
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(
+        stderr.matches("No such file or directory").count(),
+        1,
+        "{stderr}"
+    );
+}
+
+#[test]
 fn maps_that_cannot_fit_are_refused_up_front_with_the_estimate() {
     refused(
         &[

@@ -26,13 +26,17 @@ use std::mem::{offset_of, size_of};
 // Without a GPU: the shader text and its layouts.
 
 fn parse(precision: Precision) -> naga::Module {
-    let source = gpu::shader_source(precision);
+    parse_for(precision, 4)
+}
+
+fn parse_for(precision: Precision, n: usize) -> naga::Module {
+    let source = gpu::shader_source(precision, n);
     naga::front::wgsl::parse_str(&source)
         .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&source)))
 }
 
 #[test]
-fn shader_validates_in_both_precisions() {
+fn shader_validates_for_every_arm_in_both_precisions() {
     use naga::valid::{Capabilities, ValidationFlags, Validator};
     assert_eq!(gpu::SHADER.matches(gpu::REAL_ALIAS_F32).count(), 1);
     // No other line names a float type (comments aside).
@@ -46,26 +50,37 @@ fn shader_validates_in_both_precisions() {
             "{line}"
         );
     }
-    let f32_source = gpu::shader_source(Precision::F32);
-    let module = parse(Precision::F32);
-    // The f32 variant needs no optional capability: it runs on every WebGPU adapter.
-    if let Err(e) = Validator::new(ValidationFlags::all(), Capabilities::empty()).validate(&module)
-    {
-        panic!("{}", e.emit_to_string(&f32_source));
+    assert_eq!(gpu::SHADER.matches(gpu::LINKS_LINE).count(), 1);
+    for n in 2..=MAX_LINKS {
+        let f32_source = gpu::shader_source(Precision::F32, n);
+        assert_eq!(
+            f32_source.matches(&format!("const N: u32 = {n}u;")).count(),
+            1
+        );
+        let module = parse_for(Precision::F32, n);
+        assert_eq!(wgsl_u32(&module, "N") as usize, n);
+        // The f32 variant needs no optional capability: it runs on every WebGPU adapter.
+        if let Err(e) =
+            Validator::new(ValidationFlags::all(), Capabilities::empty()).validate(&module)
+        {
+            panic!("n = {n}: {}", e.emit_to_string(&f32_source));
+        }
+        let f64_source = gpu::shader_source(Precision::F64, n);
+        assert_ne!(f32_source, f64_source);
+        assert_eq!(f64_source.matches(gpu::REAL_ALIAS_F64).count(), 1);
+        let module = parse_for(Precision::F64, n);
+        if let Err(e) =
+            Validator::new(ValidationFlags::all(), Capabilities::all()).validate(&module)
+        {
+            panic!("n = {n}: {}", e.emit_to_string(&f64_source));
+        }
+        // The swap really made it f64: without FLOAT64 the variant is refused.
+        assert!(
+            Validator::new(ValidationFlags::all(), Capabilities::empty())
+                .validate(&module)
+                .is_err()
+        );
     }
-    let f64_source = gpu::shader_source(Precision::F64);
-    assert_ne!(f32_source, f64_source);
-    assert_eq!(f64_source.matches(gpu::REAL_ALIAS_F64).count(), 1);
-    let module = parse(Precision::F64);
-    if let Err(e) = Validator::new(ValidationFlags::all(), Capabilities::all()).validate(&module) {
-        panic!("{}", e.emit_to_string(&f64_source));
-    }
-    // The swap really made it f64: without FLOAT64 the variant is refused.
-    assert!(
-        Validator::new(ValidationFlags::all(), Capabilities::empty())
-            .validate(&module)
-            .is_err()
-    );
 }
 
 /// The value of a module-scope `const` of the shader.
@@ -125,7 +140,7 @@ fn assert_layout(module: &naga::Module, name: &str, rust: &[(&str, usize)], size
 }
 
 #[test]
-fn uniform_and_storage_layouts_match_naga() {
+fn storage_layouts_match_naga() {
     let module = parse(Precision::F32);
     assert_layout(
         &module,

@@ -25,8 +25,8 @@ pub fn singular_tol<T: Scalar>() -> T {
     T::of(64.0) * T::EPSILON
 }
 
-/// Robot and job constants in the kernel's precision: the twin of the shader's `Params`
-/// uniform, `Reals` and `Tile` buffers together.
+/// Robot and job constants in the kernel's precision: the twin of the shader's
+/// `Params`, `Reals` and `Tile` buffers together.
 #[derive(Debug, Clone)]
 pub struct Params<T> {
     /// Number of links.

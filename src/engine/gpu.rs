@@ -21,8 +21,11 @@ use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
 use wgpu::util::DeviceExt;
 
-/// The shader text, f32 variant (`alias real = f32;`).
+/// The shader text, f32 variant (`alias real = f32;`) for arms of 4 links (`const N: u32 = 4u;`).
 pub const SHADER: &str = include_str!("../../shaders/drm.wgsl");
+
+/// The one line of [`SHADER`] that sets the number of links.
+pub const LINKS_LINE: &str = "const N: u32 = 4u;";
 
 /// The one line of [`SHADER`] that names the float type.
 pub const REAL_ALIAS_F32: &str = "alias real = f32;";
@@ -42,11 +45,13 @@ pub const MAX_WORKGROUPS_PER_DIMENSION: u32 = 65535;
 /// Results of one tile never exceed this many bytes, whatever the adapter allows.
 pub const MAX_TILE_BYTES: u64 = 256 << 20;
 
-/// The shader text in a precision: for f64 the `alias real` line is swapped, nothing else.
-pub fn shader_source(precision: Precision) -> String {
+/// The shader text for arms of `n` links in a precision: the [`LINKS_LINE`] says `n`, and for
+/// f64 the `alias real` line is swapped; nothing else changes.
+pub fn shader_source(precision: Precision, n: usize) -> String {
+    let source = SHADER.replacen(LINKS_LINE, &format!("const N: u32 = {n}u;"), 1);
     match precision {
-        Precision::F32 => SHADER.to_string(),
-        Precision::F64 => SHADER.replacen(REAL_ALIAS_F32, REAL_ALIAS_F64, 1),
+        Precision::F32 => source,
+        Precision::F64 => source.replacen(REAL_ALIAS_F32, REAL_ALIAS_F64, 1),
     }
 }
 
@@ -58,7 +63,8 @@ pub fn kind_code(kind: Kind) -> u32 {
         .expect("every kind is in Kind::ALL") as u32
 }
 
-/// The integer constants of a job and tile: the shader's uniform.
+/// The integer constants of a job: the shader's `Params`, a read-only storage buffer (not a
+/// uniform: lavapipe recompiles a shader on every new content of a uniform buffer it can inline).
 ///
 /// WGSL twin: `struct Params` in `shaders/drm.wgsl` — keep in sync (the layout is tested
 /// against naga's reflection of the shader in `tests/gpu.rs`).
@@ -130,9 +136,7 @@ impl GpuParams {
     }
 }
 
-/// Where a tile lies: the shader's per-tile storage buffer. Kept out of [`GpuParams`] because
-/// software drivers (lavapipe) compile a shader variant per distinct uniform content, which
-/// would recompile the shader for every tile.
+/// Where a tile lies: the shader's per-tile storage buffer, rewritten before each dispatch.
 ///
 /// WGSL twin: `struct Tile` in `shaders/drm.wgsl` — keep in sync (layout tested in `tests/gpu.rs`).
 #[repr(C)]
@@ -537,14 +541,8 @@ pub struct GpuBackend {
     adapter: String,
     limits: wgpu::Limits,
     precision: Precision,
-    module: wgpu::ShaderModule,
-    /// One pipeline per link count, made on first use: drivers may specialise a pipeline on the
-    /// uniform's values (lavapipe inlines them, and stops for good once a job's inlined variant
-    /// is not smaller, after which it runs the generic code with different rounding), so a
-    /// pipeline that only ever sees jobs of one n gives the same bits whatever ran before.
+    /// One module and pipeline per link count (the shader's `const N`), made on first use.
     pipelines: [Option<wgpu::ComputePipeline>; MAX_LINKS + 1],
-    /// The pipeline made in [`GpuBackend::new`] (to report compile errors there), for the first n.
-    spare: Option<wgpu::ComputePipeline>,
     errors: ErrorLog,
     tile_len: Option<usize>,
     timings: GpuTimings,
@@ -589,25 +587,13 @@ impl GpuBackend {
                 ctx.describe()
             )));
         }
-        let device = &ctx.device;
-        let source = shader_source(precision);
-        let (module, pipeline) = scoped(device, "compiling shaders/drm.wgsl", || {
-            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("drm.wgsl"),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
-            });
-            let pipeline = create_pipeline(device, &module);
-            (module, pipeline)
-        })?;
         Ok(GpuBackend {
             device: ctx.device.clone(),
             queue: ctx.queue.clone(),
             adapter: ctx.describe(),
             limits: ctx.limits.clone(),
             precision,
-            module,
             pipelines: Default::default(),
-            spare: Some(pipeline),
             errors: ctx.errors.clone(),
             tile_len: None,
             timings: GpuTimings::default(),
@@ -657,17 +643,20 @@ impl GpuBackend {
         }
     }
 
-    /// The pipeline for arms of `n` links.
+    /// The pipeline for arms of `n` links: the shader compiled with `const N = n`.
     fn pipeline(&mut self, n: usize) -> Result<wgpu::ComputePipeline> {
         if let Some(p) = &self.pipelines[n] {
             return Ok(p.clone());
         }
-        let p = match self.spare.take() {
-            Some(p) => p,
-            None => scoped(&self.device, "compiling shaders/drm.wgsl", || {
-                create_pipeline(&self.device, &self.module)
-            })?,
-        };
+        let source = shader_source(self.precision, n);
+        let device = &self.device;
+        let p = scoped(device, "compiling shaders/drm.wgsl", || {
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("drm.wgsl"),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            });
+            create_pipeline(device, &module)
+        })?;
         self.pipelines[n] = Some(p.clone());
         Ok(p)
     }
@@ -794,7 +783,7 @@ impl GpuBackend {
             let params_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("params"),
                 contents: bytemuck::bytes_of(&params),
-                usage: wgpu::BufferUsages::UNIFORM,
+                usage: wgpu::BufferUsages::STORAGE,
             });
             let reals_buffer = storage("reals", bytemuck::bytes_of(&reals));
             let trig_buffer = storage("trig", bytemuck::cast_slice(&table));
