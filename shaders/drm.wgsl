@@ -17,7 +17,7 @@ const N: u32 = 4u;
 const MAX_LINKS: u32 = 8u;
 const MAX_AXES: u32 = 3u;
 const MAX_QUANTITIES: u32 = 64u;
-const WORKGROUP_SIZE: u32 = 64u;
+const WORKGROUP_SIZE: u32 = 256u;
 const PI: real = 3.141592653589793;
 
 // Output kinds: the order of `Kind::ALL` in src/engine/mod.rs.

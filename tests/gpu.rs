@@ -631,7 +631,9 @@ fn tiles_fit_the_device_limits() {
         .max_storage_buffer_binding_size
         .min(ctx.limits.max_buffer_size)
         .min(gpu::MAX_TILE_BYTES);
-    assert!(bytes <= cap && bytes + 64 * big.quantities.len() as u64 * 4 > cap);
+    // The largest whole number of workgroups under the cap.
+    let group_bytes = WORKGROUP_SIZE as u64 * big.quantities.len() as u64 * 4;
+    assert!(bytes <= cap && bytes + group_bytes > cap);
     let groups = len.div_ceil(WORKGROUP_SIZE as u64);
     let per_dim = ctx.limits.max_compute_workgroups_per_dimension.min(65535) as u64;
     assert!(groups <= per_dim * per_dim);

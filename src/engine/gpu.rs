@@ -34,7 +34,7 @@ pub const REAL_ALIAS_F32: &str = "alias real = f32;";
 pub const REAL_ALIAS_F64: &str = "alias real = f64;";
 
 /// Invocations per workgroup (`WORKGROUP_SIZE` in the shader).
-pub const WORKGROUP_SIZE: u32 = 64;
+pub const WORKGROUP_SIZE: u32 = 256;
 
 /// The most output slots one pass computes (`MAX_QUANTITIES` in the shader).
 pub const MAX_QUANTITIES: usize = 64;
