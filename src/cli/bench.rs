@@ -128,6 +128,20 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     if args.cube > 0 {
         jobs.push((format!("3-axis {}³", args.cube), cube_job(args.cube)));
     }
+    // A small map first, unmeasured: shader compiles and first dispatches are not throughput.
+    let mut warm_up = Vec::new();
+    for (backend, _) in &mut backends {
+        let info = backend.info();
+        let t = std::time::Instant::now();
+        drmap::engine::collect(backend.as_mut(), &paper_job(16))?;
+        let seconds = t.elapsed().as_secs_f64();
+        eprintln!(
+            "{:<10} {:<4} warm-up (compile, first dispatch) {seconds:.3}s",
+            info.backend,
+            info.precision.name()
+        );
+        warm_up.push(serde_json::json!({"backend": info.backend, "precision": info.precision.name(), "seconds": seconds}));
+    }
     for (backend, is_reference) in &mut backends {
         for (name, job) in &jobs {
             if *is_reference && job.len() > args.reference_max {
@@ -248,6 +262,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             "fma_peak_f32_per_s": fma,
             "operations_per_configuration": ops,
             "gpu_bandwidth": bandwidth.as_ref().map(|(name, bw)| serde_json::json!({"adapter": name, "bytes_per_s": bw})),
+            "warm_up": warm_up,
             "rows": rows,
             "scaling": fits,
         });
