@@ -16,7 +16,6 @@ const N: u32 = 4u;
 
 const MAX_LINKS: u32 = 8u;
 const MAX_AXES: u32 = 3u;
-const MAX_QUANTITIES: u32 = 64u;
 const WORKGROUP_SIZE: u32 = 256u;
 const PI: real = 3.141592653589793;
 
@@ -55,8 +54,9 @@ struct Params {
     offset: vec4<u32>,
     // Generic rank rⱼ of Λⱼ at [(j − 1) / 4][(j − 1) % 4].
     rank: array<vec4<u32>, 2>,
-    // Output slot q: (kind, link, 0, 0), in the order of the job's quantities.
-    slot: array<vec4<u32>, MAX_QUANTITIES>,
+    // The output slot of each (kind, link), NO_SLOT where it is not requested: entry
+    // k = kind · MAX_LINKS + link − 1 at [k / 4][k % 4] (drmsi at link 1's place).
+    slot_of: array<vec4<u32>, 12>,
 }
 
 // Where the tile lies. Twin of `GpuTile` in src/engine/gpu.rs (keep in sync).
@@ -110,14 +110,20 @@ alias Pair = array<Vector, 2>;
 // n×n.
 alias Matrix = array<Vector, N>;
 
-// Every index of one configuration (unrequested entries stay 0).
-struct Results {
-    drmm: Vector,
-    rmm: Vector,
-    reach: Vector,
-    manip: Vector,
-    dynmanip: Vector,
-    drmsi: real,
+// `slot_of` of a quantity that is not requested.
+const NO_SLOT: u32 = 0xffffffffu;
+
+// This invocation's configuration: its index in the tile.
+var<private> config: u32;
+
+// Writes the value of (kind, link) to its output slot, if it was requested (`Results` and
+// `Results::get` in cpu.rs; written at once, so that no array is indexed at run time).
+fn emit(kind: u32, link: u32, v: real) {
+    let k = kind * MAX_LINKS + link - 1u;
+    let q = p.slot_of[k / 4u][k % 4u];
+    if q != NO_SLOT {
+        values[q * tile.len + config] = v;
+    }
 }
 
 // Orthonormal basis (u1, u2) of span(a, b), ‖b̂‖ and ‖b‖ (`gram_schmidt`'s tuple in cpu.rs).
@@ -255,15 +261,16 @@ fn project_out(x: Vector, u1: Vector, u2: Vector) -> Vector {
     return axpy(x1, dot(u2, x1), u2);
 }
 
-// Every requested index of link j (1 ≤ j ≤ N) into `out`: the body of the `for j in 1..=n` loop
+// Every requested index of link j (1 ≤ j ≤ N), emitted, and its DRMSI term added to `drmsi`:
+// the body of the `for j in 1..=n` loop
 // of `eval_pack` in cpu.rs. It is called with each j as a literal, so that its arrays are indexed
 // by constants (the CPU compiler needs no such help: there the loop is faster).
-fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, out: ptr<function, Results>) {
+fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, drmsi: ptr<function, real>) {
     let bit = 1u << (j - 1u);
     let j_link = tip_jacobian((*sh).oy, (*sh).oz, j);
     let full_rank = min(2u, j);
     if (p.needs.manip & bit) != 0u {
-        (*out).manip[j - 1u] = sigma_product(j_link[0], j_link[1], full_rank);
+        emit(KIND_MANIP, j, sigma_product(j_link[0], j_link[1], full_rank));
     }
     let dyn_needed = (p.needs.dynmanip & bit) != 0u || (j < N && (p.needs.y_dyn & bit) != 0u);
     let kin_needed = j < N && (p.needs.y_kin & bit) != 0u;
@@ -281,7 +288,7 @@ fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, out: p
         );
     }
     if (p.needs.dynmanip & bit) != 0u {
-        (*out).dynmanip[j - 1u] = sigma_product(x_link[0], x_link[1], full_rank);
+        emit(KIND_DYNMANIP, j, sigma_product(x_link[0], x_link[1], full_rank));
     }
     if j == N {
         return;
@@ -296,7 +303,7 @@ fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, out: p
         let y_link = Pair(project_out(x_link[0], u1, u2), project_out(x_link[1], u1, u2));
         // DRMM (paper Eq. 23): σ₁⋯σ_r of Λⱼ.
         let w = sigma_product(y_link[0], y_link[1], rank);
-        (*out).drmm[j - 1u] = nan_where_le(w, resid, tol * norm);
+        emit(KIND_DRMM, j, nan_where_le(w, resid, tol * norm));
         // s_link = Sⱼ, for reach_j(u) = √(uᵀ Sⱼ u).
         let s_link = array<real, 3>(
             dot(y_link[0], y_link[0]),
@@ -311,7 +318,7 @@ fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, out: p
         if rank != 0u {
             reach = sqrt(uy * uy * s_link[0] + two * uy * uz * s_link[1] + uz * uz * s_link[2]);
         }
-        (*out).reach[j - 1u] = nan_where_le(reach, resid, tol * norm);
+        emit(KIND_REACH, j, nan_where_le(reach, resid, tol * norm));
         // DRMSI (paper Eq. 24): Vⱼ = π s² σ₁σ₂ (r = 2) or 2 s σ₁ (r = 1).
         let s = reals.scale;
         var volume: real = 0.0;
@@ -320,24 +327,21 @@ fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, out: p
         } else if rank == 1u {
             volume = two * s * w;
         }
-        (*out).drmsi = (*out).drmsi + reals.weight[j - 1u] * volume;
+        *drmsi = *drmsi + reals.weight[j - 1u] * volume;
     }
     if (p.needs.y_kin & bit) != 0u {
         // The kinematic twin (M = I): Yᵏⱼ = Jⱼᵀ − K Kᵀ Jⱼᵀ.
         let k1 = (*sh).kin.u1;
         let k2 = (*sh).kin.u2;
         let y_kin = Pair(project_out(j_link[0], k1, k2), project_out(j_link[1], k1, k2));
-        (*out).rmm[j - 1u] = nan_where_le(
-            sigma_product(y_kin[0], y_kin[1], rank),
-            (*sh).kin.resid,
-            tol * (*sh).kin.norm,
-        );
+        let rmm = sigma_product(y_kin[0], y_kin[1], rank);
+        emit(KIND_RMM, j, nan_where_le(rmm, (*sh).kin.resid, tol * (*sh).kin.norm));
     }
 }
 
 // Every requested index of one configuration, from the cos and sin of the absolute link angles
-// θᵢ. The twin of `eval_pack` in src/engine/cpu.rs.
-fn evaluate(cos: Vector, sin: Vector) -> Results {
+// θᵢ, emitted to the output slots. The twin of `eval_pack` in src/engine/cpu.rs.
+fn evaluate(cos: Vector, sin: Vector) {
     var sh: Shared;
 
     // 1. Joint origins oᵢ (SPEC §1) and link directions eᵢ = (−sin θᵢ, cos θᵢ).
@@ -421,56 +425,31 @@ fn evaluate(cos: Vector, sin: Vector) -> Results {
         sh.kin = gram_schmidt(j_hand[0], j_hand[1]);
     }
 
-    var out: Results;
+    var drmsi: real = 0.0;
     // Every link, each j a literal (links beyond N are not there).
-    link_step(1u, &l, &sh, &out);
+    link_step(1u, &l, &sh, &drmsi);
     if N >= 2u {
-        link_step(2u, &l, &sh, &out);
+        link_step(2u, &l, &sh, &drmsi);
     }
     if N >= 3u {
-        link_step(3u, &l, &sh, &out);
+        link_step(3u, &l, &sh, &drmsi);
     }
     if N >= 4u {
-        link_step(4u, &l, &sh, &out);
+        link_step(4u, &l, &sh, &drmsi);
     }
     if N >= 5u {
-        link_step(5u, &l, &sh, &out);
+        link_step(5u, &l, &sh, &drmsi);
     }
     if N >= 6u {
-        link_step(6u, &l, &sh, &out);
+        link_step(6u, &l, &sh, &drmsi);
     }
     if N >= 7u {
-        link_step(7u, &l, &sh, &out);
+        link_step(7u, &l, &sh, &drmsi);
     }
     if N >= 8u {
-        link_step(8u, &l, &sh, &out);
+        link_step(8u, &l, &sh, &drmsi);
     }
-    out.drmsi = nan_where_le(out.drmsi, sh.hand.resid, reals.tol * sh.hand.norm);
-    return out;
-}
-
-// The value of one output slot (`Results::get` in cpu.rs).
-fn pick(res: Results, kind: u32, link: u32) -> real {
-    switch kind {
-        case KIND_DRMM: {
-            return res.drmm[link - 1u];
-        }
-        case KIND_RMM: {
-            return res.rmm[link - 1u];
-        }
-        case KIND_REACH: {
-            return res.reach[link - 1u];
-        }
-        case KIND_MANIP: {
-            return res.manip[link - 1u];
-        }
-        case KIND_DYNMANIP: {
-            return res.dynmanip[link - 1u];
-        }
-        default: {
-            return res.drmsi;
-        }
-    }
+    emit(KIND_DRMSI, 1u, nan_where_le(drmsi, sh.hand.resid, reals.tol * sh.hand.norm));
 }
 
 // One invocation per configuration: c = its index in the tile (`compute_tile` in cpu.rs).
@@ -509,8 +488,6 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         cos[i] = co;
         sin[i] = si;
     }
-    let res = evaluate(cos, sin);
-    for (var q = 0u; q < p.n_quantities; q++) {
-        values[q * tile.len + c] = pick(res, p.slot[q].x, p.slot[q].y);
-    }
+    config = c;
+    evaluate(cos, sin);
 }

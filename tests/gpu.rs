@@ -9,7 +9,7 @@
 use drmap::engine::cpu::CpuBackend;
 use drmap::engine::gpu::{
     self, GpuBackend, GpuContext, GpuParams, GpuReals32, GpuReals64, GpuSelect, GpuTile,
-    MAX_QUANTITIES, WORKGROUP_SIZE,
+    WORKGROUP_SIZE,
 };
 use drmap::engine::reference::ReferenceBackend;
 use drmap::engine::{Backend, Job, Kind, Needs, Precision, collect};
@@ -101,7 +101,7 @@ fn shader_constants_match_rust() {
     let module = parse(Precision::F32);
     assert_eq!(wgsl_u32(&module, "MAX_LINKS") as usize, MAX_LINKS);
     assert_eq!(wgsl_u32(&module, "MAX_AXES") as usize, MAX_AXES);
-    assert_eq!(wgsl_u32(&module, "MAX_QUANTITIES") as usize, MAX_QUANTITIES);
+    assert_eq!(wgsl_u32(&module, "NO_SLOT"), gpu::NO_SLOT);
     assert_eq!(wgsl_u32(&module, "WORKGROUP_SIZE"), WORKGROUP_SIZE);
     for kind in Kind::ALL {
         let name = format!("KIND_{}", kind.name().to_uppercase());
@@ -165,7 +165,7 @@ fn storage_layouts_match_naga() {
             ("dims", offset_of!(GpuParams, dims)),
             ("offset", offset_of!(GpuParams, offset)),
             ("rank", offset_of!(GpuParams, rank)),
-            ("slot", offset_of!(GpuParams, slot)),
+            ("slot_of", offset_of!(GpuParams, slot_of)),
         ],
         size_of::<GpuParams>(),
     );

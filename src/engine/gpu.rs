@@ -36,9 +36,6 @@ pub const REAL_ALIAS_F64: &str = "alias real = f64;";
 /// Invocations per workgroup (`WORKGROUP_SIZE` in the shader).
 pub const WORKGROUP_SIZE: u32 = 256;
 
-/// The most output slots one pass computes (`MAX_QUANTITIES` in the shader).
-pub const MAX_QUANTITIES: usize = 64;
-
 /// Workgroups per dispatch dimension never exceed this (WebGPU's default limit).
 pub const MAX_WORKGROUPS_PER_DIMENSION: u32 = 65535;
 
@@ -87,24 +84,27 @@ pub struct GpuParams {
     pub offset: [u32; 4],
     /// Generic rank rⱼ at `[(j − 1) / 4][(j − 1) % 4]`.
     pub rank: [[u32; 4]; 2],
-    /// Output slot q: `[kind_code, link, 0, 0]`.
-    pub slot: [[u32; 4]; MAX_QUANTITIES],
+    /// The output slot of each (kind, link), [`NO_SLOT`] where it is not requested: entry
+    /// k = kind_code · MAX_LINKS + link − 1 at `[k / 4][k % 4]` (`drmsi` at link 1's place).
+    pub slot_of: [[u32; 4]; Kind::ALL.len() * MAX_LINKS / 4],
+}
+
+/// [`GpuParams::slot_of`] of a quantity that is not requested (`NO_SLOT` in the shader).
+pub const NO_SLOT: u32 = u32::MAX;
+
+/// The entry of (kind, link) in [`GpuParams::slot_of`].
+pub fn slot_index(kind: Kind, link: usize) -> usize {
+    kind_code(kind) as usize * MAX_LINKS + link.max(1) - 1
 }
 
 impl GpuParams {
     /// The constants of a job.
     pub fn new(job: &Job, tables: &TrigTables) -> Result<GpuParams> {
         let n = job.robot.n();
-        let nq = job.quantities.len();
-        if nq > MAX_QUANTITIES {
-            return Err(Error::Argument(format!(
-                "{nq} maps requested; the GPU computes at most {MAX_QUANTITIES} in one pass"
-            )));
-        }
         let mut params = GpuParams {
             n: n as u32,
             n_axes: job.slice.axes.len() as u32,
-            n_quantities: nq as u32,
+            n_quantities: job.quantities.len() as u32,
             nan_bits: f32::NAN.to_bits(),
             needs: Needs::of(job),
             dims: [1; 4],
@@ -129,8 +129,10 @@ impl GpuParams {
         for (j, r) in super::ranks(n).into_iter().enumerate() {
             params.rank[j / 4][j % 4] = r;
         }
+        params.slot_of = [[NO_SLOT; 4]; Kind::ALL.len() * MAX_LINKS / 4];
         for (q, qty) in job.quantities.iter().enumerate() {
-            params.slot[q] = [kind_code(qty.kind), qty.link as u32, 0, 0];
+            let k = slot_index(qty.kind, qty.link);
+            params.slot_of[k / 4][k % 4] = q as u32;
         }
         Ok(params)
     }

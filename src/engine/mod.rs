@@ -96,7 +96,10 @@ impl Quantity {
     /// The quantities of `kinds` for `links` (all links of each kind where `links` is empty).
     pub fn select(n: usize, kinds: &[Kind], links: &[usize]) -> Result<Vec<Quantity>> {
         let mut out = Vec::new();
-        for &kind in kinds {
+        for (k, &kind) in kinds.iter().enumerate() {
+            if kinds[..k].contains(&kind) {
+                continue;
+            }
             if kind == Kind::Drmsi {
                 out.push(Quantity { kind, link: 0 });
                 continue;
@@ -208,6 +211,18 @@ impl Job {
         }
         if quantities.is_empty() {
             return Err(Error::Argument("no index selected".into()));
+        }
+        if let Some((k, q)) = quantities
+            .iter()
+            .enumerate()
+            .find(|(k, q)| quantities[..*k].contains(q))
+        {
+            return Err(Error::Argument(format!(
+                "{} is requested twice (as maps {} and {})",
+                q.name(),
+                quantities.iter().position(|p| p == q).unwrap_or(0) + 1,
+                k + 1
+            )));
         }
         if let Some(q) = quantities
             .iter()
@@ -430,6 +445,30 @@ impl TrigTables {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn each_map_is_requested_once() {
+        let q = Quantity::select(4, &[Kind::Drmm, Kind::Drmsi, Kind::Drmm], &[2, 2]).unwrap();
+        assert_eq!(
+            q.iter().map(Quantity::name).collect::<Vec<_>>(),
+            ["drmm_2", "drmsi"]
+        );
+        let robot = Robot::preset("paper").unwrap();
+        let twice = vec![q[0], q[1], q[0]];
+        let e = Job::new(
+            robot,
+            crate::slice::Slice::paper(3),
+            twice,
+            IndexOptions::default(),
+            [0.0, 1.0],
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("drmm_2 is requested twice (as maps 1 and 3)"),
+            "{e}"
+        );
+    }
 
     #[test]
     fn tiles_cover_everything_once() {
