@@ -137,6 +137,19 @@ fn pushed_tip_follows_the_drme_and_the_hand_stays() {
         .enumerate()
         .fold((0, 0.0), |b, (i, v)| if v > b.1 { (i, v) } else { b });
     assert!(max_dz > 0.01, "the tip rises: {max_dz} m");
+    // Why r < 0.99 there: with q1 = −q2/2 link 2's tip starts at height (l₁ + l₂) cos(q2/2) and
+    // can never rise above l₁ + l₂, so at small q2 the 0.2 s rise is capped far below the
+    // ½ (DRME)z t² that a linear relation with Fig. 7 would need.
+    let reach_len = 0.6;
+    let mut capped = 0;
+    for ((q2, dz), r) in push.q2.iter().zip(&push.tip_dz).zip(&push.reach) {
+        let room = reach_len * (1.0 - (q2.to_radians() / 2.0).cos());
+        assert!(*dz <= room + 1e-9, "q2 {q2}: rose {dz} m, room {room} m");
+        if 0.5 * r * push.duration * push.duration > 2.0 * room {
+            capped += 1;
+        }
+    }
+    assert!(capped >= 5, "{capped} arms capped by the workspace");
 }
 
 #[test]
