@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The real-GPU checks of drmap in one run, for a machine with an NVIDIA GPU and no Rust (the
+# workplace's device machine): accuracy against the reference on the GPU, then `drmap bench`.
+#
+# Prepare on the development machine, from the repository root:
+#   RUSTFLAGS="-C target-cpu=x86-64-v3" cargo build --release --target-dir target/device
+#   mkdir -p device && cp target/device/release/drmap device/    # `device/` is git-ignored
+#   (and the Vulkan loader packages in .gl/, as the device README says)
+# Run there with `device` and `.gl` carried:  bash scripts/device-bench.sh
+# Results land in $OUT (bench.json, bench.txt, check.txt).
+set -uo pipefail
+out=${OUT:-out/device}
+mkdir -p "$out"
+if compgen -G ".gl/*.deb" >/dev/null; then
+  for f in .gl/*.deb; do dpkg -x "$f" /; done
+  ldconfig
+fi
+nvidia=/usr/local/nvidia/share
+if [ -z "${VK_DRIVER_FILES:-}" ] && [ -f "$nvidia/vulkan/icd.d/nvidia_icd.json" ]; then
+  export VK_DRIVER_FILES=$nvidia/vulkan/icd.d/nvidia_icd.json
+fi
+export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp}
+bin=device/drmap
+nvidia-smi --query-gpu=name,driver_version,clocks.max.sm,memory.total --format=csv 2>&1 | tee "$out/gpu.txt"
+# Accuracy first (SPEC §8): a GPU that computes wrong numbers fast is no result.
+{
+  $bin check --preset paper --slice paper --backend gpu --index drmm,rmm,reach,drmsi
+  $bin check --preset paper --slice paper --backend gpu --precision f64 --index drmm,rmm
+} 2>&1 | tee "$out/check.txt"
+# Throughput: kernel (compute column) and end to end with readback, 1024² … 8192² and 256³.
+$bin bench --backend gpu,cpu --size 1024,2048,4096,8192 --cube 256 --json "$out/bench.json" \
+  2>&1 | tee "$out/bench.txt"
