@@ -519,7 +519,8 @@ pub struct GpuTimings {
     /// Blocked waiting for the GPU to finish a tile (its compute and its copy to the staging
     /// buffer, less what overlapped with the CPU's work on the previous tile).
     pub compute: Duration,
-    /// Copying mapped results into host memory and unmapping.
+    /// Getting the mapped results ready for the sink: a view of the staging buffer, which the
+    /// sink reads in place (a copy into host memory only where the mapping is misaligned).
     pub readback: Duration,
     /// Inside the caller's sink.
     pub sink: Duration,
@@ -705,15 +706,8 @@ impl GpuBackend {
         })
     }
 
-    /// Waits for `index`, maps the staging buffer and copies the tile's results into `host`.
-    fn read<T: GpuScalar>(
-        &mut self,
-        slot: &Slot,
-        index: wgpu::SubmissionIndex,
-        values: usize,
-        host: &mut Vec<T>,
-    ) -> Result<()> {
-        let bytes = (values * std::mem::size_of::<T>()) as u64;
+    /// Waits for `index` and maps the first `bytes` of the slot's staging buffer.
+    fn map(&mut self, slot: &Slot, index: wgpu::SubmissionIndex, bytes: u64) -> Result<()> {
         let started = Instant::now();
         let (tx, rx) = mpsc::channel();
         slot.staging
@@ -732,20 +726,43 @@ impl GpuBackend {
             .map_err(|_| Error::Device("the results were never mapped".into()))?;
         self.device_errors("computing a tile")?;
         mapped.map_err(|e| Error::Device(format!("mapping the results: {e}")))?;
-        let ready = Instant::now();
-        self.timings.compute += ready - started;
-        {
+        self.timings.compute += started.elapsed();
+        Ok(())
+    }
+
+    /// Hands the mapped results of `tile` to `sink` where they lie (copied to `host` only if the
+    /// mapping is not aligned for T), then unmaps the staging buffer.
+    fn hand_over<T: GpuScalar>(
+        &mut self,
+        slot: &Slot,
+        tile: Tile,
+        bytes: u64,
+        host: &mut Vec<T>,
+        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
+    ) -> Result<()> {
+        let started = Instant::now();
+        let result = {
             let view = slot
                 .staging
                 .get_mapped_range(..bytes)
                 .map_err(|e| Error::Device(format!("reading the results: {e}")))?;
-            host.clear();
-            host.resize(values, T::default());
-            bytemuck::cast_slice_mut::<T, u8>(host.as_mut_slice()).copy_from_slice(&view);
-        }
+            let values: &[T] = match bytemuck::try_cast_slice(&view) {
+                Ok(values) => values,
+                Err(_) => {
+                    host.clear();
+                    host.resize(view.len() / std::mem::size_of::<T>(), T::default());
+                    bytemuck::cast_slice_mut::<T, u8>(host.as_mut_slice()).copy_from_slice(&view);
+                    host
+                }
+            };
+            let ready = Instant::now();
+            self.timings.readback += ready - started;
+            let result = sink(tile, T::tile_data(values));
+            self.timings.sink += ready.elapsed();
+            result
+        };
         slot.staging.unmap();
-        self.timings.readback += ready.elapsed();
-        Ok(())
+        result
     }
 
     fn run_typed<T: GpuScalar>(
@@ -846,7 +863,7 @@ impl GpuBackend {
         })?;
         self.timings.setup = started.elapsed();
 
-        // Tile k + 1 is on the GPU while tile k is mapped, copied out and handed to the sink.
+        // Tile k + 1 is on the GPU while tile k is mapped and handed to the sink where it lies.
         let mut host: Vec<T> = Vec::new();
         let mut pending = self.submit(job, &pipeline, &slots[0], tiles[0])?;
         for (k, &tile) in tiles.iter().enumerate() {
@@ -854,10 +871,9 @@ impl GpuBackend {
                 Some(&t) => Some(self.submit(job, &pipeline, &slots[(k + 1) % 2], t)?),
                 None => None,
             };
-            self.read(&slots[k % 2], pending, nq * tile.len, &mut host)?;
-            let t = Instant::now();
-            sink(tile, T::tile_data(&host))?;
-            self.timings.sink += t.elapsed();
+            let bytes = (nq * tile.len * self.precision.bytes()) as u64;
+            self.map(&slots[k % 2], pending, bytes)?;
+            self.hand_over(&slots[k % 2], tile, bytes, &mut host, sink)?;
             self.timings.tiles += 1;
             self.timings.configs += tile.len as u64;
             match next {
