@@ -1,9 +1,10 @@
 //! The GPU backend: `shaders/drm.wgsl` run with wgpu, one invocation per configuration.
 //!
 //! Set-up is kept apart from the work, as in wgpu's examples: [`GpuContext::new`] chooses the
-//! adapter and creates the device; [`GpuBackend::new`] compiles the shader for a precision on
-//! such a context; [`Backend::run`] computes tiles. Tiles are double-buffered: tile k + 1 is
-//! dispatched before tile k is mapped and copied out, so the GPU computes while the CPU reads.
+//! adapter and creates the device; [`GpuBackend::new`] sets up a precision on such a context and
+//! compiles the shader for each arm size on first use; [`Backend::run`] computes tiles. Tiles are
+//! double-buffered: tile k + 1 is dispatched before tile k is mapped and handed to the sink in
+//! place, so the GPU computes while the CPU reads.
 //!
 //! Every GPU failure is an [`Error`]: no adapter is [`Error::NoAdapter`]; validation errors,
 //! out-of-memory, failed mappings and a lost device are [`Error::Device`]. Nothing panics.
@@ -577,7 +578,9 @@ fn scoped<R>(device: &wgpu::Device, what: &str, f: impl FnOnce() -> R) -> Result
 }
 
 impl GpuBackend {
-    /// Compiles the shader in `precision` on `ctx`'s device. f64 needs `SHADER_F64`.
+    /// The backend in `precision` on `ctx`'s device (f64 needs `SHADER_F64`). The shader is
+    /// compiled for each arm size the first time a job of that size runs; compile errors are
+    /// [`Error::Device`] then.
     pub fn new(ctx: &GpuContext, precision: Precision) -> Result<GpuBackend> {
         if precision == Precision::F64 && !ctx.has_f64() {
             let why = if ctx.adapter.features().contains(wgpu::Features::SHADER_F64) {
