@@ -5,28 +5,34 @@
 # Prepare on the development machine, from the repository root:
 #   RUSTFLAGS="-C target-cpu=x86-64-v3" cargo build --release --target-dir target/device
 #   mkdir -p device && cp target/device/release/drmap device/    # `device/` is git-ignored
-#   (and the Vulkan loader packages in .gl/, as the device README says)
+#   and the Vulkan loader packages in .gl/ (git-ignored), as the device README says.
 # Run there with `device` and `.gl` carried:  bash scripts/device-bench.sh
-# Results land in $OUT (bench.json, bench.txt, check.txt).
+# Results land in $OUT: gpu.txt, check.txt, bench.txt, bench.json. The exit status is non-zero
+# if a check fails (beyond SPEC §8) or the bench fails.
 set -uo pipefail
 out=${OUT:-out/device}
 mkdir -p "$out"
+bin=device/drmap
+[ -x "$bin" ] || { echo "no $bin: build it as this script's header says, and carry device/"; exit 1; }
 if compgen -G ".gl/*.deb" >/dev/null; then
   for f in .gl/*.deb; do dpkg -x "$f" /; done
   ldconfig
 fi
+ldconfig -p | grep -q libvulkan || { echo "no Vulkan loader (libvulkan): carry .gl/"; exit 1; }
 nvidia=/usr/local/nvidia/share
 if [ -z "${VK_DRIVER_FILES:-}" ] && [ -f "$nvidia/vulkan/icd.d/nvidia_icd.json" ]; then
   export VK_DRIVER_FILES=$nvidia/vulkan/icd.d/nvidia_icd.json
 fi
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp}
-bin=device/drmap
-nvidia-smi --query-gpu=name,driver_version,clocks.max.sm,memory.total --format=csv 2>&1 | tee "$out/gpu.txt"
+nvidia-smi --query-gpu=name,driver_version,clocks.max.sm,memory.total --format=csv 2>&1 \
+  | tee "$out/gpu.txt"
 # Accuracy first (SPEC §8): a GPU that computes wrong numbers fast is no result.
-{
-  $bin check --preset paper --slice paper --backend gpu --index drmm,rmm,reach,drmsi
-  $bin check --preset paper --slice paper --backend gpu --precision f64 --index drmm,rmm
-} 2>&1 | tee "$out/check.txt"
+status=0
+$bin check --preset paper --slice paper --backend gpu --index drmm,rmm,reach,drmsi 2>&1 \
+  | tee "$out/check.txt" || status=1
+$bin check --preset paper --slice paper --backend gpu --precision f64 --index drmm,rmm 2>&1 \
+  | tee -a "$out/check.txt" || status=1
 # Throughput: kernel (compute column) and end to end with readback, 1024² … 8192² and 256³.
-$bin bench --backend gpu,cpu --size 1024,2048,4096,8192 --cube 256 --json "$out/bench.json" \
-  2>&1 | tee "$out/bench.txt"
+$bin bench --backend gpu,cpu --size 1024,2048,4096,8192 --cube 256 --json "$out/bench.json" 2>&1 \
+  | tee "$out/bench.txt" || status=1
+exit $status

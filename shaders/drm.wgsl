@@ -1,6 +1,8 @@
 // drm.wgsl — the closed form of SPEC §5: every requested index of one configuration per
 // invocation. The twin of `eval_pack` in src/engine/cpu.rs: the same steps, in the same order,
-// with the same names (`x_hand`, `x_link`, `y_link`, `s_link`, …); keep the two in sync.
+// with the same names (`x_hand`, `x_link`, `y_link`, `s_link`, …); keep the two in sync. Two
+// differences: this calls one step per link with a literal j where the twin loops over j (each
+// compiler is fastest so), and the twin skips reach's dot products where reach is not requested.
 //
 // Where the twin writes `a.mul_add(b, c)`, this writes `fma(a, b, c)`.
 //
@@ -39,7 +41,7 @@ struct Needs {
 // storage buffer like the others: software drivers (lavapipe) recompile a shader on the values of
 // a uniform buffer, and with N constant there is nothing left for them to specialise.
 struct Params {
-    // Number of links (N, which the shader uses; kept for the layout and for checks).
+    // Number of links: N, which is what the shader uses (kept so that the layout is one for all N).
     n: u32,
     // Number of slice axes (1…3).
     n_axes: u32,
@@ -92,7 +94,7 @@ struct Reals {
     reach_dir: array<real, 2>,
 }
 
-// Constant for a whole job (a software driver may specialise the pipeline on its values).
+// Constant for a whole job.
 @group(0) @binding(0) var<storage, read> p: Params;
 @group(0) @binding(1) var<storage, read> reals: Reals;
 @group(0) @binding(4) var<storage, read> tile: Tile;
@@ -353,8 +355,8 @@ fn evaluate(cos: Vector, sin: Vector) {
     // 2. Inertia matrix M_kl = Σ_{i ≥ max(k,l)} mᵢ (cᵢ − o_k)·(cᵢ − o_l) + Iᵢ (SPEC §1), upper
     // triangle, from the composite bodies of links l…n (the planar composite-rigid-body
     // recursion): with W_l = Σ_{i≥l} mᵢ, E_l = Σ_{i≥l} mᵢ (cᵢ − o_l) and D_l = M_ll,
-    //   E_l = E_{l+1} + (m_l c_l + W_{l+1} l_l) e_l,
-    //   D_l = D_{l+1} + 2 l_l e_l·E_{l+1} + W_{l+1} l_l² + m_l c_l² + I_l,
+    //   E_l = E_{l+1} + (m_l com_l + W_{l+1} l_l) e_l,
+    //   D_l = D_{l+1} + 2 l_l e_l·E_{l+1} + W_{l+1} l_l² + m_l com_l² + I_l,
     //   M_kl = D_l + (o_l − o_k)·E_l  (k < l).
     var m: Matrix;
     var ey_sum: real = 0.0;

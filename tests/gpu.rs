@@ -208,7 +208,7 @@ fn storage_layouts_match_naga() {
         &reals!(GpuReals64),
         size_of::<GpuReals64>(),
     );
-    // The uniform is the same in both variants.
+    // `Params` is the same in both variants.
     assert_eq!(
         wgsl_layout(&module64, "Params"),
         wgsl_layout(&module, "Params")
@@ -517,7 +517,7 @@ fn tiling_does_not_change_a_single_bit() {
     assert!(whole.tile_len(&job) >= job.len() as usize);
     let one = run(&mut whole, &job);
     assert_eq!(whole.timings().tiles, 1);
-    // Few tiles: lavapipe recompiles the shader at every dispatch (it inlines the uniform).
+    // Tiles of odd sizes, which start in the middle of rows.
     for tile_len in [1000, 701] {
         let mut tiled = GpuBackend::new(&ctx, Precision::F32)
             .unwrap()
@@ -537,9 +537,9 @@ fn tiling_does_not_change_a_single_bit() {
 
 #[test]
 fn a_map_does_not_depend_on_what_ran_before() {
-    // lavapipe specialises a pipeline on the uniform's values until one job's variant does not
-    // pay (more than 4 links), then runs its generic code, which rounds differently: the backend
-    // keeps one pipeline per link count so that the same job always gives the same bits.
+    // A backend holds one pipeline per arm size and runs jobs of other sizes in between: the
+    // same job must give the same bits before and after (drivers that specialise pipelines on
+    // their inputs, as lavapipe does with uniforms, broke this once).
     let Some(ctx) = gpu_or_skip() else { return };
     let mut gpu = GpuBackend::new(&ctx, Precision::F32).unwrap();
     let paper = job(

@@ -289,8 +289,8 @@ pub fn eval_pack<T: Scalar, const N: usize>(
     // 2. Inertia matrix M_kl = Σ_{i ≥ max(k,l)} mᵢ (cᵢ − o_k)·(cᵢ − o_l) + Iᵢ (SPEC §1), upper
     // triangle, from the composite bodies of links l…n (the planar composite-rigid-body
     // recursion): with W_l = Σ_{i≥l} mᵢ, E_l = Σ_{i≥l} mᵢ (cᵢ − o_l) and D_l = M_ll,
-    //   E_l = E_{l+1} + (m_l c_l + W_{l+1} l_l) e_l,
-    //   D_l = D_{l+1} + 2 l_l e_l·E_{l+1} + W_{l+1} l_l² + m_l c_l² + I_l,
+    //   E_l = E_{l+1} + (m_l com_l + W_{l+1} l_l) e_l,
+    //   D_l = D_{l+1} + 2 l_l e_l·E_{l+1} + W_{l+1} l_l² + m_l com_l² + I_l,
     //   M_kl = D_l + (o_l − o_k)·E_l  (k < l).
     let mut m = [[zero; N]; N];
     let (mut ey_sum, mut ez_sum, mut d_sum) = (zero, zero, zero);

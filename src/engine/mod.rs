@@ -226,6 +226,15 @@ impl Job {
         }
         if let Some(q) = quantities
             .iter()
+            .find(|q| q.kind == Kind::Drmsi && q.link != 0)
+        {
+            return Err(Error::Argument(format!(
+                "drmsi is a whole-arm index (link 0), not of link {}",
+                q.link
+            )));
+        }
+        if let Some(q) = quantities
+            .iter()
             .find(|q| q.kind != Kind::Drmsi && !q.kind.links(n).contains(&q.link))
         {
             return Err(Error::Argument(format!(
@@ -468,6 +477,19 @@ mod tests {
                 .contains("drmm_2 is requested twice (as maps 1 and 3)"),
             "{e}"
         );
+        let of_link = Quantity {
+            kind: Kind::Drmsi,
+            link: 1,
+        };
+        let e = Job::new(
+            Robot::preset("paper").unwrap(),
+            crate::slice::Slice::paper(3),
+            vec![of_link],
+            IndexOptions::default(),
+            [0.0, 1.0],
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("whole-arm index"), "{e}");
     }
 
     #[test]
