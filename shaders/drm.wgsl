@@ -78,12 +78,10 @@ struct Tile {
 struct Reals {
     // lᵢ.
     length: array<real, MAX_LINKS>,
-    // mᵢ.
-    mass: array<real, MAX_LINKS>,
-    // Distance of the centre of mass from the joint.
-    com: array<real, MAX_LINKS>,
-    // Iᵢ about the centre of mass.
-    inertia: array<real, MAX_LINKS>,
+    // m_l com_l + W_{l+1} l_l, W_{l+1} the mass of links l+1…n (step 2 of `evaluate`).
+    arm: array<real, MAX_LINKS>,
+    // W_{l+1} l_l² + m_l com_l² + I_l.
+    own: array<real, MAX_LINKS>,
     // DRMSI weights aⱼ.
     weight: array<real, MAX_LINKS>,
     // DRMSI singular-value scale s.
@@ -358,25 +356,22 @@ fn evaluate(cos: Vector, sin: Vector) {
     //   E_l = E_{l+1} + (m_l com_l + W_{l+1} l_l) e_l,
     //   D_l = D_{l+1} + 2 l_l e_l·E_{l+1} + W_{l+1} l_l² + m_l com_l² + I_l,
     //   M_kl = D_l + (o_l − o_k)·E_l  (k < l).
+    // The per-link constants `arm` and `own` (the e_l coefficient and the constant term) come
+    // from `Reals`, computed once per job.
     var m: Matrix;
     var ey_sum: real = 0.0;
     var ez_sum: real = 0.0;
     var d_sum: real = 0.0;
-    var w_outer: real = 0.0;
     for (var k = 0u; k < N; k++) {
         let i = N - 1u - k;
-        let len = reals.length[i];
-        let com = reals.com[i];
-        let mass = reals.mass[i];
         let ey = -sin[i];
         let ez = cos[i];
         let along = fma(ey, ey_sum, ez * ez_sum);
-        let own = w_outer * len * len + mass * com * com + reals.inertia[i];
-        d_sum = fma(2.0 * len, along, d_sum + own);
-        let arm = mass * com + w_outer * len;
+        let twice_len = 2.0 * reals.length[i];
+        d_sum = fma(twice_len, along, d_sum + reals.own[i]);
+        let arm = reals.arm[i];
         ey_sum = fma(arm, ey, ey_sum);
         ez_sum = fma(arm, ez, ez_sum);
-        w_outer = w_outer + mass;
         m[i][i] = d_sum;
         for (var r = 0u; r < N; r++) {
             if r < i {

@@ -185,9 +185,8 @@ fn storage_layouts_match_naga() {
         ($t:ty) => {
             [
                 ("length", offset_of!($t, length)),
-                ("mass", offset_of!($t, mass)),
-                ("com", offset_of!($t, com)),
-                ("inertia", offset_of!($t, inertia)),
+                ("arm", offset_of!($t, arm)),
+                ("own", offset_of!($t, own)),
                 ("weight", offset_of!($t, weight)),
                 ("scale", offset_of!($t, scale)),
                 ("tol", offset_of!($t, tol)),

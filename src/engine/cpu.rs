@@ -33,12 +33,11 @@ pub struct Params<T> {
     pub n: usize,
     /// lᵢ.
     pub length: [T; MAX_LINKS],
-    /// mᵢ.
-    pub mass: [T; MAX_LINKS],
-    /// Distance of the centre of mass from the joint.
-    pub com: [T; MAX_LINKS],
-    /// Iᵢ about the centre of mass.
-    pub inertia: [T; MAX_LINKS],
+    /// The inertia of each link as the composite-body recursion of M reads it (step 2 of
+    /// [`eval_pack`]): `arm[l]` = m_l com_l + W_{l+1} l_l, with W_{l+1} the mass of links l+1…n.
+    pub arm: [T; MAX_LINKS],
+    /// `own[l]` = W_{l+1} l_l² + m_l com_l² + I_l.
+    pub own: [T; MAX_LINKS],
     /// Generic rank rⱼ of Λⱼ.
     pub rank: [u32; MAX_LINKS],
     /// Which intermediate results each link needs.
@@ -65,6 +64,14 @@ impl<T: Scalar> Params<T> {
             }
             a
         };
+        // The composite-body constants, in f64 once per job rather than per configuration.
+        let (mut arm, mut own) = ([T::default(); MAX_LINKS], [T::default(); MAX_LINKS]);
+        let mut outer_mass = 0.0;
+        for (i, l) in job.robot.links.iter().enumerate().rev() {
+            arm[i] = T::of(l.mass * l.com + outer_mass * l.length);
+            own[i] = T::of(outer_mass * l.length * l.length + l.mass * l.com * l.com + l.inertia);
+            outer_mass += l.mass;
+        }
         let mut weight = [T::default(); MAX_LINKS];
         for j in 1..n {
             weight[j - 1] = T::of(job.opts.weight(j));
@@ -72,9 +79,8 @@ impl<T: Scalar> Params<T> {
         Params {
             n,
             length: per_link(&|l| l.length),
-            mass: per_link(&|l| l.mass),
-            com: per_link(&|l| l.com),
-            inertia: per_link(&|l| l.inertia),
+            arm,
+            own,
             rank: ranks(n),
             needs: Needs::of(job),
             weight,
@@ -292,20 +298,19 @@ pub fn eval_pack<T: Scalar, const N: usize>(
     //   E_l = E_{l+1} + (m_l com_l + W_{l+1} l_l) e_l,
     //   D_l = D_{l+1} + 2 l_l e_l·E_{l+1} + W_{l+1} l_l² + m_l com_l² + I_l,
     //   M_kl = D_l + (o_l − o_k)·E_l  (k < l).
+    // The per-link constants `arm` and `own` (the e_l coefficient and the constant term) come
+    // from `Params`, computed once per job.
     let mut m = [[zero; N]; N];
     let (mut ey_sum, mut ez_sum, mut d_sum) = (zero, zero, zero);
-    let mut w_outer = T::default();
     for k in 0..N {
         let i = N - 1 - k;
-        let (len, com, mass) = (p.length[i], p.com[i], p.mass[i]);
         let (ey, ez) = (-sin[i], cos[i]);
         let along = ey.mul_add(ey_sum, ez * ez_sum);
-        let own = w_outer * len * len + mass * com * com + p.inertia[i];
-        d_sum = Pack::splat(T::of(2.0) * len).mul_add(along, d_sum + Pack::splat(own));
-        let arm = Pack::splat(mass * com + w_outer * len);
+        let twice_len = Pack::splat(T::of(2.0) * p.length[i]);
+        d_sum = twice_len.mul_add(along, d_sum + Pack::splat(p.own[i]));
+        let arm = Pack::splat(p.arm[i]);
         ey_sum = arm.mul_add(ey, ey_sum);
         ez_sum = arm.mul_add(ez, ez_sum);
-        w_outer = w_outer + mass;
         m[i][i] = d_sum;
         for r in 0..N {
             if r < i {

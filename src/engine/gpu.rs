@@ -186,12 +186,10 @@ macro_rules! gpu_reals {
         pub struct $name {
             /// lᵢ.
             pub length: [$t; MAX_LINKS],
-            /// mᵢ.
-            pub mass: [$t; MAX_LINKS],
-            /// Distance of the centre of mass from the joint.
-            pub com: [$t; MAX_LINKS],
-            /// Iᵢ about the centre of mass.
-            pub inertia: [$t; MAX_LINKS],
+            /// The composite-body constants of M: [`Params::arm`].
+            pub arm: [$t; MAX_LINKS],
+            /// [`Params::own`].
+            pub own: [$t; MAX_LINKS],
             /// DRMSI weights aⱼ.
             pub weight: [$t; MAX_LINKS],
             /// DRMSI singular-value scale s.
@@ -207,9 +205,8 @@ macro_rules! gpu_reals {
             pub fn new(p: &Params<$t>) -> $name {
                 $name {
                     length: p.length,
-                    mass: p.mass,
-                    com: p.com,
-                    inertia: p.inertia,
+                    arm: p.arm,
+                    own: p.own,
                     weight: p.weight,
                     scale: p.scale,
                     tol: singular_tol::<$t>(),
