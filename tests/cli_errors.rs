@@ -16,7 +16,9 @@ fn results_in(dir: &Path) -> Vec<String> {
         .unwrap_or_default()
 }
 
-fn refused(args: &[&str], needle: &str) {
+/// Runs `drmap ARGS --out DIR`, asserts the one-line refusal naming `needle` with nothing
+/// written, and returns stderr.
+fn refused(args: &[&str], needle: &str) -> String {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let output = Command::cargo_bin("drmap")
@@ -42,6 +44,7 @@ fn refused(args: &[&str], needle: &str) {
         "{args:?} wrote {:?}",
         results_in(&out)
     );
+    stderr.into_owned()
 }
 
 #[test]
@@ -78,15 +81,7 @@ fn a_missing_robot_file_is_named_with_its_error_once() {
     let missing = dir.path().join("no-such-arm.toml");
     let missing = missing.to_str().unwrap();
     let args = ["map", "--robot", missing, "--axis", "q2=0:10:3"];
-    refused(&args, &format!("{missing}: No such file or directory"));
-    let output = Command::cargo_bin("drmap")
-        .unwrap()
-        .args(args)
-        .arg("--out")
-        .arg(dir.path().join("out"))
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
+    let stderr = refused(&args, &format!("{missing}: No such file or directory"));
     assert_eq!(
         stderr.matches("No such file or directory").count(),
         1,
