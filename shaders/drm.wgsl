@@ -8,10 +8,17 @@
 //
 // One shader text, every arm and both precisions: src/engine/gpu.rs compiles one module per
 // number of links by swapping the `const N` line below, and builds the f64 variant by swapping
-// the `alias real` line (the only line that names the float type). With N a constant every loop
-// has a fixed trip count and every array index is a constant once the loops are unrolled, so
-// that drivers keep the whole evaluation in registers. Loops run over all N entries with a test
-// (`if p < i`) rather than over a shorter range, for the same reason.
+// the `alias real` line (the only line that names the float type). The rest of a job's shape,
+// the number of axes and which links need what, comes in as pipeline-overridable constants
+// (`override` below), one pipeline per shape. With N and AXES constants every loop has a fixed
+// trip count and every array index is a constant once the loops are unrolled, so that drivers
+// keep the whole evaluation in registers. Loops run over all N entries with a test (`if p < i`)
+// rather than over a shorter range, for the same reason.
+//
+// Control flow is kept uniform: every branch but the stores depends on constants only, values
+// are masked with `select`, and an invocation past the tile's end computes its neighbour's
+// configuration without storing it rather than returning early. SIMD drivers (lavapipe) run a
+// branch that may diverge under a lane mask and load buffer values lane by lane there.
 
 alias real = f32;
 const N: u32 = 4u;
@@ -21,6 +28,14 @@ const MAX_AXES: u32 = 3u;
 const WORKGROUP_SIZE: u32 = 256u;
 const PI: real = 3.141592653589793;
 
+// The job's shape (`Shape` in src/engine/gpu.rs): number of slice axes (1…3), and the needs of
+// `Needs` in src/engine/mod.rs, bit j−1 for link j.
+override AXES: u32;
+override NEEDS_Y_DYN: u32;
+override NEEDS_Y_KIN: u32;
+override NEEDS_MANIP: u32;
+override NEEDS_DYNMANIP: u32;
+
 // Output kinds: the order of `Kind::ALL` in src/engine/mod.rs.
 const KIND_DRMM: u32 = 0u;
 const KIND_RMM: u32 = 1u;
@@ -29,36 +44,22 @@ const KIND_MANIP: u32 = 3u;
 const KIND_DYNMANIP: u32 = 4u;
 const KIND_REACH: u32 = 5u;
 
-// Which links need which intermediate results (bit j−1 for link j): `Needs` in mod.rs.
-struct Needs {
-    y_dyn: u32,
-    y_kin: u32,
-    manip: u32,
-    dynmanip: u32,
-}
-
 // The integer constants of a job. Twin of `GpuParams` in src/engine/gpu.rs (keep in sync). A
 // storage buffer like the others: software drivers (lavapipe) recompile a shader on the values of
 // a uniform buffer, and with N constant there is nothing left for them to specialise.
 struct Params {
-    // Number of links: N, which is what the shader uses (kept so that the layout is one for all N).
-    n: u32,
-    // Number of slice axes (1…3).
-    n_axes: u32,
-    // Number of output slots.
-    n_quantities: u32,
-    // 0x7fc00000, a quiet NaN's bits: read at run time, so no compiler can fold it away.
-    nan_bits: u32,
-    needs: Needs,
     // Samples along each axis.
     dims: vec4<u32>,
     // Where each axis' block starts in `trig`.
     offset: vec4<u32>,
-    // Generic rank rⱼ of Λⱼ at [(j − 1) / 4][(j − 1) % 4].
-    rank: array<vec4<u32>, 2>,
     // The output slot of each (kind, link), NO_SLOT where it is not requested: entry
     // k = kind · MAX_LINKS + link − 1 at [k / 4][k % 4] (drmsi at link 1's place).
     slot_of: array<vec4<u32>, 12>,
+    // 0x7fc00000, a quiet NaN's bits: read at run time (WGSL has no NaN constant).
+    nan_bits: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
 }
 
 // Where the tile lies. Twin of `GpuTile` in src/engine/gpu.rs (keep in sync).
@@ -115,13 +116,17 @@ const NO_SLOT: u32 = 0xffffffffu;
 
 // This invocation's configuration: its index in the tile.
 var<private> config: u32;
+// Whether that is this invocation's own (false past the tile's end: nothing is stored).
+var<private> live: bool;
+// A quiet NaN, read once.
+var<private> nan_value: real;
 
 // Writes the value of (kind, link) to its output slot, if it was requested (`Results` and
 // `Results::get` in cpu.rs; written at once, so that no array is indexed at run time).
 fn emit(kind: u32, link: u32, v: real) {
     let k = kind * MAX_LINKS + link - 1u;
     let q = p.slot_of[k / 4u][k % 4u];
-    if q != NO_SLOT {
+    if live && q != NO_SLOT {
         values[q * tile.len + config] = v;
     }
 }
@@ -145,16 +150,9 @@ struct Shared {
     kin: Basis,
 }
 
-fn nan() -> real {
-    return real(bitcast<f32>(p.nan_bits));
-}
-
 // NaN where a ≤ b, x elsewhere (`Pack::nan_where_le`).
 fn nan_where_le(x: real, a: real, b: real) -> real {
-    if a <= b {
-        return nan();
-    }
-    return x;
+    return select(x, nan_value, a <= b);
 }
 
 fn dot(a: Vector, b: Vector) -> real {
@@ -269,11 +267,11 @@ fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, drmsi:
     let bit = 1u << (j - 1u);
     let j_link = tip_jacobian((*sh).oy, (*sh).oz, j);
     let full_rank = min(2u, j);
-    if (p.needs.manip & bit) != 0u {
+    if (NEEDS_MANIP & bit) != 0u {
         emit(KIND_MANIP, j, sigma_product(j_link[0], j_link[1], full_rank));
     }
-    let dyn_needed = (p.needs.dynmanip & bit) != 0u || (j < N && (p.needs.y_dyn & bit) != 0u);
-    let kin_needed = j < N && (p.needs.y_kin & bit) != 0u;
+    let dyn_needed = (NEEDS_DYNMANIP & bit) != 0u || (j < N && (NEEDS_Y_DYN & bit) != 0u);
+    let kin_needed = j < N && (NEEDS_Y_KIN & bit) != 0u;
     if !dyn_needed && !kin_needed {
         return;
     }
@@ -287,15 +285,16 @@ fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, drmsi:
             solve(l, (*sh).inv_diag, j_link[1]),
         );
     }
-    if (p.needs.dynmanip & bit) != 0u {
+    if (NEEDS_DYNMANIP & bit) != 0u {
         emit(KIND_DYNMANIP, j, sigma_product(x_link[0], x_link[1], full_rank));
     }
     if j == N {
         return;
     }
-    let rank = p.rank[(j - 1u) / 4u][(j - 1u) % 4u];
+    // The generic rank rⱼ of Λⱼ, min(2, j, n − j, n − 2) (`generic_rank` in src/indices.rs).
+    let rank = min(min(2u, j), min(N - j, N - 2u));
     let tol = reals.tol;
-    if (p.needs.y_dyn & bit) != 0u {
+    if (NEEDS_Y_DYN & bit) != 0u {
         let u1 = (*sh).hand.u1;
         let u2 = (*sh).hand.u2;
         let resid = (*sh).hand.resid;
@@ -329,7 +328,7 @@ fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, drmsi:
         }
         *drmsi = *drmsi + reals.weight[j - 1u] * volume;
     }
-    if (p.needs.y_kin & bit) != 0u {
+    if (NEEDS_Y_KIN & bit) != 0u {
         // The kinematic twin (M = I): Yᵏⱼ = Jⱼᵀ − K Kᵀ Jⱼᵀ.
         let k1 = (*sh).kin.u1;
         let k2 = (*sh).kin.u2;
@@ -408,8 +407,8 @@ fn evaluate(cos: Vector, sin: Vector) {
 
     // 4. The hand: Xₙ = M⁻¹Jₙᵀ and an orthonormal basis U of its span (the row space of Jₙ M⁻¹).
     let j_hand = tip_jacobian(sh.oy, sh.oz, N);
-    let reconfig = p.needs.y_dyn != 0u;
-    if reconfig || ((p.needs.dynmanip >> (N - 1u)) & 1u) == 1u {
+    let reconfig = NEEDS_Y_DYN != 0u;
+    if reconfig || ((NEEDS_DYNMANIP >> (N - 1u)) & 1u) == 1u {
         sh.x_hand = Pair(solve(&l, sh.inv_diag, j_hand[0]), solve(&l, sh.inv_diag, j_hand[1]));
     }
     let none = Basis(Vector(), Vector(), one, 0.0);
@@ -418,7 +417,7 @@ fn evaluate(cos: Vector, sin: Vector) {
         sh.hand = gram_schmidt(sh.x_hand[0], sh.x_hand[1]);
     }
     sh.kin = none;
-    if p.needs.y_kin != 0u {
+    if NEEDS_Y_KIN != 0u {
         sh.kin = gram_schmidt(j_hand[0], j_hand[1]);
     }
 
@@ -452,23 +451,27 @@ fn evaluate(cos: Vector, sin: Vector) {
 // One invocation per configuration: c = its index in the tile (`compute_tile` in cpu.rs).
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let c = gid.y * (tile.groups_x * WORKGROUP_SIZE) + gid.x;
-    if c >= tile.len {
-        return;
-    }
+    let own = gid.y * (tile.groups_x * WORKGROUP_SIZE) + gid.x;
+    live = own < tile.len;
+    let c = min(own, tile.len - 1u);
+    nan_value = real(bitcast<f32>(p.nan_bits));
     // The grid index of each axis of flat index (tile start + c), unravelled in C order: the
     // tile's start (unravelled on the CPU, in 64 bits) plus c, added digit by digit with carry,
     // so maps of more than 2³² configurations need no 64-bit integers here.
+    // The first axis needs no division: tile start + c lies inside the grid.
     var idx: array<u32, MAX_AXES>;
     var rest = c;
     var carry = 0u;
-    for (var a = i32(p.n_axes) - 1; a >= 0; a--) {
+    for (var k = 0u; k + 1u < AXES; k++) {
+        let a = AXES - 1u - k;
         let d = p.dims[a];
-        let k = tile.start[a] + rest % d + carry;
-        idx[a] = k % d;
-        carry = k / d;
-        rest = rest / d;
+        let q = rest / d;
+        let sum = tile.start[a] + (rest - q * d) + carry;
+        carry = select(0u, 1u, sum >= d);
+        idx[a] = sum - carry * d;
+        rest = q;
     }
+    idx[0] = tile.start[0] + rest + carry;
     // (cos θᵢ, sin θᵢ): the complex product over the axes of table[offset[a] + k_a·n + i].
     var cos: Vector;
     var sin: Vector;
@@ -476,7 +479,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let t0 = trig[p.offset[0] + idx[0] * N + i];
         var co = t0.x;
         var si = t0.y;
-        for (var a = 1u; a < p.n_axes; a++) {
+        for (var a = 1u; a < AXES; a++) {
             let t = trig[p.offset[a] + idx[a] * N + i];
             let co_next = co * t.x - si * t.y;
             si = si * t.x + co * t.y;

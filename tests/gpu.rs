@@ -109,6 +109,40 @@ fn shader_constants_match_rust() {
     }
 }
 
+#[test]
+fn every_override_of_the_shader_is_set_by_the_job_shape() {
+    let module = parse(Precision::F32);
+    let mut declared: Vec<String> = module
+        .overrides
+        .iter()
+        .map(|(_, o)| o.name.clone().expect("named override"))
+        .collect();
+    let job = job(
+        Robot::preset("paper").unwrap(),
+        Slice::paper(5),
+        &[Kind::Drmm, Kind::Manip],
+        &[],
+    );
+    let shape = gpu::Shape::of(&job);
+    assert_eq!((shape.n, shape.axes), (4, 2));
+    assert_eq!(shape.needs, Needs::of(&job));
+    let mut set: Vec<String> = shape
+        .constants()
+        .iter()
+        .map(|(k, _)| k.to_string())
+        .collect();
+    declared.sort();
+    set.sort();
+    assert_eq!(declared, set);
+    // Every value is an integer a u32 holds exactly (pipeline constants travel as f64).
+    for (k, v) in shape.constants() {
+        assert!(
+            v >= 0.0 && v.fract() == 0.0 && v <= u32::MAX as f64,
+            "{k} = {v}"
+        );
+    }
+}
+
 /// (member name, offset) of a WGSL struct, and its size, as naga lays it out.
 fn wgsl_layout(module: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
     let ty = module
@@ -144,28 +178,15 @@ fn storage_layouts_match_naga() {
     let module = parse(Precision::F32);
     assert_layout(
         &module,
-        "Needs",
-        &[
-            ("y_dyn", offset_of!(Needs, y_dyn)),
-            ("y_kin", offset_of!(Needs, y_kin)),
-            ("manip", offset_of!(Needs, manip)),
-            ("dynmanip", offset_of!(Needs, dynmanip)),
-        ],
-        size_of::<Needs>(),
-    );
-    assert_layout(
-        &module,
         "Params",
         &[
-            ("n", offset_of!(GpuParams, n)),
-            ("n_axes", offset_of!(GpuParams, n_axes)),
-            ("n_quantities", offset_of!(GpuParams, n_quantities)),
-            ("nan_bits", offset_of!(GpuParams, nan_bits)),
-            ("needs", offset_of!(GpuParams, needs)),
             ("dims", offset_of!(GpuParams, dims)),
             ("offset", offset_of!(GpuParams, offset)),
-            ("rank", offset_of!(GpuParams, rank)),
             ("slot_of", offset_of!(GpuParams, slot_of)),
+            ("nan_bits", offset_of!(GpuParams, nan_bits)),
+            ("pad0", offset_of!(GpuParams, pad0)),
+            ("pad1", offset_of!(GpuParams, pad1)),
+            ("pad2", offset_of!(GpuParams, pad2)),
         ],
         size_of::<GpuParams>(),
     );

@@ -69,25 +69,21 @@ pub fn kind_code(kind: Kind) -> u32 {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct GpuParams {
-    /// Number of links.
-    pub n: u32,
-    /// Number of slice axes.
-    pub n_axes: u32,
-    /// Number of output slots.
-    pub n_quantities: u32,
-    /// The bits of a quiet NaN (0x7fc00000), read by the shader at run time.
-    pub nan_bits: u32,
-    /// Which links need which intermediate results.
-    pub needs: Needs,
     /// Samples along each axis (unused axes 1).
     pub dims: [u32; 4],
     /// Where each axis' block starts in the trig table.
     pub offset: [u32; 4],
-    /// Generic rank rⱼ at `[(j − 1) / 4][(j − 1) % 4]`.
-    pub rank: [[u32; 4]; 2],
     /// The output slot of each (kind, link), [`NO_SLOT`] where it is not requested: entry
     /// k = kind_code · MAX_LINKS + link − 1 at `[k / 4][k % 4]` (`drmsi` at link 1's place).
     pub slot_of: [[u32; 4]; Kind::ALL.len() * MAX_LINKS / 4],
+    /// The bits of a quiet NaN (0x7fc00000), read by the shader at run time.
+    pub nan_bits: u32,
+    /// Padding to the struct's 16-byte alignment.
+    pub pad0: u32,
+    /// Padding.
+    pub pad1: u32,
+    /// Padding.
+    pub pad2: u32,
 }
 
 /// [`GpuParams::slot_of`] of a quantity that is not requested (`NO_SLOT` in the shader).
@@ -101,13 +97,8 @@ pub fn slot_index(kind: Kind, link: usize) -> usize {
 impl GpuParams {
     /// The constants of a job.
     pub fn new(job: &Job, tables: &TrigTables) -> Result<GpuParams> {
-        let n = job.robot.n();
         let mut params = GpuParams {
-            n: n as u32,
-            n_axes: job.slice.axes.len() as u32,
-            n_quantities: job.quantities.len() as u32,
             nan_bits: f32::NAN.to_bits(),
-            needs: Needs::of(job),
             dims: [1; 4],
             ..bytemuck::Zeroable::zeroed()
         };
@@ -126,9 +117,6 @@ impl GpuParams {
             params.offset[a] = u32::try_from(tables.offset[a]).map_err(|_| {
                 Error::Slice("the slice's trig tables are too large for the GPU".into())
             })?;
-        }
-        for (j, r) in super::ranks(n).into_iter().enumerate() {
-            params.rank[j / 4][j % 4] = r;
         }
         params.slot_of = [[NO_SLOT; 4]; Kind::ALL.len() * MAX_LINKS / 4];
         for (q, qty) in job.quantities.iter().enumerate() {
@@ -542,20 +530,91 @@ pub struct GpuBackend {
     adapter: String,
     limits: wgpu::Limits,
     precision: Precision,
-    /// One module and pipeline per link count (the shader's `const N`), made on first use.
-    pipelines: [Option<wgpu::ComputePipeline>; MAX_LINKS + 1],
+    /// One module per link count (the shader's `const N`), made on first use.
+    modules: [Option<wgpu::ShaderModule>; MAX_LINKS + 1],
+    /// One pipeline per job shape, made on first use.
+    pipelines: Vec<(Shape, wgpu::ComputePipeline)>,
     errors: ErrorLog,
     tile_len: Option<usize>,
     timings: GpuTimings,
 }
 
-fn create_pipeline(device: &wgpu::Device, module: &wgpu::ShaderModule) -> wgpu::ComputePipeline {
+/// What one pipeline is specialised for: the arm's number of links (the shader's `const N`, one
+/// module per value) and the shader's `override` constants, the number of slice axes and the
+/// job's [`Needs`]. With them fixed every loop of the shader has a constant trip count and every
+/// branch but the stores is decided when the pipeline is compiled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shape {
+    /// Links of the arm.
+    pub n: usize,
+    /// Axes of the slice.
+    pub axes: usize,
+    /// Which links need which intermediate results.
+    pub needs: Needs,
+}
+
+impl Shape {
+    /// The shape of a job.
+    pub fn of(job: &Job) -> Shape {
+        Shape {
+            n: job.robot.n(),
+            axes: job.slice.axes.len(),
+            needs: Needs::of(job),
+        }
+    }
+
+    /// The values of the shader's `override` constants, by name.
+    pub fn constants(&self) -> [(&'static str, f64); 5] {
+        let Needs {
+            y_dyn,
+            y_kin,
+            manip,
+            dynmanip,
+        } = self.needs;
+        [
+            ("AXES", self.axes as f64),
+            ("NEEDS_Y_DYN", y_dyn.into()),
+            ("NEEDS_Y_KIN", y_kin.into()),
+            ("NEEDS_MANIP", manip.into()),
+            ("NEEDS_DYNMANIP", dynmanip.into()),
+        ]
+    }
+}
+
+/// The shader compiled for arms of `n` links.
+fn create_module(device: &wgpu::Device, precision: Precision, n: usize) -> wgpu::ShaderModule {
+    let descriptor = wgpu::ShaderModuleDescriptor {
+        label: Some("drm.wgsl"),
+        source: wgpu::ShaderSource::Wgsl(shader_source(precision, n).into()),
+    };
+    // wgpu's bound on every loop (a counter that ends a loop after 2⁶⁴ turns) keeps drivers from
+    // unrolling the shader's loops, so that its arrays go to memory: on lavapipe the shader runs
+    // 1.7 times slower with it. Bounds checks stay on.
+    let mut checks = wgpu::ShaderRuntimeChecks::checked();
+    checks.force_loop_bounding = false;
+    // SAFETY: `force_loop_bounding` may be off for shaders without infinite loops. Every loop of
+    // shaders/drm.wgsl runs over a range fixed by a constant (N, AXES, MAX_AXES) and changes
+    // its counter only in its update step.
+    #[allow(unsafe_code)]
+    unsafe {
+        device.create_shader_module_trusted(descriptor, checks)
+    }
+}
+
+fn create_pipeline(
+    device: &wgpu::Device,
+    module: &wgpu::ShaderModule,
+    shape: &Shape,
+) -> wgpu::ComputePipeline {
     device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some("drm"),
         layout: None,
         module,
         entry_point: Some("main"),
-        compilation_options: Default::default(),
+        compilation_options: wgpu::PipelineCompilationOptions {
+            constants: &shape.constants(),
+            zero_initialize_workgroup_memory: false,
+        },
         cache: None,
     })
 }
@@ -596,7 +655,8 @@ impl GpuBackend {
             adapter: ctx.describe(),
             limits: ctx.limits.clone(),
             precision,
-            pipelines: Default::default(),
+            modules: Default::default(),
+            pipelines: Vec::new(),
             errors: ctx.errors.clone(),
             tile_len: None,
             timings: GpuTimings::default(),
@@ -646,21 +706,23 @@ impl GpuBackend {
         }
     }
 
-    /// The pipeline for arms of `n` links: the shader compiled with `const N = n`.
-    fn pipeline(&mut self, n: usize) -> Result<wgpu::ComputePipeline> {
-        if let Some(p) = &self.pipelines[n] {
+    /// The pipeline for jobs of `shape`.
+    fn pipeline(&mut self, shape: Shape) -> Result<wgpu::ComputePipeline> {
+        if let Some((_, p)) = self.pipelines.iter().find(|(s, _)| *s == shape) {
             return Ok(p.clone());
         }
-        let source = shader_source(self.precision, n);
-        let device = &self.device;
+        let (device, precision) = (&self.device, self.precision);
+        let module = match &self.modules[shape.n] {
+            Some(m) => m.clone(),
+            None => scoped(device, "compiling shaders/drm.wgsl", || {
+                create_module(device, precision, shape.n)
+            })?,
+        };
+        self.modules[shape.n] = Some(module.clone());
         let p = scoped(device, "compiling shaders/drm.wgsl", || {
-            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("drm.wgsl"),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
-            });
-            create_pipeline(device, &module)
+            create_pipeline(device, &module, &shape)
         })?;
-        self.pipelines[n] = Some(p.clone());
+        self.pipelines.push((shape, p.clone()));
         Ok(p)
     }
 
@@ -789,7 +851,7 @@ impl GpuBackend {
         let table: Vec<[T; 2]> = trig.table.iter().map(|p| p.map(T::of)).collect();
         let reals = T::reals(&Params::<T>::new(job));
         let out_bytes = (nq * longest * self.precision.bytes()) as u64;
-        let pipeline = self.pipeline(job.robot.n())?;
+        let pipeline = self.pipeline(Shape::of(job))?;
         let device = &self.device;
         let slots = scoped(device, "creating the buffers", || {
             let storage = |label, contents: &[u8]| {
