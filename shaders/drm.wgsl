@@ -28,13 +28,27 @@ const MAX_AXES: u32 = 3u;
 const WORKGROUP_SIZE: u32 = 256u;
 const PI: real = 3.141592653589793;
 
-// The job's shape (`Shape` in src/engine/gpu.rs): number of slice axes (1…3), and the needs of
-// `Needs` in src/engine/mod.rs, bit j−1 for link j.
+// The job's shape (`Shape` in src/engine/gpu.rs): the number of slice axes (1…3), the needs of
+// `Needs` in src/engine/mod.rs and the requested quantities of each kind, bit j−1 for link j
+// (drmsi: bit 0).
 override AXES: u32;
 override NEEDS_Y_DYN: u32;
 override NEEDS_Y_KIN: u32;
 override NEEDS_MANIP: u32;
 override NEEDS_DYNMANIP: u32;
+override REQUESTED_DRMM: u32;
+override REQUESTED_RMM: u32;
+override REQUESTED_DRMSI: u32;
+override REQUESTED_MANIP: u32;
+override REQUESTED_DYNMANIP: u32;
+override REQUESTED_REACH: u32;
+// Bit a · MAX_LINKS + i: θᵢ₊₁ varies along axis a. Where it does not, its factor from that axis
+// is constant: (1, 0) along axes 1, 2, and sample 0's along axis 0 (which holds the constant Cᵢ).
+override DEPENDS: u32;
+
+fn depends(a: u32, i: u32) -> bool {
+    return ((DEPENDS >> (a * MAX_LINKS + i)) & 1u) == 1u;
+}
 
 // Output kinds: the order of `Kind::ALL` in src/engine/mod.rs.
 const KIND_DRMM: u32 = 0u;
@@ -97,10 +111,14 @@ struct Reals {
 @group(0) @binding(0) var<storage, read> p: Params;
 @group(0) @binding(1) var<storage, read> reals: Reals;
 @group(0) @binding(4) var<storage, read> tile: Tile;
-// Per-axis (cos, sin) tables: `TrigTables` in mod.rs.
-@group(0) @binding(2) var<storage, read> trig: array<vec2<real>>;
+// Per-axis (cos, sin) tables, links in pairs: (cos, sin) of links 2m + 1 and 2m + 2 of sample k of
+// axis a at [offset[a] + k · PAIRS + m] (`PairedTrig` in src/engine/gpu.rs).
+@group(0) @binding(2) var<storage, read> trig: array<vec4<real>>;
 // Planar results: quantity q of configuration c at [q * tile_len + c].
 @group(0) @binding(3) var<storage, read_write> values: array<real>;
+
+// Link pairs in a row of the trig tables.
+const PAIRS: u32 = (N + 1u) / 2u;
 
 // One n-vector.
 alias Vector = array<real, N>;
@@ -111,23 +129,37 @@ alias Pair = array<Vector, 2>;
 // n×n.
 alias Matrix = array<Vector, N>;
 
-// `slot_of` of a quantity that is not requested.
-const NO_SLOT: u32 = 0xffffffffu;
-
 // This invocation's configuration: its index in the tile.
 var<private> config: u32;
 // Whether that is this invocation's own (false past the tile's end: nothing is stored).
 var<private> live: bool;
+// The tile's length, read once: a buffer read inside a branch is made lane by lane by SIMD
+// drivers.
+var<private> tile_len: u32;
 // A quiet NaN, read once.
 var<private> nan_value: real;
 
+// Whether (kind, link) is requested: a constant wherever kind and link are.
+fn requested(kind: u32, link: u32) -> bool {
+    let bits = select(0u, REQUESTED_DRMM, kind == KIND_DRMM)
+        | select(0u, REQUESTED_RMM, kind == KIND_RMM)
+        | select(0u, REQUESTED_DRMSI, kind == KIND_DRMSI)
+        | select(0u, REQUESTED_MANIP, kind == KIND_MANIP)
+        | select(0u, REQUESTED_DYNMANIP, kind == KIND_DYNMANIP)
+        | select(0u, REQUESTED_REACH, kind == KIND_REACH);
+    return ((bits >> (link - 1u)) & 1u) == 1u;
+}
+
 // Writes the value of (kind, link) to its output slot, if it was requested (`Results` and
-// `Results::get` in cpu.rs; written at once, so that no array is indexed at run time).
+// `Results::get` in cpu.rs; written at once, so that no array is indexed at run time). Called
+// with literal kinds and links: what is not requested, and its value, compiles away.
 fn emit(kind: u32, link: u32, v: real) {
-    let k = kind * MAX_LINKS + link - 1u;
-    let q = p.slot_of[k / 4u][k % 4u];
-    if live && q != NO_SLOT {
-        values[q * tile.len + config] = v;
+    if requested(kind, link) {
+        let k = kind * MAX_LINKS + link - 1u;
+        let at = p.slot_of[k / 4u][k % 4u] * tile_len + config;
+        if live {
+            values[at] = v;
+        }
     }
 }
 
@@ -451,9 +483,10 @@ fn evaluate(cos: Vector, sin: Vector) {
 // One invocation per configuration: c = its index in the tile (`compute_tile` in cpu.rs).
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    tile_len = tile.len;
     let own = gid.y * (tile.groups_x * WORKGROUP_SIZE) + gid.x;
-    live = own < tile.len;
-    let c = min(own, tile.len - 1u);
+    live = own < tile_len;
+    let c = min(own, tile_len - 1u);
     nan_value = real(bitcast<f32>(p.nan_bits));
     // The grid index of each axis of flat index (tile start + c), unravelled in C order: the
     // tile's start (unravelled on the CPU, in 64 bits) plus c, added digit by digit with carry,
@@ -462,8 +495,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var idx: array<u32, MAX_AXES>;
     var rest = c;
     var carry = 0u;
-    for (var k = 0u; k + 1u < AXES; k++) {
-        let a = AXES - 1u - k;
+    for (var k = 1u; k < AXES; k++) {
+        let a = AXES - k;
         let d = p.dims[a];
         let q = rest / d;
         let sum = tile.start[a] + (rest - q * d) + carry;
@@ -472,21 +505,43 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         rest = q;
     }
     idx[0] = tile.start[0] + rest + carry;
-    // (cos θᵢ, sin θᵢ): the complex product over the axes of table[offset[a] + k_a·n + i].
+    // (cos θᵢ, sin θᵢ): the complex product over the axes of the tables' entries, of the factors
+    // that vary (a load at an index that differs between invocations is a gather on SIMD
+    // drivers), two links at a time (i, i + 1: a pair of the tables).
     var cos: Vector;
     var sin: Vector;
-    for (var i = 0u; i < N; i++) {
-        let t0 = trig[p.offset[0] + idx[0] * N + i];
-        var co = t0.x;
-        var si = t0.y;
-        for (var a = 1u; a < AXES; a++) {
-            let t = trig[p.offset[a] + idx[a] * N + i];
-            let co_next = co * t.x - si * t.y;
-            si = si * t.x + co * t.y;
-            co = co_next;
+    for (var m = 0u; m < PAIRS; m++) {
+        let i = 2u * m;
+        // Whether the pair holds a second link (the last pair of an odd arm does not).
+        let second = i + 1u < N;
+        // Axis 0's block starts the table; where neither angle varies along it, sample 0 holds
+        // the constant factor.
+        var t0 = trig[m];
+        if depends(0u, i) || (second && depends(0u, i + 1u)) {
+            t0 = trig[idx[0] * PAIRS + m];
         }
-        cos[i] = co;
-        sin[i] = si;
+        var co = t0.xz;
+        var si = t0.yw;
+        for (var a = 1u; a < AXES; a++) {
+            let first_varies = depends(a, i);
+            let second_varies = second && depends(a, i + 1u);
+            if first_varies || second_varies {
+                let t = trig[p.offset[a] + idx[a] * PAIRS + m];
+                let tc = t.xz;
+                let ts = t.yw;
+                let co_next = co * tc - si * ts;
+                let si_next = si * tc + co * ts;
+                // A factor that does not vary is (1, 0): the product keeps that link's value.
+                co = select(co, co_next, vec2(first_varies, second_varies));
+                si = select(si, si_next, vec2(first_varies, second_varies));
+            }
+        }
+        cos[i] = co.x;
+        sin[i] = si.x;
+        if second {
+            cos[i + 1u] = co.y;
+            sin[i + 1u] = si.y;
+        }
     }
     config = c;
     evaluate(cos, sin);

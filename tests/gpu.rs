@@ -101,7 +101,6 @@ fn shader_constants_match_rust() {
     let module = parse(Precision::F32);
     assert_eq!(wgsl_u32(&module, "MAX_LINKS") as usize, MAX_LINKS);
     assert_eq!(wgsl_u32(&module, "MAX_AXES") as usize, MAX_AXES);
-    assert_eq!(wgsl_u32(&module, "NO_SLOT"), gpu::NO_SLOT);
     assert_eq!(wgsl_u32(&module, "WORKGROUP_SIZE"), WORKGROUP_SIZE);
     for kind in Kind::ALL {
         let name = format!("KIND_{}", kind.name().to_uppercase());
@@ -650,7 +649,11 @@ fn tiles_fit_the_device_limits() {
         .limits
         .max_storage_buffer_binding_size
         .min(ctx.limits.max_buffer_size)
-        .min(gpu::MAX_TILE_BYTES);
+        .min(if ctx.info.device_type == wgpu::DeviceType::Cpu {
+            gpu::SOFTWARE_TILE_BYTES
+        } else {
+            gpu::MAX_TILE_BYTES
+        });
     // The largest whole number of workgroups under the cap.
     let group_bytes = WORKGROUP_SIZE as u64 * big.quantities.len() as u64 * 4;
     assert!(bytes <= cap && bytes + group_bytes > cap);

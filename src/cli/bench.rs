@@ -41,7 +41,10 @@ pub struct BenchArgs {
     pub json: Option<PathBuf>,
 }
 
-/// One measurement (a GPU's compute time includes its readback, shown apart as well).
+/// One measurement. `compute_s` is a run that hands every tile to a sink that writes nothing (a
+/// GPU's time includes its readback, shown apart as well): with the map's writing in the same
+/// run a GPU would compute its next tile while the last one is written, out of sight. `write_s`
+/// and `total_s` are those of the same map made as `drmap map` makes it, in a second run.
 #[derive(Debug, Clone, serde::Serialize)]
 struct Row {
     backend: String,
@@ -128,12 +131,19 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     if args.cube > 0 {
         jobs.push((format!("3-axis {}³", args.cube), cube_job(args.cube)));
     }
-    // A small map first, unmeasured: shader compiles and first dispatches are not throughput.
+    // Small maps first, unmeasured, one of each shape (the GPU compiles a pipeline per shape):
+    // shader compiles and first dispatches are not throughput.
+    let mut small = vec![paper_job(16)];
+    if args.cube > 0 {
+        small.push(cube_job(4));
+    }
     let mut warm_up = Vec::new();
     for (backend, _) in &mut backends {
         let info = backend.info();
         let t = std::time::Instant::now();
-        drmap::engine::collect(backend.as_mut(), &paper_job(16))?;
+        for job in &small {
+            drmap::engine::collect(backend.as_mut(), job)?;
+        }
         let seconds = t.elapsed().as_secs_f64();
         eprintln!(
             "{:<10} {:<4} warm-up (compile, first dispatch) {seconds:.3}s",
@@ -151,6 +161,11 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             let dir = args
                 .scratch
                 .join(format!("{}-{}", info.backend, info.precision.name()));
+            let tiles = drmap::engine::tiles(job.len(), backend.tile_len(job));
+            let start = std::time::Instant::now();
+            backend.run(job, &tiles, &mut |_, _| Ok(()))?;
+            let compute_s = start.elapsed().as_secs_f64();
+            let readback_s = backend.readback_seconds();
             reset_peak_rss();
             let meta = run_map(backend.as_mut(), job, &dir, None, &mut |_, _| {})?;
             let _ = std::fs::remove_dir_all(&dir);
@@ -161,12 +176,12 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
                 precision: info.precision.name(),
                 slice: name.clone(),
                 configurations: job.len(),
-                compute_s: t.compute_s,
-                readback_s: backend.readback_seconds(),
+                compute_s,
+                readback_s,
                 write_s: t.write_s,
                 total_s: t.total_s,
-                rate: job.len() as f64 / t.compute_s,
-                rate_per_thread: job.len() as f64 / t.compute_s / threads as f64,
+                rate: job.len() as f64 / compute_s,
+                rate_per_thread: job.len() as f64 / compute_s / threads as f64,
                 peak_rss_mib: peak_rss().map(|b| b as f64 / (1 << 20) as f64),
                 threads,
             };

@@ -43,6 +43,10 @@ pub const MAX_WORKGROUPS_PER_DIMENSION: u32 = 65535;
 /// Results of one tile never exceed this many bytes, whatever the adapter allows.
 pub const MAX_TILE_BYTES: u64 = 256 << 20;
 
+/// On a software adapter (the CPU's cores, lavapipe) tiles of at most this many bytes of results:
+/// those that stay in the caches while the sink reads them run ~15 % faster than the largest.
+pub const SOFTWARE_TILE_BYTES: u64 = 16 << 20;
+
 /// The shader text for arms of `n` links in a precision: the [`LINKS_LINE`] says `n`, and for
 /// f64 the `alias real` line is swapped; nothing else changes.
 pub fn shader_source(precision: Precision, n: usize) -> String {
@@ -96,7 +100,7 @@ pub fn slot_index(kind: Kind, link: usize) -> usize {
 
 impl GpuParams {
     /// The constants of a job.
-    pub fn new(job: &Job, tables: &TrigTables) -> Result<GpuParams> {
+    pub fn new(job: &Job, tables: &PairedTrig) -> Result<GpuParams> {
         let mut params = GpuParams {
             nan_bits: f32::NAN.to_bits(),
             dims: [1; 4],
@@ -124,6 +128,45 @@ impl GpuParams {
             params.slot_of[k / 4][k % 4] = q as u32;
         }
         Ok(params)
+    }
+}
+
+/// The trig tables as the shader reads them: the entries of links 2m + 1 and 2m + 2 side by side,
+/// (cos, sin, cos, sin), one vector load per pair (the last pair of an odd arm padded with
+/// (1, 0)). Software drivers load a value that differs between invocations lane by lane, one
+/// vector at a time: pairs halve those loads.
+#[derive(Debug, Clone)]
+pub struct PairedTrig {
+    /// Pairs, axis after axis, sample after sample.
+    pub table: Vec<[f64; 4]>,
+    /// Where each axis' block starts in `table`.
+    pub offset: [usize; MAX_AXES],
+}
+
+impl PairedTrig {
+    /// The pairs of `tables` for an arm of `n` links.
+    pub fn new(tables: &TrigTables, n: usize) -> PairedTrig {
+        let pairs = n.div_ceil(2);
+        let mut table = Vec::with_capacity(tables.table.len().div_ceil(2) + MAX_AXES);
+        let mut offset = [0; MAX_AXES];
+        for a in 0..MAX_AXES {
+            offset[a] = table.len();
+            let end = tables
+                .offset
+                .get(a + 1)
+                .copied()
+                .unwrap_or(tables.table.len());
+            let rows = (end - tables.offset[a]) / n;
+            for k in 0..rows {
+                let row = &tables.table[tables.offset[a] + k * n..][..n];
+                for m in 0..pairs {
+                    let [c0, s0] = row[2 * m];
+                    let [c1, s1] = row.get(2 * m + 1).copied().unwrap_or([1.0, 0.0]);
+                    table.push([c0, s0, c1, s1]);
+                }
+            }
+        }
+        PairedTrig { table, offset }
     }
 }
 
@@ -366,6 +409,12 @@ impl GpuContext {
         if select.shader_f64 && adapter.features().contains(wgpu::Features::SHADER_F64) {
             features |= wgpu::Features::SHADER_F64;
         }
+        // A software adapter's buffers are host memory: its results are read where the shader
+        // wrote them, without a copy to a staging buffer (GpuBackend::run_typed).
+        let mappable = wgpu::Features::MAPPABLE_PRIMARY_BUFFERS;
+        if info.device_type == wgpu::DeviceType::Cpu && adapter.features().contains(mappable) {
+            features |= mappable;
+        }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("drmap"),
             required_features: features,
@@ -518,8 +567,16 @@ pub struct GpuTimings {
 struct Slot {
     tile: wgpu::Buffer,
     output: wgpu::Buffer,
-    staging: wgpu::Buffer,
+    /// Where the results are copied to be mapped; none where `output` itself is mapped.
+    staging: Option<wgpu::Buffer>,
     bind_group: wgpu::BindGroup,
+}
+
+impl Slot {
+    /// The buffer the host maps to read the results.
+    fn readable(&self) -> &wgpu::Buffer {
+        self.staging.as_ref().unwrap_or(&self.output)
+    }
 }
 
 /// The GPU backend: the shader compiled for one precision on a [`GpuContext`].
@@ -529,6 +586,8 @@ pub struct GpuBackend {
     queue: wgpu::Queue,
     adapter: String,
     limits: wgpu::Limits,
+    /// A software adapter: it runs on the CPU's cores.
+    software: bool,
     precision: Precision,
     /// One module per link count (the shader's `const N`), made on first use.
     modules: [Option<wgpu::ShaderModule>; MAX_LINKS + 1],
@@ -540,9 +599,10 @@ pub struct GpuBackend {
 }
 
 /// What one pipeline is specialised for: the arm's number of links (the shader's `const N`, one
-/// module per value) and the shader's `override` constants, the number of slice axes and the
-/// job's [`Needs`]. With them fixed every loop of the shader has a constant trip count and every
-/// branch but the stores is decided when the pipeline is compiled.
+/// module per value) and the shader's `override` constants, the number of slice axes, the job's
+/// [`Needs`] and its requested quantities. With them fixed every loop of the shader has a
+/// constant trip count, every branch but the stores is decided when the pipeline is compiled,
+/// and what is not requested is not computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shape {
     /// Links of the arm.
@@ -551,33 +611,61 @@ pub struct Shape {
     pub axes: usize,
     /// Which links need which intermediate results.
     pub needs: Needs,
+    /// Per kind (in [`Kind::ALL`] order), bit j−1 set where link j is requested (`drmsi`: bit 0).
+    pub requested: [u32; Kind::ALL.len()],
+    /// Bit a · MAX_LINKS + i − 1 set where the angle of link i varies along axis a (its entries
+    /// in the trig tables along other axes are constant and need no loading per configuration).
+    pub depends: u32,
 }
 
 impl Shape {
     /// The shape of a job.
     pub fn of(job: &Job) -> Shape {
+        let mut requested = [0; Kind::ALL.len()];
+        for q in &job.quantities {
+            requested[kind_code(q.kind) as usize] |= 1 << (q.link.max(1) - 1);
+        }
+        let mut depends = 0;
+        for (i, (_, gain)) in super::link_angles(&job.slice).iter().enumerate() {
+            for a in 0..job.slice.axes.len() {
+                if gain[a] != 0.0 {
+                    depends |= 1 << (a * MAX_LINKS + i);
+                }
+            }
+        }
         Shape {
             n: job.robot.n(),
             axes: job.slice.axes.len(),
             needs: Needs::of(job),
+            requested,
+            depends,
         }
     }
 
-    /// The values of the shader's `override` constants, by name.
-    pub fn constants(&self) -> [(&'static str, f64); 5] {
+    /// The values of the shader's `override` constants, by name (`REQUESTED_DRMM`, …).
+    pub fn constants(&self) -> Vec<(String, f64)> {
         let Needs {
             y_dyn,
             y_kin,
             manip,
             dynmanip,
         } = self.needs;
-        [
-            ("AXES", self.axes as f64),
-            ("NEEDS_Y_DYN", y_dyn.into()),
-            ("NEEDS_Y_KIN", y_kin.into()),
-            ("NEEDS_MANIP", manip.into()),
-            ("NEEDS_DYNMANIP", dynmanip.into()),
-        ]
+        let mut constants = vec![
+            ("AXES".to_string(), self.axes as f64),
+            ("NEEDS_Y_DYN".to_string(), y_dyn.into()),
+            ("NEEDS_Y_KIN".to_string(), y_kin.into()),
+            ("NEEDS_MANIP".to_string(), manip.into()),
+            ("NEEDS_DYNMANIP".to_string(), dynmanip.into()),
+            ("DEPENDS".to_string(), self.depends.into()),
+        ];
+        for kind in Kind::ALL {
+            let bits = self.requested[kind_code(kind) as usize];
+            constants.push((
+                format!("REQUESTED_{}", kind.name().to_uppercase()),
+                bits.into(),
+            ));
+        }
+        constants
     }
 }
 
@@ -606,13 +694,15 @@ fn create_pipeline(
     module: &wgpu::ShaderModule,
     shape: &Shape,
 ) -> wgpu::ComputePipeline {
+    let named = shape.constants();
+    let constants: Vec<(&str, f64)> = named.iter().map(|(k, v)| (k.as_str(), *v)).collect();
     device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some("drm"),
         layout: None,
         module,
         entry_point: Some("main"),
         compilation_options: wgpu::PipelineCompilationOptions {
-            constants: &shape.constants(),
+            constants: &constants,
             zero_initialize_workgroup_memory: false,
         },
         cache: None,
@@ -654,6 +744,7 @@ impl GpuBackend {
             queue: ctx.queue.clone(),
             adapter: ctx.describe(),
             limits: ctx.limits.clone(),
+            software: ctx.info.device_type == wgpu::DeviceType::Cpu,
             precision,
             modules: Default::default(),
             pipelines: Vec::new(),
@@ -687,14 +778,20 @@ impl GpuBackend {
     }
 
     /// The largest tile: its results (quantities × tile × bytes) fit the storage binding, the
-    /// buffer size and [`MAX_TILE_BYTES`], and its workgroups a 2-D dispatch.
+    /// buffer size and [`MAX_TILE_BYTES`] ([`SOFTWARE_TILE_BYTES`] on a software adapter), and
+    /// its workgroups a 2-D dispatch.
     pub fn max_tile_len(&self, job: &Job) -> usize {
         let per_config = (job.quantities.len().max(1) * self.precision.bytes()) as u64;
+        let cap = if self.software {
+            SOFTWARE_TILE_BYTES
+        } else {
+            MAX_TILE_BYTES
+        };
         let bytes = self
             .limits
             .max_storage_buffer_binding_size
             .min(self.limits.max_buffer_size)
-            .min(MAX_TILE_BYTES);
+            .min(cap);
         let groups = self.max_groups() as u64;
         let by_dispatch = groups * groups * WORKGROUP_SIZE as u64;
         let len = (bytes / per_config).min(by_dispatch).min(u32::MAX as u64);
@@ -733,7 +830,8 @@ impl GpuBackend {
         }
     }
 
-    /// Writes the tile's place and submits its dispatch and its copy to the staging buffer.
+    /// Writes the tile's place and submits its dispatch and its copy to the staging buffer (if
+    /// the slot has one).
     fn submit(
         &self,
         job: &Job,
@@ -763,16 +861,18 @@ impl GpuBackend {
                 pass.set_bind_group(0, &slot.bind_group, &[]);
                 pass.dispatch_workgroups(groups_x, groups_y, 1);
             }
-            encoder.copy_buffer_to_buffer(&slot.output, 0, &slot.staging, 0, bytes);
+            if let Some(staging) = &slot.staging {
+                encoder.copy_buffer_to_buffer(&slot.output, 0, staging, 0, bytes);
+            }
             self.queue.submit([encoder.finish()])
         })
     }
 
-    /// Waits for `index` and maps the first `bytes` of the slot's staging buffer.
+    /// Waits for `index` and maps the first `bytes` of the slot's results.
     fn map(&mut self, slot: &Slot, index: wgpu::SubmissionIndex, bytes: u64) -> Result<()> {
         let started = Instant::now();
         let (tx, rx) = mpsc::channel();
-        slot.staging
+        slot.readable()
             .map_async(wgpu::MapMode::Read, ..bytes, move |r| {
                 // The receiver lives until the result arrives; a send error cannot happen.
                 let _ = tx.send(r);
@@ -793,7 +893,7 @@ impl GpuBackend {
     }
 
     /// Hands the mapped results of `tile` to `sink` where they lie (copied to `host` only if the
-    /// mapping is not aligned for T), then unmaps the staging buffer.
+    /// mapping is not aligned for T), then unmaps them.
     fn hand_over<T: GpuScalar>(
         &mut self,
         slot: &Slot,
@@ -805,7 +905,7 @@ impl GpuBackend {
         let started = Instant::now();
         let result = {
             let view = slot
-                .staging
+                .readable()
                 .get_mapped_range(..bytes)
                 .map_err(|e| Error::Device(format!("reading the results: {e}")))?;
             let values: &[T] = match bytemuck::try_cast_slice(&view) {
@@ -823,7 +923,7 @@ impl GpuBackend {
             self.timings.sink += ready.elapsed();
             result
         };
-        slot.staging.unmap();
+        slot.readable().unmap();
         result
     }
 
@@ -846,13 +946,18 @@ impl GpuBackend {
         }
         self.device_errors("before the run")?;
         let nq = job.quantities.len();
-        let trig = TrigTables::new(&job.slice);
+        let trig = PairedTrig::new(&TrigTables::new(&job.slice), job.robot.n());
         let params = GpuParams::new(job, &trig)?;
-        let table: Vec<[T; 2]> = trig.table.iter().map(|p| p.map(T::of)).collect();
+        let table: Vec<[T; 4]> = trig.table.iter().map(|p| p.map(T::of)).collect();
         let reals = T::reals(&Params::<T>::new(job));
         let out_bytes = (nq * longest * self.precision.bytes()) as u64;
         let pipeline = self.pipeline(Shape::of(job))?;
         let device = &self.device;
+        // Where the device allows it (software adapters: GpuContext::new), the host maps the
+        // shader's output itself.
+        let in_place = device
+            .features()
+            .contains(wgpu::Features::MAPPABLE_PRIMARY_BUFFERS);
         let slots = scoped(device, "creating the buffers", || {
             let storage = |label, contents: &[u8]| {
                 device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -879,14 +984,21 @@ impl GpuBackend {
                 let output = device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(["output 0", "output 1"][k]),
                     size: out_bytes,
-                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                    usage: wgpu::BufferUsages::STORAGE
+                        | if in_place {
+                            wgpu::BufferUsages::MAP_READ
+                        } else {
+                            wgpu::BufferUsages::COPY_SRC
+                        },
                     mapped_at_creation: false,
                 });
-                let staging = device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(["staging 0", "staging 1"][k]),
-                    size: out_bytes,
-                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
+                let staging = (!in_place).then(|| {
+                    device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some(["staging 0", "staging 1"][k]),
+                        size: out_bytes,
+                        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    })
                 });
                 let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("drm"),

@@ -415,24 +415,32 @@ pub struct TrigTables {
     pub offset: [usize; MAX_AXES],
 }
 
+/// The absolute link angles of a slice as affine forms of its axes, in degrees:
+/// θᵢ = Cᵢ + Σₐ Gᵢₐ uₐ, as (Cᵢ, Gᵢ) for each link i.
+pub fn link_angles(slice: &Slice) -> Vec<(f64, [f64; MAX_AXES])> {
+    // θᵢ = Σ_{k ≤ i} q_k: accumulate the affine forms of the relative angles.
+    let (mut c, mut g) = (0.0, [0.0; MAX_AXES]);
+    slice
+        .joints
+        .iter()
+        .map(|joint| {
+            c += joint.constant;
+            for a in 0..MAX_AXES {
+                g[a] += joint.gain[a];
+            }
+            (c, g)
+        })
+        .collect()
+}
+
 impl TrigTables {
     /// The tables of a slice for an n-link arm.
     pub fn new(slice: &Slice) -> TrigTables {
         let n = slice.n;
         let mut table = Vec::new();
         let mut offset = [0; MAX_AXES];
-        // θᵢ = Σ_{k ≤ i} q_k: accumulate the affine forms of the relative angles.
-        let mut constant = vec![0.0; n];
-        let mut gain = vec![[0.0; MAX_AXES]; n];
-        let (mut c, mut g) = (0.0, [0.0; MAX_AXES]);
-        for i in 0..n {
-            c += slice.joints[i].constant;
-            for a in 0..MAX_AXES {
-                g[a] += slice.joints[i].gain[a];
-            }
-            constant[i] = c;
-            gain[i] = g;
-        }
+        let (constant, gain): (Vec<f64>, Vec<[f64; MAX_AXES]>) =
+            link_angles(slice).into_iter().unzip();
         for (a, axis) in slice.axes.iter().enumerate() {
             offset[a] = table.len();
             for k in 0..axis.steps {
