@@ -64,6 +64,8 @@ const KIND_REACH: u32 = 5u;
 struct Params {
     // Samples along each axis.
     dims: vec4<u32>,
+    // ⌊(2³² − 1) / dims⌋, for `divide`.
+    reciprocal: vec4<u32>,
     // Where each axis' block starts in `trig`.
     offset: vec4<u32>,
     // The output slot of each (kind, link), NO_SLOT where it is not requested: entry
@@ -180,6 +182,31 @@ struct Shared {
     x_hand: Pair,
     hand: Basis,
     kin: Basis,
+}
+
+// The high 32 bits of the 64-bit product a·b, from 16-bit halves (WGSL has no 64-bit integers).
+fn mul_hi(a: u32, b: u32) -> u32 {
+    let a_lo = a & 0xffffu;
+    let a_hi = a >> 16u;
+    let b_lo = b & 0xffffu;
+    let b_hi = b >> 16u;
+    let lo_lo = a_lo * b_lo;
+    let hi_lo = a_hi * b_lo;
+    let lo_hi = a_lo * b_hi;
+    let hi_hi = a_hi * b_hi;
+    let cross = (lo_lo >> 16u) + (hi_lo & 0xffffu) + lo_hi;
+    return hi_hi + (hi_lo >> 16u) + (cross >> 16u);
+}
+
+// (⌊c / d⌋, c mod d) from m = ⌊(2³² − 1) / d⌋, exact for every c (`divide` in
+// src/engine/gpu.rs, which proves and tests it): SIMD drivers divide integers lane by lane.
+fn divide(c: u32, d: u32, m: u32) -> vec2<u32> {
+    var q = mul_hi(c, m);
+    var r = c - q * d;
+    let over = r >= d;
+    q = select(q, q + 1u, over);
+    r = select(r, r - d, over);
+    return vec2(q, r);
 }
 
 // NaN where a ≤ b, x elsewhere (`Pack::nan_where_le`).
@@ -498,11 +525,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     for (var k = 1u; k < AXES; k++) {
         let a = AXES - k;
         let d = p.dims[a];
-        let q = rest / d;
-        let sum = tile.start[a] + (rest - q * d) + carry;
+        let qr = divide(rest, d, p.reciprocal[a]);
+        let sum = tile.start[a] + qr.y + carry;
         carry = select(0u, 1u, sum >= d);
         idx[a] = sum - carry * d;
-        rest = q;
+        rest = qr.x;
     }
     idx[0] = tile.start[0] + rest + carry;
     // (cos θᵢ, sin θᵢ): the complex product over the axes of the tables' entries, of the factors

@@ -19,7 +19,7 @@ use drmap::robot::{MAX_LINKS, Robot};
 use drmap::slice::{MAX_AXES, Slice};
 use drmap::testing::{job, random_robot};
 use drmap::{Error, Result};
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use std::mem::{offset_of, size_of};
 
 // ---------------------------------------------------------------------------------------------
@@ -109,6 +109,62 @@ fn shader_constants_match_rust() {
 }
 
 #[test]
+fn division_by_reciprocal_is_exact() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    let edges = [
+        0,
+        1,
+        2,
+        3,
+        7,
+        255,
+        256,
+        65535,
+        65536,
+        1 << 31,
+        u32::MAX - 1,
+        u32::MAX,
+    ];
+    let divisors = [
+        1,
+        2,
+        3,
+        5,
+        7,
+        179,
+        4096,
+        8191,
+        65535,
+        65536,
+        65537,
+        (1 << 31) - 1,
+    ];
+    let check = |c: u32, d: u32| {
+        let got = gpu::divide(c, d, gpu::reciprocal(d));
+        assert_eq!(got, (c / d, c % d), "{c} / {d}");
+    };
+    for &d in &divisors {
+        for &c in &edges {
+            check(c, d);
+        }
+        // Around multiples of d, where an estimate one short would show.
+        for k in [1u64, 2, 1000, u32::MAX as u64 / d as u64] {
+            for delta in [-1i64, 0, 1] {
+                let c = (k * d as u64) as i64 + delta;
+                if (0..=u32::MAX as i64).contains(&c) {
+                    check(c as u32, d);
+                }
+            }
+        }
+    }
+    for _ in 0..200_000 {
+        let d = rng.random_range(1..1u32 << 31);
+        check(rng.random(), d);
+        check(rng.random(), rng.random_range(1..70_000));
+    }
+}
+
+#[test]
 fn every_override_of_the_shader_is_set_by_the_job_shape() {
     let module = parse(Precision::F32);
     let mut declared: Vec<String> = module
@@ -180,6 +236,7 @@ fn storage_layouts_match_naga() {
         "Params",
         &[
             ("dims", offset_of!(GpuParams, dims)),
+            ("reciprocal", offset_of!(GpuParams, reciprocal)),
             ("offset", offset_of!(GpuParams, offset)),
             ("slot_of", offset_of!(GpuParams, slot_of)),
             ("nan_bits", offset_of!(GpuParams, nan_bits)),

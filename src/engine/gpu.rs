@@ -75,6 +75,8 @@ pub fn kind_code(kind: Kind) -> u32 {
 pub struct GpuParams {
     /// Samples along each axis (unused axes 1).
     pub dims: [u32; 4],
+    /// [`reciprocal`] of each of `dims`: the shader divides by multiplying.
+    pub reciprocal: [u32; 4],
     /// Where each axis' block starts in the trig table.
     pub offset: [u32; 4],
     /// The output slot of each (kind, link), [`NO_SLOT`] where it is not requested: entry
@@ -88,6 +90,32 @@ pub struct GpuParams {
     pub pad1: u32,
     /// Padding.
     pub pad2: u32,
+}
+
+/// ⌊(2³² − 1) / d⌋, for d ≥ 1: with it the shader's `divide` finds ⌊c / d⌋ for every u32 c by a
+/// multiplication and one correction (integer division is a loop over the lanes on SIMD drivers).
+pub fn reciprocal(d: u32) -> u32 {
+    u32::MAX / d.max(1)
+}
+
+/// The shader's `divide` (twin of `mul_hi` and `divide` in shaders/drm.wgsl, step by step):
+/// ⌊c / d⌋ and c mod d from m = [`reciprocal`]`(d)`. With m·d > 2³² − 1 − d, the estimate
+/// ⌊c·m / 2³²⌋ is ⌊c / d⌋ or one less, which the remainder shows.
+pub fn divide(c: u32, d: u32, m: u32) -> (u32, u32) {
+    let (a_lo, a_hi) = (c & 0xffff, c >> 16);
+    let (b_lo, b_hi) = (m & 0xffff, m >> 16);
+    let lo_lo = a_lo * b_lo;
+    let hi_lo = a_hi * b_lo;
+    let lo_hi = a_lo * b_hi;
+    let hi_hi = a_hi * b_hi;
+    let cross = (lo_lo >> 16) + (hi_lo & 0xffff) + lo_hi;
+    let mut q = hi_hi + (hi_lo >> 16) + (cross >> 16);
+    let mut r = c - q * d;
+    if r >= d {
+        q += 1;
+        r -= d;
+    }
+    (q, r)
 }
 
 /// [`GpuParams::slot_of`] of a quantity that is not requested (`NO_SLOT` in the shader).
@@ -116,6 +144,7 @@ impl GpuParams {
                 )));
             }
             params.dims[a] = axis.steps as u32;
+            params.reciprocal[a] = reciprocal(axis.steps as u32);
         }
         for a in 0..MAX_AXES {
             params.offset[a] = u32::try_from(tables.offset[a]).map_err(|_| {
