@@ -20,8 +20,8 @@ pub fn open(adapter: Option<&str>, precision: Precision) -> anyhow::Result<Box<d
 }
 
 /// The GPU backend for `--backend auto`: a software adapter (lavapipe, llvmpipe, WARP — a CPU
-/// posing as a GPU) is far slower than the CPU fast path, so it is refused unless named with
-/// `--adapter`.
+/// posing as a GPU) is refused unless named with `--adapter`: on the same cores the CPU fast path
+/// is at least as fast and compiles nothing first.
 pub fn open_hardware(
     adapter: Option<&str>,
     precision: Precision,
@@ -29,7 +29,7 @@ pub fn open_hardware(
     let ctx = context(adapter, precision)?;
     if adapter.is_none() && ctx.info.device_type == wgpu::DeviceType::Cpu {
         anyhow::bail!(
-            "only a software adapter, {}, which is slower than the CPU fast path; --backend gpu uses it",
+            "only a software adapter, {}, which runs on the CPU's cores like the CPU fast path; --backend gpu uses it",
             ctx.info.name
         );
     }

@@ -2,7 +2,7 @@
 //!
 //! Set-up is kept apart from the work, as in wgpu's examples: [`GpuContext::new`] chooses the
 //! adapter and creates the device; [`GpuBackend::new`] sets up a precision on such a context and
-//! compiles the shader for each arm size on first use; [`Backend::run`] computes tiles. Tiles are
+//! compiles the shader for each job [`Shape`] on first use; [`Backend::run`] computes tiles. Tiles are
 //! double-buffered: tile k + 1 is dispatched before tile k is mapped and handed to the sink in
 //! place, so the GPU computes while the CPU reads.
 //!
@@ -754,8 +754,8 @@ fn scoped<R>(device: &wgpu::Device, what: &str, f: impl FnOnce() -> R) -> Result
 
 impl GpuBackend {
     /// The backend in `precision` on `ctx`'s device (f64 needs `SHADER_F64`). The shader is
-    /// compiled for each arm size the first time a job of that size runs; compile errors are
-    /// [`Error::Device`] then.
+    /// compiled for each arm size, and a pipeline made for each job [`Shape`], the first time a
+    /// job of that shape runs; compile errors are [`Error::Device`] then.
     pub fn new(ctx: &GpuContext, precision: Precision) -> Result<GpuBackend> {
         if precision == Precision::F64 && !ctx.has_f64() {
             let why = if ctx.adapter.features().contains(wgpu::Features::SHADER_F64) {
