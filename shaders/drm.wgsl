@@ -2,7 +2,8 @@
 // invocation. The twin of `eval_pack` in src/engine/cpu.rs: the same steps, in the same order,
 // with the same names (`x_hand`, `x_link`, `y_link`, `s_link`, …); keep the two in sync. Two
 // differences: this calls one step per link with a literal j where the twin loops over j (each
-// compiler is fastest so), and the twin skips reach's dot products where reach is not requested.
+// compiler is fastest so), and this reads the trig tables in link pairs, skipping the factors
+// that do not vary (the twin multiplies them all: the same values, but for the sign of a zero).
 //
 // Where the twin writes `a.mul_add(b, c)`, this writes `fma(a, b, c)`.
 //
@@ -68,7 +69,7 @@ struct Params {
     reciprocal: vec4<u32>,
     // Where each axis' block starts in `trig`.
     offset: vec4<u32>,
-    // The output slot of each (kind, link), NO_SLOT where it is not requested: entry
+    // The output slot of each requested (kind, link) (the others are never read): entry
     // k = kind · MAX_LINKS + link − 1 at [k / 4][k % 4] (drmsi at link 1's place).
     slot_of: array<vec4<u32>, 12>,
     // 0x7fc00000, a quiet NaN's bits: read at run time (WGSL has no NaN constant).

@@ -165,6 +165,102 @@ fn division_by_reciprocal_is_exact() {
 }
 
 #[test]
+fn a_folded_dispatch_covers_every_workgroup_and_wastes_less_than_a_row() {
+    for max in [1, 2, 7, 65535] {
+        for groups in [1, 2, 3, 64, 65534, 65535, 65536, 87381, 131_071, 1 << 24] {
+            let (x, y) = gpu::fold_dispatch(groups, max);
+            assert!(
+                x <= max && y <= groups.div_ceil(max),
+                "{groups} in {max}: {x}×{y}"
+            );
+            let total = x as u64 * y as u64;
+            assert!(total >= groups as u64 && total - (groups as u64) < y as u64);
+        }
+    }
+}
+
+/// The shader's reading of the paired trig tables (`main` in shaders/drm.wgsl, step by step) gives
+/// every link angle of every configuration, for odd and even arms, 1 to 3 axes, and slices where
+/// low links do not depend on axis 0.
+#[test]
+fn paired_tables_rebuild_every_angle_as_the_shader_reads_them() {
+    let cases: [(usize, &[&str], &[&str]); 5] = [
+        (
+            4,
+            &["q2=1:179:7", "q4=1:179:5"],
+            &["q1=-q2/2", "q3=-(q2+q4)/2"],
+        ),
+        (3, &["q2=-60:80:6"], &["q1=12", "q3=-q2/3+5"]),
+        (5, &["q5=-90:90:4", "q1=0:40:3"], &["q3=q5/2"]),
+        (
+            7,
+            &["q7=10:50:3", "q2=1:179:4", "q4=-30:30:3"],
+            &["q1=-q2/2+7", "q6=q4"],
+        ),
+        (
+            8,
+            &["q8=-50:40:3", "q2=1:179:4", "q5=0:90:3"],
+            &["q1=-q2/2+7", "q3=20"],
+        ),
+    ];
+    for (n, axes, set) in cases {
+        let axes: Vec<String> = axes.iter().map(|s| s.to_string()).collect();
+        let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        let slice = Slice::parse(n, &axes, &set).unwrap();
+        let job = job(
+            random_robot(&mut rand::rngs::StdRng::seed_from_u64(1), n),
+            slice,
+            &[Kind::Drmm],
+            &[],
+        );
+        let shape = gpu::Shape::of(&job);
+        let paired = gpu::PairedTrig::new(&drmap::engine::TrigTables::new(&job.slice), n);
+        let pairs = n.div_ceil(2);
+        let depends = |a: usize, i: usize| (shape.depends >> (a * MAX_LINKS + i)) & 1 == 1;
+        for flat in 0..job.len() {
+            let idx = job.slice.unravel(flat);
+            let q = job.slice.config(flat);
+            let mut got = vec![(0.0, 0.0); n];
+            for m in 0..pairs {
+                let i = 2 * m;
+                let second = i + 1 < n;
+                let mut t = paired.table[m];
+                if depends(0, i) || (second && depends(0, i + 1)) {
+                    t = paired.table[idx[0] * pairs + m];
+                }
+                let (mut co, mut si) = ([t[0], t[2]], [t[1], t[3]]);
+                for a in 1..shape.axes {
+                    let varies = [depends(a, i), second && depends(a, i + 1)];
+                    if varies[0] || varies[1] {
+                        let t = paired.table[paired.offset[a] + idx[a] * pairs + m];
+                        for h in 0..2 {
+                            if varies[h] {
+                                let (tc, ts) = (t[2 * h], t[2 * h + 1]);
+                                (co[h], si[h]) = (co[h] * tc - si[h] * ts, si[h] * tc + co[h] * ts);
+                            }
+                        }
+                    }
+                }
+                got[i] = (co[0], si[0]);
+                if second {
+                    got[i + 1] = (co[1], si[1]);
+                }
+            }
+            let mut theta = 0.0;
+            for i in 0..n {
+                theta += q[i];
+                let (c, s) = got[i];
+                assert!(
+                    (c - theta.cos()).abs() < 1e-13 && (s - theta.sin()).abs() < 1e-13,
+                    "n = {n}, configuration {flat}, link {}",
+                    i + 1
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn every_override_of_the_shader_is_set_by_the_job_shape() {
     let module = parse(Precision::F32);
     let mut declared: Vec<String> = module
@@ -510,6 +606,36 @@ fn gpu_f32_meets_the_contract_on_a_three_axis_slice() {
     assert_contract("3 axes", &job, &want, &got);
 }
 
+/// Every index requested alone (the pipeline compiles away what is not requested), on 1-axis
+/// slices of odd arms in tiles that cut them unevenly.
+#[test]
+fn gpu_f32_meets_the_contract_for_each_index_alone() {
+    let Some(ctx) = gpu_or_skip() else { return };
+    let mut rng = rand::rngs::StdRng::seed_from_u64(31);
+    let cases: [(usize, &str, &[&str]); 2] = [
+        (3, "q2=5:170:211", &["q1=7", "q3=40-q2/3"]),
+        (
+            5,
+            "q3=-160:160:211",
+            &["q1=7", "q2=60", "q4=20+q3/4", "q5=-30"],
+        ),
+    ];
+    for (n, axis, set) in cases {
+        let robot = random_robot(&mut rng, n);
+        let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        let slice = Slice::parse(n, &[axis.to_string()], &set).unwrap();
+        let mut gpu = GpuBackend::new(&ctx, Precision::F32)
+            .unwrap()
+            .with_tile_len(97);
+        for kind in Kind::ALL {
+            let job = job(robot.clone(), slice.clone(), &[kind], &[]);
+            let want = run(&mut ReferenceBackend, &job);
+            let got = run(&mut gpu, &job);
+            assert_contract(&format!("n={n} {} alone", kind.name()), &job, &want, &got);
+        }
+    }
+}
+
 #[test]
 fn gpu_f64_matches_the_reference() {
     let Some(ctx) = gpu_or_skip() else { return };
@@ -593,16 +719,21 @@ fn tiling_does_not_change_a_single_bit() {
     assert!(whole.tile_len(&job) >= job.len() as usize);
     let one = run(&mut whole, &job);
     assert_eq!(whole.timings().tiles, 1);
-    // Tiles of odd sizes, which start in the middle of rows.
-    for tile_len in [1000, 701] {
+    // Tiles of odd sizes, which start in the middle of rows; read back both ways, through a
+    // staging buffer as from a GPU's own memory, and mapped in place where the adapter allows.
+    for (tile_len, staged) in [(1000, false), (701, true)] {
         let mut tiled = GpuBackend::new(&ctx, Precision::F32)
             .unwrap()
             .with_tile_len(tile_len);
+        if staged {
+            tiled = tiled.with_staging();
+        }
         let many = run(&mut tiled, &job);
         assert_eq!(
             tiled.timings().tiles,
             (job.len() as usize).div_ceil(tile_len)
         );
+        assert!(tiled.timings().staged || !staged);
         for (q, qty) in job.quantities.iter().enumerate() {
             let a: Vec<u64> = one[q].iter().map(|x| x.to_bits()).collect();
             let b: Vec<u64> = many[q].iter().map(|x| x.to_bits()).collect();
@@ -613,7 +744,7 @@ fn tiling_does_not_change_a_single_bit() {
 
 #[test]
 fn a_map_does_not_depend_on_what_ran_before() {
-    // A backend holds one pipeline per arm size and runs jobs of other sizes in between: the
+    // A backend holds one pipeline per job shape and runs jobs of other shapes in between: the
     // same job must give the same bits before and after (drivers that specialise pipelines on
     // their inputs, as lavapipe does with uniforms, broke this once).
     let Some(ctx) = gpu_or_skip() else { return };

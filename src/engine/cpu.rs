@@ -48,8 +48,8 @@ pub struct Params<T> {
     pub scale: T,
     /// Unit direction of `reach_j(u)`.
     pub reach_dir: [T; 2],
-    /// Bit j−1: `reach_j` is requested (the shader computes it whenever Yⱼ is; the twin skips
-    /// the three dot products when it is not).
+    /// Bit j−1: `reach_j` is requested (the twin skips the three dot products when it is not;
+    /// in the shader they compile away).
     pub reach: u32,
 }
 

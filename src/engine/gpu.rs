@@ -47,6 +47,14 @@ pub const MAX_TILE_BYTES: u64 = 256 << 20;
 /// those that stay in the caches while the sink reads them run ~15 % faster than the largest.
 pub const SOFTWARE_TILE_BYTES: u64 = 16 << 20;
 
+/// `groups` workgroups as a 2-D dispatch of at most `max` per dimension: as few rows as fit, the
+/// rows as short as they can be, so that fewer than one row's worth of workgroups (the surplus
+/// compute a clamped configuration and store nothing) is wasted.
+pub fn fold_dispatch(groups: u32, max: u32) -> (u32, u32) {
+    let y = groups.max(1).div_ceil(max.max(1));
+    (groups.max(1).div_ceil(y), y)
+}
+
 /// The shader text for arms of `n` links in a precision: the [`LINKS_LINE`] says `n`, and for
 /// f64 the `alias real` line is swapped; nothing else changes.
 pub fn shader_source(precision: Precision, n: usize) -> String {
@@ -118,7 +126,8 @@ pub fn divide(c: u32, d: u32, m: u32) -> (u32, u32) {
     (q, r)
 }
 
-/// [`GpuParams::slot_of`] of a quantity that is not requested (`NO_SLOT` in the shader).
+/// [`GpuParams::slot_of`] of a quantity that is not requested (the shader never reads it: what is
+/// not requested compiles away).
 pub const NO_SLOT: u32 = u32::MAX;
 
 /// The entry of (kind, link) in [`GpuParams::slot_of`].
@@ -176,7 +185,7 @@ impl PairedTrig {
     /// The pairs of `tables` for an arm of `n` links.
     pub fn new(tables: &TrigTables, n: usize) -> PairedTrig {
         let pairs = n.div_ceil(2);
-        let mut table = Vec::with_capacity(tables.table.len().div_ceil(2) + MAX_AXES);
+        let mut table = Vec::with_capacity(tables.table.len() / n * pairs);
         let mut offset = [0; MAX_AXES];
         for a in 0..MAX_AXES {
             offset[a] = table.len();
@@ -379,8 +388,9 @@ fn preference(info: &wgpu::AdapterInfo) -> (u8, u8) {
 impl GpuContext {
     /// Chooses an adapter that can run compute shaders (a name or API in `select` or the
     /// environment narrows the choice; otherwise discrete before integrated before software)
-    /// and creates its device with the adapter's own limits, and `SHADER_F64` where present
-    /// and asked for.
+    /// and creates its device with the adapter's own limits, `SHADER_F64` where present and
+    /// asked for, and on a software adapter `MAPPABLE_PRIMARY_BUFFERS` where present (its
+    /// results are then read where the shader wrote them).
     pub fn new(select: &GpuSelect) -> Result<GpuContext> {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         if let Some(backends) = select.backend {
@@ -580,14 +590,16 @@ pub struct GpuTimings {
     pub configs: u64,
     /// Creating and filling the buffers.
     pub setup: Duration,
-    /// Blocked waiting for the GPU to finish a tile (its compute and its copy to the staging
+    /// Blocked waiting for the GPU to finish a tile (its compute and any copy to the staging
     /// buffer, less what overlapped with the CPU's work on the previous tile).
     pub compute: Duration,
-    /// Getting the mapped results ready for the sink: a view of the staging buffer, which the
+    /// Getting the mapped results ready for the sink: a view of the mapped buffer, which the
     /// sink reads in place (a copy into host memory only where the mapping is misaligned).
     pub readback: Duration,
     /// Inside the caller's sink.
     pub sink: Duration,
+    /// Whether the results went through a staging buffer (else the output itself was mapped).
+    pub staged: bool,
     /// The whole run.
     pub total: Duration,
 }
@@ -624,6 +636,8 @@ pub struct GpuBackend {
     pipelines: Vec<(Shape, wgpu::ComputePipeline)>,
     errors: ErrorLog,
     tile_len: Option<usize>,
+    /// Copy the results to a staging buffer even where the output itself can be mapped.
+    staged: bool,
     timings: GpuTimings,
 }
 
@@ -710,8 +724,8 @@ fn create_module(device: &wgpu::Device, precision: Precision, n: usize) -> wgpu:
     let mut checks = wgpu::ShaderRuntimeChecks::checked();
     checks.force_loop_bounding = false;
     // SAFETY: `force_loop_bounding` may be off for shaders without infinite loops. Every loop of
-    // shaders/drm.wgsl runs over a range fixed by a constant (N, AXES, MAX_AXES) and changes
-    // its counter only in its update step.
+    // shaders/drm.wgsl runs over a range fixed by a constant or an override (N, PAIRS, AXES)
+    // and changes its counter only in its update step.
     #[allow(unsafe_code)]
     unsafe {
         device.create_shader_module_trusted(descriptor, checks)
@@ -779,8 +793,16 @@ impl GpuBackend {
             pipelines: Vec::new(),
             errors: ctx.errors.clone(),
             tile_len: None,
+            staged: false,
             timings: GpuTimings::default(),
         })
+    }
+
+    /// Copies the results to a staging buffer before mapping them, as on a GPU with memory of its
+    /// own, even where the output buffer could be mapped itself (a software adapter).
+    pub fn with_staging(mut self) -> Self {
+        self.staged = true;
+        self
     }
 
     /// Forces tiles of at most `n` configurations (at least 1; never above [`Self::max_tile_len`]).
@@ -840,11 +862,14 @@ impl GpuBackend {
         let (device, precision) = (&self.device, self.precision);
         let module = match &self.modules[shape.n] {
             Some(m) => m.clone(),
-            None => scoped(device, "compiling shaders/drm.wgsl", || {
-                create_module(device, precision, shape.n)
-            })?,
+            None => {
+                let m = scoped(device, "compiling shaders/drm.wgsl", || {
+                    create_module(device, precision, shape.n)
+                })?;
+                self.modules[shape.n] = Some(m.clone());
+                m
+            }
         };
-        self.modules[shape.n] = Some(module.clone());
         let p = scoped(device, "compiling shaders/drm.wgsl", || {
             create_pipeline(device, &module, &shape)
         })?;
@@ -869,8 +894,7 @@ impl GpuBackend {
         tile: Tile,
     ) -> Result<wgpu::SubmissionIndex> {
         let groups = (tile.len as u64).div_ceil(WORKGROUP_SIZE as u64) as u32;
-        let groups_x = groups.clamp(1, self.max_groups());
-        let groups_y = groups.div_ceil(groups_x);
+        let (groups_x, groups_y) = fold_dispatch(groups, self.max_groups());
         let place = GpuTile::new(job, tile, groups_x);
         let bytes = (job.quantities.len() * tile.len * self.precision.bytes()) as u64;
         scoped(&self.device, "dispatching a tile", || {
@@ -984,9 +1008,10 @@ impl GpuBackend {
         let device = &self.device;
         // Where the device allows it (software adapters: GpuContext::new), the host maps the
         // shader's output itself.
-        let in_place = device
-            .features()
-            .contains(wgpu::Features::MAPPABLE_PRIMARY_BUFFERS);
+        let in_place = !self.staged
+            && device
+                .features()
+                .contains(wgpu::Features::MAPPABLE_PRIMARY_BUFFERS);
         let slots = scoped(device, "creating the buffers", || {
             let storage = |label, contents: &[u8]| {
                 device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -1065,6 +1090,7 @@ impl GpuBackend {
             [slot(0), slot(1)]
         })?;
         self.timings.setup = started.elapsed();
+        self.timings.staged = !in_place;
 
         // Tile k + 1 is on the GPU while tile k is mapped and handed to the sink where it lies.
         let mut host: Vec<T> = Vec::new();

@@ -352,8 +352,7 @@ pub fn collect(backend: &mut dyn Backend, job: &Job) -> Result<Vec<Vec<f64>>> {
 }
 
 /// Which links need which intermediate results: derived once from a job's quantities.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
-#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Needs {
     /// Bit j−1: link j needs Yⱼ of the dynamic problem (drmm, drmsi or reach).
     pub y_dyn: u32,
@@ -384,7 +383,8 @@ impl Needs {
     }
 }
 
-/// The generic rank rⱼ of every link, as the kernels use it.
+/// The generic rank rⱼ of every link, as the CPU twin uses it (the shader computes the same
+/// min(2, j, n − j, n − 2) from its constants).
 pub fn ranks(n: usize) -> [u32; MAX_LINKS] {
     let mut r = [0; MAX_LINKS];
     for j in 1..n {
