@@ -32,7 +32,8 @@ $bin check --preset paper --slice paper --backend gpu --index drmm,rmm,reach,drm
   | tee "$out/check.txt" || status=1
 $bin check --preset paper --slice paper --backend gpu --precision f64 --index drmm,rmm 2>&1 \
   | tee -a "$out/check.txt" || status=1
-# Throughput: kernel (compute column) and end to end with readback, 1024² … 8192² and 256³.
+# Throughput: the kernel alone (kernel column, the GPU's timestamps), compute with the readback
+# (compute column) and the map end to end with its files, 1024² … 8192² and 256³.
 $bin bench --backend gpu,cpu --size 1024,2048,4096,8192 --cube 256 --json "$out/bench.json" 2>&1 \
   | tee "$out/bench.txt" || status=1
 exit $status

@@ -743,6 +743,35 @@ fn tiling_does_not_change_a_single_bit() {
 }
 
 #[test]
+fn the_kernel_is_timed_by_the_device_where_it_has_timestamps() {
+    let Some(ctx) = gpu_or_skip() else { return };
+    let job = job(
+        Robot::preset("paper").unwrap(),
+        Slice::paper(301),
+        &[Kind::Drmm],
+        &[],
+    );
+    let mut gpu = GpuBackend::new(&ctx, Precision::F32)
+        .unwrap()
+        .with_tile_len(20_000);
+    run(&mut gpu, &job);
+    let t = gpu.timings();
+    let timed = ctx
+        .device
+        .features()
+        .contains(wgpu::Features::TIMESTAMP_QUERY);
+    assert_eq!(t.kernel.is_some(), timed, "{}", ctx.describe());
+    if let Some(kernel) = t.kernel {
+        // Five dispatches of work take some time, and no more than the whole run.
+        assert!(
+            kernel > std::time::Duration::ZERO && kernel <= t.total,
+            "{kernel:?} of {:?}",
+            t.total
+        );
+    }
+}
+
+#[test]
 fn a_map_does_not_depend_on_what_ran_before() {
     // A backend holds one pipeline per job shape and runs jobs of other shapes in between: the
     // same job must give the same bits before and after (drivers that specialise pipelines on

@@ -45,6 +45,7 @@ pub struct BenchArgs {
 /// GPU's time includes its readback, shown apart as well): with the map's writing in the same
 /// run a GPU would compute its next tile while the last one is written, out of sight. `write_s`
 /// and `total_s` are those of the same map made as `drmap map` makes it, in a second run.
+/// `kernel_s` is the dispatches alone by the GPU's own clock, where it has timestamps.
 #[derive(Debug, Clone, serde::Serialize)]
 struct Row {
     backend: String,
@@ -53,6 +54,8 @@ struct Row {
     slice: String,
     configurations: u64,
     compute_s: f64,
+    kernel_s: Option<f64>,
+    kernel_rate: Option<f64>,
     readback_s: Option<f64>,
     write_s: f64,
     total_s: f64,
@@ -166,6 +169,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             backend.run(job, &tiles, &mut |_, _| Ok(()))?;
             let compute_s = start.elapsed().as_secs_f64();
             let readback_s = backend.readback_seconds();
+            let kernel_s = backend.kernel_seconds();
             reset_peak_rss();
             let meta = run_map(backend.as_mut(), job, &dir, None, &mut |_, _| {})?;
             let _ = std::fs::remove_dir_all(&dir);
@@ -177,6 +181,8 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
                 slice: name.clone(),
                 configurations: job.len(),
                 compute_s,
+                kernel_s,
+                kernel_rate: kernel_s.map(|k| job.len() as f64 / k),
                 readback_s,
                 write_s: t.write_s,
                 total_s: t.total_s,
@@ -185,8 +191,11 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
                 peak_rss_mib: peak_rss().map(|b| b as f64 / (1 << 20) as f64),
                 threads,
             };
+            let kernel = row
+                .kernel_rate
+                .map_or(String::new(), |k| format!(" ({k:.3e}/s in the kernel)"));
             eprintln!(
-                "{:<10} {:<4} {:<14} {:>12.3e} configurations/s",
+                "{:<10} {:<4} {:<14} {:>12.3e} configurations/s{kernel}",
                 row.backend, row.precision, row.slice, row.rate
             );
             rows.push(row);
@@ -210,12 +219,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         );
     }
     println!(
-        "{:<10} {:<4} {:<14} {:>12} {:>9} {:>9} {:>9} {:>12} {:>12} {:>9} {:>8}",
+        "{:<10} {:<4} {:<14} {:>12} {:>9} {:>9} {:>9} {:>9} {:>12} {:>12} {:>9} {:>8}",
         "backend",
         "prec",
         "slice",
         "configs",
         "compute",
+        "kernel",
         "readback",
         "write",
         "configs/s",
@@ -234,12 +244,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             _ => "-".into(),
         };
         println!(
-            "{:<10} {:<4} {:<14} {:>12} {:>8.3}s {:>9} {:>8.3}s {:>12.3e} {:>12.3e} {:>9.0} {:>8}",
+            "{:<10} {:<4} {:<14} {:>12} {:>8.3}s {:>9} {:>9} {:>8.3}s {:>12.3e} {:>12.3e} {:>9.0} {:>8}",
             r.backend,
             r.precision,
             r.slice,
             r.configurations,
             r.compute_s,
+            r.kernel_s.map_or("-".into(), |s| format!("{s:.4}s")),
             r.readback_s.map_or("-".into(), |s| format!("{s:.3}s")),
             r.write_s,
             r.rate,

@@ -448,6 +448,10 @@ impl GpuContext {
         if select.shader_f64 && adapter.features().contains(wgpu::Features::SHADER_F64) {
             features |= wgpu::Features::SHADER_F64;
         }
+        // The kernel's own time, from the device's clock, where it has one.
+        if adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY) {
+            features |= wgpu::Features::TIMESTAMP_QUERY;
+        }
         // A software adapter's buffers are host memory: its results are read where the shader
         // wrote them, without a copy to a staging buffer (GpuBackend::run_typed).
         let mappable = wgpu::Features::MAPPABLE_PRIMARY_BUFFERS;
@@ -600,8 +604,46 @@ pub struct GpuTimings {
     pub sink: Duration,
     /// Whether the results went through a staging buffer (else the output itself was mapped).
     pub staged: bool,
+    /// The dispatches alone, by the device's timestamps (where it has `TIMESTAMP_QUERY`).
+    pub kernel: Option<Duration>,
     /// The whole run.
     pub total: Duration,
+}
+
+/// Two timestamps of the device, before and after a dispatch: written into `set`, resolved into
+/// `resolved` and copied to `read` to be mapped.
+struct Timer {
+    set: wgpu::QuerySet,
+    resolved: wgpu::Buffer,
+    read: wgpu::Buffer,
+}
+
+impl Timer {
+    fn new(device: &wgpu::Device) -> Timer {
+        let buffer = |label, usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: 16,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        Timer {
+            set: device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("dispatch timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count: 2,
+            }),
+            resolved: buffer(
+                "timestamps",
+                wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            ),
+            read: buffer(
+                "timestamps read",
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            ),
+        }
+    }
 }
 
 /// One of the two sets of per-tile buffers.
@@ -610,6 +652,8 @@ struct Slot {
     output: wgpu::Buffer,
     /// Where the results are copied to be mapped; none where `output` itself is mapped.
     staging: Option<wgpu::Buffer>,
+    /// Timestamps around the dispatch, where the device has them.
+    timer: Option<Timer>,
     bind_group: wgpu::BindGroup,
 }
 
@@ -908,11 +952,21 @@ impl GpuBackend {
             {
                 let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("drm"),
-                    timestamp_writes: None,
+                    timestamp_writes: slot.timer.as_ref().map(|t| {
+                        wgpu::ComputePassTimestampWrites {
+                            query_set: &t.set,
+                            beginning_of_pass_write_index: Some(0),
+                            end_of_pass_write_index: Some(1),
+                        }
+                    }),
                 });
                 pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &slot.bind_group, &[]);
                 pass.dispatch_workgroups(groups_x, groups_y, 1);
+            }
+            if let Some(t) = &slot.timer {
+                encoder.resolve_query_set(&t.set, 0..2, &t.resolved, 0);
+                encoder.copy_buffer_to_buffer(&t.resolved, 0, &t.read, 0, 16);
             }
             if let Some(staging) = &slot.staging {
                 encoder.copy_buffer_to_buffer(&slot.output, 0, staging, 0, bytes);
@@ -942,7 +996,37 @@ impl GpuBackend {
         self.device_errors("computing a tile")?;
         mapped.map_err(|e| Error::Device(format!("mapping the results: {e}")))?;
         self.timings.compute += started.elapsed();
+        if let Some(t) = &slot.timer {
+            let ticks = self.read_timestamps(t)?;
+            let seconds = ticks as f64 * self.queue.get_timestamp_period() as f64 * 1e-9;
+            *self.timings.kernel.get_or_insert(Duration::ZERO) += Duration::from_secs_f64(seconds);
+        }
         Ok(())
+    }
+
+    /// The ticks between a finished dispatch's two timestamps.
+    fn read_timestamps(&self, timer: &Timer) -> Result<u64> {
+        let (tx, rx) = mpsc::channel();
+        timer.read.map_async(wgpu::MapMode::Read, .., move |r| {
+            // The receiver lives until the result arrives; a send error cannot happen.
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| Error::Device(format!("reading the timestamps: {e}")))?;
+        rx.recv()
+            .map_err(|_| Error::Device("the timestamps were never mapped".into()))?
+            .map_err(|e| Error::Device(format!("mapping the timestamps: {e}")))?;
+        let ticks = {
+            let view = timer
+                .read
+                .get_mapped_range(..)
+                .map_err(|e| Error::Device(format!("reading the timestamps: {e}")))?;
+            let stamps: [u64; 2] = bytemuck::pod_read_unaligned(&view[..16]);
+            stamps[1].saturating_sub(stamps[0])
+        };
+        timer.read.unmap();
+        Ok(ticks)
     }
 
     /// Hands the mapped results of `tile` to `sink` where they lie (copied to `host` only if the
@@ -1012,6 +1096,7 @@ impl GpuBackend {
             && device
                 .features()
                 .contains(wgpu::Features::MAPPABLE_PRIMARY_BUFFERS);
+        let timed = device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let slots = scoped(device, "creating the buffers", || {
             let storage = |label, contents: &[u8]| {
                 device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -1084,6 +1169,7 @@ impl GpuBackend {
                     tile,
                     output,
                     staging,
+                    timer: timed.then(|| Timer::new(device)),
                     bind_group,
                 }
             };
@@ -1126,6 +1212,10 @@ impl Backend for GpuBackend {
 
     fn readback_seconds(&self) -> Option<f64> {
         Some(self.timings.readback.as_secs_f64())
+    }
+
+    fn kernel_seconds(&self) -> Option<f64> {
+        self.timings.kernel.map(|d| d.as_secs_f64())
     }
 
     fn tile_len(&self, job: &Job) -> usize {

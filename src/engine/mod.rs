@@ -328,6 +328,12 @@ pub trait Backend {
         None
     }
 
+    /// Seconds the last [`Backend::run`] spent in the kernel alone, as the device's own clock
+    /// measured it (GPUs with timestamp queries only).
+    fn kernel_seconds(&self) -> Option<f64> {
+        None
+    }
+
     /// Computes `tiles` of `job` in order, handing each to `sink` as soon as it is ready.
     fn run(
         &mut self,
