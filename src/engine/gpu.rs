@@ -810,6 +810,21 @@ fn scoped<R>(device: &wgpu::Device, what: &str, f: impl FnOnce() -> R) -> Result
     }
 }
 
+/// The ticks between a finished dispatch's two timestamps, from its mapped `read` buffer
+/// (unmapped afterwards).
+fn read_timestamps(timer: &Timer) -> Result<u64> {
+    let ticks = {
+        let view = timer
+            .read
+            .get_mapped_range(..)
+            .map_err(|e| Error::Device(format!("reading the timestamps: {e}")))?;
+        let stamps: [u64; 2] = bytemuck::pod_read_unaligned(&view[..16]);
+        stamps[1].saturating_sub(stamps[0])
+    };
+    timer.read.unmap();
+    Ok(ticks)
+}
+
 impl GpuBackend {
     /// The backend in `precision` on `ctx`'s device (f64 needs `SHADER_F64`). The shader is
     /// compiled for each arm size, and a pipeline made for each job [`Shape`], the first time a
@@ -979,54 +994,44 @@ impl GpuBackend {
     fn map(&mut self, slot: &Slot, index: wgpu::SubmissionIndex, bytes: u64) -> Result<()> {
         let started = Instant::now();
         let (tx, rx) = mpsc::channel();
+        let send = |what| {
+            let tx = tx.clone();
+            // The receiver lives until the results arrive; a send error cannot happen.
+            move |r| {
+                let _ = tx.send((what, r));
+            }
+        };
         slot.readable()
-            .map_async(wgpu::MapMode::Read, ..bytes, move |r| {
-                // The receiver lives until the result arrives; a send error cannot happen.
-                let _ = tx.send(r);
-            });
+            .map_async(wgpu::MapMode::Read, ..bytes, send("results"));
+        // The timestamps were copied in the same submission: one wait serves both (a wait for
+        // everything would also wait for the next tile, which is meant to run meanwhile).
+        if let Some(t) = &slot.timer {
+            t.read
+                .map_async(wgpu::MapMode::Read, .., send("timestamps"));
+        }
         self.device
             .poll(wgpu::PollType::Wait {
                 submission_index: Some(index),
                 timeout: None,
             })
             .map_err(|e| Error::Device(format!("waiting for a tile: {e}")))?;
-        let mapped = rx
-            .recv()
-            .map_err(|_| Error::Device("the results were never mapped".into()))?;
+        // The wait has run the callbacks of this submission's mappings.
+        let mut mapped = 0;
+        for (what, r) in rx.try_iter() {
+            r.map_err(|e| Error::Device(format!("mapping the {what}: {e}")))?;
+            mapped += 1;
+        }
         self.device_errors("computing a tile")?;
-        mapped.map_err(|e| Error::Device(format!("mapping the results: {e}")))?;
+        if mapped != 1 + slot.timer.is_some() as usize {
+            return Err(Error::Device("the results were never mapped".into()));
+        }
         self.timings.compute += started.elapsed();
         if let Some(t) = &slot.timer {
-            let ticks = self.read_timestamps(t)?;
+            let ticks = read_timestamps(t)?;
             let seconds = ticks as f64 * self.queue.get_timestamp_period() as f64 * 1e-9;
             *self.timings.kernel.get_or_insert(Duration::ZERO) += Duration::from_secs_f64(seconds);
         }
         Ok(())
-    }
-
-    /// The ticks between a finished dispatch's two timestamps.
-    fn read_timestamps(&self, timer: &Timer) -> Result<u64> {
-        let (tx, rx) = mpsc::channel();
-        timer.read.map_async(wgpu::MapMode::Read, .., move |r| {
-            // The receiver lives until the result arrives; a send error cannot happen.
-            let _ = tx.send(r);
-        });
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| Error::Device(format!("reading the timestamps: {e}")))?;
-        rx.recv()
-            .map_err(|_| Error::Device("the timestamps were never mapped".into()))?
-            .map_err(|e| Error::Device(format!("mapping the timestamps: {e}")))?;
-        let ticks = {
-            let view = timer
-                .read
-                .get_mapped_range(..)
-                .map_err(|e| Error::Device(format!("reading the timestamps: {e}")))?;
-            let stamps: [u64; 2] = bytemuck::pod_read_unaligned(&view[..16]);
-            stamps[1].saturating_sub(stamps[0])
-        };
-        timer.read.unmap();
-        Ok(ticks)
     }
 
     /// Hands the mapped results of `tile` to `sink` where they lie (copied to `host` only if the
