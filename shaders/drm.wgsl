@@ -9,9 +9,9 @@
 //
 // One shader text, every arm and both precisions: src/engine/gpu.rs compiles one module per
 // number of links by swapping the `const N` line below, and builds the f64 variant by swapping
-// the `alias real` line (the only line that names the float type). The rest of a job's shape,
-// the number of axes and which links need what, comes in as pipeline-overridable constants
-// (`override` below), one pipeline per shape. With N and AXES constants every loop has a fixed
+// the `alias real` line (the only line that names the float type). The rest of a job's shape
+// (the number of axes, which links need what, what is requested, which angles vary along which
+// axis) comes in as pipeline-overridable constants (`override` below), one pipeline per shape. With N and AXES constants every loop has a fixed
 // trip count and every array index is a constant once the loops are unrolled, so that drivers
 // keep the whole evaluation in registers. Loops run over all N entries with a test (`if p < i`)
 // rather than over a shorter range, for the same reason.

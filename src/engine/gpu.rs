@@ -44,15 +44,17 @@ pub const MAX_WORKGROUPS_PER_DIMENSION: u32 = 65535;
 pub const MAX_TILE_BYTES: u64 = 256 << 20;
 
 /// On a software adapter (the CPU's cores, lavapipe) tiles of at most this many bytes of results:
-/// those that stay in the caches while the sink reads them run ~15 % faster than the largest.
+/// they stay in the caches while the sink reads them (an 8192² map of three f32 DRMMs on lavapipe,
+/// read through a staging buffer: 1.7 s in tiles of 1 M configurations, 1.9 s in tiles of 11 M).
 pub const SOFTWARE_TILE_BYTES: u64 = 16 << 20;
 
 /// `groups` workgroups as a 2-D dispatch of at most `max` per dimension: as few rows as fit, the
 /// rows as short as they can be, so that fewer than one row's worth of workgroups (the surplus
 /// compute a clamped configuration and store nothing) is wasted.
 pub fn fold_dispatch(groups: u32, max: u32) -> (u32, u32) {
-    let y = groups.max(1).div_ceil(max.max(1));
-    (groups.max(1).div_ceil(y), y)
+    let groups = groups.max(1);
+    let y = groups.div_ceil(max.max(1));
+    (groups.div_ceil(y), y)
 }
 
 /// The shader text for arms of `n` links in a precision: the [`LINKS_LINE`] says `n`, and for
