@@ -11,15 +11,12 @@ use drmap::slice::Slice;
 use std::hint::black_box;
 
 fn paper_job(steps: usize) -> Job {
-    let q = Quantity::select(4, &[Kind::Drmm], &[]).unwrap();
-    Job::new(
-        Robot::preset("paper").unwrap(),
-        Slice::paper(steps),
-        q,
-        Default::default(),
-        [0.0, 1.0],
-    )
-    .unwrap()
+    let model = Robot::preset("paper").unwrap().model().unwrap();
+    let q = Quantity::select(model.ranks(), &[Kind::Drmm], &[]).unwrap();
+    Job::builder(model, Slice::paper(steps))
+        .quantities(q)
+        .build()
+        .unwrap()
 }
 
 fn kernels(c: &mut Criterion) {
@@ -28,13 +25,13 @@ fn kernels(c: &mut Criterion) {
     let mut g = c.benchmark_group("kernel (paper arm, drmm_1..3)");
     g.throughput(Throughput::Elements(configs.len() as u64));
     g.bench_function("reference f64", |b| {
-        b.iter(|| configs.iter().map(|q| evaluate(&job, q)[1]).sum::<f64>())
+        b.iter(|| configs.iter().map(|q| evaluate(&job, q).unwrap()[1]).sum::<f64>())
     });
     g.bench_function("cpu twin f32", |b| {
-        b.iter(|| black_box(evaluate_configs::<f32>(&job, &configs)))
+        b.iter(|| black_box(evaluate_configs::<f32>(&job, &configs).unwrap()))
     });
     g.bench_function("cpu twin f64", |b| {
-        b.iter(|| black_box(evaluate_configs::<f64>(&job, &configs)))
+        b.iter(|| black_box(evaluate_configs::<f64>(&job, &configs).unwrap()))
     });
     g.finish();
 }

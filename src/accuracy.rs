@@ -7,7 +7,6 @@
 
 use crate::engine::{Job, Precision};
 use crate::indices::singular_values;
-use crate::kinematics::Pose;
 use crate::slice::{Axis, Slice};
 use rayon::prelude::*;
 
@@ -45,13 +44,15 @@ pub struct Comparison {
 
 /// Whether each configuration of the slice is well-conditioned for f32 comparisons.
 pub fn well_conditioned(job: &Job) -> Vec<bool> {
-    let n = job.robot.n();
+    let model = &job.model;
+    let r = model.ranks().task;
     (0..job.len())
         .into_par_iter()
         .map(|i| {
-            let pose = Pose::new(&job.robot, &job.slice.config(i));
-            let s = singular_values(&pose.tip_jacobian(n));
-            s[1] >= WELL_CONDITIONED * s[0]
+            let q = crate::engine::reference::config(job, i);
+            let frames = crate::algorithm::Frames::new(model, &q);
+            let s = singular_values(&crate::algorithm::task_jacobian(model, &frames));
+            r > 0 && s[r - 1] >= WELL_CONDITIONED * s[0]
         })
         .collect()
 }
@@ -174,10 +175,13 @@ mod tests {
 
     #[test]
     fn a_wrong_value_or_a_moved_peak_fails() {
-        let robot = crate::robot::Robot::preset("paper").unwrap();
+        let model = crate::robot::Robot::preset("paper").unwrap().model().unwrap();
         let kinds = [crate::engine::Kind::Drmm];
-        let q = crate::engine::Quantity::select(4, &kinds, &[2]).unwrap();
-        let job = Job::new(robot, Slice::paper(5), q, Default::default(), [0.0, 1.0]).unwrap();
+        let q = crate::engine::Quantity::select(model.ranks(), &kinds, &[2]).unwrap();
+        let job = Job::builder(model, Slice::paper(5))
+            .quantities(q)
+            .build()
+            .unwrap();
         let want = vec![(0..25).map(|i| i as f64).collect::<Vec<_>>()];
         assert!(compare(&job, &want, &want, Precision::F64)[0].pass);
         let mut got = want.clone();

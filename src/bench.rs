@@ -100,8 +100,8 @@ impl Scalar for Counted {
 
 /// Arithmetic operations the CPU twin does per configuration for `job` (trigonometry excluded:
 /// it comes from tables), counted by running the kernel on [`Counted`] numbers.
-pub fn operations_per_configuration(job: &Job) -> f64 {
-    let params = Params::<Counted>::new(job);
+pub fn operations_per_configuration(job: &Job) -> crate::error::Result<f64> {
+    let params = Params::<Counted>::new(job)?;
     let q = job.slice.config(job.len() / 2);
     let zero = Pack::splat(Counted(0.0));
     let (mut cos, mut sin) = ([zero; MAX_LINKS], [zero; MAX_LINKS]);
@@ -128,7 +128,7 @@ pub fn operations_per_configuration(job: &Job) -> f64 {
         7 => run!(7),
         _ => run!(8),
     }
-    OPERATIONS.with(|c| c.get()) as f64 / LANES as f64
+    Ok(OPERATIONS.with(|c| c.get()) as f64 / LANES as f64)
 }
 
 /// Resets the peak resident set size of this process (Linux: `5` into /proc/self/clear_refs).
@@ -168,29 +168,23 @@ mod tests {
 
     #[test]
     fn counting_sees_more_work_for_more_indices_and_links() {
-        let robot = crate::robot::Robot::preset("paper").unwrap();
+        let model = crate::robot::Robot::preset("paper").unwrap().model().unwrap();
         let job = |kinds: &[Kind]| {
-            let q = Quantity::select(4, kinds, &[]).unwrap();
-            Job::new(
-                robot.clone(),
-                Slice::paper(9),
-                q,
-                Default::default(),
-                [0.0, 1.0],
-            )
-            .unwrap()
+            let q = Quantity::select(model.ranks(), kinds, &[]).unwrap();
+            Job::builder(model.clone(), Slice::paper(9))
+                .quantities(q)
+                .build()
+                .unwrap()
         };
-        let drmm = operations_per_configuration(&job(&[Kind::Drmm]));
-        let all = operations_per_configuration(&job(&Kind::ALL));
+        let drmm = operations_per_configuration(&job(&[Kind::Drmm])).unwrap();
+        let all = operations_per_configuration(&job(&Kind::ALL)).unwrap();
         assert!(drmm > 100.0 && all > drmm * 1.3, "{drmm} {all}");
         // an 8-link arm costs more than a 4-link arm
         let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(1);
-        let big = crate::testing::random_robot(&mut rng, 8);
-        let q = Quantity::select(8, &[Kind::Drmm], &[]).unwrap();
+        let big = crate::testing::random_robot(&mut rng, 8).model().unwrap();
         let slice = Slice::parse(8, &["q2=1:179:9".into()], &[]).unwrap();
-        let eight = operations_per_configuration(
-            &Job::new(big, slice, q, Default::default(), [0.0, 1.0]).unwrap(),
-        );
+        let eight =
+            operations_per_configuration(&Job::builder(big, slice).build().unwrap()).unwrap();
         assert!(eight > 3.0 * drmm, "{eight} {drmm}");
     }
 

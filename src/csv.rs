@@ -8,7 +8,6 @@
 
 use crate::error::{Error, Result};
 use crate::export::atomic::AtomicFile;
-use crate::indices::Indices;
 use std::path::Path;
 
 /// One field: its raw text as it stood in the file (quotes included) and its value.
@@ -147,10 +146,22 @@ pub struct ConfigRow {
     pub q_deg: Vec<f64>,
 }
 
-/// Reads and validates the configurations of `path` for an arm of `n` links.
-pub fn read_configs(path: &Path, n: usize) -> Result<ConfigTable> {
+/// Reads and validates the configurations of `path` for an arm whose joints are `joints`.
+pub fn read_configs(path: &Path, joints: &[String]) -> Result<ConfigTable> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    parse_configs(&text, &path.display().to_string(), n)
+    parse_configs(&text, &path.display().to_string(), joints)
+}
+
+/// Whether a column name is one that `eval` appends (an index column or `within_limits`).
+pub fn is_output_column(name: &str) -> bool {
+    if name == "drmsi" || name == "within_limits" {
+        return true;
+    }
+    name.split_once('_').is_some_and(|(kind, link)| {
+        ["drmm", "rmm", "manip", "dynmanip", "reach"].contains(&kind)
+            && !link.is_empty()
+            && link.bytes().all(|b| b.is_ascii_digit())
+    })
 }
 
 /// Parses and validates configuration CSV text; `source_name` names it in errors.
@@ -159,7 +170,8 @@ pub fn read_configs(path: &Path, n: usize) -> Result<ConfigTable> {
 /// other columns are carried through, except names that the output would repeat (`q5` for a
 /// 4-link arm, or an index column such as `drmm_1`), which are refused. Every row must have as many
 /// fields as the header and a finite number in each `qK` column. A header with no rows is valid.
-pub fn parse_configs(text: &str, source_name: &str, n: usize) -> Result<ConfigTable> {
+pub fn parse_configs(text: &str, source_name: &str, joints: &[String]) -> Result<ConfigTable> {
+    let n = joints.len();
     let err = |message: String| Error::Csv {
         path: source_name.to_string(),
         message,
@@ -171,11 +183,11 @@ pub fn parse_configs(text: &str, source_name: &str, n: usize) -> Result<ConfigTa
         )));
     };
     let names: Vec<&str> = head.fields.iter().map(|f| f.value.trim()).collect();
-    let outputs = index_header(n);
     let mut q_col = vec![None; n];
     for (c, name) in names.iter().enumerate() {
         let at = format!("line {}, column {}", head.line, c + 1);
-        if let Some(k) = joint_number(name) {
+        let by_name = joints.iter().position(|j| j == name).map(|k| k + 1);
+        if let Some(k) = by_name.or_else(|| joint_number(name)) {
             if k == 0 || k > n {
                 return Err(err(format!(
                     "{at}: column '{name}', but the robot has {n} joints (q1…q{n})"
@@ -183,12 +195,14 @@ pub fn parse_configs(text: &str, source_name: &str, n: usize) -> Result<ConfigTa
             }
             if let Some(first) = q_col[k - 1] {
                 return Err(err(format!(
-                    "{at}: column '{name}' appears twice (also column {})",
+                    "{at}: column '{name}' appears twice (joint {} '{}', also column {})",
+                    k,
+                    joints[k - 1],
                     first + 1
                 )));
             }
             q_col[k - 1] = Some(c);
-        } else if outputs.iter().any(|o| o == name) {
+        } else if is_output_column(name) {
             return Err(err(format!(
                 "{at}: column '{name}' is one that eval appends; rename or remove it"
             )));
@@ -250,33 +264,6 @@ fn joint_number(name: &str) -> Option<usize> {
     let digits = name.strip_prefix('q')?;
     let k: usize = digits.parse().ok()?;
     (digits.bytes().all(|b| b.is_ascii_digit()) && k.to_string() == digits).then_some(k)
-}
-
-/// The index columns that `eval` appends for an arm of `n` links, in order: `drmm_1…drmm_{n−1}`,
-/// `rmm_1…`, `drmsi`, `manip_1…manip_n`, `dynmanip_1…dynmanip_n`, `reach_1…reach_{n−1}`.
-pub fn index_header(n: usize) -> Vec<String> {
-    fn links(prefix: &'static str, last: usize) -> impl Iterator<Item = String> {
-        (1..=last).map(move |j| format!("{prefix}_{j}"))
-    }
-    links("drmm", n - 1)
-        .chain(links("rmm", n - 1))
-        .chain(std::iter::once("drmsi".to_string()))
-        .chain(links("manip", n))
-        .chain(links("dynmanip", n))
-        .chain(links("reach", n - 1))
-        .collect()
-}
-
-/// The values of the [`index_header`] columns: the indices and `reach` (links 1…n−1).
-pub fn index_row(indices: &Indices, reach: &[f64]) -> Vec<f64> {
-    let mut row = Vec::with_capacity(4 * indices.manip.len());
-    row.extend(&indices.drmm);
-    row.extend(&indices.rmm);
-    row.push(indices.drmsi);
-    row.extend(&indices.manip);
-    row.extend(&indices.dynmanip);
-    row.extend(reach);
-    row
 }
 
 /// Parses a comma-separated list of finite numbers (`"-45, 90,1e-3"`).
@@ -364,9 +351,13 @@ mod tests {
         assert_eq!(parse_records("").unwrap(), vec![]);
     }
 
+    fn qs(n: usize) -> Vec<String> {
+        (1..=n).map(|k| format!("q{k}")).collect()
+    }
+
     #[test]
     fn configs_are_validated_with_line_and_column() {
-        let ok = parse_configs("id, q2 ,q1\n7,10,20\n8,-1.5,1e1\n", "in.csv", 2).unwrap();
+        let ok = parse_configs("id, q2 ,q1\n7,10,20\n8,-1.5,1e1\n", "in.csv", &qs(2)).unwrap();
         assert_eq!(ok.header, ["id", " q2 ", "q1"]);
         assert_eq!(ok.rows[0].q_deg, [20.0, 10.0]);
         assert_eq!(ok.rows[1].line, 3);
@@ -397,34 +388,24 @@ mod tests {
             ("q1,q2\n1,-inf\n", "'-inf' is not a finite number"),
         ];
         for (text, expected) in cases {
-            let e = parse_configs(text, "in.csv", 2).unwrap_err().to_string();
+            let e = parse_configs(text, "in.csv", &qs(2)).unwrap_err().to_string();
             assert!(e.starts_with("in.csv: "), "{e}");
             assert!(e.contains(expected), "{text:?}: {e}");
         }
+        // joints by name, and a joint named twice by both names
+        let names = ["shoulder".to_string(), "elbow".to_string()];
+        let ok = parse_configs("elbow,shoulder\n1,2\n", "in.csv", &names).unwrap();
+        assert_eq!(ok.rows[0].q_deg, [2.0, 1.0]);
+        let e = parse_configs("q1,shoulder,elbow\n", "in.csv", &names).unwrap_err();
+        assert!(e.to_string().contains("'shoulder' appears twice (joint 1 'shoulder', also column 1)"), "{e}");
         // q01 and qx are ordinary columns
-        assert!(parse_configs("q1,q2,q01,qx\n", "in.csv", 2).is_ok());
+        assert!(parse_configs("q1,q2,q01,qx\n", "in.csv", &qs(2)).is_ok());
     }
 
     #[test]
     fn header_and_numbers() {
-        assert_eq!(
-            index_header(3),
-            [
-                "drmm_1",
-                "drmm_2",
-                "rmm_1",
-                "rmm_2",
-                "drmsi",
-                "manip_1",
-                "manip_2",
-                "manip_3",
-                "dynmanip_1",
-                "dynmanip_2",
-                "dynmanip_3",
-                "reach_1",
-                "reach_2"
-            ]
-        );
+        assert!(is_output_column("drmm_12") && is_output_column("within_limits"));
+        assert!(!is_output_column("drmm_") && !is_output_column("drmm_x") && !is_output_column("q1"));
         assert_eq!(parse_numbers("-45, 90,1e-1").unwrap(), [-45.0, 90.0, 0.1]);
         assert!(parse_numbers("1,,2").unwrap_err().contains("empty"));
         assert!(parse_numbers("1,nan").unwrap_err().contains("finite"));

@@ -15,6 +15,19 @@ pub enum Error {
         /// What was expected.
         message: String,
     },
+    /// A URDF file is invalid: which file, where (line, joint or link), what is wrong.
+    #[error("{file}: {location}: {message}")]
+    Urdf {
+        /// The file.
+        file: String,
+        /// `line 12: joint 'elbow'`, `--tip`, ….
+        location: String,
+        /// What was expected.
+        message: String,
+    },
+    /// An arm model that drmap cannot analyse (too few or too many joints, singular inertia).
+    #[error("{0}")]
+    Model(String),
     /// A preset name that does not exist.
     #[error("unknown preset '{name}' (known: {known})")]
     UnknownPreset {

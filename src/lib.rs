@@ -1,15 +1,15 @@
 #![doc = include_str!("../README.md")]
 
 pub mod accuracy;
+pub mod algorithm;
 pub mod bench;
 pub mod csv;
-pub mod dynamics;
 pub mod engine;
 pub mod error;
 pub mod export;
 pub mod indices;
-pub mod kinematics;
 pub mod mapper;
+pub mod model;
 pub mod paper;
 pub mod robot;
 pub mod simulate;

@@ -37,14 +37,16 @@ use crate::export::plot::{
     ArmOptions, ArmPanel, Colormap, HeatmapOptions, LegendPosition, LinePlotOptions, MapAxis, Peak,
     PlacedEllipse, Series, palette, render_arms, render_heatmap, render_lines, save_png,
 };
-use crate::indices::{self, IndexOptions};
-use crate::kinematics::Pose;
+use crate::indices;
+use crate::algorithm::Frames;
 use crate::mapper::run_map;
+use crate::model::Model;
 use crate::robot::Robot;
 use crate::simulate::{Policy, simulate};
 use crate::slice::Slice;
 use image::RgbImage;
-use nalgebra::Vector2;
+use crate::indices::{Plane, Ranks};
+use nalgebra::{DVector, Vector2, Vector3};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -434,15 +436,15 @@ pub fn reproduce(
     let mut grid = Vec::new();
     let mut maps = Vec::new();
     for preset in presets {
-        let robot = Robot::preset(preset)?;
+        let model = Robot::preset(preset)?.model()?;
         let job = |steps: usize| {
-            Job::new(
-                robot.clone(),
-                Slice::paper(steps),
-                Quantity::select(4, &[Kind::Drmm, Kind::Rmm], &[2])?,
-                IndexOptions::default(),
-                [0.0, 1.0],
-            )
+            Job::builder(model.clone(), Slice::paper(steps))
+                .quantities(Quantity::select(
+                    model.ranks(),
+                    &[Kind::Drmm, Kind::Rmm],
+                    &[2],
+                )?)
+                .build()
         };
         let dir = format!("maps/{preset}");
         let meta = run_map(
@@ -465,16 +467,15 @@ pub fn reproduce(
         grid.push(meta);
         maps.push(dir);
     }
-    let reach_job = Job::new(
-        Robot::preset("paper")?,
+    let reach_job = Job::builder(
+        Robot::preset("paper")?.model()?,
         line_slice(opts.q4, PAPER_GRID)?,
-        vec![Quantity {
-            kind: Kind::Reach,
-            link: 2,
-        }],
-        IndexOptions::default(),
-        [0.0, 1.0],
-    )?;
+    )
+    .quantities(vec![Quantity {
+        kind: Kind::Reach,
+        link: 2,
+    }])
+    .build()?;
     let reach_dir = "maps/fig7-reach".to_string();
     let reach_meta = run_map(
         backend,
@@ -506,7 +507,7 @@ pub fn reproduce(
                 paper_at: reported,
                 at,
                 value: p.value,
-                unit: unit_of(meta.maps[k].name.as_str(), 4),
+                unit: unit_of(meta.maps[k].name.as_str(), &Ranks::planar(4)),
                 matches_paper: reported.map(|r| r == at),
             });
         }
@@ -521,7 +522,7 @@ pub fn reproduce(
         q2s.push(q2);
         q2 += opts.sim_step;
     }
-    let robot = Robot::preset("paper")?;
+    let robot = Robot::preset("paper")?.model()?;
     let mut times = opts.horizons.clone();
     times.sort_by(f64::total_cmp);
     times.push(opts.duration);
@@ -623,7 +624,7 @@ pub fn reproduce(
                         format!(" ({inertia})")
                     }
                 ),
-                colorbar_label: format!("{label}₂ [{}]", unit_of(name, 4)),
+                colorbar_label: format!("{label}₂ [{}]", unit_of(name, &Ranks::planar(4))),
                 colormap: opts.colormap,
                 peak: Some(Peak {
                     x: p.at[0],
@@ -760,8 +761,8 @@ pub fn reproduce(
         ),
     )?;
 
-    let paper_robot = Robot::preset("paper")?;
-    let (img, scale) = fig8(&paper_robot, opts);
+    let paper_robot = Robot::preset("paper")?.model()?;
+    let (img, scale) = fig8(&paper_robot, opts)?;
     save(
         img,
         "fig8_drme.png",
@@ -777,7 +778,7 @@ pub fn reproduce(
         ),
     )?;
     let at = peaks[0].at;
-    let (img, scale) = fig2(&paper_robot, at);
+    let (img, scale) = fig2(&paper_robot, at)?;
     save(
         img,
         "fig2_dme_drme.png",
@@ -816,19 +817,19 @@ pub fn reproduce(
 
 /// One Fig. 6 run from rest at (q2, q4): the z rise of link 2's tip at each of `times` (the
 /// sample nearest to each) and the largest distance of the hand from where it started, in m.
-fn push_run(robot: &Robot, q2: f64, opts: &PaperOptions, times: &[f64]) -> Result<(Vec<f64>, f64)> {
+fn push_run(model: &Model, q2: f64, opts: &PaperOptions, times: &[f64]) -> Result<(Vec<f64>, f64)> {
     let q0 = paper_config(q2, opts.q4);
     let policy = Policy::DrmPush {
         link: 2,
-        dir: Vector2::new(0.0, 1.0),
-        hand_acc: Vector2::zeros(),
+        dir: Vector3::z(),
+        hand_acc: DVector::zeros(3),
     };
-    let traj = simulate(robot, &q0, &[0.0; 4], policy, opts.duration, opts.dt)?;
-    let start = Pose::new(robot, &q0);
+    let traj = simulate(model, &q0, &[0.0; 4], policy, opts.duration, opts.dt)?;
+    let start = Frames::new(model, &q0);
     let mut drift: f64 = 0.0;
     for s in &traj.samples {
-        let pose = Pose::new(robot, &s.state.q);
-        drift = drift.max((pose.tip(4) - start.tip(4)).norm());
+        let frames = Frames::new(model, &s.state.q);
+        drift = drift.max((frames.point(model, 4) - start.point(model, 4)).norm());
     }
     let dz = times
         .iter()
@@ -838,26 +839,25 @@ fn push_run(robot: &Robot, q2: f64, opts: &PaperOptions, times: &[f64]) -> Resul
                 .iter()
                 .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()))
                 .expect("a trajectory has its initial sample");
-            // Vector2 holds (y, z)
-            Pose::new(robot, &s.state.q).tip(2).y - start.tip(2).y
+            Frames::new(model, &s.state.q).point(model, 2).z - start.point(model, 2).z
         })
         .collect();
     Ok((dz, drift))
 }
 
 /// Arm panels at q4 with the DRMEs of links 1–3; returns the picture and the ellipse scale.
-fn fig8(robot: &Robot, opts: &PaperOptions) -> (RgbImage, f64) {
+fn fig8(model: &Model, opts: &PaperOptions) -> Result<(RgbImage, f64)> {
     let states: Vec<(f64, [f64; 4], Vec<indices::Ellipse>)> = opts
         .arm_q2
         .iter()
         .map(|&q2| {
             let q = paper_config(q2, opts.q4);
             let e = (1..4)
-                .map(|j| indices::drme(robot, &q, &[0.0; 4], Vector2::zeros(), j))
-                .collect();
-            (q2, q, e)
+                .map(|j| side_view(indices::drme(model, &q, &[0.0; 4], &DVector::zeros(3), j)))
+                .collect::<Result<_>>()?;
+            Ok((q2, q, e))
         })
-        .collect();
+        .collect::<Result<_>>()?;
     let largest = states
         .iter()
         .flat_map(|s| s.2.iter().map(|e| e.semi_axes[0]))
@@ -866,11 +866,11 @@ fn fig8(robot: &Robot, opts: &PaperOptions) -> (RgbImage, f64) {
     let panels = states
         .iter()
         .map(|(q2, q, ellipses)| {
-            let pose = Pose::new(robot, q);
+            let joints = joints_yz(model, q);
             ArmPanel {
                 title: format!("q2 = {}°", fmt_deg(*q2)),
-                joints: pose.origin.clone(),
-                ellipses: at_tips(ellipses, &pose, scale, "DRME link"),
+                ellipses: at_tips(ellipses, &joints, scale, "DRME link"),
+                joints,
             }
         })
         .collect::<Vec<_>>();
@@ -886,13 +886,27 @@ fn fig8(robot: &Robot, opts: &PaperOptions) -> (RgbImage, f64) {
             ..ArmOptions::default()
         },
     );
-    (img, scale)
+    Ok((img, scale))
+}
+
+/// The ellipse of an ellipsoid of the planar arm, in its y–z plane.
+fn side_view(e: Result<indices::Ellipsoid>) -> Result<indices::Ellipse> {
+    Ok(e?.project(Plane::YZ))
+}
+
+/// Joint origins o₁…oₙ₊₁ (y, z) of the planar arm at q, base first, hand last.
+fn joints_yz(model: &Model, q: &[f64]) -> Vec<Vector2<f64>> {
+    Frames::new(model, q)
+        .skeleton(model)
+        .iter()
+        .map(|p| Plane::YZ.of(p))
+        .collect()
 }
 
 /// The ellipses of links 1, 2, … placed at their tips, one colour per link.
 fn at_tips(
     ellipses: &[indices::Ellipse],
-    pose: &Pose,
+    joints: &[Vector2<f64>],
     scale: f64,
     label: &str,
 ) -> Vec<PlacedEllipse> {
@@ -901,7 +915,7 @@ fn at_tips(
         .enumerate()
         .map(|(k, e)| PlacedEllipse {
             ellipse: e.clone(),
-            at: pose.tip(k + 1),
+            at: joints[k + 1],
             color: palette(k),
             scale,
             label: format!("{label} {}", k + 1),
@@ -910,13 +924,15 @@ fn at_tips(
 }
 
 /// DMEs of links 1–4 beside DRMEs of links 1–3 at `at` = (q2, q4), one scale.
-fn fig2(robot: &Robot, at: [f64; 2]) -> (RgbImage, f64) {
+fn fig2(model: &Model, at: [f64; 2]) -> Result<(RgbImage, f64)> {
     let q = paper_config(at[0], at[1]);
-    let pose = Pose::new(robot, &q);
-    let dmes: Vec<indices::Ellipse> = (1..=4).map(|j| indices::dme(robot, &q, j)).collect();
+    let joints = joints_yz(model, &q);
+    let dmes: Vec<indices::Ellipse> = (1..=4)
+        .map(|j| side_view(indices::dme(model, &q, j)))
+        .collect::<Result<_>>()?;
     let drmes: Vec<indices::Ellipse> = (1..4)
-        .map(|j| indices::drme(robot, &q, &[0.0; 4], Vector2::zeros(), j))
-        .collect();
+        .map(|j| side_view(indices::drme(model, &q, &[0.0; 4], &DVector::zeros(3), j)))
+        .collect::<Result<_>>()?;
     let largest = dmes
         .iter()
         .chain(&drmes)
@@ -926,13 +942,13 @@ fn fig2(robot: &Robot, at: [f64; 2]) -> (RgbImage, f64) {
     let panels = [
         ArmPanel {
             title: "(a) DMEs (paper Eq. 8)".into(),
-            joints: pose.origin.clone(),
-            ellipses: at_tips(&dmes, &pose, scale, "link"),
+            joints: joints.clone(),
+            ellipses: at_tips(&dmes, &joints, scale, "link"),
         },
         ArmPanel {
             title: "(b) DRMEs (paper Eq. 18)".into(),
-            joints: pose.origin.clone(),
-            ellipses: at_tips(&drmes, &pose, scale, "link"),
+            ellipses: at_tips(&drmes, &joints, scale, "link"),
+            joints,
         },
     ];
     let img = render_arms(
@@ -948,7 +964,7 @@ fn fig2(robot: &Robot, at: [f64; 2]) -> (RgbImage, f64) {
             ..ArmOptions::default()
         },
     );
-    (img, scale)
+    Ok((img, scale))
 }
 
 /// A round drawing scale (1, 2 or 5 × 10ᵏ m per unit) that draws `largest` at most `target` m.
@@ -1042,11 +1058,11 @@ mod tests {
 
     #[test]
     fn units_carry_the_rank() {
-        assert_eq!(unit_of("drmm_2", 4), "(m s⁻²/(N m))²");
-        assert_eq!(unit_of("drmm_1", 4), "m s⁻²/(N m)");
-        assert_eq!(unit_of("rmm_2", 4), "m²");
-        assert_eq!(unit_of("manip_1", 4), "m");
-        assert_eq!(unit_of("drmsi", 4), "");
+        assert_eq!(unit_of("drmm_2", &Ranks::planar(4)), "(m s⁻²/(N m))²");
+        assert_eq!(unit_of("drmm_1", &Ranks::planar(4)), "m s⁻²/(N m)");
+        assert_eq!(unit_of("rmm_2", &Ranks::planar(4)), "m²");
+        assert_eq!(unit_of("manip_1", &Ranks::planar(4)), "m");
+        assert_eq!(unit_of("drmsi", &Ranks::planar(4)), "");
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! The arm: links, their inertial parameters, the TOML description (SPEC §2) and the presets.
 
 use crate::error::{Error, Result};
+use crate::model::Model;
 use std::path::Path;
 
 /// The smallest and largest number of links drmap handles.
@@ -84,123 +85,106 @@ impl Robot {
             location,
             message,
         };
-        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-            err(
-                "document".into(),
-                e.message().to_string() + &line_of(text, e.span()),
-            )
+        let raw: RawRobot = toml::from_str(text).map_err(|e| {
+            // Name the link a fault lies in by counting the [[link]] headers before it.
+            let span = e.span();
+            let location = match &span {
+                Some(s) if text[..s.start.min(text.len())].contains("[[link]]") => {
+                    format!("link {}", text[..s.start].matches("[[link]]").count())
+                }
+                _ => "document".to_string(),
+            };
+            let message = e.message().replace('`', "'");
+            err(location, message + &line_of(text, span))
         })?;
-        let mut name = Path::new(source_name)
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "robot".into());
-        let mut gravity = 9.81;
-        let mut links = None;
-        for (key, value) in &table {
-            match key.as_str() {
-                "name" => {
-                    name = value
-                        .as_str()
-                        .ok_or_else(|| err("field 'name'".into(), "expected a string".into()))?
-                        .to_string()
-                }
-                "gravity" => {
-                    gravity = number(value).ok_or_else(|| {
-                        err(
-                            "field 'gravity'".into(),
-                            "expected a finite number (m/s²)".into(),
-                        )
-                    })?;
-                    if gravity < 0.0 {
-                        return Err(err(
-                            "field 'gravity'".into(),
-                            format!("expected ≥ 0 (it pulls along −z), got {gravity}"),
-                        ));
-                    }
-                }
-                "link" => links = Some(value),
-                other => {
-                    return Err(err(
-                        format!("key '{other}'"),
-                        "unknown key (expected name, gravity, [[link]])".into(),
-                    ));
-                }
-            }
-        }
-        let links = links
-            .ok_or_else(|| err("document".into(), "no [[link]] tables".into()))?
-            .as_array()
-            .ok_or_else(|| err("key 'link'".into(), "expected [[link]] tables".into()))?;
-        if !(MIN_LINKS..=MAX_LINKS).contains(&links.len()) {
-            return Err(err(
-                "document".into(),
+        let name = raw.name.unwrap_or_else(|| {
+            Path::new(source_name)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "robot".into())
+        });
+        let robot = Robot {
+            name,
+            gravity: raw.gravity.unwrap_or(9.81),
+            links: raw
+                .link
+                .into_iter()
+                .map(|l| Link {
+                    length: l.length,
+                    mass: l.mass,
+                    com: l.com,
+                    inertia: l.inertia,
+                    friction: l.friction.unwrap_or(0.0),
+                })
+                .collect(),
+        };
+        robot.validate().map_err(|(location, message)| err(location, message))?;
+        Ok(robot)
+    }
+
+    /// Checks every number: the location (`link 2 field 'mass'`) and what was expected.
+    pub fn validate(&self) -> std::result::Result<(), (String, String)> {
+        if !(self.gravity.is_finite() && self.gravity >= 0.0) {
+            return Err((
+                "field 'gravity'".into(),
                 format!(
-                    "{} links; drmap handles {MIN_LINKS} to {MAX_LINKS}",
-                    links.len()
+                    "expected a finite number ≥ 0 (m/s², it pulls along −z), got {}",
+                    self.gravity
                 ),
             ));
         }
-        let mut parsed = Vec::with_capacity(links.len());
-        for (i, link) in links.iter().enumerate() {
-            let at = |field: &str| format!("link {} field '{field}'", i + 1);
-            let link = link
-                .as_table()
-                .ok_or_else(|| err(format!("link {}", i + 1), "expected a table".into()))?;
-            for key in link.keys() {
-                if !["length", "mass", "com", "inertia", "friction"].contains(&key.as_str()) {
-                    return Err(err(
-                        at(key),
-                        "unknown field (expected length, mass, com, inertia, friction)".into(),
-                    ));
-                }
-            }
-            let field = |key: &str, required: bool| -> Result<Option<f64>> {
-                match link.get(key) {
-                    None if required => Err(err(at(key), "missing".into())),
-                    None => Ok(None),
-                    Some(v) => match number(v) {
-                        Some(x) if x >= 0.0 => Ok(Some(x)),
-                        Some(x) => Err(err(at(key), format!("expected ≥ 0, got {x}"))),
-                        None => Err(err(at(key), "expected a finite number".into())),
-                    },
-                }
-            };
-            let length = field("length", true)?.unwrap_or_default();
-            let mass = field("mass", true)?.unwrap_or_default();
-            let com = field("com", true)?.unwrap_or_default();
-            let inertia = field("inertia", true)?.unwrap_or_default();
-            let friction = field("friction", false)?.unwrap_or(0.0);
-            if length <= 0.0 {
-                return Err(err(at("length"), format!("expected > 0, got {length}")));
-            }
-            if mass <= 0.0 {
-                return Err(err(at("mass"), format!("expected > 0, got {mass}")));
-            }
-            if com > length {
-                return Err(err(
-                    at("com"),
-                    format!("expected 0 ≤ com ≤ length = {length}, got {com}"),
-                ));
-            }
-            if com == 0.0 && inertia == 0.0 {
-                return Err(err(
-                    at("inertia"),
-                    "the link has no inertia about its joint (com = 0 and inertia = 0): M would be singular".into(),
-                ));
-            }
-            parsed.push(Link {
-                length,
-                mass,
-                com,
-                inertia,
-                friction,
-            });
+        if !(MIN_LINKS..=MAX_LINKS).contains(&self.n()) {
+            return Err((
+                "document".into(),
+                format!(
+                    "{} links; drmap handles {MIN_LINKS} to {MAX_LINKS} [[link]] tables",
+                    self.n()
+                ),
+            ));
         }
-        Ok(Robot {
-            name,
-            gravity,
-            links: parsed,
-        })
+        for (i, l) in self.links.iter().enumerate() {
+            let at = |field: &str| format!("link {} field '{field}'", i + 1);
+            for (field, v) in [
+                ("length", l.length),
+                ("mass", l.mass),
+                ("com", l.com),
+                ("inertia", l.inertia),
+                ("friction", l.friction),
+            ] {
+                if !v.is_finite() {
+                    return Err((at(field), format!("expected a finite number, got {v}")));
+                }
+                if v < 0.0 {
+                    return Err((at(field), format!("expected ≥ 0, got {v}")));
+                }
+            }
+            if l.length <= 0.0 {
+                return Err((at("length"), format!("expected > 0, got {}", l.length)));
+            }
+            if l.mass <= 0.0 {
+                return Err((at("mass"), format!("expected > 0, got {}", l.mass)));
+            }
+            if l.com > l.length {
+                return Err((
+                    at("com"),
+                    format!("expected 0 ≤ com ≤ length = {}, got {}", l.length, l.com),
+                ));
+            }
+            if l.com == 0.0 && l.inertia == 0.0 {
+                return Err((
+                    at("inertia"),
+                    "the link has no inertia about its joint (com = 0 and inertia = 0): M would \
+                     be singular"
+                        .into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The arm as the one chain model ([`Model::planar`]).
+    pub fn model(&self) -> Result<Model> {
+        Model::planar(self)
     }
 
     /// The description as TOML, which [`Robot::from_toml`] reads back.
@@ -216,14 +200,25 @@ impl Robot {
     }
 }
 
-/// A finite number from an integer or float TOML value.
-fn number(v: &toml::Value) -> Option<f64> {
-    let x = match v {
-        toml::Value::Float(f) => *f,
-        toml::Value::Integer(i) => *i as f64,
-        _ => return None,
-    };
-    x.is_finite().then_some(x)
+/// The file as written: serde refuses unknown keys and wrong types, [`Robot::validate`] the rest.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRobot {
+    name: Option<String>,
+    gravity: Option<f64>,
+    #[serde(default)]
+    link: Vec<RawLink>,
+}
+
+/// One `[[link]]` table as written.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLink {
+    length: f64,
+    mass: f64,
+    com: f64,
+    inertia: f64,
+    friction: Option<f64>,
 }
 
 /// " (line N)" for a byte span of `text`, or "" if unknown.

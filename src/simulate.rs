@@ -4,109 +4,139 @@
 //! The policy is a state feedback: its torque is evaluated at every RK4 stage, from the stage's
 //! (q, q̇), and turned into q̈ by [`dynamics::forward_dynamics`].
 
-use crate::dynamics::{self, State};
+use crate::algorithm::{self, Frames, State};
 use crate::error::{Error, Result};
-use crate::indices;
-use crate::kinematics::Pose;
-use crate::robot::Robot;
-use nalgebra::{DVector, Vector2};
+use crate::indices::{self, Kind};
+use crate::model::Model;
+use nalgebra::{DVector, Vector3};
 
 /// The most integration steps one simulation may take (duration / dt).
 pub const MAX_STEPS: usize = 10_000_000;
 
+/// |hλ| along the negative real axis inside RK4's region of stability.
+pub const RK4_STABLE: f64 = 2.785;
+
 /// The joint torque applied at each instant.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Policy {
-    /// τ = 0: the arm falls under gravity, slowed by its joint friction.
+    /// τ = 0: the arm falls under gravity, slowed by its joint damping.
     Free,
-    /// τ = g(q): gravity compensation only. Friction is not compensated, so an arm started at
+    /// τ = g(q): gravity compensation only. Damping is not compensated, so an arm started at
     /// rest stays at rest, and one started moving coasts as in zero gravity and slows down.
     Hold,
     /// The paper's §3.2 experiment: τ = h + g + Dq̇ + τ̃ with
     /// τ̃ = (Jₙ M⁻¹)⁺ (r̈_nd − J̇ₙ q̇) + [I − (Jₙ M⁻¹)⁺ Jₙ M⁻¹] l  (paper Eq. 10),
-    /// so the hand accelerates at `hand_acc` while l, the unit null-space torque that pushes the
-    /// tip of `link` hardest along `dir` ([`indices::hardest_push`]), reconfigures the arm.
+    /// so the hand's task accelerates at `hand_acc` while l, the unit null-space torque that
+    /// pushes the point of `link` hardest along `dir` ([`indices::hardest_push`]), reconfigures
+    /// the arm.
     DrmPush {
-        /// The link j (1 ≤ j ≤ n − 1) whose tip is pushed.
+        /// The link j (1 ≤ j ≤ n − 1, with a DRMM) whose point is pushed.
         link: usize,
-        /// The direction (y, z) of the push; only its direction matters.
-        dir: Vector2<f64>,
-        /// The commanded hand acceleration r̈_nd (y, z), m/s²; the paper holds it at 0.
-        hand_acc: Vector2<f64>,
+        /// The direction (x, y, z) of the push; only its direction matters.
+        dir: Vector3<f64>,
+        /// The commanded task acceleration r̈_nd (3 values for `position`, 6 for `pose`: linear
+        /// m/s², then angular rad/s²); the paper holds it at 0.
+        hand_acc: DVector<f64>,
     },
 }
 
 impl Policy {
-    /// Checks the policy's parameters against the robot.
-    pub fn validate(&self, robot: &Robot) -> Result<()> {
+    /// Checks the policy's parameters against the arm.
+    pub fn validate(&self, model: &Model) -> Result<()> {
         if let Policy::DrmPush {
             link,
             dir,
             hand_acc,
         } = self
         {
-            let n = robot.n();
+            let n = model.n();
             if !(1..n).contains(link) {
                 return Err(Error::Argument(format!(
-                    "link {link} is out of range: drm-push pushes the tip of an intermediate \
-                     link, 1…{} for this {n}-link arm",
+                    "link {link} is out of range: drm-push pushes the point of an intermediate \
+                     link, 1…{} for this {n}-joint arm",
                     n - 1
                 )));
             }
+            if !model.ranks().has(Kind::Drmm, *link) {
+                return Err(Error::Argument(model.ranks().why_not(Kind::Drmm, *link)));
+            }
             if !dir.iter().all(|x| x.is_finite()) || dir.norm() == 0.0 {
                 return Err(Error::Argument(format!(
-                    "dir ({}, {}) must be a finite, non-zero direction (y, z)",
-                    dir.x, dir.y
+                    "dir ({}, {}, {}) must be a finite, non-zero direction",
+                    dir.x, dir.y, dir.z
                 )));
             }
-            if !hand_acc.iter().all(|x| x.is_finite()) {
-                return Err(Error::Argument(
-                    "hand acceleration must be finite (m/s²)".into(),
-                ));
+            if hand_acc.len() != model.task.rows() || !hand_acc.iter().all(|x| x.is_finite()) {
+                return Err(Error::Argument(format!(
+                    "the hand acceleration must be {} finite numbers for the {:?} task",
+                    model.task.rows(),
+                    model.task
+                )));
             }
         }
         Ok(())
     }
 
-    /// The joint torque τ at (q, q̇) (rad, rad/s).
-    pub fn torque(&self, robot: &Robot, q: &[f64], qd: &[f64]) -> DVector<f64> {
-        let n = robot.n();
-        match self {
+    /// The joint torque τ at (q, q̇) (model units).
+    pub fn torque(&self, model: &Model, q: &[f64], qd: &[f64]) -> Result<DVector<f64>> {
+        let n = model.n();
+        Ok(match self {
             Policy::Free => DVector::zeros(n),
-            Policy::Hold => dynamics::gravity(robot, &Pose::new(robot, q)),
+            Policy::Hold => algorithm::gravity(model, &Frames::new(model, q)),
             Policy::DrmPush {
                 link,
                 dir,
                 hand_acc,
             } => {
-                let pose = Pose::new(robot, q);
-                let l = indices::hardest_push(robot, q, *link, *dir);
-                let tau_tilde = indices::null_space_torque(robot, q, qd, *hand_acc, &l);
+                let frames = Frames::new(model, q);
+                let l = indices::hardest_push(model, q, *link, *dir)?;
+                let tau_tilde = indices::null_space_torque(model, q, qd, hand_acc, &l)?;
                 tau_tilde
-                    + dynamics::coriolis(robot, &pose, qd)
-                    + dynamics::gravity(robot, &pose)
-                    + dynamics::friction(robot, qd)
+                    + algorithm::coriolis(model, &frames, qd)
+                    + algorithm::gravity(model, &frames)
+                    + algorithm::damping(model, qd)
             }
-        }
+        })
     }
 
     /// q̈ at (q, q̇) under this policy; NaN where it is undefined (a non-finite state, or an
     /// inertia matrix that is not positive definite), so that the caller stops instead of panicking.
-    pub fn acceleration(&self, robot: &Robot, q: &[f64], qd: &[f64]) -> DVector<f64> {
-        let undefined = || DVector::from_element(robot.n(), f64::NAN);
+    pub fn acceleration(&self, model: &Model, q: &[f64], qd: &[f64]) -> DVector<f64> {
+        let undefined = || DVector::from_element(model.n(), f64::NAN);
         if !q.iter().chain(qd).all(|x| x.is_finite()) {
             return undefined();
         }
-        let pose = Pose::new(robot, q);
-        if dynamics::mass_matrix(robot, &pose).cholesky().is_none() {
+        let Ok(tau) = self.torque(model, q, qd) else {
             return undefined();
-        }
-        let tau = self.torque(robot, q, qd);
+        };
         if !tau.iter().all(|x| x.is_finite()) {
             return undefined();
         }
-        dynamics::forward_dynamics(robot, q, qd, tau.as_slice())
+        algorithm::forward_dynamics(model, q, qd, tau.as_slice()).unwrap_or_else(undefined)
     }
+
+    /// Whether the arm's damping acts on the motion (it is compensated by `drm-push`).
+    fn damped(&self) -> bool {
+        !matches!(self, Policy::DrmPush { .. })
+    }
+}
+
+/// The largest RK4 step that is stable for the damping of the arm at q: RK4's stability bound
+/// over the largest rate of decay, the largest eigenvalue of M(q)⁻¹D. `None` without damping.
+pub fn stable_step(model: &Model, q: &[f64]) -> Option<f64> {
+    let m = algorithm::crba(model, &Frames::new(model, q));
+    let l = m.cholesky()?.l();
+    let l_inv = l.clone().try_inverse()?;
+    let d = nalgebra::DMatrix::from_diagonal(&DVector::from_iterator(
+        model.n(),
+        model.joints.iter().map(|j| j.damping),
+    ));
+    // M⁻¹D is similar to L⁻¹ D L⁻ᵀ, which is symmetric.
+    let rate = (&l_inv * d * l_inv.transpose())
+        .symmetric_eigen()
+        .eigenvalues
+        .max();
+    (rate > 0.0).then(|| RK4_STABLE / rate)
 }
 
 /// The state at one instant.
@@ -128,7 +158,7 @@ pub struct Trajectory {
 /// A simulation in progress: an iterator over its samples, the initial state first, so that long
 /// runs can be written as they go. It yields an error, then stops, if the state stops being finite.
 pub struct Simulation<'a> {
-    robot: &'a Robot,
+    model: &'a Model,
     policy: Policy,
     state: State,
     dt: f64,
@@ -163,20 +193,20 @@ impl<'a> Simulation<'a> {
     /// Validates the inputs and sets up the run: `q0` (rad) and `qd0` (rad/s) have one entry per
     /// joint, `dt` > 0 (s), `duration` ≥ 0 (s), at most [`MAX_STEPS`] steps.
     pub fn new(
-        robot: &'a Robot,
+        model: &'a Model,
         q0: &[f64],
         qd0: &[f64],
         policy: Policy,
         duration: f64,
         dt: f64,
     ) -> Result<Simulation<'a>> {
-        let n = robot.n();
+        let n = model.n();
         for (name, v) in [("q0", q0), ("qd0", qd0)] {
             if v.len() != n {
                 return Err(Error::Argument(format!(
-                    "{name} has {} values; the robot '{}' has {n} joints",
+                    "{name} has {} values; the arm '{}' has {n} joints",
                     v.len(),
-                    robot.name
+                    model.name
                 )));
             }
             if !v.iter().all(|x| x.is_finite()) {
@@ -194,9 +224,20 @@ impl<'a> Simulation<'a> {
             )));
         }
         let steps = step_count(duration, dt)?;
-        policy.validate(robot)?;
+        policy.validate(model)?;
+        if policy.damped()
+            && let Some(bound) = stable_step(model, q0)
+            && dt > bound
+        {
+            return Err(Error::Argument(format!(
+                "dt {dt} s is beyond RK4's stable step for this arm's joint damping, {bound:.3e} s \
+                 at q0 (stiff: large damping on joints that move little inertia); use --dt \
+                 {:.1e} or smaller",
+                bound * 0.9
+            )));
+        }
         Ok(Simulation {
-            robot,
+            model,
             policy,
             state: State {
                 q: q0.to_vec(),
@@ -239,9 +280,9 @@ impl Iterator for Simulation<'_> {
             } else {
                 self.dt
             };
-            let (robot, policy) = (self.robot, &self.policy);
+            let (model, policy) = (self.model, &self.policy);
             self.state =
-                dynamics::rk4_step(&self.state, h, |q, qd| policy.acceleration(robot, q, qd));
+                algorithm::rk4_step(&self.state, h, |q, qd| policy.acceleration(model, q, qd));
             let finite = self
                 .state
                 .q
@@ -268,20 +309,24 @@ impl Iterator for Simulation<'_> {
 /// Simulates the arm from (`q0`, `qd0`) (rad, rad/s) under `policy` for `duration` s with RK4
 /// steps of `dt` s, and returns every sample; see [`Simulation::new`] for what is checked.
 pub fn simulate(
-    robot: &Robot,
+    model: &Model,
     q0: &[f64],
     qd0: &[f64],
     policy: Policy,
     duration: f64,
     dt: f64,
 ) -> Result<Trajectory> {
-    let samples = Simulation::new(robot, q0, qd0, policy, duration, dt)?.collect::<Result<_>>()?;
+    let samples = Simulation::new(model, q0, qd0, policy, duration, dt)?.collect::<Result<_>>()?;
     Ok(Trajectory { samples })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn paper() -> Model {
+        crate::robot::Robot::preset("paper").unwrap().model().unwrap()
+    }
 
     fn paper_q0() -> Vec<f64> {
         let (q2, q4) = (90f64, 130f64);
@@ -297,7 +342,7 @@ mod tests {
         assert_eq!(step_count(0.25, 0.1).unwrap(), 3);
         assert_eq!(step_count(0.0, 0.1).unwrap(), 0);
         assert!(step_count(1e3, 1e-5).is_err());
-        let robot = Robot::preset("paper").unwrap();
+        let robot = paper();
         let t = simulate(&robot, &paper_q0(), &[0.0; 4], Policy::Free, 0.25, 0.1).unwrap();
         let times: Vec<f64> = t.samples.iter().map(|s| s.t).collect();
         assert_eq!(times, [0.0, 0.1, 0.2, 0.25]);
@@ -307,7 +352,7 @@ mod tests {
 
     #[test]
     fn hold_stays_and_free_falls() {
-        let robot = Robot::preset("paper").unwrap();
+        let robot = paper();
         let q0 = paper_q0();
         let hold = simulate(&robot, &q0, &[0.0; 4], Policy::Hold, 0.1, 1e-3).unwrap();
         let last = &hold.samples.last().unwrap().state;
@@ -321,29 +366,29 @@ mod tests {
 
     #[test]
     fn drm_push_keeps_the_hand_and_raises_link_2() {
-        let robot = Robot::preset("paper").unwrap();
+        let robot = paper();
         let q0 = paper_q0();
         let policy = Policy::DrmPush {
             link: 2,
-            dir: Vector2::new(0.0, 1.0),
-            hand_acc: Vector2::zeros(),
+            dir: Vector3::z(),
+            hand_acc: DVector::zeros(3),
         };
         let traj = simulate(&robot, &q0, &[0.0; 4], policy, 0.1, 1e-3).unwrap();
-        let start = Pose::new(&robot, &q0);
-        let end = Pose::new(&robot, &traj.samples.last().unwrap().state.q);
-        assert!((end.tip(4) - start.tip(4)).norm() < 1e-8);
-        assert!(end.tip(2).y - start.tip(2).y > 1e-4);
+        let start = Frames::new(&robot, &q0);
+        let end = Frames::new(&robot, &traj.samples.last().unwrap().state.q);
+        assert!((end.point(&robot, 4) - start.point(&robot, 4)).norm() < 1e-8);
+        assert!(end.point(&robot, 2).z - start.point(&robot, 2).z > 1e-4);
     }
 
     #[test]
     fn invalid_inputs_are_refused() {
-        let robot = Robot::preset("paper").unwrap();
+        let robot = paper();
         let q0 = paper_q0();
-        let z = Vector2::new(0.0, 1.0);
+        let z = Vector3::z();
         let push = |link, dir| Policy::DrmPush {
             link,
             dir,
-            hand_acc: Vector2::zeros(),
+            hand_acc: DVector::zeros(3),
         };
         // q0, qd0, policy, duration, dt, what the error says
         type Case<'a> = (&'a [f64], &'a [f64], Policy, f64, f64, &'a str);
@@ -376,7 +421,7 @@ mod tests {
                 1e-3,
                 "link 4 is out of range",
             ),
-            (&q0, &[0.0; 4], push(2, Vector2::zeros()), 1.0, 1e-3, "dir"),
+            (&q0, &[0.0; 4], push(2, Vector3::zeros()), 1.0, 1e-3, "dir"),
         ];
         for (q, qd, policy, duration, dt, expected) in cases {
             let e = Simulation::new(&robot, q, qd, policy, duration, dt)
@@ -389,7 +434,7 @@ mod tests {
 
     #[test]
     fn divergence_is_an_error_not_a_panic() {
-        let robot = Robot::preset("paper").unwrap();
+        let robot = paper();
         let e = simulate(&robot, &paper_q0(), &[1e200; 4], Policy::Free, 0.1, 1e-2).unwrap_err();
         assert!(e.to_string().contains("diverged"), "{e}");
     }

@@ -270,15 +270,21 @@ impl Slice {
             .collect()
     }
 
-    /// Joint angles (radians) at a flat index.
-    pub fn config(&self, flat: u64) -> Vec<f64> {
+    /// Joint positions as the user gives them (degrees, or metres for prismatic joints) at a
+    /// flat index.
+    pub fn user_config(&self, flat: u64) -> Vec<f64> {
         let u = self.coords(flat);
         self.joints
             .iter()
-            .map(|j| {
-                let deg = j.constant + u.iter().zip(&j.gain).map(|(x, k)| x * k).sum::<f64>();
-                deg.to_radians()
-            })
+            .map(|j| j.constant + u.iter().zip(&j.gain).map(|(x, k)| x * k).sum::<f64>())
+            .collect()
+    }
+
+    /// Joint angles (radians) at a flat index, for arms of revolute joints.
+    pub fn config(&self, flat: u64) -> Vec<f64> {
+        self.user_config(flat)
+            .into_iter()
+            .map(f64::to_radians)
             .collect()
     }
 }

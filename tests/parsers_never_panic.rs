@@ -49,7 +49,7 @@ proptest! {
 
     #[test]
     fn csv_never_panics(text in "\\PC{0,200}") {
-        let _ = drmap::csv::parse_configs(&text, "fuzz.csv", 4);
+        let _ = drmap::csv::parse_configs(&text, "fuzz.csv", &["q1", "q2", "q3", "q4"].map(String::from));
         let _ = drmap::csv::parse_records(&text);
     }
 
@@ -60,6 +60,6 @@ proptest! {
             text += &r.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",");
             text += "\n";
         }
-        prop_assert!(drmap::csv::parse_configs(&text, "ok.csv", 4).is_ok());
+        prop_assert!(drmap::csv::parse_configs(&text, "ok.csv", &["q1", "q2", "q3", "q4"].map(String::from)).is_ok());
     }
 }

@@ -6,7 +6,7 @@ use drmap::bench::{
 };
 use drmap::engine::cpu::CpuBackend;
 use drmap::engine::reference::ReferenceBackend;
-use drmap::engine::{Backend, Job, Kind, Precision, Quantity};
+use drmap::engine::{Backend, Job, Precision};
 use drmap::mapper::run_map;
 use drmap::robot::Robot;
 use drmap::slice::Slice;
@@ -65,30 +65,16 @@ struct Row {
     threads: usize,
 }
 
-fn paper_job(steps: usize) -> Job {
-    let q = Quantity::select(4, &[Kind::Drmm], &[]).expect("drmm exists");
-    Job::new(
-        Robot::preset("paper").expect("preset"),
-        Slice::paper(steps),
-        q,
-        Default::default(),
-        [0.0, 1.0],
-    )
-    .expect("valid job")
+/// The paper arm's DRMMs over the paper slice at `steps`².
+fn paper_job(steps: usize) -> drmap::Result<Job> {
+    Job::builder(Robot::preset("paper")?.model()?, Slice::paper(steps)).build()
 }
 
-fn cube_job(steps: usize) -> Job {
+/// The paper arm's DRMMs over a 3-axis cube of `steps`³.
+fn cube_job(steps: usize) -> drmap::Result<Job> {
     let axes = [2, 3, 4].map(|k| format!("q{k}=1:179:{steps}"));
-    let slice = Slice::parse(4, &axes, &["q1=-q2/2".into()]).expect("valid slice");
-    let q = Quantity::select(4, &[Kind::Drmm], &[]).expect("drmm exists");
-    Job::new(
-        Robot::preset("paper").expect("preset"),
-        slice,
-        q,
-        Default::default(),
-        [0.0, 1.0],
-    )
-    .expect("valid job")
+    let slice = Slice::parse(4, &axes, &["q1=-q2/2".into()])?;
+    Job::builder(Robot::preset("paper")?.model()?, slice).build()
 }
 
 /// Runs `drmap bench`.
@@ -96,7 +82,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     let threads = rayon::current_num_threads();
     eprintln!("measuring the FMA peak of {threads} threads …");
     let fma = fma_peak_f32(0.5);
-    let ops = operations_per_configuration(&paper_job(16));
+    let ops = operations_per_configuration(&paper_job(16)?)?;
     let wanted = |name: &str| args.backend.is_empty() || args.backend.iter().any(|b| b == name);
     let bandwidth = if wanted("gpu") {
         let select = drmap::engine::gpu::GpuSelect {
@@ -129,16 +115,16 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     let mut jobs: Vec<(String, Job)> = args
         .size
         .iter()
-        .map(|&s| (format!("paper {s}²"), paper_job(s)))
-        .collect();
+        .map(|&s| Ok((format!("paper {s}²"), paper_job(s)?)))
+        .collect::<drmap::Result<_>>()?;
     if args.cube > 0 {
-        jobs.push((format!("3-axis {}³", args.cube), cube_job(args.cube)));
+        jobs.push((format!("3-axis {}³", args.cube), cube_job(args.cube)?));
     }
     // Small maps first, unmeasured, one of each shape (the GPU compiles a pipeline per shape):
     // shader compiles and first dispatches are not throughput.
-    let mut small = vec![paper_job(16)];
+    let mut small = vec![paper_job(16)?];
     if args.cube > 0 {
-        small.push(cube_job(4));
+        small.push(cube_job(4)?);
     }
     let mut warm_up = Vec::new();
     for (backend, _) in &mut backends {

@@ -3,11 +3,9 @@
 use super::RobotArgs;
 use anyhow::{Context, bail};
 use drmap::csv::{self, ConfigTable};
-use drmap::dynamics::mass_matrix;
-use drmap::indices::{self, IndexOptions, RankRule};
-use drmap::kinematics::Pose;
-use drmap::robot::Robot;
-use nalgebra::Vector2;
+use drmap::indices::{IndexOptions, Kind, Quantity, RankRule, Workspace};
+use drmap::model::Model;
+use nalgebra::Vector3;
 use rayon::prelude::*;
 use std::io::Write;
 use std::path::PathBuf;
@@ -17,11 +15,13 @@ use std::path::PathBuf;
 pub struct EvalArgs {
     #[command(flatten)]
     robot: RobotArgs,
-    /// Input CSV whose header names q1…qn (degrees); other columns are carried through unchanged.
+    /// Input CSV whose header names q1…qn or the joints' URDF names (degrees, metres for
+    /// prismatic joints); other columns are carried through unchanged.
     #[arg(long, value_name = "IN.csv")]
     configs: PathBuf,
-    /// Output CSV: the input columns, then drmm_1…, rmm_1…, drmsi, manip_1…, dynmanip_1…,
-    /// reach_1… at full precision (NaN where undefined). Written atomically; stdout if omitted.
+    /// Output CSV: the input columns, then drmm_j…, rmm_j…, drmsi, manip_j…, dynmanip_j…,
+    /// reach_j… for every link that has each index, at full precision (NaN where undefined),
+    /// and for URDF arms `within_limits` (1 or 0). Written atomically; stdout if omitted.
     #[arg(long, value_name = "OUT.csv")]
     out: Option<PathBuf>,
     /// Singular-value scale s of the DRMSI (the paper uses 100).
@@ -35,21 +35,17 @@ pub struct EvalArgs {
     /// DRMSI weights a1,…,a(n−1), one per intermediate link (default: all 1).
     #[arg(long, value_name = "A1,A2,..", allow_hyphen_values = true)]
     weights: Option<String>,
-    /// How many singular values the products take: `generic` is min(2, j, n−j) (SPEC §3);
+    /// How many singular values the products take: `generic` is the generic rank (min(2, j, n−j)
+    /// on planar arms);
     /// `numerical` counts those above --rank-tol times σ₁ of the unprojected matrix.
     #[arg(long, value_enum, default_value_t = Rank::Generic)]
     rank: Rank,
     /// Relative tolerance of `--rank numerical`.
     #[arg(long, value_name = "TOL", default_value_t = 1e-9)]
     rank_tol: f64,
-    /// Direction (y, z) of the reach_j columns, normalised (default: z).
-    #[arg(
-        long,
-        value_name = "Y,Z",
-        default_value = "0,1",
-        allow_hyphen_values = true
-    )]
-    reach_dir: String,
+    /// Direction of the reach_j columns, X,Y,Z (or Y,Z for a planar arm), normalised [default: z].
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    reach_dir: Option<String>,
     /// Which implementation computes the indices: only `reference` (f64, nalgebra, SVD and
     /// pseudo-inverse, SPEC §8) for now.
     #[arg(long, value_name = "B", default_value = "reference")]
@@ -67,10 +63,10 @@ enum Rank {
 
 /// The implementations `eval` can use. To add one (e.g. the CPU fast path `cpu`): a variant
 /// here, its name in [`Backend::parse`], and an arm in [`evaluate`] that returns the values of
-/// [`csv::index_header`] for each row, in row order.
+/// the [`Columns`] for each row, in row order.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Backend {
-    /// `drmap::indices::reference` and `drmap::indices::reach`, in f64.
+    /// `drmap::indices::Workspace`: the literal formulas, in f64.
     Reference,
 }
 
@@ -85,26 +81,34 @@ impl Backend {
 
 /// Runs `drmap eval`.
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
-    let robot = args.robot.load()?;
-    let n = robot.n();
+    let model = args.robot.load()?;
+    let n = model.n();
     let backend = Backend::parse(&args.backend)?;
     let opts = index_options(&args, n)?;
-    let dir = parse_dir(&args.reach_dir).context("--reach-dir")?;
+    let dir = match &args.reach_dir {
+        Some(text) => parse_dir(text, &model).context("--reach-dir")?,
+        None => Vector3::z(),
+    };
     if let Some(out) = &args.out {
         csv::check_output(out)?;
     }
-    let table = csv::read_configs(&args.configs, n)?;
-    let values = evaluate(backend, &robot, &table, &opts, dir)
+    let columns = Columns::of(&model);
+    if let Some(note) = columns.missing(&model) {
+        eprintln!("{note}");
+    }
+    let table = csv::read_configs(&args.configs, &model.joint_names())?;
+    let values = evaluate(backend, &model, &columns, &table, &opts, &dir)
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.configs.display()))?;
     match &args.out {
         Some(path) => {
             let mut file = csv::create_output(path)?;
-            write_table(&mut file, &table, &values, n).map_err(|e| drmap::Error::io(path, e))?;
+            write_table(&mut file, &table, &columns, &values)
+                .map_err(|e| drmap::Error::io(path, e))?;
             file.commit()?;
         }
         None => {
             let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-            write_table(&mut out, &table, &values, n)
+            write_table(&mut out, &table, &columns, &values)
                 .and_then(|()| out.flush())
                 .context("writing to stdout")?;
         }
@@ -112,7 +116,72 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The DRMSI weights and scale and the rank rule, checked against the robot.
+/// The columns `eval` appends: every index of every link that has it, in the order drmm, rmm,
+/// drmsi, manip, dynmanip, reach, then `within_limits` for URDF arms.
+pub struct Columns {
+    /// The index columns.
+    pub quantities: Vec<Quantity>,
+    /// Whether `within_limits` follows them.
+    pub limits: bool,
+}
+
+impl Columns {
+    /// The columns of an arm.
+    pub fn of(model: &Model) -> Columns {
+        let ranks = model.ranks();
+        let quantities = [
+            Kind::Drmm,
+            Kind::Rmm,
+            Kind::Drmsi,
+            Kind::Manip,
+            Kind::Dynmanip,
+            Kind::Reach,
+        ]
+        .into_iter()
+        .flat_map(|kind| {
+            let links = if kind.per_link() {
+                ranks.links(kind)
+            } else if ranks.has(kind, 0) {
+                vec![0]
+            } else {
+                vec![]
+            };
+            links.into_iter().map(move |link| Quantity { kind, link })
+        })
+        .collect();
+        Columns {
+            quantities,
+            limits: !model.is_planar(),
+        }
+    }
+
+    /// The names, in order.
+    pub fn header(&self) -> Vec<String> {
+        let mut h: Vec<String> = self.quantities.iter().map(Quantity::name).collect();
+        if self.limits {
+            h.push("within_limits".into());
+        }
+        h
+    }
+
+    /// One line for stderr naming the links whose reconfiguration indices are left out.
+    pub fn missing(&self, model: &Model) -> Option<String> {
+        let ranks = model.ranks();
+        let left_out: Vec<String> = (1..model.n())
+            .filter(|&j| !ranks.has(Kind::Drmm, j) || !ranks.has(Kind::Rmm, j))
+            .map(|j| j.to_string())
+            .collect();
+        (!left_out.is_empty()).then(|| {
+            format!(
+                "note: no drmm/rmm/reach columns for link(s) {}: their generic rank is 0 (the \
+                 point cannot move while the hand holds its task)",
+                left_out.join(", ")
+            )
+        })
+    }
+}
+
+/// The DRMSI weights and scale and the rank rule, checked against the arm.
 fn index_options(args: &EvalArgs, n: usize) -> anyhow::Result<IndexOptions> {
     if !(args.scale.is_finite() && args.scale > 0.0) {
         bail!("--scale must be a finite number > 0, got {}", args.scale);
@@ -123,7 +192,7 @@ fn index_options(args: &EvalArgs, n: usize) -> anyhow::Result<IndexOptions> {
             let w = csv::parse_numbers(text).map_err(|e| anyhow::anyhow!("--weights: {e}"))?;
             if w.len() != n - 1 {
                 bail!(
-                    "--weights has {} values; this {n}-link arm has {} intermediate links",
+                    "--weights has {} values; this {n}-joint arm has {} intermediate links",
                     w.len(),
                     n - 1
                 );
@@ -150,68 +219,81 @@ fn index_options(args: &EvalArgs, n: usize) -> anyhow::Result<IndexOptions> {
     })
 }
 
-/// A non-zero direction "Y,Z", normalised.
-fn parse_dir(text: &str) -> anyhow::Result<Vector2<f64>> {
+/// A non-zero direction "X,Y,Z" (or "Y,Z" in the plane of a planar arm), normalised.
+pub fn parse_dir(text: &str, model: &Model) -> anyhow::Result<Vector3<f64>> {
     let v = csv::parse_numbers(text).map_err(anyhow::Error::msg)?;
-    let [y, z] = v[..] else {
-        bail!("expected two numbers Y,Z, got {}", v.len());
+    let d = match v[..] {
+        [x, y, z] => Vector3::new(x, y, z),
+        [y, z] if model.is_planar() => Vector3::new(0.0, y, z),
+        _ if model.is_planar() => bail!("expected two numbers Y,Z or three X,Y,Z, got {}", v.len()),
+        _ => bail!("expected three numbers X,Y,Z, got {}", v.len()),
     };
-    let d = Vector2::new(y, z);
     let norm = d.norm();
     if !(norm > 0.0 && norm.is_finite()) {
-        bail!("({y}, {z}) is not a usable direction: it must be non-zero");
+        bail!("{text} is not a usable direction: it must be non-zero");
     }
     Ok(d / norm)
 }
 
-/// The index values of every row, in row order (parallel over rows).
+/// The values of every row (the [`Columns`]), in row order (parallel over rows).
 fn evaluate(
     backend: Backend,
-    robot: &Robot,
+    model: &Model,
+    columns: &Columns,
     table: &ConfigTable,
     opts: &IndexOptions,
-    dir: Vector2<f64>,
+    dir: &Vector3<f64>,
 ) -> anyhow::Result<Vec<Vec<f64>>> {
-    let n = robot.n();
     match backend {
         Backend::Reference => table
             .rows
             .par_iter()
             .map(|row| {
-                let q: Vec<f64> = row.q_deg.iter().map(|d| d.to_radians()).collect();
-                // The reference inverts M and would panic where it is singular (a link with
-                // com = 0 and inertia = 0 at the end of the arm, or folded onto such a joint).
-                if mass_matrix(robot, &Pose::new(robot, &q))
-                    .cholesky()
-                    .is_none()
-                {
-                    bail!(
-                        "line {}: the inertia matrix is singular at this configuration \
-                         (a link with com = 0 and inertia = 0?)",
-                        row.line
-                    );
+                let q: Vec<f64> = row
+                    .q_deg
+                    .iter()
+                    .zip(&model.joints)
+                    .map(|(&v, joint)| joint.from_user(v))
+                    .collect();
+                let ws = Workspace::new(model, &q).map_err(|e| anyhow::anyhow!("line {}: {e}", row.line))?;
+                let ind = ws.indices(opts);
+                let mut values: Vec<f64> = columns
+                    .quantities
+                    .iter()
+                    .map(|qty| {
+                        let j = qty.link;
+                        match qty.kind {
+                            Kind::Drmm => ind.drmm[j - 1],
+                            Kind::Rmm => ind.rmm[j - 1],
+                            Kind::Drmsi => ind.drmsi,
+                            Kind::Manip => ind.manip[j - 1],
+                            Kind::Dynmanip => ind.dynmanip[j - 1],
+                            Kind::Reach => ws.reach(j, dir),
+                        }
+                    })
+                    .collect();
+                if columns.limits {
+                    values.push(if model.within_limits(&q) { 1.0 } else { 0.0 });
                 }
-                let ind = indices::reference(robot, &q, opts);
-                let reach: Vec<f64> = (1..n).map(|j| indices::reach(robot, &q, j, dir)).collect();
-                Ok(csv::index_row(&ind, &reach))
+                Ok(values)
             })
             .collect(),
     }
 }
 
-/// Writes the header and the rows: the input fields unchanged, then the index values (`{}`,
-/// which round-trips every f64).
+/// Writes the header and the rows: the input fields unchanged, then the values (`{}`, which
+/// round-trips every f64).
 fn write_table(
     w: &mut impl Write,
     table: &ConfigTable,
+    columns: &Columns,
     values: &[Vec<f64>],
-    n: usize,
 ) -> std::io::Result<()> {
     let header: Vec<String> = table
         .header
         .iter()
         .cloned()
-        .chain(csv::index_header(n))
+        .chain(columns.header())
         .collect();
     writeln!(w, "{}", header.join(","))?;
     for (row, vals) in table.rows.iter().zip(values) {

@@ -1,6 +1,8 @@
 //! Command-line parsing and the commands of SPEC §7.
 
 use clap::{Args, Parser, Subcommand};
+use drmap::model::urdf::ChainOptions;
+use drmap::model::{Model, Task};
 use drmap::robot::Robot;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -108,26 +110,98 @@ pub fn check_size(
     Ok(())
 }
 
-/// Which robot: a preset or a TOML file.
+/// Which arm: a preset, a planar TOML file or a URDF file, and how to cut a URDF's chain.
 #[derive(Args, Debug, Clone)]
-#[group(required = true, multiple = false)]
+#[command(group(clap::ArgGroup::new("arm").required(true).args(["preset", "robot", "urdf"])))]
 pub struct RobotArgs {
-    /// A built-in robot: paper, paper-rod.
+    /// A built-in arm: paper, paper-rod (planar); pa10, panda (spatial, URDF shipped with drmap).
     #[arg(long)]
     pub preset: Option<String>,
-    /// A robot description (TOML, SPEC §2).
+    /// A planar arm's description (TOML, docs/conventions.md).
     #[arg(long)]
     pub robot: Option<PathBuf>,
+    /// A spatial serial arm described in URDF.
+    #[arg(long)]
+    pub urdf: Option<PathBuf>,
+    /// URDF: the hand's link (required where the tree below the base branches).
+    #[arg(long, value_name = "LINK")]
+    pub tip: Option<String>,
+    /// URDF: the chain's base link, whose frame is the world [default: the URDF's root].
+    #[arg(long, value_name = "LINK")]
+    pub base: Option<String>,
+    /// URDF: what the hand holds while the arm reconfigures: position (3 rows) or pose (6).
+    #[arg(long, value_name = "TASK")]
+    pub task: Option<String>,
+    /// URDF: the position of a joint off the chain (fingers, tools), degrees or metres
+    /// [default: 0]. Repeat for several.
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub lock: Vec<String>,
+    /// Gravity's magnitude along the base's −z, m/s² [default: the arm's, 9.81].
+    #[arg(long, value_name = "G", allow_hyphen_values = true)]
+    pub gravity: Option<f64>,
 }
 
 impl RobotArgs {
-    /// Loads the robot.
-    pub fn load(&self) -> drmap::Result<Robot> {
-        match (&self.preset, &self.robot) {
-            (Some(name), _) => Robot::preset(name),
-            (None, Some(path)) => Robot::load(path),
-            (None, None) => unreachable!("clap requires one of --preset, --robot"),
+    /// Loads the arm as the one chain model.
+    pub fn load(&self) -> anyhow::Result<Model> {
+        if let Some(g) = self.gravity
+            && !(g.is_finite() && g >= 0.0)
+        {
+            anyhow::bail!("--gravity {g}: expected a finite magnitude ≥ 0 (m/s², along −z)");
         }
+        let opts = self.chain_options()?;
+        let spatial_flags = self.tip.is_some()
+            || self.base.is_some()
+            || self.task.is_some()
+            || !self.lock.is_empty();
+        let planar = |mut robot: Robot| -> anyhow::Result<Model> {
+            if spatial_flags {
+                anyhow::bail!(
+                    "--tip, --base, --task and --lock apply to URDF arms; '{}' is a planar arm",
+                    robot.name
+                );
+            }
+            if let Some(g) = self.gravity {
+                robot.gravity = g;
+            }
+            Ok(robot.model()?)
+        };
+        match (&self.preset, &self.robot, &self.urdf) {
+            (Some(name), _, _) => match Robot::preset(name) {
+                Ok(robot) => planar(robot),
+                Err(_) => Ok(Model::preset(name, &opts)?),
+            },
+            (_, Some(path), _) => planar(Robot::load(path)?),
+            (_, _, Some(path)) => Ok(drmap::model::urdf::load(path, &opts)?),
+            _ => anyhow::bail!("give one of --preset, --robot, --urdf"),
+        }
+    }
+
+    /// The URDF chain options of the flags.
+    fn chain_options(&self) -> anyhow::Result<ChainOptions> {
+        let lock = self
+            .lock
+            .iter()
+            .map(|text| {
+                let (name, value) = text.split_once('=').ok_or_else(|| {
+                    anyhow::anyhow!("--lock '{text}': expected NAME=VALUE (degrees or metres)")
+                })?;
+                let value: f64 = value.trim().parse().map_err(|_| {
+                    anyhow::anyhow!("--lock '{text}': '{}' is not a number", value.trim())
+                })?;
+                Ok((name.trim().to_string(), value))
+            })
+            .collect::<anyhow::Result<_>>()?;
+        Ok(ChainOptions {
+            base: self.base.clone(),
+            tip: self.tip.clone(),
+            task: match &self.task {
+                Some(t) => Task::parse(t)?,
+                None => Task::Position,
+            },
+            lock,
+            gravity: self.gravity.unwrap_or(9.81),
+        })
     }
 }
 

@@ -80,16 +80,19 @@ pub struct JobArgs {
     /// Rank rule of the reconfiguration products.
     #[arg(long, value_enum, default_value_t = RankChoice::Generic)]
     pub rank: RankChoice,
-    /// Direction u = (y, z) of reach_j(u); normalised.
-    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [0.0, 1.0], allow_hyphen_values = true)]
-    pub reach_dir: Vec<f64>,
+    /// Direction u of reach_j(u): X,Y,Z (or Y,Z for a planar arm), normalised [default: z].
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub reach_dir: Option<String>,
+    /// Compute cells outside the URDF joint limits too (default: NaN there).
+    #[arg(long)]
+    pub ignore_limits: bool,
 }
 
 impl JobArgs {
     /// Builds and checks the job.
     pub fn job(&self) -> anyhow::Result<Job> {
-        let robot = self.robot.load()?;
-        let n = robot.n();
+        let model = self.robot.load()?;
+        let n = model.n();
         let slice = match &self.slice {
             Some(name) => {
                 // A built-in name first (a folder called `paper` must not shadow it), else a file.
@@ -124,7 +127,7 @@ impl JobArgs {
             .iter()
             .map(|k| Kind::parse(k.trim()))
             .collect::<drmap::Result<Vec<_>>>()?;
-        let quantities = Quantity::select(n, &kinds, &self.link)?;
+        let quantities = Quantity::select(model.ranks(), &kinds, &self.link)?;
         if !(self.scale.is_finite() && self.scale > 0.0) {
             anyhow::bail!("--scale {}: expected a positive number", self.scale);
         }
@@ -141,13 +144,16 @@ impl JobArgs {
             scale: self.scale,
             weights: self.weights.clone(),
         };
-        Ok(Job::new(
-            robot,
-            slice,
-            quantities,
-            opts,
-            [self.reach_dir[0], self.reach_dir[1]],
-        )?)
+        let reach_dir = match &self.reach_dir {
+            Some(text) => super::eval::parse_dir(text, &model).context("--reach-dir")?,
+            None => nalgebra::Vector3::z(),
+        };
+        Ok(Job::builder(model, slice)
+            .quantities(quantities)
+            .options(opts)
+            .reach_dir(reach_dir.into())
+            .ignore_limits(self.ignore_limits)
+            .build()?)
     }
 }
 

@@ -2,11 +2,11 @@
 
 use super::RobotArgs;
 use anyhow::bail;
+use drmap::algorithm::Frames;
 use drmap::csv;
-use drmap::kinematics::Pose;
-use drmap::robot::Robot;
+use drmap::model::Model;
 use drmap::simulate::{Policy, Simulation};
-use nalgebra::Vector2;
+use nalgebra::{DVector, Vector3};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -15,33 +15,37 @@ use std::path::PathBuf;
 pub struct SimulateArgs {
     #[command(flatten)]
     robot: RobotArgs,
-    /// Initial joint angles q1,…,qn in degrees (comma-separated, q1 first).
+    /// Initial joint positions q1,…,qn in degrees (metres for prismatic joints), comma-separated,
+    /// q1 first.
     #[arg(long, value_name = "DEGS", allow_hyphen_values = true)]
     q0: String,
-    /// Initial joint rates in degrees per second (default: at rest).
+    /// Initial joint rates in degrees (metres) per second [default: at rest].
     #[arg(long, value_name = "DEG/S", allow_hyphen_values = true)]
     qd0: Option<String>,
-    /// The torque: `free` τ = 0 (the arm falls, with friction); `hold` τ = g(q), gravity
-    /// compensation only (friction is not compensated); `drm-push` the paper's §3.2 experiment.
+    /// The torque: `free` τ = 0 (the arm falls, with damping); `hold` τ = g(q), gravity
+    /// compensation only (damping is not compensated); `drm-push` the paper's §3.2 experiment.
     #[arg(long, value_enum)]
     policy: PolicyName,
-    /// drm-push: the intermediate link (1…n−1) whose tip is pushed [default: 2, as in the paper].
+    /// drm-push: the intermediate link (1…n−1) whose point is pushed [default: 2, as in the paper].
     #[arg(long, value_name = "J")]
     link: Option<usize>,
-    /// drm-push: the direction Y,Z of the push [default: 0,1, up].
-    #[arg(long, value_name = "Y,Z", allow_hyphen_values = true)]
+    /// drm-push: the direction X,Y,Z of the push (Y,Z for a planar arm) [default: up, +z].
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
     dir: Option<String>,
-    /// drm-push: the commanded hand acceleration Y,Z in m/s² [default: 0,0, the hand stays].
-    #[arg(long, value_name = "Y,Z", allow_hyphen_values = true)]
+    /// drm-push: the commanded acceleration of the hand's task [default: 0, the hand stays]:
+    /// Y,Z (planar arm), X,Y,Z in m/s² (`position`), or those and three angular rad/s² (`pose`).
+    #[arg(long, value_name = "ACC", allow_hyphen_values = true)]
     hand_acc: Option<String>,
     /// Simulated time, s (≥ 0).
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     duration: f64,
-    /// RK4 step, s (> 0); the last step is shortened if it does not divide the duration.
+    /// RK4 step, s (> 0); the last step is shortened if it does not divide the duration. A step
+    /// beyond RK4's stable bound for the arm's damping is refused, with the bound.
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     dt: f64,
-    /// Output CSV: t, q1…qn (deg), qd1…qdn (deg/s), tip_y_1, tip_z_1, …, tip_y_n, tip_z_n (m),
-    /// at full precision. Written atomically.
+    /// Output CSV: t, q1…qn (deg or m), qd1…qdn (deg/s or m/s), then for a planar arm
+    /// tip_y_j, tip_z_j and for a URDF arm px_j, py_j, pz_j of every link point j = 1…n (the
+    /// hand last), in m, at full precision. Written atomically.
     #[arg(long, value_name = "TRAJ.csv")]
     out: PathBuf,
 }
@@ -59,49 +63,54 @@ enum PolicyName {
 
 /// Runs `drmap simulate`.
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
-    let robot = args.robot.load()?;
-    let n = robot.n();
-    let degrees = |flag: &str, text: &str| -> anyhow::Result<Vec<f64>> {
+    let model = args.robot.load()?;
+    let n = model.n();
+    let positions = |flag: &str, text: &str| -> anyhow::Result<Vec<f64>> {
         let v = csv::parse_numbers(text).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
         if v.len() != n {
             bail!(
-                "{flag} has {} values; the robot '{}' has {n} joints (q1 first)",
+                "{flag} has {} values; the arm '{}' has {n} joints ({}, q1 first)",
                 v.len(),
-                robot.name
+                model.name,
+                model.joint_names().join(", ")
             );
         }
-        Ok(v.iter().map(|d| d.to_radians()).collect())
+        Ok(v.iter()
+            .zip(&model.joints)
+            .map(|(&x, joint)| joint.from_user(x))
+            .collect())
     };
-    let q0 = degrees("--q0", &args.q0)?;
+    let q0 = positions("--q0", &args.q0)?;
     let qd0 = match &args.qd0 {
-        Some(text) => degrees("--qd0", text)?,
+        Some(text) => positions("--qd0", text)?,
         None => vec![0.0; n],
     };
-    let policy = policy(&args)?;
-    let sim = Simulation::new(&robot, &q0, &qd0, policy, args.duration, args.dt)?;
+    let policy = policy(&args, &model)?;
+    let sim = Simulation::new(&model, &q0, &qd0, policy, args.duration, args.dt)?;
     let mut file = csv::create_output(&args.out)?;
     let io = |e: std::io::Error| drmap::Error::io(&args.out, e);
-    writeln!(file, "{}", header(n).join(",")).map_err(io)?;
+    writeln!(file, "{}", header(&model).join(",")).map_err(io)?;
     for sample in sim {
         let sample = sample?;
-        write_sample(&mut file, &robot, &sample).map_err(io)?;
+        write_sample(&mut file, &model, &sample).map_err(io)?;
     }
     file.commit()?;
     Ok(())
 }
 
+/// Numbers of a flag, as many as `len`, or for a planar arm its two in-plane (y, z) values.
+fn vector(flag: &str, text: &str, model: &Model, len: usize) -> anyhow::Result<DVector<f64>> {
+    let v = csv::parse_numbers(text).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
+    match v[..] {
+        [y, z] if model.is_planar() && len == 3 => Ok(DVector::from_vec(vec![0.0, y, z])),
+        _ if v.len() == len => Ok(DVector::from_vec(v)),
+        _ if model.is_planar() => bail!("{flag}: expected two numbers Y,Z, got {}", v.len()),
+        _ => bail!("{flag}: expected {len} numbers, got {}", v.len()),
+    }
+}
+
 /// The policy and its parameters; the drm-push flags are refused with the other policies.
-fn policy(args: &SimulateArgs) -> anyhow::Result<Policy> {
-    let vec2 = |flag: &str, text: &Option<String>, default: [f64; 2]| -> anyhow::Result<_> {
-        let Some(text) = text else {
-            return Ok(Vector2::from(default));
-        };
-        let v = csv::parse_numbers(text).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
-        match v[..] {
-            [y, z] => Ok(Vector2::new(y, z)),
-            _ => bail!("{flag}: expected two numbers Y,Z, got {}", v.len()),
-        }
-    };
+fn policy(args: &SimulateArgs, model: &Model) -> anyhow::Result<Policy> {
     match args.policy {
         PolicyName::Free | PolicyName::Hold => {
             if args.link.is_some() || args.dir.is_some() || args.hand_acc.is_some() {
@@ -113,41 +122,60 @@ fn policy(args: &SimulateArgs) -> anyhow::Result<Policy> {
                 Policy::Hold
             })
         }
-        PolicyName::DrmPush => Ok(Policy::DrmPush {
-            link: args.link.unwrap_or(2),
-            dir: vec2("--dir", &args.dir, [0.0, 1.0])?,
-            hand_acc: vec2("--hand-acc", &args.hand_acc, [0.0, 0.0])?,
-        }),
+        PolicyName::DrmPush => {
+            let rows = model.task.rows();
+            let dir = match &args.dir {
+                Some(text) => Vector3::from_column_slice(vector("--dir", text, model, 3)?.as_slice()),
+                None => Vector3::z(),
+            };
+            let hand_acc = match &args.hand_acc {
+                Some(text) => vector("--hand-acc", text, model, rows)?,
+                None => DVector::zeros(rows),
+            };
+            Ok(Policy::DrmPush {
+                link: args.link.unwrap_or(2),
+                dir,
+                hand_acc,
+            })
+        }
     }
 }
 
 /// The trajectory's columns.
-fn header(n: usize) -> Vec<String> {
+fn header(model: &Model) -> Vec<String> {
+    let n = model.n();
     let mut h = vec!["t".to_string()];
     h.extend((1..=n).map(|i| format!("q{i}")));
     h.extend((1..=n).map(|i| format!("qd{i}")));
     for j in 1..=n {
-        h.push(format!("tip_y_{j}"));
-        h.push(format!("tip_z_{j}"));
+        if model.is_planar() {
+            h.extend([format!("tip_y_{j}"), format!("tip_z_{j}")]);
+        } else {
+            h.extend([format!("px_{j}"), format!("py_{j}"), format!("pz_{j}")]);
+        }
     }
     h
 }
 
-/// One row: angles and rates in degrees, tips in metres, every number with `{}` (round-trips).
+/// One row: positions and rates in degrees (metres), points in metres, every number with `{}`
+/// (round-trips).
 fn write_sample(
     w: &mut impl Write,
-    robot: &Robot,
+    model: &Model,
     sample: &drmap::simulate::Sample,
 ) -> std::io::Result<()> {
     let state = &sample.state;
     write!(w, "{}", sample.t)?;
-    for x in state.q.iter().chain(&state.qd) {
-        write!(w, ",{}", x.to_degrees())?;
+    for (joint, x) in model.joints.iter().cycle().zip(state.q.iter().chain(&state.qd)) {
+        write!(w, ",{}", joint.to_user(*x))?;
     }
-    let pose = Pose::new(robot, &state.q);
-    for j in 1..=robot.n() {
-        let tip = pose.tip(j);
-        write!(w, ",{},{}", tip.x, tip.y)?;
+    let frames = Frames::new(model, &state.q);
+    for p in frames.points(model) {
+        if model.is_planar() {
+            write!(w, ",{},{}", p.y, p.z)?;
+        } else {
+            write!(w, ",{},{},{}", p.x, p.y, p.z)?;
+        }
     }
     w.write_all(b"\n")
 }

@@ -54,12 +54,13 @@ pub struct Params<T> {
 }
 
 impl<T: Scalar> Params<T> {
-    /// The constants of a job.
-    pub fn new(job: &Job) -> Params<T> {
-        let n = job.robot.n();
+    /// The constants of a job; an error for an arm that is not planar.
+    pub fn new(job: &Job) -> Result<Params<T>> {
+        let robot = job.planar()?;
+        let n = robot.n();
         let per_link = |f: &dyn Fn(&crate::robot::Link) -> f64| {
             let mut a = [T::default(); MAX_LINKS];
-            for (i, l) in job.robot.links.iter().enumerate() {
+            for (i, l) in robot.links.iter().enumerate() {
                 a[i] = T::of(f(l));
             }
             a
@@ -67,7 +68,7 @@ impl<T: Scalar> Params<T> {
         // The composite-body constants, in f64 once per job rather than per configuration.
         let (mut arm, mut own) = ([T::default(); MAX_LINKS], [T::default(); MAX_LINKS]);
         let mut outer_mass = 0.0;
-        for (i, l) in job.robot.links.iter().enumerate().rev() {
+        for (i, l) in robot.links.iter().enumerate().rev() {
             arm[i] = T::of(l.mass * l.com + outer_mass * l.length);
             own[i] = T::of(outer_mass * l.length * l.length + l.mass * l.com * l.com + l.inertia);
             outer_mass += l.mass;
@@ -76,7 +77,7 @@ impl<T: Scalar> Params<T> {
         for j in 1..n {
             weight[j - 1] = T::of(job.opts.weight(j));
         }
-        Params {
+        Ok(Params {
             n,
             length: per_link(&|l| l.length),
             arm,
@@ -85,13 +86,14 @@ impl<T: Scalar> Params<T> {
             needs: Needs::of(job),
             weight,
             scale: T::of(job.opts.scale),
-            reach_dir: job.reach_dir.map(T::of),
+            // The planar arm moves in y–z: only those components of u enter.
+            reach_dir: [T::of(job.reach_dir[1]), T::of(job.reach_dir[2])],
             reach: job
                 .quantities
                 .iter()
                 .filter(|q| q.kind == Kind::Reach)
                 .fold(0, |bits, q| bits | 1 << (q.link - 1)),
-        }
+        })
     }
 }
 
@@ -609,9 +611,9 @@ fn compute_tile_n<T: Scalar, const N: usize>(
 }
 
 /// Every quantity of `job` at explicit configurations `q` (rad), planar (for `drmap eval`).
-pub fn evaluate_configs<T: Scalar>(job: &Job, configs: &[Vec<f64>]) -> Vec<T> {
-    let params = Params::<T>::new(job);
-    with_links!(params.n, evaluate_configs_n::<T>(job, &params, configs))
+pub fn evaluate_configs<T: Scalar>(job: &Job, configs: &[Vec<f64>]) -> Result<Vec<T>> {
+    let params = Params::<T>::new(job)?;
+    Ok(with_links!(params.n, evaluate_configs_n::<T>(job, &params, configs)))
 }
 
 /// [`evaluate_configs`] for an arm of N links.
@@ -676,7 +678,7 @@ impl CpuBackend {
         tiles: &[Tile],
         sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
     ) -> Result<()> {
-        let params = Params::<T>::new(job);
+        let params = Params::<T>::new(job)?;
         let tables = Tables::<T>::new(&job.slice);
         let mut buf = Vec::new();
         for &tile in tiles {

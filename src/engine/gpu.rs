@@ -723,7 +723,7 @@ impl Shape {
             }
         }
         Shape {
-            n: job.robot.n(),
+            n: job.model.n(),
             axes: job.slice.axes.len(),
             needs: Needs::of(job),
             requested,
@@ -1090,10 +1090,10 @@ impl GpuBackend {
         }
         self.device_errors("before the run")?;
         let nq = job.quantities.len();
-        let trig = PairedTrig::new(&TrigTables::new(&job.slice), job.robot.n());
+        let trig = PairedTrig::new(&TrigTables::new(&job.slice), job.planar()?.n());
         let params = GpuParams::new(job, &trig)?;
         let table: Vec<[T; 4]> = trig.table.iter().map(|p| p.map(T::of)).collect();
-        let reals = T::reals(&Params::<T>::new(job));
+        let reals = T::reals(&Params::<T>::new(job)?);
         let out_bytes = (nq * longest * self.precision.bytes()) as u64;
         let pipeline = self.pipeline(Shape::of(job))?;
         let device = &self.device;

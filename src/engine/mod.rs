@@ -8,132 +8,11 @@ pub mod lanes;
 pub mod reference;
 
 use crate::error::{Error, Result};
-use crate::indices::{IndexOptions, RankRule, generic_rank};
+pub use crate::indices::{Kind, Quantity};
+use crate::indices::{IndexOptions, RankRule, Ranks};
+use crate::model::Model;
 use crate::robot::{MAX_LINKS, Robot};
 use crate::slice::{MAX_AXES, Slice};
-
-/// A family of indices (SPEC §3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Kind {
-    /// `drmm_j`, links 1…n−1.
-    Drmm,
-    /// `rmm_j`, links 1…n−1.
-    Rmm,
-    /// `drmsi`, the whole arm.
-    Drmsi,
-    /// `manip_j`, links 1…n.
-    Manip,
-    /// `dynmanip_j`, links 1…n.
-    Dynmanip,
-    /// `reach_j(u)`, links 1…n−1.
-    Reach,
-}
-
-impl Kind {
-    /// Every kind, in output order.
-    pub const ALL: [Kind; 6] = [
-        Kind::Drmm,
-        Kind::Rmm,
-        Kind::Drmsi,
-        Kind::Manip,
-        Kind::Dynmanip,
-        Kind::Reach,
-    ];
-
-    /// The name used on the command line and in file names.
-    pub fn name(self) -> &'static str {
-        match self {
-            Kind::Drmm => "drmm",
-            Kind::Rmm => "rmm",
-            Kind::Drmsi => "drmsi",
-            Kind::Manip => "manip",
-            Kind::Dynmanip => "dynmanip",
-            Kind::Reach => "reach",
-        }
-    }
-
-    /// Parses a kind name.
-    pub fn parse(name: &str) -> Result<Kind> {
-        Kind::ALL
-            .into_iter()
-            .find(|k| k.name() == name)
-            .ok_or_else(|| {
-                Error::Argument(format!(
-                    "unknown index '{name}' (known: drmm, rmm, drmsi, manip, dynmanip, reach)"
-                ))
-            })
-    }
-
-    /// The links this kind exists for on an n-link arm (empty range for `drmsi`'s "whole arm").
-    pub fn links(self, n: usize) -> std::ops::RangeInclusive<usize> {
-        match self {
-            Kind::Drmm | Kind::Rmm | Kind::Reach => 1..=n - 1,
-            Kind::Manip | Kind::Dynmanip => 1..=n,
-            Kind::Drmsi => 0..=0,
-        }
-    }
-}
-
-/// One output map: a kind and a link (0 for `drmsi`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
-pub struct Quantity {
-    /// The index.
-    pub kind: Kind,
-    /// The link, 1-based; 0 for the whole-arm `drmsi`.
-    pub link: usize,
-}
-
-impl Quantity {
-    /// `drmm_2`, `drmsi`, ….
-    pub fn name(&self) -> String {
-        match self.kind {
-            Kind::Drmsi => "drmsi".into(),
-            k => format!("{}_{}", k.name(), self.link),
-        }
-    }
-
-    /// The quantities of `kinds` for `links` (all links of each kind where `links` is empty).
-    pub fn select(n: usize, kinds: &[Kind], links: &[usize]) -> Result<Vec<Quantity>> {
-        let mut out = Vec::new();
-        for (k, &kind) in kinds.iter().enumerate() {
-            if kinds[..k].contains(&kind) {
-                continue;
-            }
-            if kind == Kind::Drmsi {
-                out.push(Quantity { kind, link: 0 });
-                continue;
-            }
-            let range = kind.links(n);
-            let mut chosen: Vec<usize> = if links.is_empty() {
-                range.clone().collect()
-            } else {
-                links
-                    .iter()
-                    .copied()
-                    .filter(|l| range.contains(l))
-                    .collect()
-            };
-            chosen.sort_unstable();
-            chosen.dedup();
-            if chosen.is_empty() {
-                return Err(Error::Argument(format!(
-                    "{} exists for links {}…{} of this {n}-link arm, none of {links:?}",
-                    kind.name(),
-                    range.start(),
-                    range.end()
-                )));
-            }
-            out.extend(chosen.into_iter().map(|link| Quantity { kind, link }));
-        }
-        if let Some(&bad) = links.iter().find(|&&l| l == 0 || l > n) {
-            return Err(Error::Argument(format!(
-                "link {bad} does not exist: the arm has links 1…{n}"
-            )));
-        }
-        Ok(out)
-    }
-}
 
 /// Floating-point precision of a computation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -163,34 +42,82 @@ impl Precision {
     }
 }
 
-/// Everything a backend needs to compute a map.
+/// Everything a backend needs to compute a map. Built by [`Job::builder`].
 #[derive(Debug, Clone)]
 pub struct Job {
     /// The arm.
-    pub robot: Robot,
+    pub model: Model,
+    /// The arm as a planar arm, where it is one: what the planar fast path (shader and twin) takes.
+    pub planar: Option<Robot>,
     /// Where in configuration space.
     pub slice: Slice,
     /// The maps, in output order.
     pub quantities: Vec<Quantity>,
     /// Rank rule, DRMSI weights and scale.
     pub opts: IndexOptions,
-    /// Unit direction u (y, z) of `reach_j(u)`.
-    pub reach_dir: [f64; 2],
+    /// Unit direction u (x, y, z) of `reach_j(u)`.
+    pub reach_dir: [f64; 3],
+    /// Whether cells outside the joint limits are computed (else NaN).
+    pub ignore_limits: bool,
 }
 
-impl Job {
-    /// A job, checked: the slice fits the arm, DRMSI weights match n − 1, the direction is non-zero.
-    pub fn new(
-        robot: Robot,
-        slice: Slice,
-        quantities: Vec<Quantity>,
-        opts: IndexOptions,
-        reach_dir: [f64; 2],
-    ) -> Result<Job> {
-        let n = robot.n();
+/// The parts of a [`Job`], with defaults: the DRMM of every link that has one, the default
+/// options, reach along +z.
+#[derive(Debug, Clone)]
+pub struct JobBuilder {
+    model: Model,
+    slice: Slice,
+    quantities: Option<Vec<Quantity>>,
+    opts: IndexOptions,
+    reach_dir: [f64; 3],
+    ignore_limits: bool,
+}
+
+impl JobBuilder {
+    /// Whether cells outside the joint limits are computed (default: NaN there).
+    pub fn ignore_limits(mut self, ignore: bool) -> Self {
+        self.ignore_limits = ignore;
+        self
+    }
+
+    /// The maps to compute, in output order.
+    pub fn quantities(mut self, quantities: Vec<Quantity>) -> Self {
+        self.quantities = Some(quantities);
+        self
+    }
+
+    /// Rank rule, DRMSI weights and scale.
+    pub fn options(mut self, opts: IndexOptions) -> Self {
+        self.opts = opts;
+        self
+    }
+
+    /// The direction u (x, y, z) of `reach_j(u)`; normalised by [`JobBuilder::build`].
+    pub fn reach_dir(mut self, dir: [f64; 3]) -> Self {
+        self.reach_dir = dir;
+        self
+    }
+
+    /// The job, checked: the slice fits the arm, DRMSI weights match n − 1, the direction is
+    /// non-zero, every map exists on this arm and is asked for once.
+    pub fn build(self) -> Result<Job> {
+        let JobBuilder {
+            model,
+            slice,
+            quantities,
+            opts,
+            reach_dir,
+            ignore_limits,
+        } = self;
+        let n = model.n();
+        let ranks = model.ranks().clone();
+        let quantities = match quantities {
+            Some(q) => q,
+            None => Quantity::select(&ranks, &[Kind::Drmm], &[])?,
+        };
         if slice.n != n {
             return Err(Error::Slice(format!(
-                "the slice is for {} joints, the robot has {n}",
+                "the slice is for {} joints, the arm has {n}",
                 slice.n
             )));
         }
@@ -203,7 +130,7 @@ impl Job {
                 n - 1
             )));
         }
-        let norm = reach_dir[0].hypot(reach_dir[1]);
+        let norm = reach_dir.iter().map(|x| x * x).sum::<f64>().sqrt();
         if !(norm > 0.0 && norm.is_finite()) {
             return Err(Error::Argument(format!(
                 "reach direction {reach_dir:?} is not a non-zero finite vector"
@@ -235,19 +162,43 @@ impl Job {
         }
         if let Some(q) = quantities
             .iter()
-            .find(|q| q.kind != Kind::Drmsi && !q.kind.links(n).contains(&q.link))
+            .find(|q| q.kind.per_link() && !ranks.has(q.kind, q.link))
         {
-            return Err(Error::Argument(format!(
-                "{} does not exist on a {n}-link arm",
-                q.name()
-            )));
+            return Err(Error::Argument(ranks.why_not(q.kind, q.link)));
         }
         Ok(Job {
-            robot,
+            planar: model.as_planar(),
+            model,
             slice,
             quantities,
             opts,
-            reach_dir: [reach_dir[0] / norm, reach_dir[1] / norm],
+            reach_dir: reach_dir.map(|x| x / norm),
+            ignore_limits,
+        })
+    }
+}
+
+impl Job {
+    /// A job of `model` over `slice`, to be completed by the builder's methods.
+    pub fn builder(model: Model, slice: Slice) -> JobBuilder {
+        JobBuilder {
+            model,
+            slice,
+            quantities: None,
+            opts: IndexOptions::default(),
+            reach_dir: [0.0, 0.0, 1.0],
+            ignore_limits: false,
+        }
+    }
+
+    /// The planar arm the fast paths compute, or an error naming what they cannot do.
+    pub fn planar(&self) -> Result<&Robot> {
+        self.planar.as_ref().ok_or_else(|| {
+            Error::Argument(format!(
+                "'{}' is a spatial arm: the cpu and gpu backends compute planar arms only for \
+                 now (use --backend reference)",
+                self.model.name
+            ))
         })
     }
 
@@ -373,7 +324,7 @@ pub struct Needs {
 impl Needs {
     /// The needs of a job.
     pub fn of(job: &Job) -> Needs {
-        let n = job.robot.n();
+        let n = job.model.n();
         let mut needs = Needs::default();
         for q in &job.quantities {
             let bit = 1u32 << q.link.saturating_sub(1);
@@ -393,14 +344,15 @@ impl Needs {
 /// min(2, j, n − j, n − 2) from its constants).
 pub fn ranks(n: usize) -> [u32; MAX_LINKS] {
     let mut r = [0; MAX_LINKS];
-    for j in 1..n {
-        r[j - 1] = generic_rank(n, j) as u32;
+    for (j, &rank) in Ranks::planar(n).drmm.iter().enumerate() {
+        r[j] = rank as u32;
     }
     r
 }
 
 /// Checks that a fast (closed-form) backend can compute this job.
 pub fn check_closed_form(job: &Job) -> Result<()> {
+    job.planar()?;
     if let RankRule::Numerical { .. } = job.opts.rank {
         return Err(Error::Argument(
             "the numerical rank rule is computed by the reference backend only (--backend reference)"
@@ -469,23 +421,23 @@ impl TrigTables {
 mod tests {
     use super::*;
 
+    fn paper() -> Model {
+        Model::planar(&Robot::preset("paper").unwrap()).unwrap()
+    }
+
     #[test]
     fn each_map_is_requested_once() {
-        let q = Quantity::select(4, &[Kind::Drmm, Kind::Drmsi, Kind::Drmm], &[2, 2]).unwrap();
+        let ranks = Ranks::planar(4);
+        let q = Quantity::select(&ranks, &[Kind::Drmm, Kind::Drmsi, Kind::Drmm], &[2, 2]).unwrap();
         assert_eq!(
             q.iter().map(Quantity::name).collect::<Vec<_>>(),
             ["drmm_2", "drmsi"]
         );
-        let robot = Robot::preset("paper").unwrap();
         let twice = vec![q[0], q[1], q[0]];
-        let e = Job::new(
-            robot,
-            crate::slice::Slice::paper(3),
-            twice,
-            IndexOptions::default(),
-            [0.0, 1.0],
-        )
-        .unwrap_err();
+        let e = Job::builder(paper(), Slice::paper(3))
+            .quantities(twice)
+            .build()
+            .unwrap_err();
         assert!(
             e.to_string()
                 .contains("drmm_2 is requested twice (as maps 1 and 3)"),
@@ -495,15 +447,14 @@ mod tests {
             kind: Kind::Drmsi,
             link: 1,
         };
-        let e = Job::new(
-            Robot::preset("paper").unwrap(),
-            crate::slice::Slice::paper(3),
-            vec![of_link],
-            IndexOptions::default(),
-            [0.0, 1.0],
-        )
-        .unwrap_err();
+        let e = Job::builder(paper(), Slice::paper(3))
+            .quantities(vec![of_link])
+            .build()
+            .unwrap_err();
         assert!(e.to_string().contains("whole-arm index"), "{e}");
+        let job = Job::builder(paper(), Slice::paper(3)).build().unwrap();
+        assert_eq!(job.reach_dir, [0.0, 0.0, 1.0]);
+        assert_eq!(job.planar.as_ref().map(Robot::n), Some(4));
     }
 
     #[test]
@@ -545,11 +496,13 @@ mod tests {
 
     #[test]
     fn selection_names_and_refusals() {
-        let q = Quantity::select(4, &[Kind::Drmm, Kind::Drmsi, Kind::Manip], &[4, 2, 2]).unwrap();
+        let ranks = Ranks::planar(4);
+        let q = Quantity::select(&ranks, &[Kind::Drmm, Kind::Drmsi, Kind::Manip], &[4, 2, 2])
+            .unwrap();
         let names: Vec<String> = q.iter().map(Quantity::name).collect();
         assert_eq!(names, ["drmm_2", "drmsi", "manip_2", "manip_4"]);
-        assert!(Quantity::select(4, &[Kind::Drmm], &[4]).is_err());
-        assert!(Quantity::select(4, &[Kind::Manip], &[9]).is_err());
+        assert!(Quantity::select(&ranks, &[Kind::Drmm], &[4]).is_err());
+        assert!(Quantity::select(&ranks, &[Kind::Manip], &[9]).is_err());
         assert!(Kind::parse("drmx").is_err());
     }
 }

@@ -4,25 +4,39 @@
 use super::{Backend, BackendInfo, Job, Kind, Precision, Tile, TileData};
 use crate::error::Result;
 use crate::indices::{reach, reference};
-use nalgebra::Vector2;
+use nalgebra::Vector3;
 use rayon::prelude::*;
 
-/// Every quantity of `job` at joint angles `q` (rad), in the job's order.
-pub fn evaluate(job: &Job, q: &[f64]) -> Vec<f64> {
-    let idx = reference(&job.robot, q, &job.opts);
-    let dir = Vector2::new(job.reach_dir[0], job.reach_dir[1]);
+/// The configuration of flat index `flat` in model units (rad or m).
+pub fn config(job: &Job, flat: u64) -> Vec<f64> {
+    job.slice
+        .user_config(flat)
+        .iter()
+        .zip(&job.model.joints)
+        .map(|(&v, joint)| joint.from_user(v))
+        .collect()
+}
+
+/// Every quantity of `job` at `q` (model units), in the job's order; NaN outside the joint
+/// limits unless the job ignores them.
+pub fn evaluate(job: &Job, q: &[f64]) -> Result<Vec<f64>> {
+    if !job.ignore_limits && !job.model.within_limits(q) {
+        return Ok(vec![f64::NAN; job.quantities.len()]);
+    }
+    let idx = reference(&job.model, q, &job.opts)?;
+    let dir = Vector3::from(job.reach_dir);
     job.quantities
         .iter()
         .map(|qty| {
             let j = qty.link;
-            match qty.kind {
+            Ok(match qty.kind {
                 Kind::Drmm => idx.drmm[j - 1],
                 Kind::Rmm => idx.rmm[j - 1],
                 Kind::Drmsi => idx.drmsi,
                 Kind::Manip => idx.manip[j - 1],
                 Kind::Dynmanip => idx.dynmanip[j - 1],
-                Kind::Reach => reach(&job.robot, q, j, dir),
-            }
+                Kind::Reach => reach(&job.model, q, j, dir)?,
+            })
         })
         .collect()
 }
@@ -57,15 +71,15 @@ impl Backend for ReferenceBackend {
         for &tile in tiles {
             let rows: Vec<Vec<f64>> = (0..tile.len)
                 .into_par_iter()
-                .map(|c| evaluate(job, &job.slice.config(tile.start + c as u64)))
-                .collect();
-            let mut planar = vec![0.0; nq * tile.len];
+                .map(|c| evaluate(job, &config(job, tile.start + c as u64)))
+                .collect::<Result<_>>()?;
+            let mut by_quantity = vec![0.0; nq * tile.len];
             for (c, row) in rows.iter().enumerate() {
                 for (q, v) in row.iter().enumerate() {
-                    planar[q * tile.len + c] = *v;
+                    by_quantity[q * tile.len + c] = *v;
                 }
             }
-            sink(tile, TileData::F64(&planar))?;
+            sink(tile, TileData::F64(&by_quantity))?;
         }
         Ok(())
     }

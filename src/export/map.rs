@@ -149,8 +149,11 @@ pub struct Timings {
 pub struct MapMeta {
     /// drmap's version.
     pub drmap_version: String,
-    /// The robot, as its TOML fields.
+    /// The robot: a planar arm's TOML fields, or a URDF arm's file, chain and joints.
     pub robot: serde_json::Value,
+    /// The generic rank of every index (absent in files of drmap 0.1, which were planar).
+    #[serde(default)]
+    pub ranks: Option<crate::indices::Ranks>,
     /// The axes.
     pub axes: Vec<AxisEntry>,
     /// The whole slice: axes, every joint as an affine function of the axes (degrees), and the
@@ -172,6 +175,27 @@ pub struct MapMeta {
     pub maps: Vec<MapEntry>,
     /// Where the time went.
     pub timings: Timings,
+}
+
+/// The arm as map.json describes it: a planar arm's TOML fields; a URDF arm's name, file,
+/// chain, task and joints (name, kind, limits in degrees or metres).
+pub fn describe_model(model: &crate::model::Model) -> serde_json::Value {
+    match &model.source {
+        crate::model::Source::Planar(robot) => serde_json::json!(robot),
+        crate::model::Source::Urdf { file, base, tip } => serde_json::json!({
+            "name": model.name,
+            "urdf": file,
+            "base": base,
+            "tip": tip,
+            "task": model.task,
+            "joints": model.joints.iter().map(|j| serde_json::json!({
+                "name": j.name,
+                "kind": j.kind,
+                "unit": j.unit(),
+                "limits": j.limits.map(|l| l.map(|x| j.to_user(x))),
+            })).collect::<Vec<_>>(),
+        }),
+    }
 }
 
 impl MapMeta {
@@ -317,7 +341,8 @@ pub fn describe(
         .collect();
     MapMeta {
         drmap_version: env!("CARGO_PKG_VERSION").into(),
-        robot: serde_json::to_value(&job.robot).expect("robot serialises"),
+        robot: describe_model(&job.model),
+        ranks: Some(job.model.ranks().clone()),
         axes,
         slice: job.slice.clone(),
         shape: job.slice.dims().iter().map(|&d| d as u64).collect(),

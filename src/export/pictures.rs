@@ -8,7 +8,7 @@ use crate::export::plot::{
     Colormap, HeatmapOptions, LegendPosition, LinePlotOptions, MapAxis, Peak, Series, palette,
     render_heatmap, render_lines, save_png,
 };
-use crate::indices::generic_rank;
+use crate::indices::{Kind, Ranks};
 use serde::Serialize;
 use std::path::Path;
 
@@ -28,7 +28,7 @@ pub struct Figure {
 /// The unit of a map named `drmm_2`, `rmm_1`, `manip_3`, `reach_2`, … on an n-link arm (torques in
 /// N m, lengths in m; a product of r singular values carries the r-th power). Empty for `drmsi`,
 /// whose terms mix areas and lengths.
-pub fn unit_of(name: &str, n: usize) -> String {
+pub fn unit_of(name: &str, ranks: &Ranks) -> String {
     let (kind, link) = match name.split_once('_') {
         Some((k, l)) => (k, l.parse::<usize>().unwrap_or(1)),
         None => (name, 0),
@@ -41,11 +41,12 @@ pub fn unit_of(name: &str, n: usize) -> String {
         2 => format!("({base})²"),
         r => format!("({base})^{r}"),
     };
+    let rank = |kind: Kind| ranks.of(kind, link);
     match kind {
-        "drmm" => power(acc, generic_rank(n, link)),
-        "rmm" => power("m", generic_rank(n, link)),
-        "manip" => power("m", 2.min(link)),
-        "dynmanip" => power(acc, 2.min(link)),
+        "drmm" => power(acc, rank(Kind::Drmm)),
+        "rmm" => power("m", rank(Kind::Rmm)),
+        "manip" => power("m", rank(Kind::Manip)),
+        "dynmanip" => power(acc, rank(Kind::Dynmanip)),
         "reach" => acc.to_string(),
         _ => String::new(),
     }
@@ -121,11 +122,14 @@ pub fn map_pictures(dir: &Path, meta: &MapMeta, opts: &MapPictureOptions) -> Res
         .and_then(|v| v.as_str())
         .unwrap_or("robot")
         .to_string();
-    let n = meta
-        .robot
-        .get("links")
-        .and_then(|v| v.as_array())
-        .map_or(4, |a| a.len());
+    let ranks = meta.ranks.clone().unwrap_or_else(|| {
+        Ranks::planar(
+            meta.robot
+                .get("links")
+                .and_then(|v| v.as_array())
+                .map_or(4, |a| a.len()),
+        )
+    });
     let fixed = if meta.slice.set.is_empty() {
         String::new()
     } else {
@@ -139,7 +143,7 @@ pub fn map_pictures(dir: &Path, meta: &MapMeta, opts: &MapPictureOptions) -> Res
     let mut figures = Vec::new();
     for (k, entry) in meta.maps.iter().enumerate() {
         let values = read_map(dir, meta, k)?;
-        let unit = unit_of(&entry.name, n);
+        let unit = unit_of(&entry.name, &ranks);
         let value_label = if entry.name == "drmsi" {
             format!("drmsi (s = {})", sig(scale, 6))
         } else if unit.is_empty() {

@@ -1,0 +1,352 @@
+//! The one model of an arm: a spatial serial chain of revolute and prismatic joints, each with
+//! its placement, axis, limits and damping, and the rigid body it moves. The planar TOML arm and
+//! every URDF become this; the algorithms (`crate::algorithm`) and the indices take it.
+//!
+//! Like Pinocchio's `Model`, it is constant; what depends on a configuration lives in the
+//! workspaces of the algorithms ([`crate::algorithm::Frames`], [`crate::indices::Workspace`]).
+
+pub mod inertia;
+pub mod planar;
+pub mod urdf;
+
+pub use inertia::Inertia;
+
+use crate::error::{Error, Result};
+use nalgebra::{Isometry3, Unit, Vector3};
+use std::sync::OnceLock;
+
+/// The fewest movable joints an arm may have (one for the hand's task, one of redundancy).
+pub const MIN_JOINTS: usize = 2;
+/// The most movable joints of a chain (the reference handles any; this keeps maps meaningful and
+/// matches the fixed-size arrays of the spatial engines).
+pub const MAX_JOINTS: usize = 12;
+
+/// How a joint moves its body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JointKind {
+    /// A rotation about the axis by q (rad).
+    Revolute,
+    /// A translation along the axis by q (m).
+    Prismatic,
+}
+
+/// One movable joint of the chain.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// Its name: `q3` for planar arms, the URDF joint's name otherwise.
+    pub name: String,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// Pose of the joint's frame at q = 0 in the frame of the body before it (the world for the
+    /// first joint).
+    pub placement: Isometry3<f64>,
+    /// The joint's axis in its own frame.
+    pub axis: Unit<Vector3<f64>>,
+    /// Lower and upper position limits (rad or m); `None` for continuous joints.
+    pub limits: Option<[f64; 2]>,
+    /// Viscous damping dᵢ (N·m·s/rad or N·s/m).
+    pub damping: f64,
+}
+
+impl Joint {
+    /// The unit users give this joint's positions in: `deg` or `m`.
+    pub fn unit(&self) -> &'static str {
+        match self.kind {
+            JointKind::Revolute => "deg",
+            JointKind::Prismatic => "m",
+        }
+    }
+
+    /// A user-facing position (degrees or metres) in the model's units (radians or metres).
+    pub fn from_user(&self, value: f64) -> f64 {
+        match self.kind {
+            JointKind::Revolute => value.to_radians(),
+            JointKind::Prismatic => value,
+        }
+    }
+
+    /// A position in the model's units as users see it (degrees or metres).
+    pub fn to_user(&self, value: f64) -> f64 {
+        match self.kind {
+            JointKind::Revolute => value.to_degrees(),
+            JointKind::Prismatic => value,
+        }
+    }
+
+    /// The range the generic rank rule samples: the limits, or ±180° for a continuous joint
+    /// (±0.5 m for a prismatic joint without limits).
+    pub fn sample_range(&self) -> [f64; 2] {
+        self.limits.unwrap_or(match self.kind {
+            JointKind::Revolute => [-std::f64::consts::PI, std::f64::consts::PI],
+            JointKind::Prismatic => [-0.5, 0.5],
+        })
+    }
+}
+
+/// What the hand must do while the arm reconfigures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Task {
+    /// Hold the hand's position (3 rows).
+    Position,
+    /// Hold the hand's position and orientation (6 rows: linear, then angular, world axes).
+    Pose,
+}
+
+impl Task {
+    /// Rows of the task Jacobian.
+    pub fn rows(self) -> usize {
+        match self {
+            Task::Position => 3,
+            Task::Pose => 6,
+        }
+    }
+
+    /// Parses `position` or `pose`.
+    pub fn parse(text: &str) -> Result<Task> {
+        match text {
+            "position" => Ok(Task::Position),
+            "pose" => Ok(Task::Pose),
+            other => Err(Error::Argument(format!(
+                "--task '{other}': expected position or pose"
+            ))),
+        }
+    }
+}
+
+/// Where a model came from: it decides the column names a user sees.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(tag = "format", rename_all = "lowercase")]
+pub enum Source {
+    /// A planar arm (TOML file or planar preset), kept as written.
+    Planar(crate::robot::Robot),
+    /// A URDF file (or a spatial preset): the file, the base and tip links of the chain.
+    Urdf {
+        /// The file, or `preset NAME`.
+        file: String,
+        /// The chain's base link.
+        base: String,
+        /// The hand's link.
+        tip: String,
+    },
+}
+
+/// A serial chain: movable joints base to hand, the bodies they move, the hand's frame.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// A name for titles and metadata.
+    pub name: String,
+    /// The movable joints q₁…qₙ, base to hand.
+    pub joints: Vec<Joint>,
+    /// Body i (moved by joint i), in joint i's frame: its own link, the links merged into it by
+    /// fixed joints and the locked bodies off the chain that hang from it.
+    pub bodies: Vec<Inertia>,
+    /// The hand's frame in the last body's frame.
+    pub tip: Isometry3<f64>,
+    /// Gravity's acceleration in the world (base) frame, m/s²; (0, 0, −9.81) by default.
+    pub gravity: Vector3<f64>,
+    /// The hand's task.
+    pub task: Task,
+    /// Where it came from.
+    pub source: Source,
+    ranks: OnceLock<crate::indices::Ranks>,
+}
+
+impl Model {
+    /// A model from its parts, checked: 2…[`MAX_JOINTS`] joints, one body each, finite numbers,
+    /// non-negative damping, ordered limits, and an inertia matrix that is positive definite (every
+    /// joint moves some mass) at the configurations the rank rule samples.
+    pub fn new(
+        name: String,
+        joints: Vec<Joint>,
+        bodies: Vec<Inertia>,
+        tip: Isometry3<f64>,
+        gravity: Vector3<f64>,
+        task: Task,
+        source: Source,
+    ) -> Result<Model> {
+        let n = joints.len();
+        let bad = |m: String| Error::Model(format!("{name}: {m}"));
+        if n < MIN_JOINTS {
+            return Err(bad(format!(
+                "the chain has {n} movable joint(s); drmap needs at least {MIN_JOINTS} (a task and \
+                 one redundant joint)"
+            )));
+        }
+        if n > MAX_JOINTS {
+            return Err(bad(format!(
+                "the chain has {n} movable joints; drmap handles at most {MAX_JOINTS}"
+            )));
+        }
+        assert_eq!(bodies.len(), n, "one body per joint");
+        for j in &joints {
+            if !(j.damping.is_finite() && j.damping >= 0.0) {
+                return Err(bad(format!(
+                    "joint '{}': damping {} must be finite and ≥ 0",
+                    j.name, j.damping
+                )));
+            }
+            if let Some([lo, hi]) = j.limits
+                && !(lo.is_finite() && hi.is_finite() && lo <= hi)
+            {
+                return Err(bad(format!(
+                    "joint '{}': limits [{lo}, {hi}] must be finite with lower ≤ upper",
+                    j.name
+                )));
+            }
+        }
+        if !gravity.iter().all(|g| g.is_finite()) {
+            return Err(bad("gravity must be finite".into()));
+        }
+        let model = Model {
+            name,
+            joints,
+            bodies,
+            tip,
+            gravity,
+            task,
+            source,
+            ranks: OnceLock::new(),
+        };
+        model.check_inertia()?;
+        Ok(model)
+    }
+
+    /// Number of movable joints n.
+    pub fn n(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The joints' names, q₁ first.
+    pub fn joint_names(&self) -> Vec<String> {
+        self.joints.iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// Whether the arm came from a planar description (its files then use the planar columns).
+    pub fn is_planar(&self) -> bool {
+        matches!(self.source, Source::Planar(_))
+    }
+
+    /// The joint index (0-based) of `q3` or of a joint's name.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name).or_else(|| {
+            name.strip_prefix('q')
+                .and_then(|k| k.parse::<usize>().ok())
+                .filter(|k| (1..=self.n()).contains(k))
+                .map(|k| k - 1)
+        })
+    }
+
+    /// Whether q (model units) lies within every joint's limits.
+    pub fn within_limits(&self, q: &[f64]) -> bool {
+        self.joints.iter().zip(q).all(|(j, &x)| match j.limits {
+            Some([lo, hi]) => x >= lo && x <= hi,
+            None => true,
+        })
+    }
+
+    /// The generic ranks of every index (sampled once, then kept).
+    pub fn ranks(&self) -> &crate::indices::Ranks {
+        self.ranks
+            .get_or_init(|| crate::indices::Ranks::sample(self))
+    }
+
+    /// The configurations the generic rank rule samples: 64 uniform draws within the limits,
+    /// from a fixed seed.
+    pub fn rank_samples(&self) -> Vec<Vec<f64>> {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(0x5eed_d2a0);
+        (0..64)
+            .map(|_| {
+                self.joints
+                    .iter()
+                    .map(|j| {
+                        let [lo, hi] = j.sample_range();
+                        if hi > lo { rng.random_range(lo..=hi) } else { lo }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Refuses a chain whose inertia matrix is singular, naming a joint that moves no mass.
+    fn check_inertia(&self) -> Result<()> {
+        let n = self.n();
+        for q in self.rank_samples() {
+            let frames = crate::algorithm::Frames::new(self, &q);
+            let m = crate::algorithm::crba(self, &frames);
+            let scale = (0..n).map(|k| m[(k, k)]).fold(0.0, f64::max);
+            if let Some(k) = (0..n).find(|&k| !(m[(k, k)] > 1e-12 * scale)) {
+                return Err(Error::Model(format!(
+                    "{}: joint '{}' moves no mass or inertia (its diagonal entry of M is {:e}): \
+                     M is singular",
+                    self.name,
+                    self.joints[k].name,
+                    m[(k, k)]
+                )));
+            }
+            let eig = m.symmetric_eigen().eigenvalues;
+            if !(eig.min() > 1e-12 * eig.max()) {
+                return Err(Error::Model(format!(
+                    "{}: the inertia matrix is singular at q = {:?} (two joints move the same \
+                     mass the same way?)",
+                    self.name, q
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The spatial presets: name, URDF text (shipped in `assets/robots/`), the hand's link.
+const SPATIAL_PRESETS: [(&str, &str, &str); 2] = [
+    (
+        "pa10",
+        include_str!("../../assets/robots/pa10.urdf"),
+        "pa10_flange",
+    ),
+    (
+        "panda",
+        include_str!("../../assets/robots/panda.urdf"),
+        "panda_hand",
+    ),
+];
+
+/// Every preset's name, planar and spatial.
+pub fn preset_names() -> Vec<&'static str> {
+    crate::robot::PRESETS
+        .iter()
+        .copied()
+        .chain(SPATIAL_PRESETS.iter().map(|p| p.0))
+        .collect()
+}
+
+/// The URDF text of a spatial preset.
+pub fn preset_urdf(name: &str) -> Option<&'static str> {
+    SPATIAL_PRESETS
+        .iter()
+        .find(|p| p.0 == name)
+        .map(|p| p.1)
+}
+
+impl Model {
+    /// A preset by name: the planar arms of the paper, or a spatial arm from the URDF the project
+    /// ships (its default tip unless `opts.tip` names another link).
+    pub fn preset(name: &str, opts: &urdf::ChainOptions) -> Result<Model> {
+        if let Some((_, text, tip)) = SPATIAL_PRESETS.iter().find(|p| p.0 == name) {
+            let mut opts = opts.clone();
+            opts.tip.get_or_insert_with(|| tip.to_string());
+            let mut model = urdf::parse(text, &format!("preset {name}"), &opts)?;
+            model.name = name.to_string();
+            return Ok(model);
+        }
+        match crate::robot::Robot::preset(name) {
+            Ok(robot) => Model::planar(&robot),
+            Err(_) => Err(Error::UnknownPreset {
+                name: name.to_string(),
+                known: preset_names().join(", "),
+            }),
+        }
+    }
+}
