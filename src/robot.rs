@@ -88,13 +88,32 @@ impl Robot {
         let raw: RawRobot = toml::from_str(text).map_err(|e| {
             // Name the link a fault lies in by counting the [[link]] headers before it.
             let span = e.span();
-            let location = match &span {
-                Some(s) if text[..s.start.min(text.len())].contains("[[link]]") => {
-                    format!("link {}", text[..s.start].matches("[[link]]").count())
+            // (a span at a [[link]] header counts that header)
+            let before = span
+                .as_ref()
+                .map(|s| &text[..(s.start + "[[link]]".len()).min(text.len())]);
+            let location = match before {
+                Some(b) if b.contains("[[link]]") => {
+                    format!("link {}", b.matches("[[link]]").count())
                 }
                 _ => "document".to_string(),
             };
             let message = e.message().replace('`', "'");
+            // serde names the key in some messages; otherwise it is the key on the fault's line.
+            let key = ["missing field '", "unknown field '"]
+                .iter()
+                .find_map(|p| message.strip_prefix(p)?.split('\'').next().map(str::to_string))
+                .or_else(|| {
+                    let start = span.as_ref()?.start.min(text.len());
+                    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+                    let (key, _) = text[line_start..].split_once('=')?;
+                    Some(key.trim().to_string())
+                });
+            let location = match key {
+                Some(k) if location.starts_with("link") => format!("{location} field '{k}'"),
+                Some(k) => format!("key '{k}'"),
+                None => location,
+            };
             err(location, message + &line_of(text, span))
         })?;
         let name = raw.name.unwrap_or_else(|| {

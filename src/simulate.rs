@@ -342,7 +342,11 @@ mod tests {
         assert_eq!(step_count(0.25, 0.1).unwrap(), 3);
         assert_eq!(step_count(0.0, 0.1).unwrap(), 0);
         assert!(step_count(1e3, 1e-5).is_err());
-        let robot = paper();
+        // without friction (a step of 0.1 s is beyond RK4's bound for the paper arm's friction)
+        let mut robot = paper();
+        for j in &mut robot.joints {
+            j.damping = 0.0;
+        }
         let t = simulate(&robot, &paper_q0(), &[0.0; 4], Policy::Free, 0.25, 0.1).unwrap();
         let times: Vec<f64> = t.samples.iter().map(|s| s.t).collect();
         assert_eq!(times, [0.0, 0.1, 0.2, 0.25]);
@@ -430,6 +434,35 @@ mod tests {
                 .to_string();
             assert!(e.contains(expected), "{e}");
         }
+    }
+
+    #[test]
+    fn a_step_beyond_rk4s_bound_for_the_damping_is_refused_with_the_bound() {
+        let robot = paper();
+        let bound = stable_step(&robot, &paper_q0()).unwrap();
+        let e = Simulation::new(&robot, &paper_q0(), &[0.0; 4], Policy::Free, 1.0, bound * 1.1)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains(&format!("{bound:.3e} s")), "{e}");
+        // at the bound's 0.9 the free fall stays finite and decays as it should
+        assert!(simulate(&robot, &paper_q0(), &[0.0; 4], Policy::Free, 1.0, bound * 0.9).is_ok());
+        // and a step 30 % beyond it does diverge (integrated here without the check): the bound
+        // is not a guess
+        let mut state = State {
+            q: paper_q0(),
+            qd: vec![0.1; 4],
+        };
+        for _ in 0..400 {
+            state = algorithm::rk4_step(&state, bound * 1.3, |q, qd| {
+                Policy::Hold.acceleration(&robot, q, qd)
+            });
+        }
+        assert!(
+            state.qd.iter().any(|v| !(v.abs() < 1e3)),
+            "{:?}",
+            state.qd
+        );
     }
 
     #[test]

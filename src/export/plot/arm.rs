@@ -356,14 +356,19 @@ fn draw_panel(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::Pose;
+    use crate::algorithm::Frames;
+    use crate::indices::Plane;
     use crate::robot::Robot;
 
     #[test]
     fn the_arm_is_drawn_at_equal_scale_where_its_joints_are() {
-        let robot = Robot::preset("paper").unwrap();
+        let model = Robot::preset("paper").unwrap().model().unwrap();
         let q = [0.3, 0.6, -0.9, 1.2];
-        let pose = Pose::new(&robot, &q);
+        let joints: Vec<Vector2<f64>> = Frames::new(&model, &q)
+            .skeleton(&model)
+            .iter()
+            .map(|p| Plane::YZ.of(p))
+            .collect();
         let circle = Ellipse {
             centre: Vector2::zeros(),
             semi_axes: [1.0, 1.0],
@@ -372,10 +377,10 @@ mod tests {
         let red = [230, 30, 30];
         let panel = ArmPanel {
             title: "test".into(),
-            joints: pose.origin.clone(),
+            joints: joints.clone(),
             ellipses: vec![PlacedEllipse {
                 ellipse: circle,
-                at: pose.tip(2),
+                at: joints[2],
                 color: red,
                 scale: 0.1,
                 label: "circle".into(),
@@ -394,7 +399,7 @@ mod tests {
         assert!((sy - sz).abs() < 1e-9 && sy > 0.0, "{sy} {sz}");
         // the circle of radius 0.1 m around the tip of link 2 is a circle of radius 0.1·sy px:
         // its outline colour is found left and right of the centre at that distance
-        let (cx, cy) = (f.px(pose.tip(2).x), f.py(pose.tip(2).y));
+        let (cx, cy) = (f.px(joints[2].x), f.py(joints[2].y));
         let rad = 0.1 * sy;
         let red_near = |x: f64, y: f64| {
             (-2..=2).any(|d| {
@@ -407,7 +412,7 @@ mod tests {
             "circle not at the tip"
         );
         // every joint lies inside the panel and is drawn (dark ring or link colour nearby)
-        for o in &pose.origin {
+        for o in &joints {
             let (x, y) = (f.px(o.x), f.py(o.y));
             assert!(
                 x > f.x0 as f64
@@ -417,7 +422,7 @@ mod tests {
             );
         }
         // the base sits at (0, 0): the hand dot (black) is where o₅ is
-        let hand = pose.origin[4];
+        let hand = joints[4];
         assert_eq!(
             img.get_pixel(f.px(hand.x) as u32, f.py(hand.y) as u32).0,
             BLACK

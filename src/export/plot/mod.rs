@@ -54,7 +54,8 @@ pub fn save_png(img: &RgbImage, path: &Path) -> Result<()> {
 mod tests {
     use super::*;
     use crate::indices;
-    use crate::kinematics::Pose;
+    use crate::algorithm::Frames;
+    use crate::indices::Plane;
     use crate::robot::Robot;
     use nalgebra::Vector2;
 
@@ -207,30 +208,37 @@ mod tests {
 
         // the paper arm at q = [−q2/2, q2, −(q2+q4)/2, q4], q4 = 130°, with the DRME and DME of
         // link 2 at its tip
-        let robot = Robot::preset("paper").unwrap();
+        let robot = Robot::preset("paper").unwrap().model().unwrap();
         let q4 = 130f64.to_radians();
         let panels: Vec<ArmPanel> = [40.0f64, 80.0, 120.0]
             .iter()
             .map(|&d| {
                 let q2 = d.to_radians();
                 let q = [-q2 / 2.0, q2, -(q2 + q4) / 2.0, q4];
-                let pose = Pose::new(&robot, &q);
-                let drme = indices::drme(&robot, &q, &[0.0; 4], Vector2::zeros(), 2);
-                let dme = indices::dme(&robot, &q, 2);
+                let joints: Vec<Vector2<f64>> = Frames::new(&robot, &q)
+                    .skeleton(&robot)
+                    .iter()
+                    .map(|p| Plane::YZ.of(p))
+                    .collect();
+                let zero = nalgebra::DVector::zeros(3);
+                let drme = indices::drme(&robot, &q, &[0.0; 4], &zero, 2)
+                    .unwrap()
+                    .project(Plane::YZ);
+                let dme = indices::dme(&robot, &q, 2).unwrap().project(Plane::YZ);
                 ArmPanel {
                     title: format!("q2 = {d}°"),
-                    joints: pose.origin.clone(),
+                    joints: joints.clone(),
                     ellipses: vec![
                         PlacedEllipse {
                             ellipse: dme,
-                            at: pose.tip(2),
+                            at: joints[2],
                             color: palette(0),
                             scale: 0.05,
                             label: "DME link 2".into(),
                         },
                         PlacedEllipse {
                             ellipse: drme,
-                            at: pose.tip(2),
+                            at: joints[2],
                             color: palette(1),
                             scale: 0.05,
                             label: "DRME link 2".into(),
