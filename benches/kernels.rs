@@ -25,7 +25,12 @@ fn kernels(c: &mut Criterion) {
     let mut g = c.benchmark_group("kernel (paper arm, drmm_1..3)");
     g.throughput(Throughput::Elements(configs.len() as u64));
     g.bench_function("reference f64", |b| {
-        b.iter(|| configs.iter().map(|q| evaluate(&job, q).unwrap()[1]).sum::<f64>())
+        b.iter(|| {
+            configs
+                .iter()
+                .map(|q| evaluate(&job, q).unwrap()[1])
+                .sum::<f64>()
+        })
     });
     g.bench_function("cpu twin f32", |b| {
         b.iter(|| black_box(evaluate_configs::<f32>(&job, &configs).unwrap()))

@@ -108,9 +108,21 @@ pub fn compare(
                 }
             }
             let peaks = (argmax(w), argmax(g));
+            // A map flat to within the precision's tolerance (manip of link 1, a constant) has
+            // no peak to move: its argmax is decided by rounding.
+            let tolerance = match precision {
+                Precision::F64 => F64_RELATIVE,
+                Precision::F32 => F32_OF_MAX,
+            };
+            let min_ref = w
+                .iter()
+                .filter(|v| v.is_finite())
+                .fold(f64::INFINITY, |m, v| m.min(v.abs()));
+            let flat = max_ref - min_ref <= tolerance * max_ref;
             let peak_agrees = match peaks {
                 (Some(a), Some(b)) => {
                     a == b
+                        || flat
                         || (neighbours(&job.slice, a, b)
                             && (w[b as usize] - w[a as usize]).abs()
                                 <= PEAK_NEIGHBOUR * w[a as usize].abs())
@@ -175,7 +187,10 @@ mod tests {
 
     #[test]
     fn a_wrong_value_or_a_moved_peak_fails() {
-        let model = crate::robot::Robot::preset("paper").unwrap().model().unwrap();
+        let model = crate::robot::Robot::preset("paper")
+            .unwrap()
+            .model()
+            .unwrap();
         let kinds = [crate::engine::Kind::Drmm];
         let q = crate::engine::Quantity::select(model.ranks(), &kinds, &[2]).unwrap();
         let job = Job::builder(model, Slice::paper(5))
@@ -191,6 +206,11 @@ mod tests {
         moved[0][0] = 30.0;
         let c = &compare(&job, &want, &moved, Precision::F64)[0];
         assert!(!c.peak_agrees && !c.pass);
+        // a flat map's argmax is rounding: a "moved" peak there is no failure
+        let flat = vec![vec![0.3; 25]];
+        let mut jitter = flat.clone();
+        jitter[0][7] += 1e-12;
+        assert!(compare(&job, &flat, &jitter, Precision::F64)[0].pass);
         let mut nan = want.clone();
         nan[0][5] = f64::NAN;
         assert_eq!(

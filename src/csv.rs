@@ -388,7 +388,9 @@ mod tests {
             ("q1,q2\n1,-inf\n", "'-inf' is not a finite number"),
         ];
         for (text, expected) in cases {
-            let e = parse_configs(text, "in.csv", &qs(2)).unwrap_err().to_string();
+            let e = parse_configs(text, "in.csv", &qs(2))
+                .unwrap_err()
+                .to_string();
             assert!(e.starts_with("in.csv: "), "{e}");
             assert!(e.contains(expected), "{text:?}: {e}");
         }
@@ -397,7 +399,11 @@ mod tests {
         let ok = parse_configs("elbow,shoulder\n1,2\n", "in.csv", &names).unwrap();
         assert_eq!(ok.rows[0].q_deg, [2.0, 1.0]);
         let e = parse_configs("q1,shoulder,elbow\n", "in.csv", &names).unwrap_err();
-        assert!(e.to_string().contains("'shoulder' appears twice (joint 1 'shoulder', also column 1)"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("'shoulder' appears twice (joint 1 'shoulder', also column 1)"),
+            "{e}"
+        );
         // q01 and qx are ordinary columns
         assert!(parse_configs("q1,q2,q01,qx\n", "in.csv", &qs(2)).is_ok());
     }
@@ -405,7 +411,9 @@ mod tests {
     #[test]
     fn header_and_numbers() {
         assert!(is_output_column("drmm_12") && is_output_column("within_limits"));
-        assert!(!is_output_column("drmm_") && !is_output_column("drmm_x") && !is_output_column("q1"));
+        assert!(
+            !is_output_column("drmm_") && !is_output_column("drmm_x") && !is_output_column("q1")
+        );
         assert_eq!(parse_numbers("-45, 90,1e-1").unwrap(), [-45.0, 90.0, 0.1]);
         assert!(parse_numbers("1,,2").unwrap_err().contains("empty"));
         assert!(parse_numbers("1,nan").unwrap_err().contains("finite"));

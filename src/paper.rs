@@ -28,6 +28,7 @@
 //! q2 link 2's tip meets the edge of its workspace (links 1 and 2 aligned), and r ≈ 0.73. Both
 //! are reported ([`PushSummary::pearson`], [`PushSummary::horizons`]).
 
+use crate::algorithm::Frames;
 use crate::engine::{Backend, BackendInfo, Job, Kind, Quantity};
 use crate::error::{Error, Result};
 use crate::export::atomic::write_bytes;
@@ -38,14 +39,13 @@ use crate::export::plot::{
     PlacedEllipse, Series, palette, render_arms, render_heatmap, render_lines, save_png,
 };
 use crate::indices;
-use crate::algorithm::Frames;
+use crate::indices::{Plane, Ranks};
 use crate::mapper::run_map;
 use crate::model::Model;
 use crate::robot::Robot;
 use crate::simulate::{Policy, simulate};
 use crate::slice::Slice;
 use image::RgbImage;
-use crate::indices::{Plane, Ranks};
 use nalgebra::{DVector, Vector2, Vector3};
 use rayon::prelude::*;
 use serde::Serialize;

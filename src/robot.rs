@@ -89,24 +89,32 @@ impl Robot {
             // Name the link a fault lies in by counting the [[link]] headers before it.
             let span = e.span();
             // (a span at a [[link]] header counts that header)
-            let before = span
-                .as_ref()
-                .map(|s| &text[..(s.start + "[[link]]".len()).min(text.len())]);
-            let location = match before {
-                Some(b) if b.contains("[[link]]") => {
-                    format!("link {}", b.matches("[[link]]").count())
-                }
+            let links_before = span.as_ref().and_then(|s| {
+                let (before, after) = (text.get(..s.start)?, text.get(s.start..)?);
+                Some(
+                    before.matches("[[link]]").count() + usize::from(after.starts_with("[[link]]")),
+                )
+            });
+            let location = match links_before {
+                Some(k) if k > 0 => format!("link {k}"),
                 _ => "document".to_string(),
             };
             let message = e.message().replace('`', "'");
             // serde names the key in some messages; otherwise it is the key on the fault's line.
             let key = ["missing field '", "unknown field '"]
                 .iter()
-                .find_map(|p| message.strip_prefix(p)?.split('\'').next().map(str::to_string))
+                .find_map(|p| {
+                    message
+                        .strip_prefix(p)?
+                        .split('\'')
+                        .next()
+                        .map(str::to_string)
+                })
                 .or_else(|| {
-                    let start = span.as_ref()?.start.min(text.len());
-                    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
-                    let (key, _) = text[line_start..].split_once('=')?;
+                    let start = span.as_ref()?.start;
+                    let line_start = text.get(..start)?.rfind('\n').map_or(0, |i| i + 1);
+                    let line = text[line_start..].lines().next()?;
+                    let (key, _) = line.split_once('=')?;
                     Some(key.trim().to_string())
                 });
             let location = match key {
@@ -137,7 +145,9 @@ impl Robot {
                 })
                 .collect(),
         };
-        robot.validate().map_err(|(location, message)| err(location, message))?;
+        robot
+            .validate()
+            .map_err(|(location, message)| err(location, message))?;
         Ok(robot)
     }
 

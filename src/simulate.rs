@@ -325,7 +325,10 @@ mod tests {
     use super::*;
 
     fn paper() -> Model {
-        crate::robot::Robot::preset("paper").unwrap().model().unwrap()
+        crate::robot::Robot::preset("paper")
+            .unwrap()
+            .model()
+            .unwrap()
     }
 
     fn paper_q0() -> Vec<f64> {
@@ -440,13 +443,30 @@ mod tests {
     fn a_step_beyond_rk4s_bound_for_the_damping_is_refused_with_the_bound() {
         let robot = paper();
         let bound = stable_step(&robot, &paper_q0()).unwrap();
-        let e = Simulation::new(&robot, &paper_q0(), &[0.0; 4], Policy::Free, 1.0, bound * 1.1)
-            .err()
-            .unwrap()
-            .to_string();
+        let e = Simulation::new(
+            &robot,
+            &paper_q0(),
+            &[0.0; 4],
+            Policy::Free,
+            1.0,
+            bound * 1.1,
+        )
+        .err()
+        .unwrap()
+        .to_string();
         assert!(e.contains(&format!("{bound:.3e} s")), "{e}");
         // at the bound's 0.9 the free fall stays finite and decays as it should
-        assert!(simulate(&robot, &paper_q0(), &[0.0; 4], Policy::Free, 1.0, bound * 0.9).is_ok());
+        assert!(
+            simulate(
+                &robot,
+                &paper_q0(),
+                &[0.0; 4],
+                Policy::Free,
+                1.0,
+                bound * 0.9
+            )
+            .is_ok()
+        );
         // and a step 30 % beyond it does diverge (integrated here without the check): the bound
         // is not a guess
         let mut state = State {
@@ -458,11 +478,7 @@ mod tests {
                 Policy::Hold.acceleration(&robot, q, qd)
             });
         }
-        assert!(
-            state.qd.iter().any(|v| !(v.abs() < 1e3)),
-            "{:?}",
-            state.qd
-        );
+        assert!(state.qd.iter().any(|v| v.is_nan() || v.abs() >= 1e3), "{:?}", state.qd);
     }
 
     #[test]

@@ -468,12 +468,17 @@ mod tests {
 
     #[test]
     fn paper_slice_keeps_tips_of_links_2_and_4_on_the_z_axis() {
-        let model = crate::robot::Robot::preset("paper").unwrap().model().unwrap();
+        let model = crate::robot::Robot::preset("paper")
+            .unwrap()
+            .model()
+            .unwrap();
         let slice = Slice::paper(7);
         assert_eq!(slice.len(), 49);
         for flat in 0..slice.len() {
             let frames = crate::algorithm::Frames::new(&model, &slice.config(flat));
-            assert!(frames.point(&model, 2).y.abs() < 1e-15 && frames.point(&model, 4).y.abs() < 1e-15);
+            assert!(
+                frames.point(&model, 2).y.abs() < 1e-15 && frames.point(&model, 4).y.abs() < 1e-15
+            );
         }
         let q = Slice::paper(179).config(59); // q2 = 1°, q4 = 60°
         let deg: Vec<f64> = q.iter().map(|x| x.to_degrees()).collect();

@@ -4,8 +4,8 @@ use crate::engine::{Job, Kind, Quantity};
 use crate::indices::IndexOptions;
 use crate::model::{Inertia, Joint, JointKind, Model, Source, Task};
 use crate::robot::{Link, Robot};
-use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 use crate::slice::Slice;
+use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 use rand::Rng;
 
 /// A random arm of `n` links with plausible, well-conditioned parameters.
@@ -52,7 +52,17 @@ pub fn job(robot: Robot, slice: Slice, kinds: &[Kind], links: &[usize]) -> Job {
         scale: 100.0,
         ..Default::default()
     };
-    let quantities = Quantity::select(model.ranks(), kinds, links).expect("valid selection");
+    // The kinds this arm has (a 2-link arm has no reconfiguration index); manip where none.
+    let ranks = model.ranks();
+    let mut have: Vec<Kind> = kinds
+        .iter()
+        .copied()
+        .filter(|&k| !ranks.links(k).is_empty() || (!k.per_link() && ranks.has(k, 0)))
+        .collect();
+    if have.is_empty() {
+        have.push(Kind::Manip);
+    }
+    let quantities = Quantity::select(ranks, &have, links).expect("valid selection");
     Job::builder(model, slice)
         .quantities(quantities)
         .options(opts)

@@ -29,8 +29,10 @@ fn index_names(n: usize) -> Vec<String> {
 /// The expected index values, from the library's reference, in the output's column order.
 fn expected(robot: &Robot, q_deg: &[f64], opts: &IndexOptions, u: Vector2<f64>) -> Vec<f64> {
     let q: Vec<f64> = q_deg.iter().map(|d| d.to_radians()).collect();
-    let i = indices::reference(robot, &q, opts);
-    let reach = (1..robot.n()).map(|j| indices::reach(robot, &q, j, u));
+    let model = robot.model().unwrap();
+    let i = indices::reference(&model, &q, opts).unwrap();
+    let u = nalgebra::Vector3::new(0.0, u.x, u.y);
+    let reach = (1..robot.n()).map(|j| indices::reach(&model, &q, j, u).unwrap());
     [
         i.drmm,
         i.rmm,
@@ -283,7 +285,10 @@ fn bad_outputs_and_options_are_refused_before_writing() {
         (&["--weights", "1,x,2"], &["--weights", "'x'"]),
         (&["--scale", "0"], &["--scale"]),
         (&["--reach-dir", "0,0"], &["--reach-dir"]),
-        (&["--reach-dir", "1,2,3"], &["--reach-dir", "two numbers"]),
+        (
+            &["--reach-dir", "1,2,3,4"],
+            &["--reach-dir", "two numbers Y,Z or three"],
+        ),
     ];
     for (extra, needles) in cases {
         let args: Vec<&str> = base.iter().chain(extra).copied().collect();

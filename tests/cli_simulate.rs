@@ -2,8 +2,7 @@
 //! lifts link 2, the free frictionless arm conserves energy, `hold` holds, bad arguments fail.
 
 use assert_cmd::Command;
-use drmap::dynamics::energy;
-use drmap::kinematics::Pose;
+use drmap::algorithm::{Frames, energy};
 use drmap::robot::Robot;
 use std::path::Path;
 
@@ -104,10 +103,10 @@ fn drm_push_keeps_the_hand_and_lifts_the_tip_of_link_2() {
     assert!(lift > 0.02, "link 2 rose only {lift} m");
     assert!(z2.windows(2).all(|w| w[1] >= w[0]), "link 2 went down");
     // the tip columns are the kinematics of the angle columns
-    let robot = Robot::preset("paper").unwrap();
+    let robot = Robot::preset("paper").unwrap().model().unwrap();
     let (q, _) = t.state(200, 4);
-    let pose = Pose::new(&robot, &q);
-    assert!((pose.tip(2).y - z2[200]).abs() < 1e-12);
+    let frames = Frames::new(&robot, &q);
+    assert!((frames.point(&robot, 2).z - z2[200]).abs() < 1e-12);
     // under gravity compensation alone link 2 stays: the lift is the push's
     let held = simulate(
         dir.path(),
@@ -155,12 +154,13 @@ fn free_arm_without_friction_conserves_energy() {
     );
     assert_eq!(t.rows.len(), 5001);
     let (q0, qd0) = t.state(0, 4);
-    let e0 = energy(&robot, &q0, &qd0);
+    let model = robot.model().unwrap();
+    let e0 = energy(&model, &q0, &qd0);
     assert!(e0 > 1.0, "{e0}");
     let mut worst: f64 = 0.0;
     for k in 0..t.rows.len() {
         let (q, qd) = t.state(k, 4);
-        worst = worst.max(((energy(&robot, &q, &qd) - e0) / e0).abs());
+        worst = worst.max(((energy(&model, &q, &qd) - e0) / e0).abs());
     }
     // RK4 at 1e-4 s keeps it to ~1e-13; 1e-9 (tighter than the 1e-6 asked) also catches a CSV
     // that rounds its angles (six decimals of a degree already give ~1e-8).
@@ -168,7 +168,7 @@ fn free_arm_without_friction_conserves_energy() {
     // and it really moved: the energy went between kinetic and potential
     let (q, qd) = t.state(5000, 4);
     assert!((q[0] - q0[0]).abs() > 0.1);
-    let kinetic = |q: &[f64], qd: &[f64]| energy(&robot, q, qd) - energy(&robot, q, &[0.0; 4]);
+    let kinetic = |q: &[f64], qd: &[f64]| energy(&model, q, qd) - energy(&model, q, &[0.0; 4]);
     assert!((kinetic(&q, &qd) - kinetic(&q0, &qd0)).abs() > 1e-2 * e0);
     // with the preset's friction the same start loses energy
     let lossy = simulate(
@@ -189,7 +189,7 @@ fn free_arm_without_friction_conserves_energy() {
         ],
     );
     let (q, qd) = lossy.state(5000, 4);
-    assert!(energy(&robot, &q, &qd) < e0 - 1e-3);
+    assert!(energy(&model, &q, &qd) < e0 - 1e-3);
 }
 
 #[test]

@@ -6,6 +6,7 @@
 //! Without an adapter the GPU tests print `SKIP: no GPU adapter: …` and pass, unless
 //! `DRMAP_REQUIRE_GPU=1` (CI), where they fail.
 
+use drmap::algorithm::{Frames, task_jacobian};
 use drmap::engine::cpu::CpuBackend;
 use drmap::engine::gpu::{
     self, GpuBackend, GpuContext, GpuParams, GpuReals32, GpuReals64, GpuSelect, GpuTile,
@@ -14,7 +15,6 @@ use drmap::engine::gpu::{
 use drmap::engine::reference::ReferenceBackend;
 use drmap::engine::{Backend, Job, Kind, Needs, Precision, collect};
 use drmap::indices::singular_values;
-use drmap::kinematics::Pose;
 use drmap::robot::{MAX_LINKS, Robot};
 use drmap::slice::{MAX_AXES, Slice};
 use drmap::testing::{job, random_robot};
@@ -456,10 +456,10 @@ fn run(backend: &mut dyn Backend, job: &Job) -> Vec<Vec<f64>> {
 
 /// Cells where the hand is well conditioned, σ_min(Jₙ)/σ_max(Jₙ) ≥ 1e-3 (SPEC §8).
 fn well_conditioned(job: &Job) -> Vec<bool> {
-    let n = job.robot.n();
     (0..job.len())
         .map(|c| {
-            let s = singular_values(&Pose::new(&job.robot, &job.slice.config(c)).tip_jacobian(n));
+            let frames = Frames::new(&job.model, &job.slice.config(c));
+            let s = singular_values(&task_jacobian(&job.model, &frames));
             s[1] >= 1e-3 * s[0]
         })
         .collect()
@@ -583,7 +583,7 @@ fn gpu_f32_meets_the_contract_on_random_arms_of_every_size() {
     for job in random_jobs(23, 21) {
         let want = run(&mut ReferenceBackend, &job);
         let got = run(&mut gpu, &job);
-        assert_contract(&format!("n={}", job.robot.n()), &job, &want, &got);
+        assert_contract(&format!("n={}", job.model.n()), &job, &want, &got);
     }
 }
 
@@ -662,7 +662,7 @@ fn gpu_f64_matches_the_reference() {
         let want = run(&mut ReferenceBackend, &job);
         let got = run(&mut gpu, &job);
         for (q, qty) in job.quantities.iter().enumerate() {
-            let label = format!("n={} {}", job.robot.n(), qty.name());
+            let label = format!("n={} {}", job.model.n(), qty.name());
             let e = worst_relative(&label, &want[q], &got[q]);
             assert!(e <= 1e-9, "{label}: relative error {e:e}");
         }
@@ -691,7 +691,7 @@ fn gpu_f32_agrees_with_the_cpu_twin() {
         let want = run(&mut cpu, &job);
         let got = run(&mut gpu, &job);
         for (q, qty) in job.quantities.iter().enumerate() {
-            let label = format!("n={} {}", job.robot.n(), qty.name());
+            let label = format!("n={} {}", job.model.n(), qty.name());
             let (w, g) = (&want[q], &got[q]);
             let max = w
                 .iter()

@@ -10,7 +10,6 @@ use drmap::paper::{
     PAPER_DRMM_PEAK, PAPER_RMM_PEAK, PaperOptions, Summary, paper_config, pearson, reproduce,
 };
 use drmap::robot::Robot;
-use nalgebra::Vector2;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -77,9 +76,11 @@ fn peaks_on_the_1_degree_grid_are_the_papers() {
         [64, 64]
     );
     // the value is an independent f64 reference's, to f32 accuracy
-    let robot = Robot::preset("paper").unwrap();
+    let robot = Robot::preset("paper").unwrap().model().unwrap();
     let q = paper_config(118.0, 141.0);
-    let reference = drmap::indices::reference(&robot, &q, &Default::default()).drmm[1];
+    let reference = drmap::indices::reference(&robot, &q, &Default::default())
+        .unwrap()
+        .drmm[1];
     assert!(
         (drmm.value - reference).abs() <= 1e-3 * reference,
         "{} {reference}",
@@ -99,10 +100,10 @@ fn pushed_tip_follows_the_drme_and_the_hand_stays() {
     );
     assert!(push.hand_drift.iter().all(|d| *d < 1e-6));
     // the reach is the reference's (f32 map against f64 literal formulas)
-    let robot = Robot::preset("paper").unwrap();
+    let robot = Robot::preset("paper").unwrap().model().unwrap();
     for (q2, r) in push.q2.iter().zip(&push.reach).step_by(11) {
         let q = paper_config(*q2, 130.0);
-        let reference = drmap::indices::reach(&robot, &q, 2, Vector2::new(0.0, 1.0));
+        let reference = drmap::indices::reach(&robot, &q, 2, nalgebra::Vector3::z()).unwrap();
         assert!(
             (r - reference).abs() <= 1e-4 * 3.0,
             "q2 {q2}: {r} {reference}"

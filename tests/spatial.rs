@@ -44,7 +44,8 @@ pub fn planar_urdf(robot: &Robot) -> String {
 
 fn paper_as_urdf() -> (Model, Model) {
     let robot = Robot::preset("paper").unwrap();
-    let spatial = urdf::parse(&planar_urdf(&robot), "paper.urdf", &ChainOptions::default()).unwrap();
+    let spatial =
+        urdf::parse(&planar_urdf(&robot), "paper.urdf", &ChainOptions::default()).unwrap();
     (robot.model().unwrap(), spatial)
 }
 
@@ -54,13 +55,17 @@ fn the_planar_arm_written_as_a_urdf_is_the_planar_preset() {
     assert!(!spatial.is_planar());
     assert_eq!(spatial.ranks(), planar.ranks());
     // recognised as planar, with the preset's parameters: the fast path can take it
-    assert_eq!(spatial.as_planar().unwrap().links, planar.as_planar().unwrap().links);
+    assert_eq!(
+        spatial.as_planar().unwrap().links,
+        planar.as_planar().unwrap().links
+    );
     let mut rng = rand::rngs::StdRng::seed_from_u64(21);
     let opts = IndexOptions {
         scale: 100.0,
         ..Default::default()
     };
-    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(1.0) || (a.is_nan() && b.is_nan());
+    let close =
+        |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(1.0) || (a.is_nan() && b.is_nan());
     for _ in 0..50 {
         let q: Vec<f64> = (0..4).map(|_| rng.random_range(-3.0..3.0)).collect();
         let (a, b) = (
@@ -226,7 +231,11 @@ fn generic_ranks_of_the_presets() {
     .unwrap();
     assert_eq!(pose.ranks().task, 6);
     // holding the orientation too leaves one redundant joint: no link has rank above 1
-    assert!(pose.ranks().drmm.iter().all(|&x| x <= 1), "{:?}", pose.ranks());
+    assert!(
+        pose.ranks().drmm.iter().all(|&x| x <= 1),
+        "{:?}",
+        pose.ranks()
+    );
     assert!(pose.ranks().has(Kind::Drmm, 3));
     let pa10 = Model::preset("pa10", &ChainOptions::default()).unwrap();
     assert_eq!(pa10.n(), 7);

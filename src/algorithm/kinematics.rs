@@ -19,7 +19,12 @@ impl Frames {
     /// The frames at q (rad for revolute joints, m for prismatic ones).
     pub fn new(model: &Model, q: &[f64]) -> Frames {
         let n = model.n();
-        assert_eq!(q.len(), n, "configuration of {} values for {n} joints", q.len());
+        assert_eq!(
+            q.len(),
+            n,
+            "configuration of {} values for {n} joints",
+            q.len()
+        );
         let mut body = Vec::with_capacity(n);
         let mut axis = Vec::with_capacity(n);
         let mut parent = Isometry3::identity();
@@ -147,12 +152,7 @@ impl Motion {
     }
 
     /// Acceleration of the point `p` fixed to body i.
-    pub fn point_acceleration(
-        &self,
-        frames: &Frames,
-        i: usize,
-        p: &Vector3<f64>,
-    ) -> Vector3<f64> {
+    pub fn point_acceleration(&self, frames: &Frames, i: usize, p: &Vector3<f64>) -> Vector3<f64> {
         let r = p - frames.origin(i);
         let w = self.omega[i];
         self.acc[i] + self.alpha[i].cross(&r) + w.cross(&w.cross(&r))

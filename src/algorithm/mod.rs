@@ -18,7 +18,9 @@ pub mod rnea;
 
 pub use crba::crba;
 pub use forward::{State, energy, forward_dynamics, rk4_step};
-pub use jacobian::{angular_jacobian, link_jacobian, point_bias, point_jacobian, task_bias, task_jacobian};
+pub use jacobian::{
+    angular_jacobian, link_jacobian, point_bias, point_jacobian, task_bias, task_jacobian,
+};
 pub use kinematics::{Frames, Motion};
 pub use rnea::{coriolis, damping, gravity, rnea};
 

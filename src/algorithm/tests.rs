@@ -12,7 +12,11 @@ fn models() -> Vec<Model> {
     let mut rng = rand::rngs::StdRng::seed_from_u64(11);
     let mut out: Vec<Model> = (2..=12)
         .map(|n| {
-            let task = if n % 2 == 0 { Task::Position } else { Task::Pose };
+            let task = if n % 2 == 0 {
+                Task::Position
+            } else {
+                Task::Pose
+            };
             random_chain(&mut rng, n, task)
         })
         .collect();
@@ -88,7 +92,11 @@ fn jacobians_and_their_rates_match_finite_differences() {
                     - Frames::new(&model, &shifted(&q, c, -h)).point(&model, j))
                     / (2.0 * h);
                 let col = Vector3::new(jac[(0, c)], jac[(1, c)], jac[(2, c)]);
-                assert!((d - col).norm() < 1e-8, "{} J{j} column {c}: {d} {col}", model.name);
+                assert!(
+                    (d - col).norm() < 1e-8,
+                    "{} J{j} column {c}: {d} {col}",
+                    model.name
+                );
             }
             // J̇q̇ = d/dt (J(q(t)) q̇) along q(t) = q + t q̇.
             let along = |t: f64| {
@@ -99,7 +107,10 @@ fn jacobians_and_their_rates_match_finite_differences() {
             let fd = (along(h) - along(-h)) / (2.0 * h);
             let bias = point_bias(&model, &frames, &qd, j - 1, &frames.point(&model, j));
             let fd = Vector3::new(fd[0], fd[1], fd[2]);
-            assert!((fd - bias).norm() < 1e-6 * (1.0 + bias.norm()), "{fd} {bias}");
+            assert!(
+                (fd - bias).norm() < 1e-6 * (1.0 + bias.norm()),
+                "{fd} {bias}"
+            );
         }
         // The angular Jacobian: R(q + h eₖ) R(q − h eₖ)ᵀ ≈ exp(2h [ωₖ]ₓ).
         let jw = angular_jacobian(&model, &frames, n - 1);
@@ -107,7 +118,11 @@ fn jacobians_and_their_rates_match_finite_differences() {
             let r = |s: f64| Frames::new(&model, &shifted(&q, c, s)).body[n - 1].rotation;
             let w: Vector3<f64> = (r(h) * r(-h).inverse()).scaled_axis() / (2.0 * h);
             let col = Vector3::new(jw[(0, c)], jw[(1, c)], jw[(2, c)]);
-            assert!((w - col).norm() < 1e-7, "{} Jω column {c}: {w} {col}", model.name);
+            assert!(
+                (w - col).norm() < 1e-7,
+                "{} Jω column {c}: {w} {col}",
+                model.name
+            );
         }
         // The task's rate, both rows of a pose task.
         let along = |t: f64| {
@@ -116,7 +131,10 @@ fn jacobians_and_their_rates_match_finite_differences() {
         };
         let fd = (along(h) - along(-h)) / (2.0 * h);
         let bias = task_bias(&model, &frames, &qd);
-        assert!((&fd - &bias).norm() < 1e-6 * (1.0 + bias.norm()), "{fd} {bias}");
+        assert!(
+            (&fd - &bias).norm() < 1e-6 * (1.0 + bias.norm()),
+            "{fd} {bias}"
+        );
     }
 }
 
@@ -142,7 +160,12 @@ fn coriolis_matches_christoffel_symbols_of_m() {
                     expected += (dm[j][(k, i)] - 0.5 * dm[k][(i, j)]) * qd[i] * qd[j];
                 }
             }
-            assert!((expected - h[k]).abs() < 1e-6 * scale, "{} h{k}: {expected} {}", model.name, h[k]);
+            assert!(
+                (expected - h[k]).abs() < 1e-6 * scale,
+                "{} h{k}: {expected} {}",
+                model.name,
+                h[k]
+            );
         }
     }
 }
@@ -159,7 +182,12 @@ fn gravity_is_the_gradient_of_potential_energy() {
             let d = (energy(&model, &shifted(&q, c, 1e-6), &zero)
                 - energy(&model, &shifted(&q, c, -1e-6), &zero))
                 / 2e-6;
-            assert!((d - g[c]).abs() < 1e-6 * (1.0 + g.amax()), "{} g{c}: {d} {}", model.name, g[c]);
+            assert!(
+                (d - g[c]).abs() < 1e-6 * (1.0 + g.amax()),
+                "{} g{c}: {d} {}",
+                model.name,
+                g[c]
+            );
         }
     }
 }
@@ -193,7 +221,11 @@ fn energy_is_conserved_without_torque_or_damping() {
         let e1 = energy(&model, &state.q, &state.qd);
         // the arm moved a lot, yet the energy stayed
         assert!(q0.iter().zip(&state.q).any(|(a, b)| (a - b).abs() > 0.1));
-        assert!(((e1 - e0) / e0.abs()).abs() <= 1e-8, "{}: {e0} {e1}", model.name);
+        assert!(
+            ((e1 - e0) / e0.abs()).abs() <= 1e-8,
+            "{}: {e0} {e1}",
+            model.name
+        );
     }
 }
 
@@ -224,6 +256,7 @@ fn planar_kinematics_follow_the_conventions() {
     // a positive angle turns the arm about +x, towards −y
     let frames = Frames::new(&model, &[0.1, 0.0, 0.0, 0.0]);
     assert!(frames.point(&model, 4).y < 0.0);
-    let expected = Rotation3::from_axis_angle(&Vector3::x_axis(), 0.1) * Vector3::new(0.0, 0.0, 1.2);
+    let expected =
+        Rotation3::from_axis_angle(&Vector3::x_axis(), 0.1) * Vector3::new(0.0, 0.0, 1.2);
     assert!((frames.point(&model, 4) - expected).norm() < 1e-15);
 }

@@ -38,7 +38,7 @@ pub fn run(args: CheckArgs) -> anyhow::Result<()> {
             full
         ));
     }
-    let mut backend = args.backend.open(&mut |m| args.output.note(&m))?;
+    let mut backend = args.backend.open(&job, &mut |m| args.output.note(&m))?;
     let info = backend.info();
     let got = collect(backend.as_mut(), &job)?;
     let want = collect(&mut ReferenceBackend, &job)?;

@@ -255,7 +255,8 @@ fn evaluate(
                     .zip(&model.joints)
                     .map(|(&v, joint)| joint.from_user(v))
                     .collect();
-                let ws = Workspace::new(model, &q).map_err(|e| anyhow::anyhow!("line {}: {e}", row.line))?;
+                let ws = Workspace::new(model, &q)
+                    .map_err(|e| anyhow::anyhow!("line {}: {e}", row.line))?;
                 let ind = ws.indices(opts);
                 let mut values: Vec<f64> = columns
                     .quantities

@@ -134,7 +134,7 @@ pub fn run(args: MapArgs) -> anyhow::Result<()> {
         .map(|s| parse_shard(s, job.len()))
         .transpose()?;
     let pictures = args.png.options(job.slice.axes.len(), shard.is_some())?;
-    let mut backend = args.backend.open(&mut |m| args.output.note(&m))?;
+    let mut backend = args.backend.open(&job, &mut |m| args.output.note(&m))?;
     let info = backend.info();
     let cells = shard.map_or(job.len(), |s| s.len);
     super::check_size(&job, cells, info.precision, &args.out)?;

@@ -28,7 +28,7 @@ pub fn run(args: PaperArgs) -> anyhow::Result<()> {
         ..PaperOptions::default()
     };
     opts.validate()?;
-    let mut backend = args.backend.open(&mut |m| args.output.note(&m))?;
+    let mut backend = args.backend.open_planar(&mut |m| args.output.note(&m))?;
     let info = backend.info();
     args.output.note(&format!(
         "reproducing the paper into {} on {} ({}, {})",

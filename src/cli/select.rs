@@ -172,8 +172,41 @@ pub struct BackendArgs {
 }
 
 impl BackendArgs {
-    /// Opens the backend; `note` receives messages such as why `auto` fell back to the CPU.
-    pub fn open(&self, note: &mut dyn FnMut(String)) -> anyhow::Result<Box<dyn Backend>> {
+    /// Opens the backend for `job`; `note` receives messages such as why `auto` fell back to
+    /// the CPU. A spatial arm runs on the reference under `auto` (the fast paths are planar).
+    pub fn open(
+        &self,
+        job: &Job,
+        note: &mut dyn FnMut(String),
+    ) -> anyhow::Result<Box<dyn Backend>> {
+        if job.planar.is_none() {
+            match self.backend {
+                BackendChoice::Auto => {
+                    note(format!(
+                        "'{}' is a spatial arm: computing it on the f64 reference (the cpu and \
+                         gpu fast paths are planar for now)",
+                        job.model.name
+                    ));
+                    return Ok(Box::new(ReferenceBackend));
+                }
+                BackendChoice::Cpu | BackendChoice::Gpu => anyhow::bail!(
+                    "--backend {}: '{}' is a spatial arm, which the cpu and gpu fast paths do \
+                     not compute yet (use --backend reference or auto)",
+                    if self.backend == BackendChoice::Cpu {
+                        "cpu"
+                    } else {
+                        "gpu"
+                    },
+                    job.model.name
+                ),
+                BackendChoice::Reference => {}
+            }
+        }
+        self.open_planar(note)
+    }
+
+    /// Opens the backend for planar arms.
+    pub fn open_planar(&self, note: &mut dyn FnMut(String)) -> anyhow::Result<Box<dyn Backend>> {
         let precision = Precision::from(self.precision);
         match self.backend {
             BackendChoice::Reference => Ok(Box::new(ReferenceBackend)),

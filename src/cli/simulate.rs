@@ -125,7 +125,9 @@ fn policy(args: &SimulateArgs, model: &Model) -> anyhow::Result<Policy> {
         PolicyName::DrmPush => {
             let rows = model.task.rows();
             let dir = match &args.dir {
-                Some(text) => Vector3::from_column_slice(vector("--dir", text, model, 3)?.as_slice()),
+                Some(text) => {
+                    Vector3::from_column_slice(vector("--dir", text, model, 3)?.as_slice())
+                }
                 None => Vector3::z(),
             };
             let hand_acc = match &args.hand_acc {
@@ -166,7 +168,12 @@ fn write_sample(
 ) -> std::io::Result<()> {
     let state = &sample.state;
     write!(w, "{}", sample.t)?;
-    for (joint, x) in model.joints.iter().cycle().zip(state.q.iter().chain(&state.qd)) {
+    for (joint, x) in model
+        .joints
+        .iter()
+        .cycle()
+        .zip(state.q.iter().chain(&state.qd))
+    {
         write!(w, ",{}", joint.to_user(*x))?;
     }
     let frames = Frames::new(model, &state.q);

@@ -613,7 +613,10 @@ fn compute_tile_n<T: Scalar, const N: usize>(
 /// Every quantity of `job` at explicit configurations `q` (rad), planar (for `drmap eval`).
 pub fn evaluate_configs<T: Scalar>(job: &Job, configs: &[Vec<f64>]) -> Result<Vec<T>> {
     let params = Params::<T>::new(job)?;
-    Ok(with_links!(params.n, evaluate_configs_n::<T>(job, &params, configs)))
+    Ok(with_links!(
+        params.n,
+        evaluate_configs_n::<T>(job, &params, configs)
+    ))
 }
 
 /// [`evaluate_configs`] for an arm of N links.

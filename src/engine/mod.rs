@@ -8,8 +8,8 @@ pub mod lanes;
 pub mod reference;
 
 use crate::error::{Error, Result};
-pub use crate::indices::{Kind, Quantity};
 use crate::indices::{IndexOptions, RankRule, Ranks};
+pub use crate::indices::{Kind, Quantity};
 use crate::model::Model;
 use crate::robot::{MAX_LINKS, Robot};
 use crate::slice::{MAX_AXES, Slice};
@@ -166,8 +166,10 @@ impl JobBuilder {
         {
             return Err(Error::Argument(ranks.why_not(q.kind, q.link)));
         }
+        // The planar fast paths know no joint limits: a limited arm maps on the reference.
+        let limited = !ignore_limits && model.joints.iter().any(|j| j.limits.is_some());
         Ok(Job {
-            planar: model.as_planar(),
+            planar: model.as_planar().filter(|_| !limited),
             model,
             slice,
             quantities,
@@ -497,8 +499,8 @@ mod tests {
     #[test]
     fn selection_names_and_refusals() {
         let ranks = Ranks::planar(4);
-        let q = Quantity::select(&ranks, &[Kind::Drmm, Kind::Drmsi, Kind::Manip], &[4, 2, 2])
-            .unwrap();
+        let q =
+            Quantity::select(&ranks, &[Kind::Drmm, Kind::Drmsi, Kind::Manip], &[4, 2, 2]).unwrap();
         let names: Vec<String> = q.iter().map(Quantity::name).collect();
         assert_eq!(names, ["drmm_2", "drmsi", "manip_2", "manip_4"]);
         assert!(Quantity::select(&ranks, &[Kind::Drmm], &[4]).is_err());

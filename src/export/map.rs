@@ -154,6 +154,10 @@ pub struct MapMeta {
     /// The generic rank of every index (absent in files of drmap 0.1, which were planar).
     #[serde(default)]
     pub ranks: Option<crate::indices::Ranks>,
+    /// Cells of the whole grid outside the joint limits (NaN in every map unless the limits
+    /// were ignored); absent for arms without limits.
+    #[serde(default)]
+    pub outside_limits: Option<u64>,
     /// The axes.
     pub axes: Vec<AxisEntry>,
     /// The whole slice: axes, every joint as an affine function of the axes (degrees), and the
@@ -336,10 +340,22 @@ pub fn describe(
             from: a.from,
             to: a.to,
             steps: a.steps,
-            unit: "deg".into(),
+            unit: job.model.joints[a.joint].unit().into(),
         })
         .collect();
+    let limited = job.model.joints.iter().any(|j| j.limits.is_some());
+    let outside_limits = limited.then(|| {
+        use rayon::prelude::*;
+        (0..job.len())
+            .into_par_iter()
+            .filter(|&c| {
+                !job.model
+                    .within_limits(&crate::engine::reference::config(job, c))
+            })
+            .count() as u64
+    });
     MapMeta {
+        outside_limits,
         drmap_version: env!("CARGO_PKG_VERSION").into(),
         robot: describe_model(&job.model),
         ranks: Some(job.model.ranks().clone()),
@@ -349,6 +365,7 @@ pub fn describe(
         options: serde_json::json!({
             "index": job.opts,
             "reach_dir": job.reach_dir,
+            "ignore_limits": job.ignore_limits,
         }),
         backend: info.backend.clone(),
         adapter: info.adapter.clone(),

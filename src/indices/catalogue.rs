@@ -45,7 +45,6 @@ impl IndexOptions {
     }
 }
 
-
 /// A family of indices (SPEC §3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
 #[serde(rename_all = "lowercase")]

@@ -382,8 +382,8 @@ pub fn drme(
     let (_, p) = ws.dynamic_task_pinv();
     let shift = ws.jacobian(j) * &ws.m_inv * p * relative_task_acc(&ws, qd, hand_acc);
     let point = ws.frames.point(model, j);
-    let centre =
-        algorithm::point_bias(model, &ws.frames, qd, j - 1, &point) + Vector3::from_column_slice(shift.as_slice());
+    let centre = algorithm::point_bias(model, &ws.frames, qd, j - 1, &point)
+        + Vector3::from_column_slice(shift.as_slice());
     Ok(Ellipsoid::of(&ws.lambda(j), centre))
 }
 
@@ -391,7 +391,10 @@ pub fn drme(
 /// the image of the unit torque ball under Jⱼ M⁻¹.
 pub fn dme(model: &Model, q: &[f64], j: usize) -> Result<Ellipsoid> {
     let ws = Workspace::new(model, q)?;
-    Ok(Ellipsoid::of(&(ws.jacobian(j) * &ws.m_inv), Vector3::zeros()))
+    Ok(Ellipsoid::of(
+        &(ws.jacobian(j) * &ws.m_inv),
+        Vector3::zeros(),
+    ))
 }
 
 /// The paper's control law (Eq. 10): the torque τ̃ = τ − h − g − Dq̇ that gives the hand's task

@@ -263,7 +263,11 @@ impl Model {
                     .iter()
                     .map(|j| {
                         let [lo, hi] = j.sample_range();
-                        if hi > lo { rng.random_range(lo..=hi) } else { lo }
+                        if hi > lo {
+                            rng.random_range(lo..=hi)
+                        } else {
+                            lo
+                        }
                     })
                     .collect()
             })
@@ -277,7 +281,7 @@ impl Model {
             let frames = crate::algorithm::Frames::new(self, &q);
             let m = crate::algorithm::crba(self, &frames);
             let scale = (0..n).map(|k| m[(k, k)]).fold(0.0, f64::max);
-            if let Some(k) = (0..n).find(|&k| !(m[(k, k)] > 1e-12 * scale)) {
+            if let Some(k) = (0..n).find(|&k| m[(k, k)].is_nan() || m[(k, k)] <= 1e-12 * scale) {
                 return Err(Error::Model(format!(
                     "{}: joint '{}' moves no mass or inertia (its diagonal entry of M is {:e}): \
                      M is singular",
@@ -287,7 +291,7 @@ impl Model {
                 )));
             }
             let eig = m.symmetric_eigen().eigenvalues;
-            if !(eig.min() > 1e-12 * eig.max()) {
+            if eig.min().is_nan() || eig.min() <= 1e-12 * eig.max() {
                 return Err(Error::Model(format!(
                     "{}: the inertia matrix is singular at q = {:?} (two joints move the same \
                      mass the same way?)",
@@ -324,10 +328,7 @@ pub fn preset_names() -> Vec<&'static str> {
 
 /// The URDF text of a spatial preset.
 pub fn preset_urdf(name: &str) -> Option<&'static str> {
-    SPATIAL_PRESETS
-        .iter()
-        .find(|p| p.0 == name)
-        .map(|p| p.1)
+    SPATIAL_PRESETS.iter().find(|p| p.0 == name).map(|p| p.1)
 }
 
 impl Model {

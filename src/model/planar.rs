@@ -62,7 +62,7 @@ impl Model {
         };
         if self.task != Task::Position
             || !(small(self.gravity.x) && small(self.gravity.y) && self.gravity.z <= 0.0)
-            || !(self.joints[0].placement.rotation.angle() <= PLANAR_TOL)
+            || self.joints[0].placement.rotation.angle() > PLANAR_TOL
             || !small(self.joints[0].placement.translation.y)
             || !small(self.joints[0].placement.translation.z)
         {

@@ -140,7 +140,8 @@ fn numbers(
 }
 
 fn child<'a, 'i>(node: roxmltree::Node<'a, 'i>, tag: &str) -> Option<roxmltree::Node<'a, 'i>> {
-    node.children().find(|c| c.is_element() && c.tag_name().name() == tag)
+    node.children()
+        .find(|c| c.is_element() && c.tag_name().name() == tag)
 }
 
 /// `<origin xyz rpy>` as a pose (identity where absent; rpy is fixed-axis roll, pitch, yaw).
@@ -174,7 +175,10 @@ impl Tree {
                 file,
                 Some(line(root)),
                 "document",
-                format!("the root element is <{}>, expected <robot>", root.tag_name().name()),
+                format!(
+                    "the root element is <{}>, expected <robot>",
+                    root.tag_name().name()
+                ),
             ));
         }
         let mut links = BTreeMap::new();
@@ -184,9 +188,9 @@ impl Tree {
             let at = line(node);
             match node.tag_name().name() {
                 "link" => {
-                    let name = node.attribute("name").ok_or_else(|| {
-                        err(file, Some(at), "<link>", "has no name attribute")
-                    })?;
+                    let name = node
+                        .attribute("name")
+                        .ok_or_else(|| err(file, Some(at), "<link>", "has no name attribute"))?;
                     let what = format!("link '{name}'");
                     let fail = |m: String| err(file, Some(at), &what, m);
                     if let Some(first) = link_lines.insert(name.to_string(), at) {
@@ -200,8 +204,7 @@ impl Tree {
                 }
                 "joint" => {
                     let joint = Self::joint(node, at, file)?;
-                    if let Some(first) = joints.iter().find(|j: &&UrdfJoint| j.name == joint.name)
-                    {
+                    if let Some(first) = joints.iter().find(|j: &&UrdfJoint| j.name == joint.name) {
                         return Err(err(
                             file,
                             Some(at),
@@ -284,9 +287,8 @@ impl Tree {
         let rot = match child(node, "inertia") {
             None => Matrix3::zeros(),
             Some(i) => {
-                let get = |a: &str| -> Result<f64> {
-                    Ok(numbers(i, a, 1, fail)?.map_or(0.0, |v| v[0]))
-                };
+                let get =
+                    |a: &str| -> Result<f64> { Ok(numbers(i, a, 1, fail)?.map_or(0.0, |v| v[0])) };
                 let (xx, xy, xz) = (get("ixx")?, get("ixy")?, get("ixz")?);
                 let (yy, yz, zz) = (get("iyy")?, get("iyz")?, get("izz")?);
                 Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
@@ -344,9 +346,7 @@ impl Tree {
                     (lo, hi) => {
                         let (lo, hi) = (lo.unwrap_or(0.0), hi.unwrap_or(0.0));
                         if lo > hi {
-                            return Err(fail(format!(
-                                "<limit> lower {lo} is above upper {hi}"
-                            )));
+                            return Err(fail(format!("<limit> lower {lo} is above upper {hi}")));
                         }
                         Some([lo, hi])
                     }
@@ -402,18 +402,19 @@ impl Tree {
             .keys()
             .filter(|l| !self.parent_of.contains_key(*l))
             .collect();
-        let base = match &opts.base {
-            Some(b) => {
-                if !self.links.contains_key(b) {
-                    return Err(self.fail(None, "--base", format!("no link named '{b}'")));
+        let base =
+            match &opts.base {
+                Some(b) => {
+                    if !self.links.contains_key(b) {
+                        return Err(self.fail(None, "--base", format!("no link named '{b}'")));
+                    }
+                    b.clone()
                 }
-                b.clone()
-            }
-            None => match roots[..] {
-                [root] => root.clone(),
-                [] => return Err(self.fail(None, "document", "no links")),
-                _ => {
-                    return Err(self.fail(
+                None => match roots[..] {
+                    [root] => root.clone(),
+                    [] => return Err(self.fail(None, "document", "no links")),
+                    _ => {
+                        return Err(self.fail(
                         None,
                         "document",
                         format!(
@@ -422,9 +423,9 @@ impl Tree {
                             roots.iter().map(|r| format!("'{r}'")).collect::<Vec<_>>().join(", ")
                         ),
                     ));
-                }
-            },
-        };
+                    }
+                },
+            };
         let tip = match &opts.tip {
             Some(t) => {
                 if !self.links.contains_key(t) {
@@ -505,7 +506,11 @@ impl Tree {
         // Pose of the current link's frame in the current body's frame (the world before the
         // first movable joint).
         let mut acc = Isometry3::identity();
-        let attach = |bodies: &mut Vec<Inertia>, link: &str, pose: &Isometry3<f64>, skip: Option<usize>| -> Result<()> {
+        let attach = |bodies: &mut Vec<Inertia>,
+                      link: &str,
+                      pose: &Isometry3<f64>,
+                      skip: Option<usize>|
+         -> Result<()> {
             // The link itself and everything off the chain below it, into the current body.
             let mut found = Vec::new();
             self.subtree(link, pose, skip, &on_chain, &lock, &mut found)?;
@@ -531,7 +536,11 @@ impl Tree {
                         format!(
                             "a {} joint on the chain: drmap handles serial chains of revolute \
                              and prismatic joints",
-                            if j.kind == UrdfType::Floating { "floating" } else { "planar" }
+                            if j.kind == UrdfType::Floating {
+                                "floating"
+                            } else {
+                                "planar"
+                            }
                         ),
                     ));
                 }
@@ -632,7 +641,14 @@ impl Tree {
                 UrdfType::Prismatic => Translation3::from(axis.into_inner() * value).into(),
                 _ => Isometry3::identity(),
             };
-            self.subtree(&j.child, &(pose * j.origin * motion), None, on_chain, lock, out)?;
+            self.subtree(
+                &j.child,
+                &(pose * j.origin * motion),
+                None,
+                on_chain,
+                lock,
+                out,
+            )?;
         }
         Ok(())
     }

@@ -53,8 +53,8 @@ pub fn save_png(img: &RgbImage, path: &Path) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::indices;
     use crate::algorithm::Frames;
+    use crate::indices;
     use crate::indices::Plane;
     use crate::robot::Robot;
     use nalgebra::Vector2;
