@@ -1,14 +1,16 @@
 //! The CSV files of the command line: reading the configurations of `drmap eval` (SPEC §7),
-//! the column layout of its output, comma-separated number lists, and opening output files.
+//! comma-separated number lists, and opening output files.
 //!
-//! The reader is a small RFC 4180 parser (no dependency): fields separated by commas, optionally
-//! in double quotes with `""` for a quote inside, lines ended by `\n` or `\r\n`, a UTF-8 byte-order
-//! mark ignored, empty lines skipped. Every field keeps its raw text, so the columns that `eval`
-//! does not read are written back exactly as they were.
+//! Records are split by the `csv` crate (RFC 4180: fields separated by commas, optionally in
+//! double quotes with `""` for a quote inside, lines ended by `\n`, `\r\n` or `\r`, empty lines
+//! skipped); a UTF-8 byte-order mark is ignored. Every field also keeps its raw text, sliced from
+//! the file at the byte offsets the reader reports, so the columns that `eval` does not read are
+//! written back exactly as they were. A quoted field must be well formed: an unterminated quote or
+//! text after a closing quote (which the `csv` crate would accept silently) is an error naming the
+//! line and column.
 
 use crate::error::{Error, Result};
 use crate::export::atomic::AtomicFile;
-use crate::indices::Indices;
 use std::path::Path;
 
 /// One field: its raw text as it stood in the file (quotes included) and its value.
@@ -32,99 +34,89 @@ pub struct Record {
 /// Splits CSV text into records. Errors name the line (and column) of the fault.
 pub fn parse_records(text: &str) -> std::result::Result<Vec<Record>, String> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut reader = ::csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    let mut record = ::csv::ByteRecord::new();
     let mut records = Vec::new();
-    let mut chars = text.char_indices().peekable();
-    let mut line = 1;
-    while chars.peek().is_some() {
-        let start_line = line;
-        let mut fields = Vec::new();
-        loop {
-            // One field.
-            let start = chars.peek().map_or(text.len(), |&(i, _)| i);
-            let mut value = String::new();
-            let mut end = start;
-            if let Some(&(_, '"')) = chars.peek() {
-                chars.next();
-                let mut closed = false;
-                while let Some((i, c)) = chars.next() {
-                    if c == '"' {
-                        if let Some(&(_, '"')) = chars.peek() {
-                            chars.next();
-                            value.push('"');
-                        } else {
-                            closed = true;
-                            end = i + 1;
-                            break;
-                        }
-                    } else {
-                        if c == '\n' {
-                            line += 1;
-                        }
-                        value.push(c);
-                    }
-                }
-                if !closed {
-                    return Err(format!(
-                        "line {start_line}, column {}: unterminated quoted field",
-                        fields.len() + 1
-                    ));
-                }
-                match chars.peek() {
-                    None | Some(&(_, ',')) | Some(&(_, '\n')) => {}
-                    Some(&(i, '\r')) if text[i + 1..].starts_with('\n') || i + 1 == text.len() => {}
-                    Some(_) => {
-                        return Err(format!(
-                            "line {line}, column {}: text after the closing quote of a quoted field",
-                            fields.len() + 1
-                        ));
-                    }
-                }
-            } else {
-                while let Some(&(i, c)) = chars.peek() {
-                    if c == ',' || c == '\n' {
-                        break;
-                    }
-                    chars.next();
-                    end = i + c.len_utf8();
-                }
-                // A `\r` before the line's end belongs to the line ending.
-                let raw = &text[start..end];
-                let at_line_end = matches!(chars.peek(), None | Some(&(_, '\n')));
-                let raw = if at_line_end {
-                    raw.strip_suffix('\r').unwrap_or(raw)
-                } else {
-                    raw
-                };
-                end = start + raw.len();
-                value.push_str(raw);
-            }
-            fields.push(Field {
-                raw: text[start..end].to_string(),
-                value,
-            });
-            // After a quoted field a `\r\n` may follow: skip the `\r`.
-            if let Some(&(_, '\r')) = chars.peek() {
-                chars.next();
-            }
-            match chars.next() {
-                Some((_, ',')) => continue,
-                Some((_, '\n')) => {
-                    line += 1;
-                    break;
-                }
-                None => break,
-                Some((_, c)) => unreachable!("a field ends at ',' or a line end, not {c:?}"),
-            }
+    // Lines are counted from the byte offsets: `line` is the line of byte `counted`.
+    let (mut line, mut counted) = (1, 0);
+    loop {
+        let start = reader.position().byte() as usize;
+        match reader.read_byte_record(&mut record) {
+            Ok(true) => {}
+            Ok(false) => break,
+            // Reading from memory, and into bytes: csv has no other error to report here.
+            Err(e) => return Err(format!("line {line}: {e}")),
         }
-        let blank = fields.len() == 1 && fields[0].raw.is_empty();
-        if !blank {
-            records.push(Record {
-                line: start_line,
-                fields,
-            });
-        }
+        let end = reader.position().byte() as usize;
+        // The span holds the empty lines the reader skipped before the record and its line end.
+        let span = &text[start..end];
+        let body = span.trim_start_matches(['\r', '\n']);
+        let from = start + (span.len() - body.len());
+        line += text.as_bytes()[counted..from]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
+        counted = from;
+        let raw = body.trim_end_matches(['\r', '\n']);
+        records.push(Record {
+            line,
+            fields: raw_fields(raw, &record, line)?,
+        });
     }
     Ok(records)
+}
+
+/// Pairs each field of `record` with its raw text in `raw` (the record's text without its line
+/// end). A field is raw text equal to its value, or `"` + value with `"` doubled + `"`: where
+/// the text is neither, the quotes were malformed.
+fn raw_fields(
+    raw: &str,
+    record: &::csv::ByteRecord,
+    line: usize,
+) -> std::result::Result<Vec<Field>, String> {
+    let mut fields = Vec::with_capacity(record.len());
+    let mut at = 0;
+    for (c, value) in record.iter().enumerate() {
+        let value = String::from_utf8_lossy(value).into_owned();
+        let rest = &raw[at..];
+        let text = if rest.starts_with('"') {
+            format!("\"{}\"", value.replace('"', "\"\""))
+        } else {
+            value.clone()
+        };
+        let ends =
+            rest.starts_with(&text) && matches!(rest.as_bytes().get(text.len()), None | Some(b','));
+        if !ends {
+            let what = if closing_quote(rest).is_some() {
+                "text after the closing quote of a quoted field"
+            } else {
+                "unterminated quoted field"
+            };
+            return Err(format!("line {line}, column {}: {what}", c + 1));
+        }
+        at += text.len() + 1;
+        fields.push(Field { raw: text, value });
+    }
+    Ok(fields)
+}
+
+/// The byte offset of the quote that closes the quoted field at the start of `text`, if any.
+fn closing_quote(text: &str) -> Option<usize> {
+    let bytes = text.as_bytes();
+    let mut i = 1;
+    while i < bytes.len() {
+        if bytes[i] == b'"' {
+            if bytes.get(i + 1) != Some(&b'"') {
+                return Some(i);
+            }
+            i += 1;
+        }
+        i += 1;
+    }
+    None
 }
 
 /// The configurations of an `eval` input: the header and every row with its angles.
@@ -132,6 +124,10 @@ pub fn parse_records(text: &str) -> std::result::Result<Vec<Record>, String> {
 pub struct ConfigTable {
     /// The header's fields, raw, in file order.
     pub header: Vec<String>,
+    /// The header's names: its fields unquoted, whitespace around them removed.
+    pub names: Vec<String>,
+    /// The line of the header (1 unless empty lines come first).
+    pub header_line: usize,
     /// The rows, in file order.
     pub rows: Vec<ConfigRow>,
 }
@@ -147,52 +143,117 @@ pub struct ConfigRow {
     pub q_deg: Vec<f64>,
 }
 
-/// Reads and validates the configurations of `path` for an arm of `n` links.
-pub fn read_configs(path: &Path, n: usize) -> Result<ConfigTable> {
+impl ConfigTable {
+    /// Refuses a header that names one of `reserved` (the columns the output appends), naming
+    /// the file, line and column.
+    pub fn refuse_columns(&self, source_name: &str, reserved: &[String]) -> Result<()> {
+        match self
+            .names
+            .iter()
+            .enumerate()
+            .find(|(_, name)| reserved.contains(name))
+        {
+            Some((c, name)) => Err(Error::Csv {
+                path: source_name.to_string(),
+                message: format!(
+                    "line {}, column {}: column '{name}' is one that eval appends; rename or remove it",
+                    self.header_line,
+                    c + 1
+                ),
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Reads and validates the configurations of `path` for an arm whose joints are named `joints`.
+pub fn read_configs(path: &Path, joints: &[String]) -> Result<ConfigTable> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    parse_configs(&text, &path.display().to_string(), n)
+    parse_configs(&text, &path.display().to_string(), joints)
 }
 
 /// Parses and validates configuration CSV text; `source_name` names it in errors.
 ///
-/// The header must name each of `q1`…`qn` exactly once (whitespace around names is ignored);
-/// other columns are carried through, except names that the output would repeat (`q5` for a
-/// 4-link arm, or an index column such as `drmm_1`), which are refused. Every row must have as many
-/// fields as the header and a finite number in each `qK` column. A header with no rows is valid.
-pub fn parse_configs(text: &str, source_name: &str, n: usize) -> Result<ConfigTable> {
+/// Joint k (0-based) is the column named `q{k+1}` or `joints[k]` (whitespace around names is
+/// ignored); the header must name each joint exactly once, by either name. Other columns are
+/// carried through, except `qK` beyond the last joint, which is refused (the columns that the
+/// output appends are checked by the caller, [`ConfigTable::refuse_columns`]). Every row must
+/// have as many fields as the header and a finite number in each joint's column. A header with
+/// no rows is valid.
+pub fn parse_configs(text: &str, source_name: &str, joints: &[String]) -> Result<ConfigTable> {
+    let n = joints.len();
     let err = |message: String| Error::Csv {
         path: source_name.to_string(),
         message,
     };
+    let q_name = |k: usize| format!("q{}", k + 1);
+    let either = |k: usize| {
+        if joints[k] == q_name(k) {
+            format!("'{}'", q_name(k))
+        } else {
+            format!("'{}' or '{}'", q_name(k), joints[k])
+        }
+    };
+    let expected = if joints.iter().enumerate().all(|(k, j)| *j == q_name(k)) {
+        format!("the header must name q1…q{n}, in degrees")
+    } else {
+        format!(
+            "the header must name each joint as q1…q{n} or {}, in degrees",
+            joints.join(", ")
+        )
+    };
     let records = parse_records(text).map_err(err)?;
     let Some((head, body)) = records.split_first() else {
-        return Err(err(format!(
-            "empty file (expected a header naming q1…q{n}, in degrees)"
-        )));
+        return Err(err(format!("empty file ({expected})")));
     };
-    let names: Vec<&str> = head.fields.iter().map(|f| f.value.trim()).collect();
-    let outputs = index_header(n);
-    let mut q_col = vec![None; n];
+    let names: Vec<String> = head
+        .fields
+        .iter()
+        .map(|f| f.value.trim().to_string())
+        .collect();
+    let mut q_col: Vec<Option<usize>> = vec![None; n];
     for (c, name) in names.iter().enumerate() {
         let at = format!("line {}, column {}", head.line, c + 1);
-        if let Some(k) = joint_number(name) {
-            if k == 0 || k > n {
+        let by_number = joint_number(name)
+            .filter(|&k| (1..=n).contains(&k))
+            .map(|k| k - 1);
+        let by_name = joints.iter().position(|j| j == name);
+        let k = match (by_number, by_name) {
+            (Some(a), Some(b)) if a != b => {
                 return Err(err(format!(
-                    "{at}: column '{name}', but the robot has {n} joints (q1…q{n})"
+                    "{at}: column '{name}' is ambiguous: joint {} is q{} and joint {} is named '{name}'",
+                    a + 1,
+                    a + 1,
+                    b + 1
                 )));
             }
-            if let Some(first) = q_col[k - 1] {
-                return Err(err(format!(
+            (Some(k), _) | (None, Some(k)) => k,
+            (None, None) => {
+                if joint_number(name).is_some() {
+                    return Err(err(format!(
+                        "{at}: column '{name}', but the robot has {n} joints (q1…q{n})"
+                    )));
+                }
+                continue;
+            }
+        };
+        if let Some(first) = q_col[k] {
+            let message = if names[first] == *name {
+                format!(
                     "{at}: column '{name}' appears twice (also column {})",
                     first + 1
-                )));
-            }
-            q_col[k - 1] = Some(c);
-        } else if outputs.iter().any(|o| o == name) {
-            return Err(err(format!(
-                "{at}: column '{name}' is one that eval appends; rename or remove it"
-            )));
+                )
+            } else {
+                format!(
+                    "{at}: column '{name}' names joint {} again: column {} is '{}'",
+                    k + 1,
+                    first + 1,
+                    names[first]
+                )
+            };
+            return Err(err(message));
         }
+        q_col[k] = Some(c);
     }
     let q_col: Vec<usize> = q_col
         .iter()
@@ -200,9 +261,9 @@ pub fn parse_configs(text: &str, source_name: &str, n: usize) -> Result<ConfigTa
         .map(|(k, c)| {
             c.ok_or_else(|| {
                 err(format!(
-                    "line {}: no column 'q{}' (the header must name q1…q{n}, in degrees)",
+                    "line {}: no column {} ({expected})",
                     head.line,
-                    k + 1
+                    either(k)
                 ))
             })
         })
@@ -218,8 +279,8 @@ pub fn parse_configs(text: &str, source_name: &str, n: usize) -> Result<ConfigTa
             )));
         }
         let mut q_deg = Vec::with_capacity(n);
-        for (k, &c) in q_col.iter().enumerate() {
-            let at = format!("line {}, column {} (q{})", record.line, c + 1, k + 1);
+        for &c in &q_col {
+            let at = format!("line {}, column {} ({})", record.line, c + 1, names[c]);
             let text = record.fields[c].value.trim();
             let x: f64 = text.parse().map_err(|_| {
                 if text.is_empty() {
@@ -241,6 +302,8 @@ pub fn parse_configs(text: &str, source_name: &str, n: usize) -> Result<ConfigTa
     }
     Ok(ConfigTable {
         header: head.fields.iter().map(|f| f.raw.clone()).collect(),
+        names,
+        header_line: head.line,
         rows,
     })
 }
@@ -250,33 +313,6 @@ fn joint_number(name: &str) -> Option<usize> {
     let digits = name.strip_prefix('q')?;
     let k: usize = digits.parse().ok()?;
     (digits.bytes().all(|b| b.is_ascii_digit()) && k.to_string() == digits).then_some(k)
-}
-
-/// The index columns that `eval` appends for an arm of `n` links, in order: `drmm_1…drmm_{n−1}`,
-/// `rmm_1…`, `drmsi`, `manip_1…manip_n`, `dynmanip_1…dynmanip_n`, `reach_1…reach_{n−1}`.
-pub fn index_header(n: usize) -> Vec<String> {
-    fn links(prefix: &'static str, last: usize) -> impl Iterator<Item = String> {
-        (1..=last).map(move |j| format!("{prefix}_{j}"))
-    }
-    links("drmm", n - 1)
-        .chain(links("rmm", n - 1))
-        .chain(std::iter::once("drmsi".to_string()))
-        .chain(links("manip", n))
-        .chain(links("dynmanip", n))
-        .chain(links("reach", n - 1))
-        .collect()
-}
-
-/// The values of the [`index_header`] columns: the indices and `reach` (links 1…n−1).
-pub fn index_row(indices: &Indices, reach: &[f64]) -> Vec<f64> {
-    let mut row = Vec::with_capacity(4 * indices.manip.len());
-    row.extend(&indices.drmm);
-    row.extend(&indices.rmm);
-    row.push(indices.drmsi);
-    row.extend(&indices.manip);
-    row.extend(&indices.dynmanip);
-    row.extend(reach);
-    row
 }
 
 /// Parses a comma-separated list of finite numbers (`"-45, 90,1e-3"`).
@@ -337,37 +373,50 @@ mod tests {
         r.fields.iter().map(|f| f.value.as_str()).collect()
     }
 
+    fn q(n: usize) -> Vec<String> {
+        (1..=n).map(|k| format!("q{k}")).collect()
+    }
+
     #[test]
     fn records_quotes_and_line_endings() {
         let text = "\u{feff}a,\"b,c\",d\r\n\r\n1,\"say \"\"hi\"\"\",\r\n\"two\nlines\",x,y\n";
         let r = parse_records(text).unwrap();
         assert_eq!(r.len(), 3);
         assert_eq!(values(&r[0]), ["a", "b,c", "d"]);
+        assert_eq!(r[0].fields[1].raw, "\"b,c\"");
         assert_eq!(r[1].line, 3);
         assert_eq!(values(&r[1]), ["1", "say \"hi\"", ""]);
         assert_eq!(r[1].fields[1].raw, "\"say \"\"hi\"\"\"");
         assert_eq!(r[2].line, 4);
         assert_eq!(values(&r[2]), ["two\nlines", "x", "y"]);
-        // no final newline, a lone \r inside a field is kept
-        let r = parse_records("a,b\r\n1,2\r3").unwrap();
-        assert_eq!(values(&r[1]), ["1", "2\r3"]);
+        assert_eq!(r[2].fields[0].raw, "\"two\nlines\"");
+        // no final newline; a lone \r ends a line (as csv reads it), and is counted as none
+        let r = parse_records("a,b\r\n1,2\r3\n\n\n4").unwrap();
+        assert_eq!(values(&r[1]), ["1", "2"]);
+        assert_eq!(values(&r[2]), ["3"]);
+        assert_eq!((r[3].line, values(&r[3])), (5, vec!["4"]));
+        // spaces, a quote inside an unquoted field and an empty quoted field are kept raw
+        let r = parse_records(" x ,a\"b,\"\"\n").unwrap();
+        let raw: Vec<&str> = r[0].fields.iter().map(|f| f.raw.as_str()).collect();
+        assert_eq!(raw, [" x ", "a\"b", "\"\""]);
+        assert_eq!(values(&r[0]), [" x ", "a\"b", ""]);
+        let e = parse_records("a,\"b\n").unwrap_err();
+        assert!(e.contains("line 1, column 2: unterminated"), "{e}");
+        let e = parse_records("a\n\n\"b\"c\n").unwrap_err();
         assert!(
-            parse_records("a,\"b\n")
-                .unwrap_err()
-                .contains("line 1, column 2")
-        );
-        assert!(
-            parse_records("a\n\"b\"c\n")
-                .unwrap_err()
-                .contains("line 2, column 1")
+            e.contains("line 3, column 1: text after the closing quote"),
+            "{e}"
         );
         assert_eq!(parse_records("").unwrap(), vec![]);
+        assert_eq!(parse_records("\u{feff}").unwrap(), vec![]);
     }
 
     #[test]
     fn configs_are_validated_with_line_and_column() {
-        let ok = parse_configs("id, q2 ,q1\n7,10,20\n8,-1.5,1e1\n", "in.csv", 2).unwrap();
+        let ok = parse_configs("id, q2 ,q1\n7,10,20\n8,-1.5,1e1\n", "in.csv", &q(2)).unwrap();
         assert_eq!(ok.header, ["id", " q2 ", "q1"]);
+        assert_eq!(ok.names, ["id", "q2", "q1"]);
+        assert_eq!(ok.header_line, 1);
         assert_eq!(ok.rows[0].q_deg, [20.0, 10.0]);
         assert_eq!(ok.rows[1].line, 3);
         assert_eq!(ok.rows[1].raw, ["8", "-1.5", "1e1"]);
@@ -380,10 +429,6 @@ mod tests {
                 "q1,q2,q3\n",
                 "column 3: column 'q3', but the robot has 2 joints",
             ),
-            (
-                "q1,q2,drmm_1\n",
-                "column 3: column 'drmm_1' is one that eval appends",
-            ),
             ("q1,q2\n1,2\n3\n", "line 3: 1 fields, but the header has 2"),
             (
                 "q1,q2\n1,abc\n",
@@ -395,36 +440,71 @@ mod tests {
                 "line 2, column 1 (q1): 'NaN' is not a finite number",
             ),
             ("q1,q2\n1,-inf\n", "'-inf' is not a finite number"),
+            ("q1,q2\n1,\"2\n", "line 2, column 2: unterminated"),
         ];
         for (text, expected) in cases {
-            let e = parse_configs(text, "in.csv", 2).unwrap_err().to_string();
+            let e = parse_configs(text, "in.csv", &q(2))
+                .unwrap_err()
+                .to_string();
             assert!(e.starts_with("in.csv: "), "{e}");
             assert!(e.contains(expected), "{text:?}: {e}");
         }
         // q01 and qx are ordinary columns
-        assert!(parse_configs("q1,q2,q01,qx\n", "in.csv", 2).is_ok());
+        assert!(parse_configs("q1,q2,q01,qx\n", "in.csv", &q(2)).is_ok());
+        // a quoted number is read, its raw text kept
+        let t = parse_configs("q1,q2\n\"1.5\",2\n", "in.csv", &q(2)).unwrap();
+        assert_eq!(
+            (t.rows[0].q_deg[0], t.rows[0].raw[0].as_str()),
+            (1.5, "\"1.5\"")
+        );
     }
 
     #[test]
-    fn header_and_numbers() {
-        assert_eq!(
-            index_header(3),
-            [
-                "drmm_1",
-                "drmm_2",
-                "rmm_1",
-                "rmm_2",
-                "drmsi",
-                "manip_1",
-                "manip_2",
-                "manip_3",
-                "dynmanip_1",
-                "dynmanip_2",
-                "dynmanip_3",
-                "reach_1",
-                "reach_2"
-            ]
+    fn joints_by_name_or_number() {
+        let joints: Vec<String> = ["shoulder", "elbow"].map(String::from).into();
+        let t = parse_configs("elbow,q1\n10,20\n", "in.csv", &joints).unwrap();
+        assert_eq!(t.rows[0].q_deg, [20.0, 10.0]);
+        let t = parse_configs("q2,shoulder\n10,20\n", "in.csv", &joints).unwrap();
+        assert_eq!(t.rows[0].q_deg, [20.0, 10.0]);
+        let e = parse_configs("q1,elbow,shoulder\n", "in.csv", &joints)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("column 3: column 'shoulder' names joint 1 again: column 1 is 'q1'"),
+            "{e}"
         );
+        let e = parse_configs("q1\n", "in.csv", &joints)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 1: no column 'q2' or 'elbow'"), "{e}");
+        let e = parse_configs("shoulder,elbow,q3\n1,2,3\n", "in.csv", &joints)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("column 'q3', but the robot has 2 joints"), "{e}");
+        // a joint named like another joint's number is ambiguous
+        let odd: Vec<String> = ["q2", "b"].map(String::from).into();
+        let e = parse_configs("q2,b\n", "in.csv", &odd)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("column 1: column 'q2' is ambiguous"), "{e}");
+    }
+
+    #[test]
+    fn reserved_columns_are_refused_with_line_and_column() {
+        let t = parse_configs("\nq1,q2,drmm_1\n", "in.csv", &q(2)).unwrap();
+        let e = t
+            .refuse_columns("in.csv", &["drmm_1".to_string()])
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "in.csv: line 2, column 3: column 'drmm_1' is one that eval appends; rename or remove it"
+        );
+        assert!(t.refuse_columns("in.csv", &["rmm_1".to_string()]).is_ok());
+    }
+
+    #[test]
+    fn numbers() {
         assert_eq!(parse_numbers("-45, 90,1e-1").unwrap(), [-45.0, 90.0, 0.1]);
         assert!(parse_numbers("1,,2").unwrap_err().contains("empty"));
         assert!(parse_numbers("1,nan").unwrap_err().contains("finite"));

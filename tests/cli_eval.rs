@@ -177,6 +177,52 @@ fn options_reach_the_indices_and_stdout_is_the_default() {
     assert!((default[6] - with[6]).abs() > 1.0);
 }
 
+#[test]
+fn bom_crlf_and_quoted_fields_are_carried_through_as_they_stood() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in.csv");
+    // a byte-order mark, CRLF line ends, an empty line, quoted fields with commas, doubled
+    // quotes and a line break, a quoted angle, spaces around an unquoted field
+    let text = "\u{feff}\"label, long\",q1,q2,q3,q4\r\n\
+                \"a \"\"b\"\", c\",10,20,30,40\r\n\
+                \r\n\
+                \"two\r\nlines\", 11 ,\"21\",31,41\r\n";
+    write(&input, text);
+    let output = drmap()
+        .args(["eval", "--preset", "paper", "--configs"])
+        .arg(&input)
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{output:?}");
+    let stdout = String::from_utf8(output.stdout).unwrap();
+    assert!(
+        stdout.starts_with("\"label, long\",q1,q2,q3,q4,drmm_1,"),
+        "{stdout}"
+    );
+    let robot = Robot::preset("paper").unwrap();
+    let z = Vector2::new(0.0, 1.0);
+    for (prefix, q) in [
+        ("\"a \"\"b\"\", c\",10,20,30,40,", [10.0, 20.0, 30.0, 40.0]),
+        (
+            "\"two\r\nlines\", 11 ,\"21\",31,41,",
+            [11.0, 21.0, 31.0, 41.0],
+        ),
+    ] {
+        let at = stdout
+            .find(prefix)
+            .unwrap_or_else(|| panic!("{prefix:?} in {stdout}"));
+        let line = stdout[at + prefix.len()..].lines().next().unwrap();
+        let values: Vec<f64> = line.split(',').map(|s| s.parse().unwrap()).collect();
+        let want = expected(&robot, &q, &IndexOptions::default(), z);
+        assert_eq!(values.len(), want.len());
+        assert!(
+            values.iter().zip(&want).all(|(a, b)| same(*a, *b)),
+            "{line}"
+        );
+    }
+    assert_eq!(stdout.matches("drmm_1").count(), 1);
+}
+
 /// Runs eval with `args`, expects exit code 1 and one line of stderr starting with "Error:" that
 /// contains every `needle`, no panic, and nothing written into `dir` beyond what was there.
 fn assert_refused(dir: &Path, args: &[&str], needles: &[&str]) {
@@ -241,6 +287,32 @@ fn bad_configs_name_the_file_the_line_and_the_column() {
             "quote.csv",
             "q1,q2,q3,q4\n1,2,3,\"4\n",
             vec!["quote.csv", "line 2", "unterminated"],
+        ),
+        (
+            "afterquote.csv",
+            "q1,q2,q3,q4\n1,2,\"3\"x,4\n",
+            vec![
+                "afterquote.csv",
+                "line 2",
+                "column 3",
+                "after the closing quote",
+            ],
+        ),
+        (
+            "reserved.csv",
+            "q1,q2,q3,q4,\"rmm_2\"\n1,2,3,4,5\n",
+            vec![
+                "reserved.csv",
+                "line 1",
+                "column 5",
+                "'rmm_2'",
+                "eval appends",
+            ],
+        ),
+        (
+            "crlfragged.csv",
+            "\u{feff}q1,q2,q3,q4\r\n1,2,3,4\r\n1,2,3,4,5\r\n",
+            vec!["crlfragged.csv", "line 3", "5 fields, but the header has 4"],
         ),
     ];
     for (name, text, needles) in &cases {

@@ -4,6 +4,10 @@ use drmap::robot::Robot;
 use drmap::slice::Slice;
 use proptest::prelude::*;
 
+fn joints() -> Vec<String> {
+    ["q1", "q2", "q3", "q4"].map(String::from).into()
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
 
@@ -49,7 +53,7 @@ proptest! {
 
     #[test]
     fn csv_never_panics(text in "\\PC{0,200}") {
-        let _ = drmap::csv::parse_configs(&text, "fuzz.csv", 4);
+        let _ = drmap::csv::parse_configs(&text, "fuzz.csv", &joints());
         let _ = drmap::csv::parse_records(&text);
     }
 
@@ -60,6 +64,6 @@ proptest! {
             text += &r.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",");
             text += "\n";
         }
-        prop_assert!(drmap::csv::parse_configs(&text, "ok.csv", 4).is_ok());
+        prop_assert!(drmap::csv::parse_configs(&text, "ok.csv", &joints()).is_ok());
     }
 }

@@ -4,7 +4,7 @@ use super::RobotArgs;
 use anyhow::{Context, bail};
 use drmap::csv::{self, ConfigTable};
 use drmap::dynamics::mass_matrix;
-use drmap::indices::{self, IndexOptions, RankRule};
+use drmap::indices::{self, IndexOptions, Indices, RankRule};
 use drmap::kinematics::Pose;
 use drmap::robot::Robot;
 use nalgebra::Vector2;
@@ -67,7 +67,7 @@ enum Rank {
 
 /// The implementations `eval` can use. To add one (e.g. the CPU fast path `cpu`): a variant
 /// here, its name in [`Backend::parse`], and an arm in [`evaluate`] that returns the values of
-/// [`csv::index_header`] for each row, in row order.
+/// [`index_header`] for each row, in row order.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Backend {
     /// `drmap::indices::reference` and `drmap::indices::reach`, in f64.
@@ -93,7 +93,9 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     if let Some(out) = &args.out {
         csv::check_output(out)?;
     }
-    let table = csv::read_configs(&args.configs, n)?;
+    let joints: Vec<String> = (1..=n).map(|k| format!("q{k}")).collect();
+    let table = csv::read_configs(&args.configs, &joints)?;
+    table.refuse_columns(&args.configs.display().to_string(), &index_header(n))?;
     let values = evaluate(backend, &robot, &table, &opts, dir)
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.configs.display()))?;
     match &args.out {
@@ -193,7 +195,7 @@ fn evaluate(
                 }
                 let ind = indices::reference(robot, &q, opts);
                 let reach: Vec<f64> = (1..n).map(|j| indices::reach(robot, &q, j, dir)).collect();
-                Ok(csv::index_row(&ind, &reach))
+                Ok(index_row(&ind, &reach))
             })
             .collect(),
     }
@@ -211,7 +213,7 @@ fn write_table(
         .header
         .iter()
         .cloned()
-        .chain(csv::index_header(n))
+        .chain(index_header(n))
         .collect();
     writeln!(w, "{}", header.join(","))?;
     for (row, vals) in table.rows.iter().zip(values) {
@@ -222,4 +224,58 @@ fn write_table(
         w.write_all(b"\n")?;
     }
     Ok(())
+}
+
+/// The index columns that `eval` appends for an arm of `n` links, in order: `drmm_1…drmm_{n−1}`,
+/// `rmm_1…`, `drmsi`, `manip_1…manip_n`, `dynmanip_1…dynmanip_n`, `reach_1…reach_{n−1}`.
+fn index_header(n: usize) -> Vec<String> {
+    fn links(prefix: &'static str, last: usize) -> impl Iterator<Item = String> {
+        (1..=last).map(move |j| format!("{prefix}_{j}"))
+    }
+    links("drmm", n - 1)
+        .chain(links("rmm", n - 1))
+        .chain(std::iter::once("drmsi".to_string()))
+        .chain(links("manip", n))
+        .chain(links("dynmanip", n))
+        .chain(links("reach", n - 1))
+        .collect()
+}
+
+/// The values of the [`index_header`] columns: the indices and `reach` (links 1…n−1).
+fn index_row(indices: &Indices, reach: &[f64]) -> Vec<f64> {
+    let mut row = Vec::with_capacity(4 * indices.manip.len());
+    row.extend(&indices.drmm);
+    row.extend(&indices.rmm);
+    row.push(indices.drmsi);
+    row.extend(&indices.manip);
+    row.extend(&indices.dynmanip);
+    row.extend(reach);
+    row
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn header_names_every_index_in_order() {
+        assert_eq!(
+            index_header(3),
+            [
+                "drmm_1",
+                "drmm_2",
+                "rmm_1",
+                "rmm_2",
+                "drmsi",
+                "manip_1",
+                "manip_2",
+                "manip_3",
+                "dynmanip_1",
+                "dynmanip_2",
+                "dynmanip_3",
+                "reach_1",
+                "reach_2"
+            ]
+        );
+    }
 }
