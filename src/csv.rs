@@ -10,7 +10,7 @@
 //! line and column.
 
 use crate::error::{Error, Result};
-use crate::export::atomic::AtomicFile;
+use crate::export::atomic::{AtomicFile, Destination, resolve};
 use std::path::Path;
 
 /// One field: its raw text as it stood in the file (quotes included) and its value.
@@ -330,22 +330,21 @@ pub fn parse_numbers(text: &str) -> std::result::Result<Vec<f64>, String> {
         .collect()
 }
 
-/// Checks that `path` can name a new output file (its folder exists, it is not a folder itself),
-/// before any work is done; the write itself may still fail (permissions, disk full).
+/// Checks that `path` can name an output file before any work is done: `-` (standard output),
+/// a FIFO or device, or a file (a link is followed) whose folder exists and that is not a folder
+/// itself. The write itself may still fail (permissions, disk full).
 pub fn check_output(path: &Path) -> Result<()> {
-    if path.is_dir() {
-        return Err(Error::Argument(format!(
-            "{}: is a folder, expected a file name",
-            path.display()
-        )));
-    }
-    if path.file_name().is_none() {
+    let file = match resolve(path)? {
+        Destination::Stdout | Destination::Direct(_) => return Ok(()),
+        Destination::Replace(file) => file,
+    };
+    if file.file_name().is_none() {
         return Err(Error::Argument(format!(
             "{}: not a file name",
             path.display()
         )));
     }
-    let folder = match path.parent() {
+    let folder = match file.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
@@ -359,7 +358,8 @@ pub fn check_output(path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// [`check_output`], then starts writing `path` atomically (nothing appears until commit).
+/// [`check_output`], then starts writing `path`: atomically for a file (nothing appears until
+/// commit), directly for `-`, a FIFO or a device ([`AtomicFile`]).
 pub fn create_output(path: &Path) -> Result<AtomicFile> {
     check_output(path)?;
     AtomicFile::create(path)
@@ -522,5 +522,11 @@ mod tests {
         assert!(check_output(dir.path()).is_err());
         assert!(check_output(&dir.path().join("no/a.csv")).is_err());
         assert!(check_output(Path::new("a.csv")).is_ok());
+        assert!(check_output(Path::new("-")).is_ok());
+        assert!(check_output(Path::new("/dev/null")).is_ok());
+        // a link to a missing folder is checked where it points
+        std::os::unix::fs::symlink("no/a.csv", dir.path().join("l")).unwrap();
+        let e = check_output(&dir.path().join("l")).unwrap_err().to_string();
+        assert!(e.contains("folder") && e.contains("does not exist"), "{e}");
     }
 }

@@ -54,7 +54,7 @@ pub enum Error {
     Merge(String),
     /// An I/O error on a named path. The message already names the underlying error, so it is
     /// not also reported as this error's source (which would print it twice in a chain).
-    #[error("{}: {error}", path.display())]
+    #[error("{}: {error}", shown(path))]
     Io {
         /// The file or folder.
         path: PathBuf,
@@ -70,6 +70,15 @@ impl Error {
             path: path.into(),
             error: source,
         }
+    }
+}
+
+/// A path as errors name it: `-` is standard output.
+fn shown(path: &std::path::Path) -> String {
+    if path == std::path::Path::new("-") {
+        "standard output (-)".to_string()
+    } else {
+        path.display().to_string()
     }
 }
 

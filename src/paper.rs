@@ -423,7 +423,7 @@ pub fn reproduce(
 ) -> Result<Summary> {
     opts.validate()?;
     let start = Instant::now();
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    crate::export::atomic::create_folder(out)?;
     let info = backend.info();
 
     // Figs. 5 and 7: the maps

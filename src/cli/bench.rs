@@ -36,7 +36,7 @@ pub struct BenchArgs {
     /// Where the maps are written while measuring (removed afterwards).
     #[arg(long, default_value = "out/bench-scratch")]
     pub scratch: PathBuf,
-    /// Also write the results as JSON to this file.
+    /// Also write the results as JSON to this file (`-`: standard output, after the table).
     #[arg(long)]
     pub json: Option<PathBuf>,
 }

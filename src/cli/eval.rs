@@ -21,7 +21,8 @@ pub struct EvalArgs {
     #[arg(long, value_name = "IN.csv")]
     configs: PathBuf,
     /// Output CSV: the input columns, then drmm_1…, rmm_1…, drmsi, manip_1…, dynmanip_1…,
-    /// reach_1… at full precision (NaN where undefined). Written atomically; stdout if omitted.
+    /// reach_1… at full precision (NaN where undefined). A file is replaced atomically (through a
+    /// symbolic link, its target); `-`, a FIFO or a device is written directly; stdout if omitted.
     #[arg(long, value_name = "OUT.csv")]
     out: Option<PathBuf>,
     /// Singular-value scale s of the DRMSI (the paper uses 100).

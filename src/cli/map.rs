@@ -15,7 +15,7 @@ pub struct MapArgs {
     pub job: JobArgs,
     #[command(flatten)]
     pub backend: BackendArgs,
-    /// Output folder (created if missing).
+    /// Output folder (created if missing; not `-`: a map is several files).
     #[arg(long)]
     pub out: PathBuf,
     /// Compute only part K of N of the grid (`--shard 2/4`); join the parts with `drmap merge`.
@@ -127,6 +127,7 @@ pub fn parse_shard(text: &str, total: u64) -> anyhow::Result<Shard> {
 
 /// Runs `drmap map`.
 pub fn run(args: MapArgs) -> anyhow::Result<()> {
+    drmap::export::atomic::refuse_stdout_folder(&args.out)?;
     let job = args.job.job()?;
     let shard = args
         .shard

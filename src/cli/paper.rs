@@ -9,7 +9,7 @@ use std::path::PathBuf;
 /// Arguments of `drmap paper`.
 #[derive(clap::Args, Debug)]
 pub struct PaperArgs {
-    /// Output folder (created if missing).
+    /// Output folder (created if missing; not `-`).
     #[arg(long, default_value = "out/paper")]
     pub out: PathBuf,
     #[command(flatten)]
@@ -23,6 +23,7 @@ pub struct PaperArgs {
 
 /// Runs `drmap paper`.
 pub fn run(args: PaperArgs) -> anyhow::Result<()> {
+    drmap::export::atomic::refuse_stdout_folder(&args.out)?;
     let opts = PaperOptions {
         resolution: args.resolution,
         ..PaperOptions::default()

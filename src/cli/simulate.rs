@@ -41,7 +41,8 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     dt: f64,
     /// Output CSV: t, q1…qn (deg), qd1…qdn (deg/s), tip_y_1, tip_z_1, …, tip_y_n, tip_z_n (m),
-    /// at full precision. Written atomically.
+    /// at full precision. A file is replaced atomically (through a symbolic link, its target);
+    /// `-` (standard output), a FIFO or a device is written directly (streamed, not replaced).
     #[arg(long, value_name = "TRAJ.csv")]
     out: PathBuf,
 }

@@ -1,53 +1,185 @@
-//! Atomic output: write to a hidden temporary file beside the target, then rename it into place,
-//! so an interrupted run never leaves a truncated file that looks complete.
+//! Output files as a Unix user names them.
+//!
+//! - A regular file, or a name that does not exist yet, is written atomically: to a hidden
+//!   temporary file beside it, then renamed into place, so an interrupted run never leaves a
+//!   truncated file that looks complete (a file it replaces keeps its permissions).
+//! - A symbolic link is followed: the file it points to is the one written (atomically, the
+//!   temporary file beside the link's target), and the link itself stays.
+//! - A FIFO or a device node (`/dev/null`, `/dev/full`, a terminal) is opened and written
+//!   directly, streaming, never replaced; its write errors (no space, broken pipe) are reported
+//!   with its path.
+//! - `-` is standard output, written directly as well. Folders of files (a map, `drmap paper`)
+//!   cannot go there: [`create_folder`] refuses `-`.
 
 use crate::error::{Error, Result};
 use std::fs::File;
 use std::io::{BufWriter, Write};
+use std::os::unix::fs::FileTypeExt;
 use std::path::{Path, PathBuf};
 
-/// A file being written under a temporary name; [`AtomicFile::commit`] renames it into place.
-/// Dropped without commit (an error, a panic), it removes the temporary file.
+/// Where the bytes for an output path go.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Destination {
+    /// `-`: standard output.
+    Stdout,
+    /// A FIFO or a device node (links followed): opened for writing as it is.
+    Direct(PathBuf),
+    /// A regular file or a new name (links followed): replaced atomically.
+    Replace(PathBuf),
+}
+
+/// Resolves `path` (links followed) to where its bytes go. A folder is refused.
+pub fn resolve(path: &Path) -> Result<Destination> {
+    if path == Path::new("-") {
+        return Ok(Destination::Stdout);
+    }
+    let mut at = path.to_path_buf();
+    // The kernel's own limit on links followed in one path (MAXSYMLINKS).
+    for _ in 0..40 {
+        let meta = match std::fs::symlink_metadata(&at) {
+            Ok(meta) => meta,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Ok(Destination::Replace(at));
+            }
+            Err(e) => return Err(Error::io(path, e)),
+        };
+        let kind = meta.file_type();
+        if kind.is_symlink() {
+            let link = std::fs::read_link(&at).map_err(|e| Error::io(path, e))?;
+            at = match at.parent() {
+                Some(folder) => folder.join(link),
+                None => link,
+            };
+        } else if kind.is_dir() {
+            return Err(Error::Argument(format!(
+                "{}: is a folder, expected a file name",
+                path.display()
+            )));
+        } else if kind.is_fifo() || kind.is_char_device() || kind.is_block_device() {
+            return Ok(Destination::Direct(at));
+        } else if kind.is_socket() {
+            return Err(Error::Argument(format!(
+                "{}: is a socket, which cannot be opened as a file",
+                path.display()
+            )));
+        } else {
+            return Ok(Destination::Replace(at));
+        }
+    }
+    Err(Error::Argument(format!(
+        "{}: too many levels of symbolic links",
+        path.display()
+    )))
+}
+
+/// Creates the folder `dir` (and its parents) for a set of output files; `-` is refused, since
+/// standard output takes one stream, not a folder.
+pub fn create_folder(dir: &Path) -> Result<()> {
+    refuse_stdout_folder(dir)?;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))
+}
+
+/// Refuses `-` as a folder of output files, before any work is done.
+pub fn refuse_stdout_folder(dir: &Path) -> Result<()> {
+    if dir == Path::new("-") {
+        return Err(Error::Argument(
+            "--out -: this output is a folder of files, which standard output cannot hold; \
+             name a folder"
+                .into(),
+        ));
+    }
+    Ok(())
+}
+
+/// The stream under the buffer.
+enum Sink {
+    File(File),
+    Stdout(std::io::Stdout),
+}
+
+impl Write for Sink {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self {
+            Sink::File(f) => f.write(buf),
+            Sink::Stdout(s) => s.write(buf),
+        }
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self {
+            Sink::File(f) => f.flush(),
+            Sink::Stdout(s) => s.flush(),
+        }
+    }
+}
+
+/// An output being written (see the module's doc for what each kind of path gets);
+/// [`AtomicFile::commit`] finishes it. Dropped without commit (an error, a panic, an interrupt),
+/// it removes its temporary file and discards what it had buffered.
 pub struct AtomicFile {
+    /// The path as given, for errors.
     target: PathBuf,
-    temp: PathBuf,
-    writer: Option<BufWriter<File>>,
+    /// (temporary file, the file it replaces) for a regular file; `None` for direct writes.
+    rename: Option<(PathBuf, PathBuf)>,
+    writer: Option<BufWriter<Sink>>,
 }
 
 impl AtomicFile {
-    /// Starts writing `target` (its folder must exist).
+    /// Starts writing `target` (its folder must exist). A FIFO is opened here, which waits for
+    /// its reader.
     pub fn create(target: &Path) -> Result<AtomicFile> {
-        let name = target
-            .file_name()
-            .ok_or_else(|| Error::Argument(format!("{}: not a file name", target.display())))?;
-        let temp = target.with_file_name(format!(
-            ".{}.partial-{}",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
-        let file = File::create(&temp).map_err(|e| Error::io(target, e))?;
+        let (sink, rename) = match resolve(target)? {
+            Destination::Stdout => (Sink::Stdout(std::io::stdout()), None),
+            Destination::Direct(path) => {
+                let file = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(&path)
+                    .map_err(|e| Error::io(target, e))?;
+                (Sink::File(file), None)
+            }
+            Destination::Replace(path) => {
+                let name = path.file_name().ok_or_else(|| {
+                    Error::Argument(format!("{}: not a file name", target.display()))
+                })?;
+                let temp = path.with_file_name(format!(
+                    ".{}.partial-{}",
+                    name.to_string_lossy(),
+                    std::process::id()
+                ));
+                let file = File::create(&temp).map_err(|e| Error::io(target, e))?;
+                if let Ok(meta) = std::fs::metadata(&path) {
+                    // Best effort: a file we may write but not chmod keeps the default mode.
+                    let _ = file.set_permissions(meta.permissions());
+                }
+                (Sink::File(file), Some((temp, path)))
+            }
+        };
         Ok(AtomicFile {
             target: target.to_path_buf(),
-            temp,
-            writer: Some(BufWriter::with_capacity(1 << 20, file)),
+            rename,
+            writer: Some(BufWriter::with_capacity(1 << 20, sink)),
         })
     }
 
-    /// The buffered writer.
-    pub fn writer(&mut self) -> &mut BufWriter<File> {
+    fn writer(&mut self) -> &mut BufWriter<Sink> {
         self.writer.as_mut().expect("not yet committed")
     }
 
-    /// Flushes, syncs and renames the file into place; on failure the temporary file is removed.
+    /// Flushes; a regular file is then synced and renamed into place (on failure the temporary
+    /// file is removed). Errors name the path as given.
     pub fn commit(mut self) -> Result<()> {
         let writer = self.writer.take().expect("committed once");
-        let result = writer
-            .into_inner()
-            .map_err(|e| e.into_error())
-            .and_then(|file| file.sync_all())
-            .and_then(|()| std::fs::rename(&self.temp, &self.target));
-        if result.is_err() {
-            let _ = std::fs::remove_file(&self.temp);
+        let flushed = writer.into_inner().map_err(|e| e.into_error());
+        let result = match (&self.rename, flushed) {
+            (_, Err(e)) => Err(e),
+            (Some((temp, path)), Ok(Sink::File(file))) => {
+                file.sync_all().and_then(|()| std::fs::rename(temp, path))
+            }
+            (_, Ok(_)) => Ok(()),
+        };
+        if result.is_err()
+            && let Some((temp, _)) = &self.rename
+        {
+            let _ = std::fs::remove_file(temp);
         }
         result.map_err(|e| Error::io(&self.target, e))
     }
@@ -64,13 +196,17 @@ impl Write for AtomicFile {
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
-        if self.writer.take().is_some() {
-            let _ = std::fs::remove_file(&self.temp);
+        if let Some(writer) = self.writer.take() {
+            // Not `drop(writer)`, which would flush a partial buffer into a pipe or device.
+            drop(writer.into_parts());
+            if let Some((temp, _)) = &self.rename {
+                let _ = std::fs::remove_file(temp);
+            }
         }
     }
 }
 
-/// Writes `bytes` to `target` atomically.
+/// Writes `bytes` to `target` (atomically where it is a regular file).
 pub fn write_bytes(target: &Path, bytes: &[u8]) -> Result<()> {
     let mut file = AtomicFile::create(target)?;
     file.write_all(bytes).map_err(|e| Error::io(target, e))?;
@@ -98,9 +234,76 @@ mod tests {
         assert!(!other.exists());
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
         assert!(write_bytes(&dir.path().join("no/such/dir.txt"), b"x").is_err());
-        // a rename onto an existing folder fails and leaves no temporary file
+        // a folder is refused before anything is created
         std::fs::create_dir(dir.path().join("c")).unwrap();
-        assert!(write_bytes(&dir.path().join("c"), b"x").is_err());
+        let e = write_bytes(&dir.path().join("c"), b"x").unwrap_err();
+        assert!(
+            e.to_string()
+                .ends_with("c: is a folder, expected a file name")
+        );
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+    }
+
+    #[test]
+    fn links_are_followed_and_kinds_resolved() {
+        use std::os::unix::fs::{PermissionsExt, symlink};
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        std::fs::create_dir(d.join("sub")).unwrap();
+        std::fs::write(d.join("sub/real.csv"), "old").unwrap();
+        std::fs::set_permissions(
+            d.join("sub/real.csv"),
+            std::fs::Permissions::from_mode(0o640),
+        )
+        .unwrap();
+        // a relative link to a link: resolved against each link's own folder
+        symlink("sub/real.csv", d.join("one")).unwrap();
+        symlink("one", d.join("two")).unwrap();
+        assert_eq!(
+            resolve(&d.join("two")).unwrap(),
+            Destination::Replace(d.join("sub/real.csv"))
+        );
+        write_bytes(&d.join("two"), b"new").unwrap();
+        assert_eq!(std::fs::read(d.join("sub/real.csv")).unwrap(), b"new");
+        assert!(d.join("two").symlink_metadata().unwrap().is_symlink());
+        let mode = std::fs::metadata(d.join("sub/real.csv"))
+            .unwrap()
+            .permissions();
+        assert_eq!(mode.mode() & 0o777, 0o640);
+        // a dangling link creates its target
+        symlink("sub/new.csv", d.join("dangling")).unwrap();
+        write_bytes(&d.join("dangling"), b"x").unwrap();
+        assert_eq!(std::fs::read(d.join("sub/new.csv")).unwrap(), b"x");
+        // a loop is refused
+        symlink("loop", d.join("loop")).unwrap();
+        let e = resolve(&d.join("loop")).unwrap_err().to_string();
+        assert!(e.contains("too many levels of symbolic links"), "{e}");
+        assert_eq!(resolve(Path::new("-")).unwrap(), Destination::Stdout);
+        assert_eq!(
+            resolve(Path::new("/dev/null")).unwrap(),
+            Destination::Direct("/dev/null".into())
+        );
+        // /dev/null is written, not replaced
+        write_bytes(Path::new("/dev/null"), b"gone").unwrap();
+        assert!(
+            std::fs::metadata("/dev/null")
+                .unwrap()
+                .file_type()
+                .is_char_device()
+        );
+        // no temporary file was left anywhere
+        let mut names: Vec<String> = std::fs::read_dir(d.join("sub"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["new.csv", "real.csv"]);
+    }
+
+    #[test]
+    fn standard_output_is_no_folder() {
+        let e = create_folder(Path::new("-")).unwrap_err().to_string();
+        assert!(e.starts_with("--out -: this output is a folder"), "{e}");
+        assert!(!Path::new("-").exists());
     }
 }

@@ -212,7 +212,7 @@ impl MapWriter {
         precision: Precision,
         shard: Option<Shard>,
     ) -> Result<MapWriter> {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        crate::export::atomic::create_folder(dir)?;
         let shape: Vec<u64> = match shard {
             Some(s) => vec![s.len],
             None => job.slice.dims().iter().map(|&d| d as u64).collect(),

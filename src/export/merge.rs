@@ -72,7 +72,7 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<MapMeta> {
     }
     let order: Vec<usize> = by_index.into_iter().map(|p| p.expect("checked")).collect();
     let slice = &first.slice;
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    crate::export::atomic::create_folder(out)?;
     let mut maps = Vec::new();
     for (q, name) in first.maps.iter().map(|e| &e.name).enumerate() {
         let target = out.join(format!("{name}.npy"));
