@@ -52,6 +52,9 @@ pub enum Error {
     /// Sharded map parts that cannot be merged.
     #[error("merge: {0}")]
     Merge(String),
+    /// The run was stopped by a signal (Ctrl-C, SIGTERM); see [`crate::interrupt`].
+    #[error("interrupted")]
+    Interrupted,
     /// An I/O error on a named path. The message already names the underlying error, so it is
     /// not also reported as this error's source (which would print it twice in a chain).
     #[error("{}: {error}", shown(path))]

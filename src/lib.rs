@@ -8,6 +8,7 @@ pub mod engine;
 pub mod error;
 pub mod export;
 pub mod indices;
+pub mod interrupt;
 pub mod kinematics;
 pub mod mapper;
 pub mod paper;

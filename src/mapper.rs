@@ -30,6 +30,9 @@ pub fn run_map(
     let mut write_s = 0.0;
     let mut done = 0;
     backend.run(job, &tile_list, &mut |tile, data| {
+        // Here every backend stops on an interrupt: the tiles in flight are dropped, and so is
+        // the writer, which removes its temporary files.
+        crate::interrupt::check()?;
         let t = Instant::now();
         writer.write(tile, data)?;
         write_s += t.elapsed().as_secs_f64();

@@ -578,6 +578,7 @@ pub fn reproduce(
     let t = Instant::now();
     let mut figures = Vec::new();
     let mut save = |img: RgbImage, file: &str, caption: String| -> Result<()> {
+        crate::interrupt::check()?;
         save_png(&img, &out.join(file))?;
         figures.push(Figure {
             file: file.to_string(),
@@ -808,6 +809,7 @@ pub fn reproduce(
         },
     };
     summary.timings.total_s = start.elapsed().as_secs_f64();
+    crate::interrupt::check()?;
     write_bytes(&out.join("summary.md"), summary.markdown().as_bytes())?;
     let json = serde_json::to_string_pretty(&summary).expect("the summary serialises");
     write_bytes(&out.join("summary.json"), json.as_bytes())?;
@@ -817,6 +819,7 @@ pub fn reproduce(
 /// One Fig. 6 run from rest at (q2, q4): the z rise of link 2's tip at each of `times` (the
 /// sample nearest to each) and the largest distance of the hand from where it started, in m.
 fn push_run(robot: &Robot, q2: f64, opts: &PaperOptions, times: &[f64]) -> Result<(Vec<f64>, f64)> {
+    crate::interrupt::check()?;
     let q0 = paper_config(q2, opts.q4);
     let policy = Policy::DrmPush {
         link: 2,

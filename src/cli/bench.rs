@@ -166,13 +166,14 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
                 .join(format!("{}-{}", info.backend, info.precision.name()));
             let tiles = drmap::engine::tiles(job.len(), backend.tile_len(job));
             let start = std::time::Instant::now();
-            backend.run(job, &tiles, &mut |_, _| Ok(()))?;
+            backend.run(job, &tiles, &mut |_, _| drmap::interrupt::check())?;
             let compute_s = start.elapsed().as_secs_f64();
             let readback_s = backend.readback_seconds();
             let kernel_s = backend.kernel_seconds();
             reset_peak_rss();
-            let meta = run_map(backend.as_mut(), job, &dir, None, &mut |_, _| {})?;
+            let meta = run_map(backend.as_mut(), job, &dir, None, &mut |_, _| {});
             let _ = std::fs::remove_dir_all(&dir);
+            let meta = meta?;
             let t = meta.timings;
             let row = Row {
                 backend: info.backend.clone(),

@@ -150,8 +150,9 @@ pub fn run(args: MapArgs) -> anyhow::Result<()> {
     let bar = args.output.progress(cells);
     let meta = run_map(backend.as_mut(), &job, &args.out, shard, &mut |done, _| {
         bar.set_position(done)
-    })?;
+    });
     bar.finish_and_clear();
+    let meta = meta?;
     if let Some(opts) = &pictures {
         for f in map_pictures(&args.out, &meta, opts)? {
             args.output.note(&format!(

@@ -131,10 +131,32 @@ impl RobotArgs {
     }
 }
 
+/// Whether `e` is, or was caused by, [`drmap::Error::Interrupted`].
+fn is_interrupted(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        matches!(
+            c.downcast_ref::<drmap::Error>(),
+            Some(drmap::Error::Interrupted)
+        )
+    })
+}
+
 /// Parses the arguments, runs the command, prints `Error: …` and exits 1 on failure
-/// (2 for usage errors, from clap).
+/// (2 for usage errors, from clap; 130 with `Error: interrupted` after Ctrl-C or SIGTERM).
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    // The commands that poll the flag (drmap::interrupt); the others keep the default (a
+    // signal ends them at once).
+    if let Command::Map(_)
+    | Command::Merge(_)
+    | Command::Paper(_)
+    | Command::Bench(_)
+    | Command::Simulate(_) = cli.command
+        && let Err(e) = drmap::interrupt::install()
+    {
+        eprintln!("Error: {e}");
+        return ExitCode::FAILURE;
+    }
     let result = match cli.command {
         Command::Eval(args) => eval::run(args),
         Command::Simulate(args) => simulate::run(args),
@@ -146,6 +168,11 @@ pub fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // Whatever else failed on the way out, the run was stopped by the signal.
+        Err(e) if drmap::interrupt::requested() || is_interrupted(&e) => {
+            eprintln!("Error: interrupted");
+            ExitCode::from(130)
+        }
         Err(e) => {
             eprintln!("Error: {e:#}");
             ExitCode::FAILURE

@@ -84,6 +84,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let io = |e: std::io::Error| drmap::Error::io(&args.out, e);
     writeln!(file, "{}", header(n).join(",")).map_err(io)?;
     for sample in sim {
+        drmap::interrupt::check()?;
         let sample = sample?;
         write_sample(&mut file, &robot, &sample).map_err(io)?;
     }

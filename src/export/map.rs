@@ -194,7 +194,20 @@ impl MapMeta {
     }
 }
 
-/// Writes a map tile by tile.
+/// A folder that a [`MapWriter`] created: removed again, if empty, unless the map was finished.
+struct CreatedFolder(Option<PathBuf>);
+
+impl Drop for CreatedFolder {
+    fn drop(&mut self) {
+        if let Some(dir) = &self.0 {
+            // Fails, as it should, where anything is left in it.
+            let _ = std::fs::remove_dir(dir);
+        }
+    }
+}
+
+/// Writes a map tile by tile. Dropped before [`MapWriter::finish`] (an error, an interrupt), it
+/// removes its temporary files, and the folder too if it created it (its parents stay).
 pub struct MapWriter {
     dir: PathBuf,
     streams: Vec<NpyStream>,
@@ -202,6 +215,8 @@ pub struct MapWriter {
     precision: Precision,
     shard: Option<Shard>,
     names: Vec<String>,
+    /// Declared last, so that it is dropped after the streams' temporary files are gone.
+    created: CreatedFolder,
 }
 
 impl MapWriter {
@@ -212,6 +227,11 @@ impl MapWriter {
         precision: Precision,
         shard: Option<Shard>,
     ) -> Result<MapWriter> {
+        let created = CreatedFolder(if dir.exists() {
+            None
+        } else {
+            Some(dir.to_path_buf())
+        });
         crate::export::atomic::create_folder(dir)?;
         let shape: Vec<u64> = match shard {
             Some(s) => vec![s.len],
@@ -229,6 +249,7 @@ impl MapWriter {
             precision,
             shard,
             names,
+            created,
         })
     }
 
@@ -264,7 +285,9 @@ impl MapWriter {
     }
 
     /// Commits every NPY and writes `map.json` last.
-    pub fn finish(self, job: &Job, info: &BackendInfo, timings: Timings) -> Result<MapMeta> {
+    pub fn finish(mut self, job: &Job, info: &BackendInfo, timings: Timings) -> Result<MapMeta> {
+        // From here on the folder holds finished files: it stays whatever happens.
+        self.created.0 = None;
         for s in self.streams {
             s.commit()?;
         }

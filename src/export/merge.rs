@@ -146,6 +146,7 @@ fn copy_values<T: npyz::Deserialize>(
         if buf.is_empty() {
             return Ok(());
         }
+        crate::interrupt::check()?;
         append(&buf)?;
     }
 }
