@@ -297,17 +297,45 @@ impl Summary {
             );
         }
         let push = &self.push;
+        // Fig. 6: the paper says only that the rise of link 2's tip "shows a trend similar" to
+        // (DRME)z; it gives no number to pass or fail. What was measured: r after each push
+        // duration, and where each curve peaks.
+        let curves: Vec<(f64, &[f64], f64)> = push
+            .horizons
+            .iter()
+            .map(|h| (h.t, h.tip_dz.as_slice(), h.pearson))
+            .chain(std::iter::once((
+                push.duration,
+                push.tip_dz.as_slice(),
+                push.pearson,
+            )))
+            .collect();
+        let q2_at = |k: usize| fmt_deg(push.q2.get(k).copied().unwrap_or(f64::NAN));
+        let rs: Vec<String> = curves
+            .iter()
+            .map(|(t, _, r)| format!("{t} s: {r:.4}"))
+            .collect();
         let _ = writeln!(
             s,
-            "| Fig. 6 vs Fig. 7 at q4 = {}°: Pearson r of Δz(tip 2) and (DRME)z, {} runs | \"similar trend\" | r = {:.4} | {} |",
+            "| Fig. 6 vs Fig. 7 at q4 = {}°, {} runs: Pearson r of Δz(tip 2) after each push duration and (DRME)z | \"shows a trend similar\" (no number) | {} | — |",
             fmt_deg(push.q4),
             push.q2.len(),
-            push.pearson,
-            if push.pearson >= 0.99 {
-                "yes (r ≥ 0.99)"
-            } else {
-                "**no** (r < 0.99)"
-            }
+            rs.join(", ")
+        );
+        let (kr, r) = argmax(&push.reach);
+        let peaks: Vec<String> = curves
+            .iter()
+            .map(|(t, dz, _)| {
+                let (k, v) = argmax(dz);
+                format!("Δz after {t} s: {}° ({:.3} mm)", q2_at(k), v * 1e3)
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "| where each curve peaks (q2) | — | (DRME)z: {}° ({} m s⁻² per N m); {} | — |",
+            q2_at(kr),
+            sig(r, 4),
+            peaks.join("; ")
         );
         let _ = writeln!(
             s,
@@ -320,29 +348,6 @@ impl Summary {
             } else {
                 "**no**"
             }
-        );
-        if !push.horizons.is_empty() {
-            let rs: Vec<String> = push
-                .horizons
-                .iter()
-                .map(|h| format!("{} s: {:.4}", h.t, h.pearson))
-                .collect();
-            let _ = writeln!(
-                s,
-                "| the same r after shorter pushes (the DRME is an instantaneous measure) | — | {} | — |",
-                rs.join(", ")
-            );
-        }
-        let (k, dz) = argmax(&push.tip_dz);
-        let (kr, r) = argmax(&push.reach);
-        let _ = writeln!(
-            s,
-            "| largest Δz of tip 2 in {} s / largest (DRME)z | — | {:.3} mm at q2 = {}° / {} m s⁻² per N m at q2 = {}° | — |",
-            push.duration,
-            dz * 1e3,
-            fmt_deg(push.q2.get(k).copied().unwrap_or(f64::NAN)),
-            sig(r, 4),
-            fmt_deg(push.q2.get(kr).copied().unwrap_or(f64::NAN)),
         );
         let t = &self.timings;
         let _ = writeln!(

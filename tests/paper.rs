@@ -153,6 +153,58 @@ fn pushed_tip_follows_the_drme_and_the_hand_stays() {
 }
 
 #[test]
+fn fig6_row_reports_r_and_peaks_per_duration_without_a_verdict() {
+    let (_, s) = run();
+    let push = &s.push;
+    let md = s.markdown();
+    let row = |start: &str| -> String {
+        let lines: Vec<&str> = md.lines().filter(|l| l.starts_with(start)).collect();
+        assert_eq!(lines.len(), 1, "{start}: {md}");
+        lines[0].to_string()
+    };
+    let r_row = row("| Fig. 6 vs Fig. 7");
+    // the paper's words, not a threshold it never gave, and no pass/fail
+    assert!(
+        r_row.contains("\"shows a trend similar\" (no number)"),
+        "{r_row}"
+    );
+    assert!(r_row.ends_with("| — |"), "{r_row}");
+    for verdict in ["r ≥ 0.99", "r < 0.99", "**no**"] {
+        assert!(!md.contains(verdict), "{verdict}: {md}");
+    }
+    // r after every push duration, in time order, the 0.2 s one last
+    let mut expected: Vec<String> = push
+        .horizons
+        .iter()
+        .map(|h| format!("{} s: {:.4}", h.t, h.pearson))
+        .collect();
+    expected.push(format!("{} s: {:.4}", push.duration, push.pearson));
+    assert_eq!(expected.len(), 4);
+    assert!(r_row.contains(&expected.join(", ")), "{r_row}");
+    // where each curve peaks: the q2 of the largest value of each series
+    let peak_q2 = |v: &[f64]| {
+        let k = (0..v.len()).max_by(|&a, &b| v[a].total_cmp(&v[b])).unwrap();
+        push.q2[k]
+    };
+    let p_row = row("| where each curve peaks (q2)");
+    assert!(
+        p_row.contains(&format!("(DRME)z: {}° (", peak_q2(&push.reach))),
+        "{p_row}"
+    );
+    for h in &push.horizons {
+        let at = format!("Δz after {} s: {}° (", h.t, peak_q2(&h.tip_dz));
+        assert!(p_row.contains(&at), "{at} not in {p_row}");
+    }
+    let last = format!("Δz after {} s: {}° (", push.duration, peak_q2(&push.tip_dz));
+    assert!(p_row.contains(&last), "{p_row}");
+    // the short push peaks where (DRME)z does, the long one later: the curves move apart
+    assert!((peak_q2(&push.horizons[0].tip_dz) - peak_q2(&push.reach)).abs() <= 2.0);
+    assert!(peak_q2(&push.tip_dz) > peak_q2(&push.reach) + 10.0);
+    // the hand-drift row keeps its verdict: the paper does hold the hand
+    assert!(row("| largest hand drift").contains("| yes (< 1e-6 m) |"));
+}
+
+#[test]
 fn every_listed_png_decodes_at_its_stated_size_and_every_file_is_there() {
     let (out, s) = run();
     let names: Vec<&str> = s.figures.iter().map(|f| f.file.as_str()).collect();
