@@ -1,0 +1,49 @@
+//! The published package holds what a stranger needs to build and run drmap (sources, shader,
+//! font, robot files, licences, changelog) and nothing generated.
+
+use std::process::Command;
+
+#[test]
+fn the_package_lists_the_assets_and_nothing_generated() {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let output = Command::new(cargo)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["package", "--list", "--allow-dirty", "--offline"])
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{output:?}");
+    let list = String::from_utf8(output.stdout).unwrap();
+    let files: Vec<&str> = list.lines().collect();
+    for needed in [
+        "Cargo.toml",
+        "Cargo.lock",
+        "README.md",
+        "CHANGELOG.md",
+        "LICENSE-MIT",
+        "LICENSE-APACHE",
+        "shaders/drm.wgsl",
+        "assets/DejaVuSans.ttf",
+        "assets/LICENSE-DejaVu.txt",
+        "docs/fig5-drmm.png",
+        "src/lib.rs",
+        "src/main.rs",
+        "benches/kernels.rs",
+    ] {
+        assert!(files.contains(&needed), "{needed} missing from {files:?}");
+    }
+    // every robot file the repository has is packaged
+    let robots = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/robots");
+    if let Ok(entries) = std::fs::read_dir(&robots) {
+        for e in entries {
+            let name = format!("assets/robots/{}", e.unwrap().file_name().to_string_lossy());
+            if name.ends_with(".urdf") {
+                assert!(files.contains(&name.as_str()), "{name} missing");
+            }
+        }
+    }
+    for f in &files {
+        assert!(!f.starts_with("out/") && !f.starts_with("target/"), "{f}");
+        assert!(!f.ends_with(".png") || *f == "docs/fig5-drmm.png", "{f}");
+        assert!(!f.ends_with(".npy") && !f.ends_with(".partial"), "{f}");
+    }
+}
