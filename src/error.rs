@@ -65,9 +65,12 @@ pub enum Error {
     /// Sharded map parts that cannot be merged.
     #[error("merge: {0}")]
     Merge(String),
+    /// The run was stopped by a signal (Ctrl-C, SIGTERM); see [`crate::interrupt`].
+    #[error("interrupted")]
+    Interrupted,
     /// An I/O error on a named path. The message already names the underlying error, so it is
     /// not also reported as this error's source (which would print it twice in a chain).
-    #[error("{}: {error}", path.display())]
+    #[error("{}: {error}", shown(path))]
     Io {
         /// The file or folder.
         path: PathBuf,
@@ -83,6 +86,15 @@ impl Error {
             path: path.into(),
             error: source,
         }
+    }
+}
+
+/// A path as errors name it: `-` is standard output.
+fn shown(path: &std::path::Path) -> String {
+    if path == std::path::Path::new("-") {
+        "standard output (-)".to_string()
+    } else {
+        path.display().to_string()
     }
 }
 

@@ -478,7 +478,11 @@ mod tests {
                 Policy::Hold.acceleration(&robot, q, qd)
             });
         }
-        assert!(state.qd.iter().any(|v| v.is_nan() || v.abs() >= 1e3), "{:?}", state.qd);
+        assert!(
+            state.qd.iter().any(|v| v.is_nan() || v.abs() >= 1e3),
+            "{:?}",
+            state.qd
+        );
     }
 
     #[test]

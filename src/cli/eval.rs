@@ -21,7 +21,8 @@ pub struct EvalArgs {
     configs: PathBuf,
     /// Output CSV: the input columns, then drmm_j…, rmm_j…, drmsi, manip_j…, dynmanip_j…,
     /// reach_j… for every link that has each index, at full precision (NaN where undefined),
-    /// and for URDF arms `within_limits` (1 or 0). Written atomically; stdout if omitted.
+    /// and for URDF arms `within_limits` (1 or 0). A file is replaced atomically (through a
+    /// symbolic link, its target); `-`, a FIFO or a device is written directly; stdout if omitted.
     #[arg(long, value_name = "OUT.csv")]
     out: Option<PathBuf>,
     /// Singular-value scale s of the DRMSI (the paper uses 100).
@@ -97,6 +98,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         eprintln!("{note}");
     }
     let table = csv::read_configs(&args.configs, &model.joint_names())?;
+    table.refuse_columns(&args.configs.display().to_string(), &columns.header())?;
     let values = evaluate(backend, &model, &columns, &table, &opts, &dir)
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.configs.display()))?;
     match &args.out {
@@ -305,4 +307,41 @@ fn write_table(
         w.write_all(b"\n")?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_planar_arm_gets_every_index_of_every_link_in_order() {
+        let model = drmap::robot::Robot {
+            name: "three".into(),
+            gravity: 9.81,
+            links: drmap::robot::Robot::preset("paper").unwrap().links[..3].to_vec(),
+        }
+        .model()
+        .unwrap();
+        let columns = Columns::of(&model);
+        assert!(!columns.limits);
+        assert_eq!(
+            columns.header(),
+            [
+                "drmm_1",
+                "drmm_2",
+                "rmm_1",
+                "rmm_2",
+                "drmsi",
+                "manip_1",
+                "manip_2",
+                "manip_3",
+                "dynmanip_1",
+                "dynmanip_2",
+                "dynmanip_3",
+                "reach_1",
+                "reach_2"
+            ]
+        );
+        assert!(columns.missing(&model).is_none());
+    }
 }

@@ -45,7 +45,8 @@ pub struct SimulateArgs {
     dt: f64,
     /// Output CSV: t, q1…qn (deg or m), qd1…qdn (deg/s or m/s), then for a planar arm
     /// tip_y_j, tip_z_j and for a URDF arm px_j, py_j, pz_j of every link point j = 1…n (the
-    /// hand last), in m, at full precision. Written atomically.
+    /// hand last), in m, at full precision. A file is replaced atomically (through a symbolic
+    /// link, its target); `-` (standard output), a FIFO or a device is written directly.
     #[arg(long, value_name = "TRAJ.csv")]
     out: PathBuf,
 }
@@ -91,6 +92,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let io = |e: std::io::Error| drmap::Error::io(&args.out, e);
     writeln!(file, "{}", header(&model).join(",")).map_err(io)?;
     for sample in sim {
+        drmap::interrupt::check()?;
         let sample = sample?;
         write_sample(&mut file, &model, &sample).map_err(io)?;
     }
