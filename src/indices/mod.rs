@@ -485,6 +485,34 @@ mod tests {
         }
     }
 
+    #[test]
+    fn control_law_keeps_the_task_and_stays_inside_the_drme_in_3d() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(8);
+        let mut models = vec![];
+        for task in [crate::model::Task::Position, crate::model::Task::Pose] {
+            let opts = crate::model::urdf::ChainOptions {
+                task,
+                ..Default::default()
+            };
+            models.push(Model::preset("panda", &opts).unwrap());
+            models.push(Model::preset("pa10", &opts).unwrap());
+            // (a commanded pose acceleration is reachable only with more than 6 joints)
+            for n in [4, 7, 9].into_iter().filter(|&n| n > task.rows()) {
+                models.push(crate::testing::random_chain(&mut rng, n, task));
+            }
+        }
+        for model in &models {
+            let n = model.n();
+            for _ in 0..3 {
+                let q = crate::testing::random_q(&mut rng, model);
+                let qd: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+                let hand_acc =
+                    DVector::from_fn(model.task.rows(), |_, _| rng.random_range(-1.0..1.0));
+                check_push_and_drme(model, &q, &qd, &hand_acc, &mut rng);
+            }
+        }
+    }
+
     /// The law of Eq. 10 gives the task its acceleration, and every link's point accelerates
     /// inside its DRME (the ellipsoid's coordinates scaled by its semi-axes lie in the unit
     /// ball, and nothing leaves the span of its rank).
