@@ -16,5 +16,6 @@ pub mod robot;
 pub mod simulate;
 pub mod slice;
 pub mod testing;
+pub mod values;
 
 pub use error::{Error, Result};

@@ -1,11 +1,19 @@
 //! Running a map job end to end: tiles from a backend streamed into NPY files and `map.json`,
-//! with progress and timings. Memory stays bounded by the tiles in flight, however large the map.
+//! with progress and timings. This is where the engines meet the writers: the job is described
+//! for map.json here, and the tiles are handed to a writer thread, so that writing the files
+//! overlaps computing the next tiles. Memory stays bounded by the tiles in flight.
 
-use crate::engine::{Backend, Job, Tile, tiles};
-use crate::error::Result;
-use crate::export::map::{MapMeta, MapWriter, Shard, Timings};
+use crate::engine::{Backend, BackendInfo, Job, Tile, tiles};
+use crate::error::{Error, Result};
+use crate::export::map::{AxisEntry, MapMeta, MapWriter, Shard, Timings};
+use crate::values::OwnedBlock;
 use std::path::Path;
+use std::sync::mpsc;
 use std::time::Instant;
+
+/// Tiles a writer thread may hold while the engine computes the next one: two keeps the disk
+/// busy without letting memory grow.
+const TILES_IN_FLIGHT: usize = 2;
 
 /// Computes `job` (or one shard of it) with `backend` into `dir`. `progress(done, total)` is
 /// called after every tile.
@@ -26,26 +34,149 @@ pub fn run_map(
             len: t.len,
         })
         .collect();
-    let mut writer = MapWriter::create(dir, job, info.precision, shard)?;
-    let mut write_s = 0.0;
-    let mut done = 0;
-    backend.run(job, &tile_list, &mut |tile, data| {
-        // Here every backend stops on an interrupt: the tiles in flight are dropped, and so is
-        // the writer, which removes its temporary files.
-        crate::interrupt::check()?;
-        let t = Instant::now();
-        writer.write(tile, data)?;
-        write_s += t.elapsed().as_secs_f64();
-        done += tile.len as u64;
-        progress(done, total);
-        Ok(())
-    })?;
-    let t = Instant::now();
-    let total_s = start.elapsed().as_secs_f64();
-    let timings = Timings {
-        compute_s: total_s - write_s,
-        write_s: write_s + t.elapsed().as_secs_f64(),
-        total_s,
+    let names: Vec<String> = job.quantities.iter().map(|q| q.name()).collect();
+    let shape: Vec<u64> = match shard {
+        Some(s) => vec![s.len],
+        None => job.slice.dims().iter().map(|&d| d as u64).collect(),
     };
-    writer.finish(job, &info, timings)
+    let mut writer = MapWriter::create(dir, &names, &shape, info.precision)?;
+    let (computed, written) = std::thread::scope(|scope| {
+        let (send, receive) = mpsc::sync_channel::<(u64, OwnedBlock)>(TILES_IN_FLIGHT);
+        // The writer thread: owns the files until the engine is done; its busy time is write_s.
+        let writing = scope.spawn(move || -> Result<(MapWriter, f64)> {
+            let mut busy = 0.0;
+            for (start, block) in receive {
+                let t = Instant::now();
+                writer.write(start, block.as_block())?;
+                busy += t.elapsed().as_secs_f64();
+            }
+            Ok((writer, busy))
+        });
+        let mut done = 0;
+        // Time the engine spent waiting for the writer to take a tile: not computing.
+        let mut blocked = 0.0;
+        let run_start = Instant::now();
+        let computed = backend.run(job, &tile_list, &mut |tile, data| {
+            // Here every backend stops on an interrupt: the tiles in flight are dropped, and so
+            // is the writer, which removes its temporary files.
+            crate::interrupt::check()?;
+            // A closed channel means the writer failed: its error is reported below.
+            let block = data.to_owned();
+            let t = Instant::now();
+            send.send((tile.start, block))
+                .map_err(|_| Error::Argument("the map writer stopped".into()))?;
+            blocked += t.elapsed().as_secs_f64();
+            done += tile.len as u64;
+            progress(done, total);
+            Ok(())
+        });
+        let compute_s = run_start.elapsed().as_secs_f64() - blocked;
+        drop(send);
+        let written = writing
+            .join()
+            .unwrap_or_else(|_| Err(Error::Argument("the map writer panicked".into())));
+        (computed.map(|()| compute_s), written)
+    });
+    // The writer's own error (a full disk) explains a stopped channel better than the engine's.
+    let (compute_s, (writer, busy)) = match (computed, written) {
+        (_, Err(e)) | (Err(e), Ok(_)) => return Err(e),
+        (Ok(c), Ok(w)) => (c, w),
+    };
+    // compute_s: the engine's time on the tiles (less its waits for the writer); write_s: the
+    // writer thread's busy time (the final commit of the files is measured inside `finish`);
+    // total_s: the wall time of the whole run.
+    let mut description = describe(job, &info, shard);
+    if backend.fell_back().is_some() {
+        description.sources = backend.sources();
+        description.backend = description
+            .sources
+            .iter()
+            .flatten()
+            .map(|s| s.backend.clone())
+            .fold(Vec::<String>::new(), |mut v, b| {
+                if !v.contains(&b) {
+                    v.push(b);
+                }
+                v
+            })
+            .join(",");
+    }
+    writer.finish(
+        description,
+        Timings {
+            compute_s,
+            write_s: busy,
+            total_s: start.elapsed().as_secs_f64(),
+        },
+    )
+}
+
+/// The arm as map.json describes it: a planar arm's TOML fields; a URDF arm's name, file,
+/// chain, task and joints (name, kind, limits in degrees or metres).
+pub fn describe_model(model: &crate::model::Model) -> serde_json::Value {
+    match &model.source {
+        crate::model::Source::Planar(robot) => serde_json::json!(robot),
+        crate::model::Source::Urdf { file, base, tip } => serde_json::json!({
+            "name": model.name,
+            "urdf": file,
+            "base": base,
+            "tip": tip,
+            "task": model.task,
+            "joints": model.joints.iter().map(|j| serde_json::json!({
+                "name": j.name,
+                "kind": j.kind,
+                "unit": j.unit(),
+                "limits": j.limits.map(|l| l.map(|x| j.to_user(x))),
+            })).collect::<Vec<_>>(),
+        }),
+    }
+}
+
+/// What map.json says of a map of `job` before its results exist (no maps, no timings yet):
+/// the arm, its ranks, the slice and axes, the options, the backend and the shard.
+pub fn describe(job: &Job, info: &BackendInfo, shard: Option<Shard>) -> MapMeta {
+    let axes = job
+        .slice
+        .axes
+        .iter()
+        .map(|a| AxisEntry {
+            name: a.name(),
+            from: a.from,
+            to: a.to,
+            steps: a.steps,
+            unit: job.model.joints[a.joint].unit().into(),
+        })
+        .collect();
+    let limited = job.model.joints.iter().any(|j| j.limits.is_some());
+    let outside_limits = limited.then(|| {
+        use rayon::prelude::*;
+        (0..job.len())
+            .into_par_iter()
+            .filter(|&c| {
+                !job.model
+                    .within_limits(&crate::engine::reference::config(job, c))
+            })
+            .count() as u64
+    });
+    MapMeta {
+        sources: None,
+        outside_limits,
+        drmap_version: env!("CARGO_PKG_VERSION").into(),
+        robot: describe_model(&job.model),
+        ranks: Some(job.model.ranks().clone()),
+        axes,
+        slice: job.slice.clone(),
+        shape: job.slice.dims().iter().map(|&d| d as u64).collect(),
+        options: serde_json::json!({
+            "index": job.opts,
+            "reach_dir": job.reach_dir,
+            "ignore_limits": job.ignore_limits,
+        }),
+        backend: info.backend.clone(),
+        adapter: info.adapter.clone(),
+        precision: info.precision,
+        shard,
+        maps: Vec::new(),
+        timings: Timings::default(),
+    }
 }

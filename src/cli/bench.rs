@@ -58,7 +58,11 @@ struct Row {
     kernel_rate: Option<f64>,
     readback_s: Option<f64>,
     write_s: f64,
+    /// The whole map run, computing and writing overlapped (`map`'s wall time).
     total_s: f64,
+    /// total_s / max(compute_s, write_s): 1 where writing hides entirely behind computing (or
+    /// the reverse), 2 where they ran one after the other.
+    overlap: f64,
     rate: f64,
     rate_per_thread: f64,
     peak_rss_mib: Option<f64>,
@@ -173,6 +177,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
                 readback_s,
                 write_s: t.write_s,
                 total_s: t.total_s,
+                overlap: t.total_s / compute_s.max(t.write_s),
                 rate: job.len() as f64 / compute_s,
                 rate_per_thread: job.len() as f64 / compute_s / threads as f64,
                 peak_rss_mib: peak_rss().map(|b| b as f64 / (1 << 20) as f64),
@@ -206,7 +211,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         );
     }
     println!(
-        "{:<10} {:<4} {:<14} {:>12} {:>9} {:>9} {:>9} {:>9} {:>12} {:>12} {:>9} {:>8}",
+        "{:<10} {:<4} {:<14} {:>12} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>12} {:>12} {:>9} {:>8}",
         "backend",
         "prec",
         "slice",
@@ -215,6 +220,8 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         "kernel",
         "readback",
         "write",
+        "end2end",
+        "/max",
         "configs/s",
         "per thread",
         "RSS MiB",
@@ -231,7 +238,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             _ => "-".into(),
         };
         println!(
-            "{:<10} {:<4} {:<14} {:>12} {:>8.3}s {:>9} {:>9} {:>8.3}s {:>12.3e} {:>12.3e} {:>9.0} {:>8}",
+            "{:<10} {:<4} {:<14} {:>12} {:>8.3}s {:>9} {:>9} {:>8.3}s {:>8.3}s {:>7.2} {:>12.3e} {:>12.3e} {:>9.0} {:>8}",
             r.backend,
             r.precision,
             r.slice,
@@ -240,6 +247,8 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             r.kernel_s.map_or("-".into(), |s| format!("{s:.4}s")),
             r.readback_s.map_or("-".into(), |s| format!("{s:.3}s")),
             r.write_s,
+            r.total_s,
+            r.overlap,
             r.rate,
             r.rate_per_thread,
             r.peak_rss_mib.unwrap_or(f64::NAN),

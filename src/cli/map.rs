@@ -153,6 +153,9 @@ pub fn run(args: MapArgs) -> anyhow::Result<()> {
     });
     bar.finish_and_clear();
     let meta = meta?;
+    if let Some(line) = backend.fell_back() {
+        args.output.note(&line);
+    }
     if let Some(opts) = &pictures {
         for f in map_pictures(&args.out, &meta, opts)? {
             args.output.note(&format!(

@@ -3,6 +3,7 @@
 use super::RobotArgs;
 use anyhow::Context;
 use drmap::engine::cpu::CpuBackend;
+use drmap::engine::fallback::Fallback;
 use drmap::engine::reference::ReferenceBackend;
 use drmap::engine::{Backend, Job, Kind, Precision, Quantity};
 use drmap::indices::{IndexOptions, RankRule};
@@ -216,7 +217,11 @@ impl BackendArgs {
             }
             BackendChoice::Auto => {
                 match super::gpu::open_hardware(self.adapter.as_deref(), precision) {
-                    Ok(b) => Ok(b),
+                    // A GPU lost mid-map leaves the rest of the tiles to the CPU fast path.
+                    Ok(b) => Ok(Box::new(Fallback::new(
+                        b,
+                        Box::new(CpuBackend { precision }),
+                    ))),
                     Err(e) => {
                         note(format!("no GPU backend ({e:#}); using the CPU fast path"));
                         Ok(Box::new(CpuBackend { precision }))

@@ -685,6 +685,8 @@ pub struct GpuBackend {
     /// Copy the results to a staging buffer even where the output itself can be mapped.
     staged: bool,
     timings: GpuTimings,
+    /// Test hook: report the device lost after this many tiles.
+    lose_after: Option<usize>,
 }
 
 /// What one pipeline is specialised for: the arm's number of links (the shader's `const N`, one
@@ -856,6 +858,7 @@ impl GpuBackend {
             tile_len: None,
             staged: false,
             timings: GpuTimings::default(),
+            lose_after: None,
         })
     }
 
@@ -863,6 +866,13 @@ impl GpuBackend {
     /// own, even where the output buffer could be mapped itself (a software adapter).
     pub fn with_staging(mut self) -> Self {
         self.staged = true;
+        self
+    }
+
+    /// A test hook: the device is reported lost (an [`Error::Device`]) when the tile after the
+    /// first `tiles` would be handed over, as a GPU that goes away mid-map would.
+    pub fn with_lost_device_after(mut self, tiles: usize) -> Self {
+        self.lose_after = Some(tiles);
         self
     }
 
@@ -1237,9 +1247,20 @@ impl Backend for GpuBackend {
         sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
     ) -> Result<()> {
         check_closed_form(job)?;
+        let mut handed = 0;
+        let lose_after = self.lose_after;
+        let mut sink = |tile: Tile, data: TileData<'_>| -> Result<()> {
+            if lose_after == Some(handed) {
+                return Err(Error::Device(format!(
+                    "device lost (injected after {handed} tiles)"
+                )));
+            }
+            handed += 1;
+            sink(tile, data)
+        };
         match self.precision {
-            Precision::F32 => self.run_typed::<f32>(job, tiles, sink),
-            Precision::F64 => self.run_typed::<f64>(job, tiles, sink),
+            Precision::F32 => self.run_typed::<f32>(job, tiles, &mut sink),
+            Precision::F64 => self.run_typed::<f64>(job, tiles, &mut sink),
         }
     }
 }

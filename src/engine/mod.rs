@@ -3,6 +3,7 @@
 //! literal f64 reference ([`mod@reference`]).
 
 pub mod cpu;
+pub mod fallback;
 pub mod gpu;
 pub mod lanes;
 pub mod reference;
@@ -13,34 +14,7 @@ pub use crate::indices::{Kind, Quantity};
 use crate::model::Model;
 use crate::robot::{MAX_LINKS, Robot};
 use crate::slice::{MAX_AXES, Slice};
-
-/// Floating-point precision of a computation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Precision {
-    /// 32-bit floats.
-    F32,
-    /// 64-bit floats.
-    F64,
-}
-
-impl Precision {
-    /// `f32` or `f64`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Precision::F32 => "f32",
-            Precision::F64 => "f64",
-        }
-    }
-
-    /// Bytes per value.
-    pub fn bytes(self) -> usize {
-        match self {
-            Precision::F32 => 4,
-            Precision::F64 => 8,
-        }
-    }
-}
+pub use crate::values::{Block, Precision};
 
 /// Everything a backend needs to compute a map. Built by [`Job::builder`].
 #[derive(Debug, Clone)]
@@ -238,24 +212,8 @@ pub fn tiles(total: u64, tile_len: usize) -> Vec<Tile> {
         .collect()
 }
 
-/// The values of one tile, planar: quantity `q`'s values are `[q * tile.len .. (q + 1) * tile.len]`.
-#[derive(Debug, Clone, Copy)]
-pub enum TileData<'a> {
-    /// Computed in f32.
-    F32(&'a [f32]),
-    /// Computed in f64.
-    F64(&'a [f64]),
-}
-
-impl TileData<'_> {
-    /// Value `c` of quantity `q` as f64, for a tile of `len` configurations.
-    pub fn get(&self, q: usize, len: usize, c: usize) -> f64 {
-        match self {
-            TileData::F32(v) => v[q * len + c] as f64,
-            TileData::F64(v) => v[q * len + c],
-        }
-    }
-}
+/// The values of one tile, quantity-major ([`Block`]).
+pub type TileData<'a> = Block<'a>;
 
 /// What a backend is, for metadata and messages.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -284,6 +242,17 @@ pub trait Backend {
     /// Seconds the last [`Backend::run`] spent in the kernel alone, as the device's own clock
     /// measured it (GPUs with timestamp queries only).
     fn kernel_seconds(&self) -> Option<f64> {
+        None
+    }
+
+    /// Which backend computed which flat indices in the last [`Backend::run`], where more than
+    /// one may have ([`fallback::Fallback`]).
+    fn sources(&self) -> Option<Vec<fallback::TileSource>> {
+        None
+    }
+
+    /// One line saying that the last run fell back to another backend, and why.
+    fn fell_back(&self) -> Option<String> {
         None
     }
 

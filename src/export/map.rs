@@ -4,9 +4,9 @@
 
 use super::atomic::write_bytes;
 use super::npy::NpyStream;
-use crate::engine::{BackendInfo, Job, Precision, Tile, TileData};
 use crate::error::{Error, Result};
 use crate::slice::Slice;
+use crate::values::{Block, Precision};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -154,6 +154,10 @@ pub struct MapMeta {
     /// The generic rank of every index (absent in files of drmap 0.1, which were planar).
     #[serde(default)]
     pub ranks: Option<crate::indices::Ranks>,
+    /// Which backend computed which flat indices, where more than one did (a GPU lost mid-map
+    /// under `--backend auto`, the rest on the CPU); absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sources: Option<Vec<crate::engine::fallback::TileSource>>,
     /// Cells of the whole grid outside the joint limits (NaN in every map unless the limits
     /// were ignored); absent for arms without limits.
     #[serde(default)]
@@ -179,27 +183,6 @@ pub struct MapMeta {
     pub maps: Vec<MapEntry>,
     /// Where the time went.
     pub timings: Timings,
-}
-
-/// The arm as map.json describes it: a planar arm's TOML fields; a URDF arm's name, file,
-/// chain, task and joints (name, kind, limits in degrees or metres).
-pub fn describe_model(model: &crate::model::Model) -> serde_json::Value {
-    match &model.source {
-        crate::model::Source::Planar(robot) => serde_json::json!(robot),
-        crate::model::Source::Urdf { file, base, tip } => serde_json::json!({
-            "name": model.name,
-            "urdf": file,
-            "base": base,
-            "tip": tip,
-            "task": model.task,
-            "joints": model.joints.iter().map(|j| serde_json::json!({
-                "name": j.name,
-                "kind": j.kind,
-                "unit": j.unit(),
-                "limits": j.limits.map(|l| l.map(|x| j.to_user(x))),
-            })).collect::<Vec<_>>(),
-        }),
-    }
 }
 
 impl MapMeta {
@@ -241,19 +224,19 @@ pub struct MapWriter {
     streams: Vec<NpyStream>,
     stats: Vec<Stats>,
     precision: Precision,
-    shard: Option<Shard>,
     names: Vec<String>,
     /// Declared last, so that it is dropped after the streams' temporary files are gone.
     created: CreatedFolder,
 }
 
 impl MapWriter {
-    /// Starts the NPY files of `job` in `dir` (created if missing), for the whole grid or a shard.
+    /// Starts one NPY file per name in `dir` (created if missing), each of `shape` (the whole
+    /// grid, or `[len]` for a shard).
     pub fn create(
         dir: &Path,
-        job: &Job,
+        names: &[String],
+        shape: &[u64],
         precision: Precision,
-        shard: Option<Shard>,
     ) -> Result<MapWriter> {
         let created = CreatedFolder(if dir.exists() {
             None
@@ -261,43 +244,39 @@ impl MapWriter {
             Some(dir.to_path_buf())
         });
         crate::export::atomic::create_folder(dir)?;
-        let shape: Vec<u64> = match shard {
-            Some(s) => vec![s.len],
-            None => job.slice.dims().iter().map(|&d| d as u64).collect(),
-        };
-        let names: Vec<String> = job.quantities.iter().map(|q| q.name()).collect();
         let streams = names
             .iter()
-            .map(|name| NpyStream::create(&dir.join(format!("{name}.npy")), precision, &shape))
+            .map(|name| NpyStream::create(&dir.join(format!("{name}.npy")), precision, shape))
             .collect::<Result<_>>()?;
         Ok(MapWriter {
             dir: dir.to_path_buf(),
             streams,
             stats: vec![Stats::default(); names.len()],
             precision,
-            shard,
-            names,
+            names: names.to_vec(),
             created,
         })
     }
 
-    /// Appends a tile (tiles must arrive in order).
-    pub fn write(&mut self, tile: Tile, data: TileData<'_>) -> Result<()> {
+    /// Appends the values of the configurations from flat index `start` on, one run per map
+    /// (blocks must arrive in order).
+    pub fn write(&mut self, start: u64, data: Block<'_>) -> Result<()> {
+        let len = data.total() / self.streams.len().max(1);
         for (q, stream) in self.streams.iter_mut().enumerate() {
-            let range = q * tile.len..(q + 1) * tile.len;
+            let range = q * len..(q + 1) * len;
             let stats = &mut self.stats[q];
             match (data, self.precision) {
-                (TileData::F32(v), Precision::F32) => {
+                (Block::F32(v), Precision::F32) => {
                     let part = &v[range];
                     for (c, x) in part.iter().enumerate() {
-                        stats.push(tile.start + c as u64, *x as f64);
+                        stats.push(start + c as u64, *x as f64);
                     }
                     stream.append_f32(part)?;
                 }
-                (TileData::F64(v), Precision::F64) => {
+                (Block::F64(v), Precision::F64) => {
                     let part = &v[range];
                     for (c, x) in part.iter().enumerate() {
-                        stats.push(tile.start + c as u64, *x);
+                        stats.push(start + c as u64, *x);
                     }
                     stream.append_f64(part)?;
                 }
@@ -312,20 +291,31 @@ impl MapWriter {
         Ok(())
     }
 
-    /// Commits every NPY and writes `map.json` last.
-    pub fn finish(mut self, job: &Job, info: &BackendInfo, timings: Timings) -> Result<MapMeta> {
+    /// Commits every NPY and writes `map.json` last: `description` completed by each map's
+    /// statistics and peak, and the timings.
+    /// The commit (the last buffered bytes and the renames) is counted in `write_s` and
+    /// `total_s`.
+    pub fn finish(mut self, description: MapMeta, mut timings: Timings) -> Result<MapMeta> {
         // From here on the folder holds finished files: it stays whatever happens.
         self.created.0 = None;
+        let t = std::time::Instant::now();
         for s in self.streams {
             s.commit()?;
         }
+        let commit_s = t.elapsed().as_secs_f64();
+        timings.write_s += commit_s;
+        timings.total_s += commit_s;
         let maps = self
             .names
             .iter()
             .zip(&self.stats)
-            .map(|(name, stats)| entry_at(&job.slice, name, *stats))
+            .map(|(name, stats)| entry_at(&description.slice, name, *stats))
             .collect();
-        let meta = describe(job, info, self.precision, self.shard, maps, timings);
+        let meta = MapMeta {
+            maps,
+            timings,
+            ..description
+        };
         meta.save(&self.dir)?;
         Ok(meta)
     }
@@ -342,60 +332,6 @@ pub fn entry_at(slice: &Slice, name: &str, stats: Stats) -> MapEntry {
             index,
             at: slice.coords(index),
         }),
-    }
-}
-
-/// The metadata of a map of `job`.
-pub fn describe(
-    job: &Job,
-    info: &BackendInfo,
-    precision: Precision,
-    shard: Option<Shard>,
-    maps: Vec<MapEntry>,
-    timings: Timings,
-) -> MapMeta {
-    let axes = job
-        .slice
-        .axes
-        .iter()
-        .map(|a| AxisEntry {
-            name: a.name(),
-            from: a.from,
-            to: a.to,
-            steps: a.steps,
-            unit: job.model.joints[a.joint].unit().into(),
-        })
-        .collect();
-    let limited = job.model.joints.iter().any(|j| j.limits.is_some());
-    let outside_limits = limited.then(|| {
-        use rayon::prelude::*;
-        (0..job.len())
-            .into_par_iter()
-            .filter(|&c| {
-                !job.model
-                    .within_limits(&crate::engine::reference::config(job, c))
-            })
-            .count() as u64
-    });
-    MapMeta {
-        outside_limits,
-        drmap_version: env!("CARGO_PKG_VERSION").into(),
-        robot: describe_model(&job.model),
-        ranks: Some(job.model.ranks().clone()),
-        axes,
-        slice: job.slice.clone(),
-        shape: job.slice.dims().iter().map(|&d| d as u64).collect(),
-        options: serde_json::json!({
-            "index": job.opts,
-            "reach_dir": job.reach_dir,
-            "ignore_limits": job.ignore_limits,
-        }),
-        backend: info.backend.clone(),
-        adapter: info.adapter.clone(),
-        precision,
-        shard,
-        maps,
-        timings,
     }
 }
 

@@ -2,8 +2,8 @@
 
 use super::map::{MapMeta, Stats, Timings, entry_at};
 use super::npy::NpyStream;
-use crate::engine::Precision;
 use crate::error::{Error, Result};
+use crate::values::Precision;
 use std::path::{Path, PathBuf};
 
 /// Values copied per step, so memory stays bounded however large the parts.
@@ -102,7 +102,15 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<MapMeta> {
             backends.push(m.backend.clone());
         }
     }
+    // Parts that fell back to another backend say which tiles came from where: all of them.
+    let sources = metas.iter().any(|m| m.sources.is_some()).then(|| {
+        metas
+            .iter()
+            .flat_map(|m| m.sources.clone().unwrap_or_default())
+            .collect()
+    });
     let meta = MapMeta {
+        sources,
         shard: None,
         maps,
         timings,

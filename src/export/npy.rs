@@ -2,8 +2,8 @@
 //! so a map never has to fit in memory. Files are read back with `npyz` in the tests.
 
 use super::atomic::AtomicFile;
-use crate::engine::Precision;
 use crate::error::{Error, Result};
+use crate::values::Precision;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 

@@ -1,7 +1,6 @@
 //! Pictures of a map folder: a heatmap beside each NPY of a 2-axis map, a line plot for a 1-axis
 //! map (what `drmap map --png` writes), and the physical unit of each index for their labels.
 
-use crate::engine::Precision;
 use crate::error::{Error, Result};
 use crate::export::map::MapMeta;
 use crate::export::plot::{
@@ -9,6 +8,7 @@ use crate::export::plot::{
     render_heatmap, render_lines, save_png,
 };
 use crate::indices::{Kind, Ranks};
+use crate::values::Precision;
 use serde::Serialize;
 use std::path::Path;
 
