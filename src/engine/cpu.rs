@@ -707,8 +707,9 @@ impl Backend for CpuBackend {
     }
 
     fn tile_len(&self, job: &Job) -> usize {
-        // About 64 MiB of results per tile.
-        ((64 << 20) / (job.quantities.len() * self.precision.bytes())).max(CHUNK)
+        // About 8 MiB of results per tile: small enough that the map writer's thread, which
+        // writes one tile while the next is computed, overlaps all but a tile's worth of work.
+        ((8 << 20) / (job.quantities.len() * self.precision.bytes())).max(CHUNK)
     }
 
     fn run(
