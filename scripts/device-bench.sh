@@ -8,7 +8,7 @@
 #   and the Vulkan loader packages in .gl/ (git-ignored), as the device README says.
 # Run there with `device` and `.gl` carried:  bash scripts/device-bench.sh
 # Results land in $OUT: gpu.txt, check.txt, bench.txt, bench.json. The exit status is non-zero
-# if a check fails (beyond SPEC §8) or the bench fails.
+# if a check fails (beyond docs/accuracy.md) or the bench fails.
 set -uo pipefail
 out=${OUT:-out/device}
 mkdir -p "$out"
@@ -26,7 +26,7 @@ fi
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp}
 nvidia-smi --query-gpu=name,driver_version,clocks.max.sm,memory.total --format=csv 2>&1 \
   | tee "$out/gpu.txt"
-# Accuracy first (SPEC §8): a GPU that computes wrong numbers fast is no result.
+# Accuracy first (docs/accuracy.md): a GPU that computes wrong numbers fast is no result.
 status=0
 $bin check --preset paper --slice paper --backend gpu --index drmm,rmm,reach,drmsi 2>&1 \
   | tee "$out/check.txt" || status=1

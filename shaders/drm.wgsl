@@ -1,4 +1,4 @@
-// drm.wgsl — the closed form of SPEC §5: every requested index of one configuration per
+// drm.wgsl — the closed form of docs/closed-form.md: every requested index of one configuration per
 // invocation. The twin of `eval_pack` in src/engine/cpu.rs: the same steps, in the same order,
 // with the same names (`x_hand`, `x_link`, `y_link`, `s_link`, …); keep the two in sync. Two
 // differences: this calls one step per link with a literal j where the twin loops over j (each
@@ -233,7 +233,7 @@ fn axpy(a: Vector, k: real, b: Vector) -> Vector {
 }
 
 // The product of the first `rank` singular values of the 2×n matrix whose rows are a and b:
-// SPEC §5's closed form. Rank 2: σ₁σ₂ = ‖a‖·‖b − proj_a b‖; rank 1: σ₁ = √λ_max(S).
+// docs/closed-form.md#products-of-singular-values. Rank 2: σ₁σ₂ = ‖a‖·‖b − proj_a b‖; rank 1: σ₁ = √λ_max(S).
 fn sigma_product(a: Vector, b: Vector, rank: u32) -> real {
     switch rank {
         case 0u: {
@@ -335,7 +335,7 @@ fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, drmsi:
     if !dyn_needed && !kin_needed {
         return;
     }
-    // 5. Xⱼ = M⁻¹Jⱼᵀ; Yⱼ = Xⱼ − U Uᵀ Xⱼ; Λⱼ Λⱼᵀ = Yⱼᵀ Yⱼ = Sⱼ (paper Eq. 15, SPEC §5).
+    // 5. Xⱼ = M⁻¹Jⱼᵀ; Yⱼ = Xⱼ − U Uᵀ Xⱼ; Λⱼ Λⱼᵀ = Yⱼᵀ Yⱼ = Sⱼ (paper Eq. 15, docs/closed-form.md#the-idea).
     var x_link: Pair;
     if j == N {
         x_link = (*sh).x_hand;
@@ -403,13 +403,13 @@ fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, drmsi:
 fn evaluate(cos: Vector, sin: Vector) {
     var sh: Shared;
 
-    // 1. Joint origins oᵢ (SPEC §1) and link directions eᵢ = (−sin θᵢ, cos θᵢ).
+    // 1. Joint origins oᵢ (docs/conventions.md#planar-arms) and link directions eᵢ = (−sin θᵢ, cos θᵢ).
     for (var i = 0u; i < N; i++) {
         sh.oy[i + 1u] = fma(reals.length[i], -sin[i], sh.oy[i]);
         sh.oz[i + 1u] = fma(reals.length[i], cos[i], sh.oz[i]);
     }
 
-    // 2. Inertia matrix M_kl = Σ_{i ≥ max(k,l)} mᵢ (cᵢ − o_k)·(cᵢ − o_l) + Iᵢ (SPEC §1), upper
+    // 2. Inertia matrix M_kl = Σ_{i ≥ max(k,l)} mᵢ (cᵢ − o_k)·(cᵢ − o_l) + Iᵢ (docs/conventions.md#planar-arms), upper
     // triangle, from the composite bodies of links l…n (the planar composite-rigid-body
     // recursion): with W_l = Σ_{i≥l} mᵢ, E_l = Σ_{i≥l} mᵢ (cᵢ − o_l) and D_l = M_ll,
     //   E_l = E_{l+1} + (m_l com_l + W_{l+1} l_l) e_l,

@@ -1,4 +1,4 @@
-//! The accuracy contract (SPEC §8): a backend's maps against the reference's, map by map.
+//! The accuracy contract (docs/accuracy.md): a backend's maps against the reference's, map by map.
 //!
 //! - f64: relative error ≤ 1e−9 wherever the reference exceeds 1e−6 of the map's max;
 //! - f32: max |Δ| ≤ 1e−3 · max|reference| over cells where σ_min(Jₙ)/σ_max(Jₙ) ≥ 1e−3;

@@ -1,4 +1,4 @@
-//! The CSV files of the command line: reading the configurations of `drmap eval` (SPEC §7),
+//! The CSV files of the command line: reading the configurations of `drmap eval` (docs/outputs.md#eval-csv),
 //! comma-separated number lists, and opening output files.
 //!
 //! Records are split by the `csv` crate (RFC 4180: fields separated by commas, optionally in

@@ -1,4 +1,4 @@
-//! The `drmap` command line (SPEC §7).
+//! The `drmap` command line (README.md#a-tour-of-the-commands).
 
 mod cli;
 

@@ -2,7 +2,8 @@
 //! figures and a table of the paper's reported values beside drmap's ([`reproduce`], the
 //! `drmap paper` command).
 //!
-//! What is reproduced, with the paper's arm (SPEC §2) on its slice (SPEC §4):
+//! What is reproduced, with the paper's arm (docs/conventions.md#presets) on its slice
+//! (docs/conventions.md#slices):
 //! - Fig. 5: DRMM and RMM of link 2 over q2, q4 ∈ 1…179°, drawn at a chosen resolution with the
 //!   peaks of the paper's own 1° grid marked, for the inertia presets `paper` (I = m l²/3, which
 //!   reproduces the paper's peaks) and `paper-rod` (I = m l²/12, whose DRMM peak moves).
@@ -16,7 +17,7 @@
 //! The output folder holds `fig5_paper.png`, `fig5_paper-rod.png`, `fig7_drme_z.png`,
 //! `fig6_displacement.png`, `fig6_vs_fig7.png`, `fig8_drme.png`, `fig2_dme_drme.png`, the Fig. 6/7
 //! numbers as `fig6_fig7.csv`, `summary.md` and `summary.json` ([`Summary`]), and the maps as
-//! NPY + `map.json` (SPEC §6) under `maps/` (`paper`, `paper-1deg`, `paper-rod`,
+//! NPY + `map.json` (docs/outputs.md#mapjson) under `maps/` (`paper`, `paper-1deg`, `paper-rod`,
 //! `paper-rod-1deg`, `fig7-reach`), so they can be reused. [`map_pictures`] draws any map folder
 //! (it is also what `drmap map --png` uses).
 //!
@@ -275,7 +276,7 @@ impl Summary {
             let paper = p.paper_at.map_or_else(
                 || {
                     if p.preset == "paper-rod" && p.map.starts_with("drmm") {
-                        "— (SPEC §2: about (144°, 149°))".to_string()
+                        "— (about (144°, 149°): docs/conventions.md#presets)".to_string()
                     } else {
                         "—".to_string()
                     }

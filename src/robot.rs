@@ -1,4 +1,4 @@
-//! The arm: links, their inertial parameters, the TOML description (SPEC §2) and the presets.
+//! The arm: links, their inertial parameters, the TOML description (docs/conventions.md#planar-toml-format) and the presets.
 
 use crate::error::{Error, Result};
 use crate::model::Model;

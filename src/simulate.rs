@@ -1,5 +1,5 @@
 //! Integrating the arm's dynamics (paper Eq. 1) under a torque policy: the `simulate` command of
-//! SPEC §7 and the paper's §3.2 experiment, with the classic RK4 step of [`dynamics::rk4_step`].
+//! docs/outputs.md#simulate-csv and the paper's §3.2 experiment, with the classic RK4 step of [`dynamics::rk4_step`].
 //!
 //! The policy is a state feedback: its torque is evaluated at every RK4 stage, from the stage's
 //! (q, q̇), and turned into q̈ by [`dynamics::forward_dynamics`].

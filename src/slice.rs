@@ -1,4 +1,4 @@
-//! Affine slices of configuration space (SPEC §4): q = q₀ + Σₐ uₐ·dₐ over 1, 2 or 3 axes.
+//! Affine slices of configuration space (docs/conventions.md#slices): q = q₀ + Σₐ uₐ·dₐ over 1, 2 or 3 axes.
 //!
 //! An axis is `qK=from:to:steps`, sampled like numpy.linspace (both ends included). Every other
 //! joint is fixed or a linear expression of the axes (`q1=-q2/2`, `q3=-(q2+q4)/2`, `q3=30`).

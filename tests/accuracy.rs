@@ -1,4 +1,4 @@
-//! The accuracy contract (SPEC §8) of the CPU fast path against the reference, and the paper's
+//! The accuracy contract (docs/accuracy.md) of the CPU fast path against the reference, and the paper's
 //! reported peaks.
 
 use drmap::engine::cpu::CpuBackend;
@@ -106,7 +106,7 @@ fn paper_peaks_on_the_one_degree_grid() {
         assert_eq!(slice.coords(peak(&maps[0]) as u64), [118.0, 141.0]);
         assert_eq!(slice.coords(peak(&maps[1]) as u64), [90.0, 90.0]);
     }
-    // The uniform-rod inertia moves the DRMM peak (SPEC §2: about (144°, 149°)).
+    // The uniform-rod inertia moves the DRMM peak (docs/conventions.md#presets: about (144°, 149°)).
     let rod = job_of("paper-rod", &slice);
     let maps = collect(
         &mut CpuBackend {

@@ -12,7 +12,7 @@ fn drmap() -> Command {
     Command::cargo_bin("drmap").unwrap()
 }
 
-/// The index columns for a 4-link arm, in the order SPEC §7 gives.
+/// The index columns for a 4-link arm, in the order docs/outputs.md#eval-csv gives.
 fn index_names(n: usize) -> Vec<String> {
     let links = |p: &str, last: usize| (1..=last).map(|j| format!("{p}_{j}")).collect::<Vec<_>>();
     [

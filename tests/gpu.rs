@@ -1,5 +1,5 @@
 //! The GPU backend (`shaders/drm.wgsl` through wgpu): the shader validates and its structs match
-//! their Rust twins on any machine; on a GPU (lavapipe in CI) its maps meet SPEC §8 against the
+//! their Rust twins on any machine; on a GPU (lavapipe in CI) its maps meet docs/accuracy.md against the
 //! reference, agree with the CPU twin, do not depend on tiling and are NaN where the hand is
 //! singular.
 //!
@@ -454,7 +454,7 @@ fn run(backend: &mut dyn Backend, job: &Job) -> Vec<Vec<f64>> {
     collect(backend, job).unwrap_or_else(|e| panic!("{}: {e}", backend.info().backend))
 }
 
-/// Cells where the hand is well conditioned, σ_min(Jₙ)/σ_max(Jₙ) ≥ 1e-3 (SPEC §8).
+/// Cells where the hand is well conditioned, σ_min(Jₙ)/σ_max(Jₙ) ≥ 1e-3 (docs/accuracy.md#f32).
 fn well_conditioned(job: &Job) -> Vec<bool> {
     (0..job.len())
         .map(|c| {
@@ -473,7 +473,7 @@ fn peak(map: &[f64], mask: &[bool]) -> usize {
         .expect("a finite cell")
 }
 
-/// SPEC §8 for the GPU in f32: on every map max |Δ| ≤ 1e−3 · max|reference| over the well
+/// docs/accuracy.md#f32 for the GPU in f32: on every map max |Δ| ≤ 1e−3 · max|reference| over the well
 /// conditioned cells, and the peak of drmm_2 on the reference's cell or a neighbour within 1e−5.
 fn assert_contract(label: &str, job: &Job, want: &[Vec<f64>], got: &[Vec<f64>]) {
     let mask = well_conditioned(job);
@@ -680,7 +680,7 @@ fn gpu_f32_agrees_with_the_cpu_twin() {
     // (job, allowed max |Δ| / max): the same steps in f32 differ only by rounding (contraction
     // into FMAs, the order LLVM picks), amplified by the conditioning of M and of the projection.
     // Measured on lavapipe: ≤ 4e-5 on the paper arm, ≤ 2e-4 on random arms of 7 and 8 links, about
-    // each one's own error against the reference (SPEC §5 measured 5e-4 for this form in f32).
+    // each one's own error against the reference (docs/closed-form.md#products-of-singular-values: 5e-4 measured for this form in f32).
     let mut jobs = vec![
         (job(paper.clone(), Slice::paper(61), &Kind::ALL, &[]), 1e-4),
         (job(paper, three_axis_slice(), &Kind::ALL, &[]), 1e-4),

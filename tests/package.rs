@@ -1,5 +1,6 @@
 //! The published package holds what a stranger needs to build and run drmap (sources, shader,
-//! font, robot files, licences, changelog) and nothing generated.
+//! font, robot files, the reference in docs/, the tour's files in examples/, licences,
+//! changelog) and nothing generated.
 
 use std::process::Command;
 
@@ -25,6 +26,10 @@ fn the_package_lists_the_assets_and_nothing_generated() {
         "assets/DejaVuSans.ttf",
         "assets/LICENSE-DejaVu.txt",
         "docs/fig5-drmm.png",
+        "docs/README.md",
+        "docs/indices.md",
+        "examples/configs.csv",
+        "examples/my_arm.urdf",
         "src/lib.rs",
         "src/main.rs",
         "benches/kernels.rs",
@@ -38,6 +43,21 @@ fn the_package_lists_the_assets_and_nothing_generated() {
             let name = format!("assets/robots/{}", e.unwrap().file_name().to_string_lossy());
             if name.ends_with(".urdf") {
                 assert!(files.contains(&name.as_str()), "{name} missing");
+            }
+        }
+    }
+    // every page of the reference and every file of the README's tour is packaged (the tests
+    // read them)
+    for dir in ["docs", "examples"] {
+        for e in
+            std::fs::read_dir(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(dir)).unwrap()
+        {
+            let name = format!("{dir}/{}", e.unwrap().file_name().to_string_lossy());
+            if !name.ends_with(".png") {
+                assert!(
+                    files.contains(&name.as_str()),
+                    "{name} missing from the package"
+                );
             }
         }
     }

@@ -541,7 +541,7 @@ fn reproduces_on_the_gpu_too() {
     assert_eq!(s.backend.backend, "gpu");
     let (_, cpu) = run();
     for (g, c) in s.peaks.iter().zip(&cpu.peaks) {
-        // SPEC §8: the same cell, or a neighbour within 1e-5 relative of the peak
+        // docs/accuracy.md#peaks: the same cell, or a neighbour within 1e-5 relative of the peak
         let same = g.at == c.at;
         let near = (g.at[0] - c.at[0]).abs() <= 1.0
             && (g.at[1] - c.at[1]).abs() <= 1.0

@@ -1,4 +1,4 @@
-//! `drmap check`: a backend against the reference on the same slice (SPEC §8).
+//! `drmap check`: a backend against the reference on the same slice (docs/accuracy.md).
 
 use super::Output;
 use super::select::{BackendArgs, JobArgs};
@@ -77,7 +77,7 @@ pub fn run(args: CheckArgs) -> anyhow::Result<()> {
         .collect();
     if !failed.is_empty() {
         return Err(drmap::Error::Accuracy(format!(
-            "{} beyond SPEC §8 for {}",
+            "{} beyond the accuracy contract (docs/accuracy.md) for {}",
             info.backend,
             failed.join(", ")
         ))

@@ -1,4 +1,4 @@
-//! `drmap eval`: every index of SPEC §3 at the configurations of a CSV file.
+//! `drmap eval`: every index of docs/indices.md at the configurations of a CSV file.
 
 use super::RobotArgs;
 use anyhow::{Context, bail};
@@ -48,7 +48,7 @@ pub struct EvalArgs {
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
     reach_dir: Option<String>,
     /// Which implementation computes the indices: only `reference` (f64, nalgebra, SVD and
-    /// pseudo-inverse, SPEC §8) for now.
+    /// pseudo-inverse, docs/indices.md) for now.
     #[arg(long, value_name = "B", default_value = "reference")]
     backend: String,
 }

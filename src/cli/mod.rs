@@ -1,4 +1,4 @@
-//! Command-line parsing and the commands of SPEC §7.
+//! Command-line parsing and the commands of the README's tour (README.md#a-tour-of-the-commands).
 
 use clap::{Args, Parser, Subcommand};
 use drmap::model::urdf::ChainOptions;
@@ -117,7 +117,7 @@ pub struct RobotArgs {
     /// A built-in arm: paper, paper-rod (planar); pa10, panda (spatial, URDF shipped with drmap).
     #[arg(long)]
     pub preset: Option<String>,
-    /// A planar arm's description (TOML, docs/conventions.md).
+    /// A planar arm's description (TOML, docs/conventions.md#planar-toml-format).
     #[arg(long)]
     pub robot: Option<PathBuf>,
     /// A spatial serial arm described in URDF.

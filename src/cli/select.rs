@@ -43,7 +43,8 @@ impl From<PrecisionChoice> for Precision {
 /// The rank rule of `drmm_j` and `rmm_j`.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RankChoice {
-    /// rⱼ = min(2, j, n − j) (SPEC §3; continuous at singularities).
+    /// The generic rank, min(2, j, n − j) on planar arms (docs/indices.md#rank-rule; continuous
+    /// at singularities).
     Generic,
     /// The paper-literal count of singular values above 1e-9 σ₁ (reference backend only).
     Numerical,

@@ -1,4 +1,4 @@
-//! The CPU fast path: the closed form of SPEC §5, the twin of `shaders/drm.wgsl`.
+//! The CPU fast path: the closed form of docs/closed-form.md, the twin of `shaders/drm.wgsl`.
 //!
 //! [`eval_pack`] reads line by line like the shader's `evaluate`, with the same names
 //! (`x_hand`, `x_link`, `y_link`, `s_link`), but each variable is a [`Pack`] of [`LANES`]
@@ -159,7 +159,7 @@ fn axpy<T: Scalar, const N: usize>(
 }
 
 /// The product of the first `rank` singular values of the 2×n matrix whose rows are a and b
-/// (equivalently of the n×2 matrix with columns a, b): SPEC §5's closed form.
+/// (equivalently of the n×2 matrix with columns a, b): docs/closed-form.md#products-of-singular-values.
 /// Rank 2: σ₁σ₂ = ‖a‖·‖b − proj_a b‖; rank 1: σ₁ = √λ_max(S), S = [a·a a·b; a·b b·b].
 #[inline(always)]
 fn sigma_product<T: Scalar, const N: usize>(
@@ -286,7 +286,7 @@ pub fn eval_pack<T: Scalar, const N: usize>(
     let zero = Pack::splat(T::default());
     let tol = Pack::splat(singular_tol::<T>());
 
-    // 1. Joint origins oᵢ (SPEC §1) and link directions eᵢ = (−sin θᵢ, cos θᵢ).
+    // 1. Joint origins oᵢ (docs/conventions.md#planar-arms) and link directions eᵢ = (−sin θᵢ, cos θᵢ).
     let mut oy = [zero; MAX_LINKS + 1];
     let mut oz = [zero; MAX_LINKS + 1];
     for i in 0..N {
@@ -294,7 +294,7 @@ pub fn eval_pack<T: Scalar, const N: usize>(
         oz[i + 1] = Pack::splat(p.length[i]).mul_add(cos[i], oz[i]);
     }
 
-    // 2. Inertia matrix M_kl = Σ_{i ≥ max(k,l)} mᵢ (cᵢ − o_k)·(cᵢ − o_l) + Iᵢ (SPEC §1), upper
+    // 2. Inertia matrix M_kl = Σ_{i ≥ max(k,l)} mᵢ (cᵢ − o_k)·(cᵢ − o_l) + Iᵢ (docs/conventions.md#planar-arms), upper
     // triangle, from the composite bodies of links l…n (the planar composite-rigid-body
     // recursion): with W_l = Σ_{i≥l} mᵢ, E_l = Σ_{i≥l} mᵢ (cᵢ − o_l) and D_l = M_ll,
     //   E_l = E_{l+1} + (m_l com_l + W_{l+1} l_l) e_l,
@@ -393,7 +393,7 @@ pub fn eval_pack<T: Scalar, const N: usize>(
         if !dyn_needed && !kin_needed {
             continue;
         }
-        // 5. Xⱼ = M⁻¹Jⱼᵀ; Yⱼ = Xⱼ − U Uᵀ Xⱼ; Λⱼ Λⱼᵀ = Yⱼᵀ Yⱼ = Sⱼ (paper Eq. 15, SPEC §5).
+        // 5. Xⱼ = M⁻¹Jⱼᵀ; Yⱼ = Xⱼ − U Uᵀ Xⱼ; Λⱼ Λⱼᵀ = Yⱼᵀ Yⱼ = Sⱼ (paper Eq. 15, docs/closed-form.md#the-idea).
         let x_link = if j == n {
             x_hand
         } else if dyn_needed {

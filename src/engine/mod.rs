@@ -364,8 +364,8 @@ pub fn check_closed_form(job: &Job) -> Result<()> {
     Ok(())
 }
 
-/// Per-axis tables of cos and sin of each absolute link angle's share (SPEC §5's shared
-/// trigonometry): θᵢ = Cᵢ + Σₐ Gᵢₐ uₐ, so (cos θᵢ, sin θᵢ) is the complex product over axes of
+/// Per-axis tables of cos and sin of each absolute link angle's share (the shared
+/// trigonometry of docs/closed-form.md#planar-arms): θᵢ = Cᵢ + Σₐ Gᵢₐ uₐ, so (cos θᵢ, sin θᵢ) is the complex product over axes of
 /// `table[offset[a] + k·n + i]`, the constant Cᵢ folded into axis 0. Computed in f64.
 #[derive(Debug, Clone)]
 pub struct TrigTables {

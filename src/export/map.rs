@@ -1,4 +1,4 @@
-//! A map on disk (SPEC §6): one NPY per quantity, C order, dimensions in axis order, and
+//! A map on disk (docs/outputs.md#maps): one NPY per quantity, C order, dimensions in axis order, and
 //! `map.json` describing the robot, the slice, the backend and each map's min, max, NaN count
 //! and peak. Tiles stream in; every file appears only once complete.
 

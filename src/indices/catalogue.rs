@@ -45,7 +45,7 @@ impl IndexOptions {
     }
 }
 
-/// A family of indices (SPEC §3).
+/// A family of indices (docs/indices.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Kind {

@@ -1,4 +1,4 @@
-//! Pictures (SPEC §6): heatmaps of maps, line plots and drawings of the arm with its ellipses,
+//! Pictures (docs/outputs.md#pictures): heatmaps of maps, line plots and drawings of the arm with its ellipses,
 //! rendered to PNG without any system library or font. The text is DejaVu Sans, embedded in the
 //! program (`assets/DejaVuSans.ttf`, licence in `assets/LICENSE-DejaVu.txt`), drawn with
 //! anti-aliased coverage from ab_glyph; lines, circles and polygons are anti-aliased too.
