@@ -1,6 +1,6 @@
 //! Spatial arms through the library: the planar arm written as a URDF is the planar preset, the
-//! bodies locked off the chain count as rigidly attached ones, the generic ranks of the presets,
-//! and the DRM push in 3-D.
+//! bodies locked off the chain count as rigidly attached ones, the generic ranks of the presets
+//! and of the example arm, the projector of a pose task, and the DRM push in 3-D.
 
 use drmap::algorithm::{self, Frames};
 use drmap::indices::{IndexOptions, Kind, reference};
@@ -265,4 +265,64 @@ fn the_drm_push_holds_the_hand_and_raises_the_pushed_point_in_3d() {
         let moved = end.point(&panda, j) - start.point(&panda, j);
         assert!(moved.dot(&dir.normalize()) > 1e-4, "{moved}");
     }
+}
+
+/// `examples/my_arm.urdf` (the README's spatial example) under the pose task.
+fn my_arm_pose() -> Model {
+    let opts = ChainOptions {
+        tip: Some("tool0".into()),
+        task: Task::Pose,
+        lock: vec![("finger_joint".into(), 0.02)],
+        ..Default::default()
+    };
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/my_arm.urdf");
+    urdf::load(&path, &opts).unwrap()
+}
+
+#[test]
+fn a_pose_task_leaves_one_direction_to_a_seven_joint_arm() {
+    // 7 joints, 6 task rows: the null space of Jₙ M⁻¹ is a line, so no Λⱼ has rank above 1,
+    // and I − (Jₙ M⁻¹)⁺ Jₙ M⁻¹ is a projector of rank 1 at every sampled configuration (where
+    // nalgebra's SVD of Jₙ M⁻¹, condition numbers up to 10⁵, gave it a second direction of up to
+    // 1e-2 on this arm, and still 7e-5 on the PA-10 with the matrix normalised first).
+    let model = my_arm_pose();
+    let ranks = model.ranks();
+    assert_eq!((model.n(), ranks.task), (7, 6));
+    // link 1's point is on joint 1's axis; links 2…4 (the elbow) swing about the shoulder–wrist
+    // line; links 5 and 6 are carried with the hand
+    assert_eq!(ranks.drmm, [0, 1, 1, 1, 0, 0], "{ranks:?}");
+    let pose = ChainOptions {
+        task: Task::Pose,
+        ..Default::default()
+    };
+    for model in [
+        model.clone(),
+        Model::preset("pa10", &pose).unwrap(),
+        Model::preset("panda", &pose).unwrap(),
+    ] {
+        let ranks = model.ranks();
+        assert!(
+            ranks.drmm.iter().chain(&ranks.rmm).all(|&r| r <= 1),
+            "{ranks:?}"
+        );
+        for q in model.rank_samples() {
+            let ws = drmap::indices::Workspace::new(&model, &q).unwrap();
+            let p = ws.null_projector();
+            let s = drmap::indices::singular_values(&p);
+            assert!(
+                (s[0] - 1.0).abs() < 1e-10 && s[1] < 1e-10,
+                "{}: {s:?}",
+                model.name
+            );
+            assert!((&p * &p - &p).norm() < 1e-10);
+            let a = ws.task() * &ws.m_inv;
+            assert!((&a * &p).norm() < 1e-12 * a.norm());
+        }
+    }
+    // and the indices are products of one singular value, not rounding noise
+    let q: Vec<f64> = [20.0, 45.0, -30.0, 90.0, 10.0, -30.0, 15.0]
+        .map(f64::to_radians)
+        .to_vec();
+    let i = reference(&model, &q, &IndexOptions::default()).unwrap();
+    assert!(i.drmm[1..4].iter().all(|&d| d > 1e-3), "{:?}", i.drmm);
 }
