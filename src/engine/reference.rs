@@ -49,10 +49,7 @@ impl Backend for ReferenceBackend {
     fn info(&self) -> BackendInfo {
         BackendInfo {
             backend: "reference".into(),
-            adapter: format!(
-                "CPU, {} threads, nalgebra SVD",
-                rayon::current_num_threads()
-            ),
+            adapter: format!("CPU, {} threads, Jacobi SVD", rayon::current_num_threads()),
             precision: Precision::F64,
         }
     }
