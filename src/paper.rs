@@ -33,6 +33,7 @@ use crate::algorithm::Frames;
 use crate::engine::{Backend, BackendInfo, Job, Kind, Quantity};
 use crate::error::{Error, Result};
 use crate::export::atomic::write_bytes;
+use crate::export::map::MapMeta;
 use crate::export::pictures::sig;
 pub use crate::export::pictures::{Figure, MapPictureOptions, map_pictures, read_map, unit_of};
 use crate::export::plot::{
@@ -45,7 +46,7 @@ use crate::mapper::run_map;
 use crate::model::Model;
 use crate::robot::Robot;
 use crate::simulate::{Policy, simulate};
-use crate::slice::Slice;
+use crate::slice::{Axis, Slice};
 use image::RgbImage;
 use nalgebra::{DVector, Vector2, Vector3};
 use rayon::prelude::*;
@@ -423,6 +424,10 @@ pub fn pearson(a: &[f64], b: &[f64]) -> f64 {
 
 /// Reproduces the paper into `out` (created if missing) with `backend` computing the maps;
 /// `progress` hears of each stage as it starts. Every file is written atomically.
+///
+/// The steps, in order: the maps of Figs. 5 and 7 ([`fig5_fig7_maps`]), the table of peaks
+/// ([`peak_table`]), the Fig. 6 pushes ([`fig6_pushes`], written as `fig6_fig7.csv`), the
+/// pictures ([`pictures`]) and the summary ([`write_summary`]).
 pub fn reproduce(
     backend: &mut dyn Backend,
     opts: &PaperOptions,
@@ -434,14 +439,68 @@ pub fn reproduce(
     crate::export::atomic::create_folder(out)?;
     let info = backend.info();
 
-    // Figs. 5 and 7: the maps
     progress(Stage::Maps);
     let t = Instant::now();
-    let presets = ["paper", "paper-rod"];
+    let maps = fig5_fig7_maps(backend, opts, out)?;
+    let maps_s = t.elapsed().as_secs_f64();
+    let peaks = peak_table(&maps.grid)?;
+
+    progress(Stage::Simulate);
+    let t = Instant::now();
+    let push = fig6_pushes(opts, &maps)?;
+    let simulate_s = t.elapsed().as_secs_f64();
+    write_fig6_csv(out, &push)?;
+
+    progress(Stage::Plots);
+    let t = Instant::now();
+    let figures = pictures(opts, out, &maps, &peaks, &push)?;
+    let plots_s = t.elapsed().as_secs_f64();
+
+    let summary = Summary {
+        drmap_version: env!("CARGO_PKG_VERSION").into(),
+        backend: info,
+        resolution: opts.resolution,
+        peaks,
+        push,
+        figures,
+        maps: maps.folders,
+        data: vec!["fig6_fig7.csv".into()],
+        timings: PaperTimings {
+            maps_s,
+            simulate_s,
+            plots_s,
+            total_s: 0.0,
+        },
+    };
+    write_summary(out, summary, start)
+}
+
+/// The presets of Fig. 5: the paper's inertia and the uniform rod's.
+const PRESETS: [&str; 2] = ["paper", "paper-rod"];
+
+/// The maps of Figs. 5 and 7 as [`fig5_fig7_maps`] wrote them.
+struct PaperMaps {
+    /// Per preset of [`PRESETS`]: the Fig. 5 map at the chosen resolution (its folder, relative
+    /// to the output folder, and its metadata).
+    fine: Vec<(String, MapMeta)>,
+    /// Per preset: the Fig. 5 map on the paper's 1° grid.
+    grid: Vec<MapMeta>,
+    /// The axis of the Fig. 7 line (q2 on the 1° grid at q4 = `opts.q4`).
+    reach_axis: Axis,
+    /// (DRME)z = reach₂(z) along it.
+    reach_values: Vec<f64>,
+    /// Every map folder written, relative to the output folder, in the order written.
+    folders: Vec<String>,
+}
+
+/// Figs. 5 and 7, the maps: DRMM₂ and RMM₂ over the paper slice for both presets, at
+/// `opts.resolution` and on the 1° grid, and reach₂(z) along q2 at q4 = `opts.q4`, each
+/// written under `out/maps/`.
+fn fig5_fig7_maps(backend: &mut dyn Backend, opts: &PaperOptions, out: &Path) -> Result<PaperMaps> {
     let mut fine = Vec::new();
     let mut grid = Vec::new();
     let mut maps = Vec::new();
-    for preset in presets {
+    for preset in PRESETS {
         let model = Robot::preset(preset)?.model()?;
         let job = |steps: usize| {
             Job::builder(model.clone(), Slice::paper(steps))
@@ -492,10 +551,20 @@ pub fn reproduce(
     )?;
     let reach_values = read_map(&out.join(&reach_dir), &reach_meta, 0)?;
     maps.push(reach_dir);
-    let maps_s = t.elapsed().as_secs_f64();
+    Ok(PaperMaps {
+        fine,
+        grid,
+        reach_axis: reach_job.slice.axes[0].clone(),
+        reach_values,
+        folders: maps,
+    })
+}
 
+/// The table of peaks: DRMM₂ and RMM₂ of both presets on the 1° grid (`grid`, in the order of
+/// [`PRESETS`]), beside the paper's reported ones.
+fn peak_table(grid: &[MapMeta]) -> Result<Vec<PeakRow>> {
     let mut peaks = Vec::new();
-    for (preset, meta) in presets.iter().zip(&grid) {
+    for (preset, meta) in PRESETS.iter().zip(grid) {
         for (k, entry) in meta.maps.iter().enumerate() {
             let p = entry.peak.as_ref().ok_or_else(|| {
                 Error::Argument(format!("{preset}: {} has no finite value", entry.name))
@@ -518,10 +587,13 @@ pub fn reproduce(
             });
         }
     }
+    Ok(peaks)
+}
 
-    // Fig. 6: the pushes
-    progress(Stage::Simulate);
-    let t = Instant::now();
+/// Fig. 6, the pushes: one `drm-push` run from rest every `opts.sim_step` degrees of q2 at
+/// q4 = `opts.q4` (in parallel), the rise of link 2's tip after `opts.duration` and at each
+/// of `opts.horizons`, the hand's drift, and their correlation with Fig. 7's (DRME)z.
+fn fig6_pushes(opts: &PaperOptions, maps: &PaperMaps) -> Result<PushSummary> {
     let mut q2s = Vec::new();
     let mut q2 = 1.0;
     while q2 <= 179.0 + 1e-9 {
@@ -536,7 +608,7 @@ pub fn reproduce(
         .par_iter()
         .map(|&q2| push_run(&robot, q2, opts, &times))
         .collect::<Result<_>>()?;
-    let reach_axis = &reach_job.slice.axes[0];
+    let (reach_axis, reach_values) = (&maps.reach_axis, &maps.reach_values);
     let reach_at = |q2: f64| {
         // the Fig. 7 sample at q2 (the 1° grid holds every whole degree, and the runs are whole
         // degrees apart from 1°)
@@ -557,7 +629,7 @@ pub fn reproduce(
         })
         .collect();
     let hand_drift: Vec<f64> = runs.iter().map(|r| r.1).collect();
-    let push = PushSummary {
+    Ok(PushSummary {
         q4: opts.q4,
         pearson: pearson(&tip_dz, &reach),
         max_hand_drift: hand_drift.iter().copied().fold(0.0, f64::max),
@@ -568,8 +640,11 @@ pub fn reproduce(
         hand_drift,
         duration: opts.duration,
         dt: opts.dt,
-    };
-    let simulate_s = t.elapsed().as_secs_f64();
+    })
+}
+
+/// The Fig. 6 / Fig. 7 numbers as `fig6_fig7.csv`: q2, the tip's rise, (DRME)z, the hand's drift.
+fn write_fig6_csv(out: &Path, push: &PushSummary) -> Result<()> {
     let mut csv = String::from("q2_deg,tip2_dz_m,reach_2_z,hand_drift_m\n");
     for k in 0..push.q2.len() {
         let _ = writeln!(
@@ -578,24 +653,84 @@ pub fn reproduce(
             push.q2[k], push.tip_dz[k], push.reach[k], push.hand_drift[k]
         );
     }
-    write_bytes(&out.join("fig6_fig7.csv"), csv.as_bytes())?;
+    write_bytes(&out.join("fig6_fig7.csv"), csv.as_bytes())
+}
 
-    // the pictures
-    progress(Stage::Plots);
-    let t = Instant::now();
-    let mut figures = Vec::new();
-    let mut save = |img: RgbImage, file: &str, caption: String| -> Result<()> {
+/// Pictures written into one folder, in order, each checked for an interrupt first.
+struct Pictures<'a> {
+    out: &'a Path,
+    figures: Vec<Figure>,
+}
+
+impl Pictures<'_> {
+    /// Writes `img` as `out/file` and records it with its caption.
+    fn save(&mut self, img: RgbImage, file: &str, caption: String) -> Result<()> {
         crate::interrupt::check()?;
-        save_png(&img, &out.join(file))?;
-        figures.push(Figure {
+        save_png(&img, &self.out.join(file))?;
+        self.figures.push(Figure {
             file: file.to_string(),
             width: img.width(),
             height: img.height(),
             caption,
         });
         Ok(())
+    }
+}
+
+/// The pictures, in the order the summary lists them: Fig. 5 per preset, Fig. 7, Fig. 6 and
+/// Fig. 6 against Fig. 7, Fig. 8, Fig. 2 (at the DRMM peak of the first row of `peaks`).
+fn pictures(
+    opts: &PaperOptions,
+    out: &Path,
+    maps: &PaperMaps,
+    peaks: &[PeakRow],
+    push: &PushSummary,
+) -> Result<Vec<Figure>> {
+    let mut pictures = Pictures {
+        out,
+        figures: Vec::new(),
     };
-    for (((dir, meta), grid_meta), preset) in fine.iter().zip(&grid).zip(presets) {
+    fig5_pictures(&mut pictures, opts, maps)?;
+    fig7_picture(&mut pictures, opts, maps)?;
+    fig6_pictures(&mut pictures, opts, maps, push)?;
+    let paper_robot = Robot::preset("paper")?.model()?;
+    let (img, scale) = fig8(&paper_robot, opts)?;
+    pictures.save(
+        img,
+        "fig8_drme.png",
+        format!(
+            "Fig. 8: the arm at q4 = {}° and q2 = {}°, DRMEs of links 1–3 at their tips (at rest, \
+             hand acceleration 0), drawn at {} m per m s⁻²/(N m)",
+            fmt_deg(opts.q4),
+            opts.arm_q2
+                .iter()
+                .map(|q| fmt_deg(*q))
+                .collect::<Vec<_>>()
+                .join(", "),
+            sig(scale, 3)
+        ),
+    )?;
+    let at = peaks[0].at;
+    let (img, scale) = fig2(&paper_robot, at)?;
+    pictures.save(
+        img,
+        "fig2_dme_drme.png",
+        format!(
+            "Fig. 2: (a) DMEs of links 1–4 and (b) DRMEs of links 1–3 at the DRMM peak \
+             (q2, q4) = ({}°, {}°), at rest, one scale ({} m per m s⁻²/(N m))",
+            fmt_deg(at[0]),
+            fmt_deg(at[1]),
+            sig(scale, 3)
+        ),
+    )?;
+    Ok(pictures.figures)
+}
+
+/// Fig. 5: DRMM₂ (a) beside RMM₂ (b) at the chosen resolution, one picture per preset, with
+/// the peaks of the 1° grid marked.
+fn fig5_pictures(pictures: &mut Pictures, opts: &PaperOptions, maps: &PaperMaps) -> Result<()> {
+    let out = pictures.out;
+    for (((dir, meta), grid_meta), preset) in maps.fine.iter().zip(&maps.grid).zip(PRESETS) {
         let inertia = if preset == "paper-rod" {
             "I = m l²/12"
         } else {
@@ -608,7 +743,7 @@ pub fn reproduce(
             let p = grid_meta.maps[k]
                 .peak
                 .as_ref()
-                .expect("peaks checked above");
+                .expect("peaks checked by peak_table");
             let label = if name.starts_with("drmm") {
                 "DRMM"
             } else {
@@ -648,7 +783,7 @@ pub fn reproduce(
             let dims = [meta.shape[0] as usize, meta.shape[1] as usize];
             panels.push(render_heatmap(&values, dims, &hm));
         }
-        save(
+        pictures.save(
             side_by_side(&panels),
             &format!("fig5_{preset}.png"),
             format!(
@@ -658,15 +793,24 @@ pub fn reproduce(
             ),
         )?;
     }
+    Ok(())
+}
 
-    let q2_line: Vec<f64> = (0..reach_axis.steps).map(|k| reach_axis.value(k)).collect();
+/// The q2 samples of the Fig. 7 line, degrees.
+fn fig7_q2(maps: &PaperMaps) -> Vec<f64> {
+    let axis = &maps.reach_axis;
+    (0..axis.steps).map(|k| axis.value(k)).collect()
+}
+
+/// Fig. 7: (DRME)z = reach₂(z) against q2 at q4 = `opts.q4`.
+fn fig7_picture(pictures: &mut Pictures, opts: &PaperOptions, maps: &PaperMaps) -> Result<()> {
     let q4 = fmt_deg(opts.q4);
-    save(
+    pictures.save(
         render_lines(
             &[Series::new(
                 "(DRME)z = reach₂(z), at rest",
-                q2_line.clone(),
-                reach_values.clone(),
+                fig7_q2(maps),
+                maps.reach_values.clone(),
             )
             .with_color(palette(0))],
             &LinePlotOptions {
@@ -683,9 +827,20 @@ pub fn reproduce(
             "Fig. 7: reach₂(z), the largest +z reconfiguration acceleration of link 2's tip per unit \
              null-space torque, against q2 at q4 = {q4}°"
         ),
-    )?;
+    )
+}
+
+/// Fig. 6: the rise of link 2's tip against q2, and the same beside Fig. 7 on one axis (each
+/// curve divided by its maximum, the earlier horizons dashed).
+fn fig6_pictures(
+    pictures: &mut Pictures,
+    opts: &PaperOptions,
+    maps: &PaperMaps,
+    push: &PushSummary,
+) -> Result<()> {
+    let q4 = fmt_deg(opts.q4);
     let dz_mm: Vec<f64> = push.tip_dz.iter().map(|d| d * 1e3).collect();
-    save(
+    pictures.save(
         render_lines(
             &[Series::new("Δz", push.q2.clone(), dz_mm).with_color(palette(1))],
             &LinePlotOptions {
@@ -707,7 +862,8 @@ pub fn reproduce(
             opts.duration, opts.sim_step
         ),
     )?;
-    let (_, reach_max) = argmax(&reach_values);
+    let reach_values = &maps.reach_values;
+    let (_, reach_max) = argmax(reach_values);
     let normalised = |label: String, dz: &[f64]| {
         let (_, max) = argmax(dz);
         Series::new(
@@ -719,7 +875,7 @@ pub fn reproduce(
     let mut curves = vec![
         Series::new(
             format!("Fig. 7: (DRME)z / {} m s⁻²/(N m)", sig(reach_max, 3)),
-            q2_line,
+            fig7_q2(maps),
             reach_values.iter().map(|v| v / reach_max).collect(),
         )
         .with_color(palette(0))
@@ -743,7 +899,7 @@ pub fn reproduce(
             .dashed(),
         );
     }
-    save(
+    pictures.save(
         render_lines(
             &curves,
             &LinePlotOptions {
@@ -766,55 +922,11 @@ pub fn reproduce(
              rise of link 2's tip after {} s of push (Pearson r = {:.4}) and after shorter pushes",
             push.duration, push.pearson
         ),
-    )?;
+    )
+}
 
-    let paper_robot = Robot::preset("paper")?.model()?;
-    let (img, scale) = fig8(&paper_robot, opts)?;
-    save(
-        img,
-        "fig8_drme.png",
-        format!(
-            "Fig. 8: the arm at q4 = {q4}° and q2 = {}°, DRMEs of links 1–3 at their tips (at rest, \
-             hand acceleration 0), drawn at {} m per m s⁻²/(N m)",
-            opts.arm_q2
-                .iter()
-                .map(|q| fmt_deg(*q))
-                .collect::<Vec<_>>()
-                .join(", "),
-            sig(scale, 3)
-        ),
-    )?;
-    let at = peaks[0].at;
-    let (img, scale) = fig2(&paper_robot, at)?;
-    save(
-        img,
-        "fig2_dme_drme.png",
-        format!(
-            "Fig. 2: (a) DMEs of links 1–4 and (b) DRMEs of links 1–3 at the DRMM peak \
-             (q2, q4) = ({}°, {}°), at rest, one scale ({} m per m s⁻²/(N m))",
-            fmt_deg(at[0]),
-            fmt_deg(at[1]),
-            sig(scale, 3)
-        ),
-    )?;
-    let plots_s = t.elapsed().as_secs_f64();
-
-    let mut summary = Summary {
-        drmap_version: env!("CARGO_PKG_VERSION").into(),
-        backend: info,
-        resolution: opts.resolution,
-        peaks,
-        push,
-        figures,
-        maps,
-        data: vec!["fig6_fig7.csv".into()],
-        timings: PaperTimings {
-            maps_s,
-            simulate_s,
-            plots_s,
-            total_s: 0.0,
-        },
-    };
+/// The summary: its total time, then `summary.md` and `summary.json` in `out`.
+fn write_summary(out: &Path, mut summary: Summary, start: Instant) -> Result<Summary> {
     summary.timings.total_s = start.elapsed().as_secs_f64();
     crate::interrupt::check()?;
     write_bytes(&out.join("summary.md"), summary.markdown().as_bytes())?;
