@@ -131,26 +131,20 @@ impl Columns {
     /// The columns of an arm.
     pub fn of(model: &Model) -> Columns {
         let ranks = model.ranks();
-        let quantities = [
-            Kind::Drmm,
-            Kind::Rmm,
-            Kind::Drmsi,
-            Kind::Manip,
-            Kind::Dynmanip,
-            Kind::Reach,
-        ]
-        .into_iter()
-        .flat_map(|kind| {
-            let links = if kind.per_link() {
-                ranks.links(kind)
-            } else if ranks.has(kind, 0) {
-                vec![0]
-            } else {
-                vec![]
-            };
-            links.into_iter().map(move |link| Quantity { kind, link })
-        })
-        .collect();
+        // Kind::ALL is the output order.
+        let quantities = Kind::ALL
+            .into_iter()
+            .flat_map(|kind| {
+                let links = if kind.per_link() {
+                    ranks.links(kind)
+                } else if ranks.has(kind, 0) {
+                    vec![0]
+                } else {
+                    vec![]
+                };
+                links.into_iter().map(move |link| Quantity { kind, link })
+            })
+            .collect();
         Columns {
             quantities,
             limits: !model.is_planar(),
