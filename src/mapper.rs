@@ -88,18 +88,13 @@ pub fn run_map(
     let mut description = describe(job, &info, shard);
     if backend.fell_back().is_some() {
         description.sources = backend.sources();
-        description.backend = description
-            .sources
-            .iter()
-            .flatten()
-            .map(|s| s.backend.clone())
-            .fold(Vec::<String>::new(), |mut v, b| {
-                if !v.contains(&b) {
-                    v.push(b);
-                }
-                v
-            })
-            .join(",");
+        let mut backends: Vec<&str> = Vec::new();
+        for s in description.sources.iter().flatten() {
+            if !backends.contains(&s.backend.as_str()) {
+                backends.push(&s.backend);
+            }
+        }
+        description.backend = backends.join(",");
     }
     writer.finish(
         description,

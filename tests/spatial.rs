@@ -308,15 +308,15 @@ fn a_pose_task_leaves_one_direction_to_a_seven_joint_arm() {
         for q in model.rank_samples() {
             let ws = drmap::indices::Workspace::new(&model, &q).unwrap();
             let p = ws.null_projector();
-            let s = drmap::indices::singular_values(&p);
+            let s = drmap::indices::singular_values(p);
             assert!(
                 (s[0] - 1.0).abs() < 1e-10 && s[1] < 1e-10,
                 "{}: {s:?}",
                 model.name
             );
-            assert!((&p * &p - &p).norm() < 1e-10);
+            assert!((p * p - p).norm() < 1e-10);
             let a = ws.task() * &ws.m_inv;
-            assert!((&a * &p).norm() < 1e-12 * a.norm());
+            assert!((&a * p).norm() < 1e-12 * a.norm());
         }
     }
     // and the indices are products of one singular value, not rounding noise

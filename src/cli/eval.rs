@@ -257,17 +257,7 @@ fn evaluate(
                 let mut values: Vec<f64> = columns
                     .quantities
                     .iter()
-                    .map(|qty| {
-                        let j = qty.link;
-                        match qty.kind {
-                            Kind::Drmm => ind.drmm[j - 1],
-                            Kind::Rmm => ind.rmm[j - 1],
-                            Kind::Drmsi => ind.drmsi,
-                            Kind::Manip => ind.manip[j - 1],
-                            Kind::Dynmanip => ind.dynmanip[j - 1],
-                            Kind::Reach => ws.reach(j, dir),
-                        }
-                    })
+                    .map(|&qty| ws.value(&ind, qty, dir))
                     .collect();
                 if columns.limits {
                     values.push(if model.within_limits(&q) { 1.0 } else { 0.0 });

@@ -1,9 +1,9 @@
 //! The reference backend: the literal f64 formulas of [`crate::indices`] at every configuration,
 //! in parallel. Slow by design; the yardstick of `drmap check`.
 
-use super::{Backend, BackendInfo, Job, Kind, Precision, Tile, TileData};
+use super::{Backend, BackendInfo, Job, Precision, Tile, TileData};
 use crate::error::Result;
-use crate::indices::{reach, reference};
+use crate::indices::Workspace;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -23,22 +23,14 @@ pub fn evaluate(job: &Job, q: &[f64]) -> Result<Vec<f64>> {
     if !job.ignore_limits && !job.model.within_limits(q) {
         return Ok(vec![f64::NAN; job.quantities.len()]);
     }
-    let idx = reference(&job.model, q, &job.opts)?;
+    let ws = Workspace::new(&job.model, q)?;
+    let indices = ws.indices(&job.opts);
     let dir = Vector3::from(job.reach_dir);
-    job.quantities
+    Ok(job
+        .quantities
         .iter()
-        .map(|qty| {
-            let j = qty.link;
-            Ok(match qty.kind {
-                Kind::Drmm => idx.drmm[j - 1],
-                Kind::Rmm => idx.rmm[j - 1],
-                Kind::Drmsi => idx.drmsi,
-                Kind::Manip => idx.manip[j - 1],
-                Kind::Dynmanip => idx.dynmanip[j - 1],
-                Kind::Reach => reach(&job.model, q, j, dir)?,
-            })
-        })
-        .collect()
+        .map(|&qty| ws.value(&indices, qty, &dir))
+        .collect())
 }
 
 /// The reference backend.

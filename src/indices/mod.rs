@@ -10,6 +10,7 @@ use crate::algorithm::{self, Frames};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector2, Vector3};
+use std::cell::OnceCell;
 
 /// Relative threshold on σ_r/σ₁ of Jₙ M⁻¹ (r: the task's generic rank) under which the hand
 /// counts as singular and the reconfiguration indices as undefined (NaN) in f64.
@@ -139,6 +140,9 @@ pub struct Workspace<'a> {
     task: DMatrix<f64>,
     /// The task's generic rank: how many singular values its pseudo-inverses keep.
     task_rank: usize,
+    /// The two null-space projectors, made on first use and shared by every link.
+    null_dynamic: OnceCell<DMatrix<f64>>,
+    null_kinematic: OnceCell<DMatrix<f64>>,
 }
 
 impl<'a> Workspace<'a> {
@@ -166,6 +170,8 @@ impl<'a> Workspace<'a> {
             m_inv,
             task,
             task_rank,
+            null_dynamic: OnceCell::new(),
+            null_kinematic: OnceCell::new(),
         })
     }
 
@@ -188,10 +194,12 @@ impl<'a> Workspace<'a> {
 
     /// I − (Jₙ M⁻¹)⁺ (Jₙ M⁻¹): the projector onto the torques that leave the hand's task
     /// acceleration alone.
-    pub fn null_projector(&self) -> DMatrix<f64> {
-        let (a, p) = self.dynamic_task_pinv();
-        let n = self.model.n();
-        DMatrix::identity(n, n) - p * a
+    pub fn null_projector(&self) -> &DMatrix<f64> {
+        self.null_dynamic.get_or_init(|| {
+            let (a, p) = self.dynamic_task_pinv();
+            let n = self.model.n();
+            DMatrix::identity(n, n) - p * a
+        })
     }
 
     /// Λⱼ = Jⱼ M⁻¹ [I − (Jₙ M⁻¹)⁺ Jₙ M⁻¹]  (paper Eq. 15).
@@ -201,9 +209,12 @@ impl<'a> Workspace<'a> {
 
     /// Λᵏⱼ = Jⱼ [I − Jₙ⁺ Jₙ]: the kinematic reconfiguration matrix (M = I).
     pub fn lambda_kinematic(&self, j: usize) -> DMatrix<f64> {
-        let n = self.model.n();
-        let p = pinv_of_rank(&self.task, self.task_rank);
-        self.jacobian(j) * (DMatrix::identity(n, n) - p * &self.task)
+        let projector = self.null_kinematic.get_or_init(|| {
+            let n = self.model.n();
+            let p = pinv_of_rank(&self.task, self.task_rank);
+            DMatrix::identity(n, n) - p * &self.task
+        });
+        self.jacobian(j) * projector
     }
 
     /// Whether Jₙ M⁻¹ has lost rank (the stretched arm): the reconfiguration indices are NaN there.
@@ -253,6 +264,19 @@ impl Workspace<'_> {
     /// Every index at this configuration.
     pub fn indices(&self, opts: &IndexOptions) -> Indices {
         indices_of(self, opts)
+    }
+
+    /// The value of one quantity at this configuration, from its `indices` (reach along `u`).
+    pub fn value(&self, indices: &Indices, qty: Quantity, u: &Vector3<f64>) -> f64 {
+        let j = qty.link;
+        match qty.kind {
+            Kind::Drmm => indices.drmm[j - 1],
+            Kind::Rmm => indices.rmm[j - 1],
+            Kind::Drmsi => indices.drmsi,
+            Kind::Manip => indices.manip[j - 1],
+            Kind::Dynmanip => indices.dynmanip[j - 1],
+            Kind::Reach => self.reach(j, u),
+        }
     }
 }
 
