@@ -5,8 +5,8 @@
 
 use crate::engine::{Backend, BackendInfo, Job, Tile, tiles};
 use crate::error::{Error, Result};
-use crate::export::map::{AxisEntry, MapMeta, MapWriter, Shard, Timings};
-use crate::values::OwnedBlock;
+use crate::export::map::{AxisEntry, MapMeta, MapWriter, Shard, Stats, Timings, entry_at};
+use crate::values::{Block, OwnedBlock, Precision};
 use std::path::Path;
 use std::sync::mpsc;
 use std::time::Instant;
@@ -26,14 +26,7 @@ pub fn run_map(
 ) -> Result<MapMeta> {
     let start = Instant::now();
     let info = backend.info();
-    let (first, total) = shard.map_or((0, job.len()), |s| (s.start, s.len));
-    let tile_list: Vec<Tile> = tiles(total, backend.tile_len(job))
-        .into_iter()
-        .map(|t| Tile {
-            start: t.start + first,
-            len: t.len,
-        })
-        .collect();
+    let (tile_list, total) = shard_tiles(backend, job, shard);
     let names: Vec<String> = job.quantities.iter().map(|q| q.name()).collect();
     let shape: Vec<u64> = match shard {
         Some(s) => vec![s.len],
@@ -85,7 +78,38 @@ pub fn run_map(
     // compute_s: the engine's time on the tiles (less its waits for the writer); write_s: the
     // writer thread's busy time (the final commit of the files is measured inside `finish`);
     // total_s: the wall time of the whole run.
-    let mut description = describe(job, &info, shard);
+    writer.finish(
+        describe_run(backend, job, &info, shard),
+        Timings {
+            compute_s,
+            write_s: busy,
+            total_s: start.elapsed().as_secs_f64(),
+        },
+    )
+}
+
+/// The tiles of `job` (or of one shard of it) for `backend`, and how many cells they hold.
+fn shard_tiles(backend: &dyn Backend, job: &Job, shard: Option<Shard>) -> (Vec<Tile>, u64) {
+    let (first, total) = shard.map_or((0, job.len()), |s| (s.start, s.len));
+    let list = tiles(total, backend.tile_len(job))
+        .into_iter()
+        .map(|t| Tile {
+            start: t.start + first,
+            len: t.len,
+        })
+        .collect();
+    (list, total)
+}
+
+/// What map.json says of a map that `backend` has just computed: [`describe`], and where a
+/// fallback took over, which backend computed which cells.
+fn describe_run(
+    backend: &dyn Backend,
+    job: &Job,
+    info: &BackendInfo,
+    shard: Option<Shard>,
+) -> MapMeta {
+    let mut description = describe(job, info, shard);
     if backend.fell_back().is_some() {
         description.sources = backend.sources();
         let mut backends: Vec<&str> = Vec::new();
@@ -96,14 +120,97 @@ pub fn run_map(
         }
         description.backend = backends.join(",");
     }
-    writer.finish(
-        description,
-        Timings {
+    description
+}
+
+/// A map computed in memory instead of into files (the Python module's `Arm.map`).
+#[derive(Debug, Clone)]
+pub struct MapValues {
+    /// What map.json would say of it: the description, each map's statistics and peak, and the
+    /// timings (`write_s` is 0: nothing is written).
+    pub meta: MapMeta,
+    /// One vector per quantity, in the job's order, each in the C order of the grid (a shard's
+    /// cells only, for a shard), in the backend's precision.
+    pub maps: Vec<OwnedBlock>,
+}
+
+/// Computes `job` (or one shard of it) with `backend` into memory: the values [`run_map`] would
+/// write into NPY files, with the same map.json. `progress(done, total)` is called after every
+/// tile; an error it returns stops the map (as does [`crate::interrupt`]) and is returned.
+/// Refuses a map whose values would not fit in memory instead of aborting.
+pub fn compute_map(
+    backend: &mut dyn Backend,
+    job: &Job,
+    shard: Option<Shard>,
+    progress: &mut dyn FnMut(u64, u64) -> Result<()>,
+) -> Result<MapValues> {
+    let start = Instant::now();
+    let info = backend.info();
+    let (tile_list, total) = shard_tiles(backend, job, shard);
+    let count = job.quantities.len();
+    let cells = usize::try_from(total).unwrap_or(usize::MAX);
+    let too_big = || {
+        Error::Argument(format!(
+            "the map needs {:.2} GiB of memory for its {count} × {total} values, more than can \
+             be allocated; compute fewer cells (a shard, a coarser grid) or write it to files \
+             with drmap map",
+            total as f64 * count as f64 * info.precision.bytes() as f64 / (1u64 << 30) as f64
+        ))
+    };
+    let mut maps = Vec::with_capacity(count);
+    for _ in 0..count {
+        maps.push(match info.precision {
+            Precision::F32 => {
+                let mut v: Vec<f32> = Vec::new();
+                v.try_reserve_exact(cells).map_err(|_| too_big())?;
+                OwnedBlock::F32(v)
+            }
+            Precision::F64 => {
+                let mut v: Vec<f64> = Vec::new();
+                v.try_reserve_exact(cells).map_err(|_| too_big())?;
+                OwnedBlock::F64(v)
+            }
+        });
+    }
+    let mut stats = vec![Stats::default(); count];
+    let mut done = 0;
+    backend.run(job, &tile_list, &mut |tile, data| {
+        crate::interrupt::check()?;
+        for (q, (map, stats)) in maps.iter_mut().zip(&mut stats).enumerate() {
+            let range = q * tile.len..(q + 1) * tile.len;
+            match (map, data) {
+                (OwnedBlock::F32(map), Block::F32(v)) => map.extend_from_slice(&v[range]),
+                (OwnedBlock::F64(map), Block::F64(v)) => map.extend_from_slice(&v[range]),
+                _ => {
+                    return Err(Error::Argument(format!(
+                        "internal: tile precision differs from the map's {}",
+                        info.precision.name()
+                    )));
+                }
+            }
+            for c in 0..tile.len {
+                stats.push(tile.start + c as u64, data.get(q, tile.len, c));
+            }
+        }
+        done += tile.len as u64;
+        progress(done, total)
+    })?;
+    let compute_s = start.elapsed().as_secs_f64();
+    let description = describe_run(backend, job, &info, shard);
+    let names = job.quantities.iter().map(|q| q.name());
+    let meta = MapMeta {
+        maps: names
+            .zip(&stats)
+            .map(|(name, stats)| entry_at(&description.slice, &name, *stats))
+            .collect(),
+        timings: Timings {
             compute_s,
-            write_s: busy,
+            write_s: 0.0,
             total_s: start.elapsed().as_secs_f64(),
         },
-    )
+        ..description
+    };
+    Ok(MapValues { meta, maps })
 }
 
 /// The arm as map.json describes it: a planar arm's TOML fields; a URDF arm's name, file,

@@ -139,6 +139,94 @@ pub fn stable_step(model: &Model, q: &[f64]) -> Option<f64> {
     (rate > 0.0).then(|| RK4_STABLE / rate)
 }
 
+/// The names of the policies, as [`Policy::named`] takes them.
+pub const POLICIES: [&str; 3] = ["free", "hold", "drm-push"];
+
+impl Policy {
+    /// The policy `free`, `hold` or `drm-push`; drm-push takes the intermediate link whose point
+    /// it pushes [default: 2, as in the paper], the push's direction X,Y,Z (Y,Z for a planar
+    /// arm) [default: up, +z] and the hand task's commanded acceleration (Y,Z for a planar arm,
+    /// X,Y,Z m/s² for `position`, and three angular rad/s² after them for `pose`) [default: 0,
+    /// the hand stays]. These are refused with the other policies.
+    pub fn named(
+        name: &str,
+        link: Option<usize>,
+        dir: Option<&[f64]>,
+        hand_acc: Option<&[f64]>,
+        model: &Model,
+    ) -> Result<Policy> {
+        match name {
+            "free" | "hold" => {
+                if link.is_some() || dir.is_some() || hand_acc.is_some() {
+                    return Err(Error::Argument(
+                        "--link, --dir and --hand-acc apply to --policy drm-push only".into(),
+                    ));
+                }
+                Ok(if name == "free" {
+                    Policy::Free
+                } else {
+                    Policy::Hold
+                })
+            }
+            "drm-push" => {
+                let rows = model.task.rows();
+                let dir = match dir {
+                    Some(v) => Vector3::from_column_slice(vector("--dir", v, model, 3)?.as_slice()),
+                    None => Vector3::z(),
+                };
+                let hand_acc = match hand_acc {
+                    Some(v) => vector("--hand-acc", v, model, rows)?,
+                    None => DVector::zeros(rows),
+                };
+                Ok(Policy::DrmPush {
+                    link: link.unwrap_or(2),
+                    dir,
+                    hand_acc,
+                })
+            }
+            other => Err(Error::Argument(format!(
+                "policy '{other}': expected one of {}",
+                POLICIES.join(", ")
+            ))),
+        }
+    }
+}
+
+/// The numbers of `flag`, as many as `len`, or for a planar arm its two in-plane (y, z) values.
+fn vector(flag: &str, v: &[f64], model: &Model, len: usize) -> Result<DVector<f64>> {
+    match *v {
+        [y, z] if model.is_planar() && len == 3 => Ok(DVector::from_vec(vec![0.0, y, z])),
+        _ if v.len() == len => Ok(DVector::from_vec(v.to_vec())),
+        _ if model.is_planar() => Err(Error::Argument(format!(
+            "{flag}: expected two numbers Y,Z, got {}",
+            v.len()
+        ))),
+        _ => Err(Error::Argument(format!(
+            "{flag}: expected {len} numbers, got {}",
+            v.len()
+        ))),
+    }
+}
+
+/// Joint positions (or rates) as users give them, degrees or metres, q1 first, in the model's
+/// units; `what` names them in the error when there are not n of them.
+pub fn from_user(model: &Model, what: &str, values: &[f64]) -> Result<Vec<f64>> {
+    let n = model.n();
+    if values.len() != n {
+        return Err(Error::Argument(format!(
+            "{what} has {} values; the arm '{}' has {n} joints ({}, q1 first)",
+            values.len(),
+            model.name,
+            model.joint_names().join(", ")
+        )));
+    }
+    Ok(values
+        .iter()
+        .zip(&model.joints)
+        .map(|(&x, joint)| joint.from_user(x))
+        .collect())
+}
+
 /// The state at one instant.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {

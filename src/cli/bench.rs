@@ -103,7 +103,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     for p in &args.precision {
         let precision = Precision::from(*p);
         if wanted("gpu") {
-            match super::gpu::open(args.adapter.as_deref(), precision) {
+            match drmap::select::open_gpu(args.adapter.as_deref(), precision) {
                 Ok(b) => backends.push((b, false)),
                 Err(e) => eprintln!("gpu {}: skipped ({e:#})", precision.name()),
             }

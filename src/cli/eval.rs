@@ -3,10 +3,10 @@
 use super::RobotArgs;
 use anyhow::{Context, bail};
 use drmap::csv::{self, ConfigTable};
-use drmap::indices::{IndexOptions, Kind, Quantity, RankRule, Workspace};
+use drmap::eval::{Columns, parse_dir};
+use drmap::indices::{IndexOptions, RankRule};
 use drmap::model::Model;
 use nalgebra::Vector3;
-use rayon::prelude::*;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -118,120 +118,22 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The columns `eval` appends: every index of every link that has it, in the order drmm, rmm,
-/// drmsi, manip, dynmanip, reach, then `within_limits` for URDF arms.
-pub struct Columns {
-    /// The index columns.
-    pub quantities: Vec<Quantity>,
-    /// Whether `within_limits` follows them.
-    pub limits: bool,
-}
-
-impl Columns {
-    /// The columns of an arm.
-    pub fn of(model: &Model) -> Columns {
-        let ranks = model.ranks();
-        // Kind::ALL is the output order.
-        let quantities = Kind::ALL
-            .into_iter()
-            .flat_map(|kind| {
-                let links = if kind.per_link() {
-                    ranks.links(kind)
-                } else if ranks.has(kind, 0) {
-                    vec![0]
-                } else {
-                    vec![]
-                };
-                links.into_iter().map(move |link| Quantity { kind, link })
-            })
-            .collect();
-        Columns {
-            quantities,
-            limits: !model.is_planar(),
-        }
-    }
-
-    /// The names, in order.
-    pub fn header(&self) -> Vec<String> {
-        let mut h: Vec<String> = self.quantities.iter().map(Quantity::name).collect();
-        if self.limits {
-            h.push("within_limits".into());
-        }
-        h
-    }
-
-    /// One line for stderr naming the links whose reconfiguration indices are left out.
-    pub fn missing(&self, model: &Model) -> Option<String> {
-        let ranks = model.ranks();
-        let left_out: Vec<String> = (1..model.n())
-            .filter(|&j| !ranks.has(Kind::Drmm, j) || !ranks.has(Kind::Rmm, j))
-            .map(|j| j.to_string())
-            .collect();
-        (!left_out.is_empty()).then(|| {
-            format!(
-                "note: no drmm/rmm/reach columns for link(s) {}: their generic rank is 0 (the \
-                 point cannot move while the hand holds its task)",
-                left_out.join(", ")
-            )
-        })
-    }
-}
-
 /// The DRMSI weights and scale and the rank rule, checked against the arm.
 fn index_options(args: &EvalArgs, n: usize) -> anyhow::Result<IndexOptions> {
-    if !(args.scale.is_finite() && args.scale > 0.0) {
-        bail!("--scale must be a finite number > 0, got {}", args.scale);
-    }
     let weights = match &args.weights {
         None => None,
         Some(text) => {
-            let w = csv::parse_numbers(text).map_err(|e| anyhow::anyhow!("--weights: {e}"))?;
-            if w.len() != n - 1 {
-                bail!(
-                    "--weights has {} values; this {n}-joint arm has {} intermediate links",
-                    w.len(),
-                    n - 1
-                );
-            }
-            Some(w)
+            Some(csv::parse_numbers(text).map_err(|e| anyhow::anyhow!("--weights: {e}"))?)
         }
     };
     let rank = match args.rank {
         Rank::Generic => RankRule::Generic,
-        Rank::Numerical => {
-            if !(args.rank_tol.is_finite() && args.rank_tol >= 0.0) {
-                bail!(
-                    "--rank-tol must be a finite number ≥ 0, got {}",
-                    args.rank_tol
-                );
-            }
-            RankRule::Numerical { tol: args.rank_tol }
-        }
+        Rank::Numerical => RankRule::Numerical { tol: args.rank_tol },
     };
-    Ok(IndexOptions {
-        rank,
-        scale: args.scale,
-        weights,
-    })
+    Ok(drmap::eval::index_options(args.scale, weights, rank, n)?)
 }
 
-/// A non-zero direction "X,Y,Z" (or "Y,Z" in the plane of a planar arm), normalised.
-pub fn parse_dir(text: &str, model: &Model) -> anyhow::Result<Vector3<f64>> {
-    let v = csv::parse_numbers(text).map_err(anyhow::Error::msg)?;
-    let d = match v[..] {
-        [x, y, z] => Vector3::new(x, y, z),
-        [y, z] if model.is_planar() => Vector3::new(0.0, y, z),
-        _ if model.is_planar() => bail!("expected two numbers Y,Z or three X,Y,Z, got {}", v.len()),
-        _ => bail!("expected three numbers X,Y,Z, got {}", v.len()),
-    };
-    let norm = d.norm();
-    if !(norm > 0.0 && norm.is_finite()) {
-        bail!("{text} is not a usable direction: it must be non-zero");
-    }
-    Ok(d / norm)
-}
-
-/// The values of every row (the [`Columns`]), in row order (parallel over rows).
+/// The values of every row (the [`Columns`]), in row order.
 fn evaluate(
     backend: Backend,
     model: &Model,
@@ -241,30 +143,14 @@ fn evaluate(
     dir: &Vector3<f64>,
 ) -> anyhow::Result<Vec<Vec<f64>>> {
     match backend {
-        Backend::Reference => table
-            .rows
-            .par_iter()
-            .map(|row| {
-                let q: Vec<f64> = row
-                    .q_deg
-                    .iter()
-                    .zip(&model.joints)
-                    .map(|(&v, joint)| joint.from_user(v))
-                    .collect();
-                let ws = Workspace::new(model, &q)
-                    .map_err(|e| anyhow::anyhow!("line {}: {e}", row.line))?;
-                let ind = ws.indices(opts);
-                let mut values: Vec<f64> = columns
-                    .quantities
-                    .iter()
-                    .map(|&qty| ws.value(&ind, qty, dir))
-                    .collect();
-                if columns.limits {
-                    values.push(if model.within_limits(&q) { 1.0 } else { 0.0 });
-                }
-                Ok(values)
-            })
-            .collect(),
+        Backend::Reference => {
+            let rows: Vec<&[f64]> = table.rows.iter().map(|r| r.q_deg.as_slice()).collect();
+            drmap::eval::evaluate(model, columns, &rows, opts, dir)
+                .into_iter()
+                .zip(&table.rows)
+                .map(|(values, row)| values.map_err(|e| anyhow::anyhow!("line {}: {e}", row.line)))
+                .collect()
+        }
     }
 }
 
@@ -291,41 +177,4 @@ fn write_table(
         w.write_all(b"\n")?;
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_planar_arm_gets_every_index_of_every_link_in_order() {
-        let model = drmap::robot::Robot {
-            name: "three".into(),
-            gravity: 9.81,
-            links: drmap::robot::Robot::preset("paper").unwrap().links[..3].to_vec(),
-        }
-        .model()
-        .unwrap();
-        let columns = Columns::of(&model);
-        assert!(!columns.limits);
-        assert_eq!(
-            columns.header(),
-            [
-                "drmm_1",
-                "drmm_2",
-                "rmm_1",
-                "rmm_2",
-                "drmsi",
-                "manip_1",
-                "manip_2",
-                "manip_3",
-                "dynmanip_1",
-                "dynmanip_2",
-                "dynmanip_3",
-                "reach_1",
-                "reach_2"
-            ]
-        );
-        assert!(columns.missing(&model).is_none());
-    }
 }

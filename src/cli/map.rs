@@ -109,22 +109,6 @@ impl PngArgs {
     }
 }
 
-/// Parses `K/N`.
-pub fn parse_shard(text: &str, total: u64) -> anyhow::Result<Shard> {
-    let (k, n) = text
-        .split_once('/')
-        .ok_or_else(|| anyhow::anyhow!("--shard {text}: expected K/N, e.g. 2/4"))?;
-    let k: u64 = k
-        .trim()
-        .parse()
-        .map_err(|_| anyhow::anyhow!("--shard {text}: K is not a whole number"))?;
-    let n: u64 = n
-        .trim()
-        .parse()
-        .map_err(|_| anyhow::anyhow!("--shard {text}: N is not a whole number"))?;
-    Ok(Shard::new(k, n, total)?)
-}
-
 /// Runs `drmap map`.
 pub fn run(args: MapArgs) -> anyhow::Result<()> {
     drmap::export::atomic::refuse_stdout_folder(&args.out)?;
@@ -132,7 +116,7 @@ pub fn run(args: MapArgs) -> anyhow::Result<()> {
     let shard = args
         .shard
         .as_deref()
-        .map(|s| parse_shard(s, job.len()))
+        .map(|s| Shard::parse(s, job.len()))
         .transpose()?;
     let pictures = args.png.options(job.slice.axes.len(), shard.is_some())?;
     let mut backend = args.backend.open(&job, &mut |m| args.output.note(&m))?;

@@ -1,16 +1,14 @@
 //! Command-line parsing and the commands of the README's tour (README.md#a-tour-of-the-commands).
 
 use clap::{Args, Parser, Subcommand};
-use drmap::model::urdf::ChainOptions;
-use drmap::model::{Model, Task};
-use drmap::robot::Robot;
+use drmap::model::Model;
+use drmap::select::{ArmSource, ArmSpec, parse_lock};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod bench;
 mod check;
 mod eval;
-mod gpu;
 mod map;
 mod merge;
 mod paper;
@@ -142,66 +140,31 @@ pub struct RobotArgs {
 }
 
 impl RobotArgs {
-    /// Loads the arm as the one chain model.
-    pub fn load(&self) -> anyhow::Result<Model> {
-        if let Some(g) = self.gravity
-            && !(g.is_finite() && g >= 0.0)
-        {
-            anyhow::bail!("--gravity {g}: expected a finite magnitude ≥ 0 (m/s², along −z)");
-        }
-        let opts = self.chain_options()?;
-        let spatial_flags = self.tip.is_some()
-            || self.base.is_some()
-            || self.task.is_some()
-            || !self.lock.is_empty();
-        let planar = |mut robot: Robot| -> anyhow::Result<Model> {
-            if spatial_flags {
-                anyhow::bail!(
-                    "--tip, --base, --task and --lock apply to URDF arms; '{}' is a planar arm",
-                    robot.name
-                );
-            }
-            if let Some(g) = self.gravity {
-                robot.gravity = g;
-            }
-            Ok(robot.model()?)
-        };
-        match (&self.preset, &self.robot, &self.urdf) {
-            (Some(name), _, _) => match Robot::preset(name) {
-                Ok(robot) => planar(robot),
-                Err(_) => Ok(Model::preset(name, &opts)?),
-            },
-            (_, Some(path), _) => planar(Robot::load(path)?),
-            (_, _, Some(path)) => Ok(drmap::model::urdf::load(path, &opts)?),
+    /// The arm as the library describes it.
+    pub fn spec(&self) -> anyhow::Result<ArmSpec> {
+        let source = match (&self.preset, &self.robot, &self.urdf) {
+            (Some(name), _, _) => ArmSource::Preset(name.clone()),
+            (_, Some(path), _) => ArmSource::Toml(path.clone()),
+            (_, _, Some(path)) => ArmSource::Urdf(path.clone()),
             _ => anyhow::bail!("give one of --preset, --robot, --urdf"),
-        }
+        };
+        Ok(ArmSpec {
+            source,
+            tip: self.tip.clone(),
+            base: self.base.clone(),
+            task: self.task.clone(),
+            lock: self
+                .lock
+                .iter()
+                .map(|text| parse_lock(text))
+                .collect::<drmap::Result<_>>()?,
+            gravity: self.gravity,
+        })
     }
 
-    /// The URDF chain options of the flags.
-    fn chain_options(&self) -> anyhow::Result<ChainOptions> {
-        let lock = self
-            .lock
-            .iter()
-            .map(|text| {
-                let (name, value) = text.split_once('=').ok_or_else(|| {
-                    anyhow::anyhow!("--lock '{text}': expected NAME=VALUE (degrees or metres)")
-                })?;
-                let value: f64 = value.trim().parse().map_err(|_| {
-                    anyhow::anyhow!("--lock '{text}': '{}' is not a number", value.trim())
-                })?;
-                Ok((name.trim().to_string(), value))
-            })
-            .collect::<anyhow::Result<_>>()?;
-        Ok(ChainOptions {
-            base: self.base.clone(),
-            tip: self.tip.clone(),
-            task: match &self.task {
-                Some(t) => Task::parse(t)?,
-                None => Task::Position,
-            },
-            lock,
-            gravity: self.gravity.unwrap_or(9.81),
-        })
+    /// Loads the arm as the one chain model.
+    pub fn load(&self) -> anyhow::Result<Model> {
+        Ok(self.spec()?.load()?)
     }
 }
 

@@ -1,14 +1,9 @@
 //! The selection shared by `map`, `check` and `bench`: robot, slice, indices, backend.
 
 use super::RobotArgs;
-use anyhow::Context;
-use drmap::engine::cpu::CpuBackend;
-use drmap::engine::fallback::Fallback;
-use drmap::engine::reference::ReferenceBackend;
-use drmap::engine::{Backend, Job, Kind, Precision, Quantity};
-use drmap::indices::{IndexOptions, RankRule};
-use drmap::slice::{Axis, Slice};
-use std::path::Path;
+use drmap::engine::{Backend, Job, Precision};
+use drmap::indices::RankRule;
+use drmap::select::{BackendChoice as Choice, BackendSpec, JobSpec};
 
 /// Which backend computes.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -91,71 +86,29 @@ pub struct JobArgs {
 }
 
 impl JobArgs {
-    /// Builds and checks the job.
-    pub fn job(&self) -> anyhow::Result<Job> {
-        let model = self.robot.load()?;
-        let n = model.n();
-        let slice = match &self.slice {
-            Some(name) => {
-                // A built-in name first (a folder called `paper` must not shadow it), else a file.
-                let mut slice = if drmap::slice::NAMED.contains(&name.as_str()) {
-                    Slice::named(name, n)?
-                } else if Path::new(name).exists() || name.ends_with(".toml") {
-                    Slice::load(Path::new(name), n)?
-                } else {
-                    Slice::named(name, n)?
-                };
-                for a in &self.axes {
-                    slice = slice.with_axis(Axis::parse(a, n)?)?;
-                }
-                if !self.set.is_empty() {
-                    anyhow::bail!(
-                        "--set cannot change a --slice; give the whole slice with --axis and --set"
-                    );
-                }
-                slice
-            }
-            None => {
-                if self.axes.is_empty() {
-                    anyhow::bail!(
-                        "no slice: give --slice NAME|FILE or at least one --axis qK=from:to:steps"
-                    );
-                }
-                Slice::parse(n, &self.axes, &self.set)?
-            }
-        };
-        let kinds = self
-            .index
-            .iter()
-            .map(|k| Kind::parse(k.trim()))
-            .collect::<drmap::Result<Vec<_>>>()?;
-        let quantities = Quantity::select(model.ranks(), &kinds, &self.link)?;
-        if !(self.scale.is_finite() && self.scale > 0.0) {
-            anyhow::bail!("--scale {}: expected a positive number", self.scale);
-        }
-        if let Some(w) = &self.weights
-            && w.iter().any(|x| !x.is_finite())
-        {
-            anyhow::bail!("--weights: expected finite numbers, got {w:?}");
-        }
-        let opts = IndexOptions {
+    /// The slice, indices and options as the library describes them.
+    pub fn spec(&self) -> JobSpec {
+        JobSpec {
+            slice: self.slice.clone(),
+            axes: self.axes.clone(),
+            set: self.set.clone(),
+            index: self.index.clone(),
+            links: self.link.clone(),
+            scale: self.scale,
+            weights: self.weights.clone(),
             rank: match self.rank {
                 RankChoice::Generic => RankRule::Generic,
                 RankChoice::Numerical => RankRule::Numerical { tol: 1e-9 },
             },
-            scale: self.scale,
-            weights: self.weights.clone(),
-        };
-        let reach_dir = match &self.reach_dir {
-            Some(text) => super::eval::parse_dir(text, &model).context("--reach-dir")?,
-            None => nalgebra::Vector3::z(),
-        };
-        Ok(Job::builder(model, slice)
-            .quantities(quantities)
-            .options(opts)
-            .reach_dir(reach_dir.into())
-            .ignore_limits(self.ignore_limits)
-            .build()?)
+            reach_dir: self.reach_dir.clone(),
+            ignore_limits: self.ignore_limits,
+        }
+    }
+
+    /// Builds and checks the job.
+    pub fn job(&self) -> anyhow::Result<Job> {
+        let model = self.robot.load()?;
+        Ok(self.spec().job(model)?)
     }
 }
 
@@ -174,61 +127,43 @@ pub struct BackendArgs {
 }
 
 impl BackendArgs {
-    /// Opens the backend for `job`; `note` receives messages such as why `auto` fell back to
-    /// the CPU. A spatial arm runs on the reference under `auto` (the fast paths are planar).
+    /// The backend as the library describes it.
+    pub fn spec(&self) -> BackendSpec {
+        BackendSpec {
+            choice: match self.backend {
+                BackendChoice::Auto => Choice::Auto,
+                BackendChoice::Gpu => Choice::Gpu,
+                BackendChoice::Cpu => Choice::Cpu,
+                BackendChoice::Reference => Choice::Reference,
+            },
+            precision: self.precision.into(),
+            adapter: self.adapter.clone(),
+        }
+    }
+
+    /// Opens the backend for `job` ([`BackendSpec::open`]).
     pub fn open(
         &self,
         job: &Job,
         note: &mut dyn FnMut(String),
     ) -> anyhow::Result<Box<dyn Backend>> {
-        if job.planar.is_none() {
-            match self.backend {
-                BackendChoice::Auto => {
-                    note(format!(
-                        "'{}' is a spatial arm: computing it on the f64 reference (the cpu and \
-                         gpu fast paths are planar for now)",
-                        job.model.name
-                    ));
-                    return Ok(Box::new(ReferenceBackend));
-                }
-                BackendChoice::Cpu | BackendChoice::Gpu => anyhow::bail!(
-                    "--backend {}: '{}' is a spatial arm, which the cpu and gpu fast paths do \
-                     not compute yet (use --backend reference or auto)",
-                    if self.backend == BackendChoice::Cpu {
-                        "cpu"
-                    } else {
-                        "gpu"
-                    },
-                    job.model.name
-                ),
-                BackendChoice::Reference => {}
-            }
-        }
-        self.open_planar(note)
+        self.context(self.spec().open(job, note))
     }
 
-    /// Opens the backend for planar arms.
+    /// Opens the backend for planar arms ([`BackendSpec::open_planar`]).
     pub fn open_planar(&self, note: &mut dyn FnMut(String)) -> anyhow::Result<Box<dyn Backend>> {
-        let precision = Precision::from(self.precision);
-        match self.backend {
-            BackendChoice::Reference => Ok(Box::new(ReferenceBackend)),
-            BackendChoice::Cpu => Ok(Box::new(CpuBackend { precision })),
-            BackendChoice::Gpu => {
-                super::gpu::open(self.adapter.as_deref(), precision).context("--backend gpu")
+        self.context(self.spec().open_planar(note))
+    }
+
+    /// A failure to open `--backend gpu` names the flag.
+    fn context(&self, opened: drmap::Result<Box<dyn Backend>>) -> anyhow::Result<Box<dyn Backend>> {
+        match opened {
+            Err(e @ (drmap::Error::NoAdapter(_) | drmap::Error::Device(_)))
+                if self.backend == BackendChoice::Gpu =>
+            {
+                Err(anyhow::Error::new(e).context("--backend gpu"))
             }
-            BackendChoice::Auto => {
-                match super::gpu::open_hardware(self.adapter.as_deref(), precision) {
-                    // A GPU lost mid-map leaves the rest of the tiles to the CPU fast path.
-                    Ok(b) => Ok(Box::new(Fallback::new(
-                        b,
-                        Box::new(CpuBackend { precision }),
-                    ))),
-                    Err(e) => {
-                        note(format!("no GPU backend ({e:#}); using the CPU fast path"));
-                        Ok(Box::new(CpuBackend { precision }))
-                    }
-                }
-            }
+            other => Ok(other?),
         }
     }
 }

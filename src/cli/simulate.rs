@@ -1,12 +1,10 @@
 //! `drmap simulate`: integrate the arm's dynamics under a policy and write the trajectory.
 
 use super::RobotArgs;
-use anyhow::bail;
 use drmap::algorithm::Frames;
 use drmap::csv;
 use drmap::model::Model;
-use drmap::simulate::{Policy, Simulation};
-use nalgebra::{DVector, Vector3};
+use drmap::simulate::{Policy, Simulation, from_user};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -68,18 +66,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let n = model.n();
     let positions = |flag: &str, text: &str| -> anyhow::Result<Vec<f64>> {
         let v = csv::parse_numbers(text).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
-        if v.len() != n {
-            bail!(
-                "{flag} has {} values; the arm '{}' has {n} joints ({}, q1 first)",
-                v.len(),
-                model.name,
-                model.joint_names().join(", ")
-            );
-        }
-        Ok(v.iter()
-            .zip(&model.joints)
-            .map(|(&x, joint)| joint.from_user(x))
-            .collect())
+        Ok(from_user(&model, flag, &v)?)
     };
     let q0 = positions("--q0", &args.q0)?;
     let qd0 = match &args.qd0 {
@@ -100,49 +87,27 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Numbers of a flag, as many as `len`, or for a planar arm its two in-plane (y, z) values.
-fn vector(flag: &str, text: &str, model: &Model, len: usize) -> anyhow::Result<DVector<f64>> {
-    let v = csv::parse_numbers(text).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
-    match v[..] {
-        [y, z] if model.is_planar() && len == 3 => Ok(DVector::from_vec(vec![0.0, y, z])),
-        _ if v.len() == len => Ok(DVector::from_vec(v)),
-        _ if model.is_planar() => bail!("{flag}: expected two numbers Y,Z, got {}", v.len()),
-        _ => bail!("{flag}: expected {len} numbers, got {}", v.len()),
-    }
-}
-
-/// The policy and its parameters; the drm-push flags are refused with the other policies.
+/// The policy and its parameters ([`Policy::named`]).
 fn policy(args: &SimulateArgs, model: &Model) -> anyhow::Result<Policy> {
-    match args.policy {
-        PolicyName::Free | PolicyName::Hold => {
-            if args.link.is_some() || args.dir.is_some() || args.hand_acc.is_some() {
-                bail!("--link, --dir and --hand-acc apply to --policy drm-push only");
-            }
-            Ok(if args.policy == PolicyName::Free {
-                Policy::Free
-            } else {
-                Policy::Hold
-            })
-        }
-        PolicyName::DrmPush => {
-            let rows = model.task.rows();
-            let dir = match &args.dir {
-                Some(text) => {
-                    Vector3::from_column_slice(vector("--dir", text, model, 3)?.as_slice())
-                }
-                None => Vector3::z(),
-            };
-            let hand_acc = match &args.hand_acc {
-                Some(text) => vector("--hand-acc", text, model, rows)?,
-                None => DVector::zeros(rows),
-            };
-            Ok(Policy::DrmPush {
-                link: args.link.unwrap_or(2),
-                dir,
-                hand_acc,
-            })
-        }
-    }
+    let numbers = |flag: &str, text: &Option<String>| -> anyhow::Result<Option<Vec<f64>>> {
+        text.as_deref()
+            .map(|t| csv::parse_numbers(t).map_err(|e| anyhow::anyhow!("{flag}: {e}")))
+            .transpose()
+    };
+    let dir = numbers("--dir", &args.dir)?;
+    let hand_acc = numbers("--hand-acc", &args.hand_acc)?;
+    let name = match args.policy {
+        PolicyName::Free => "free",
+        PolicyName::Hold => "hold",
+        PolicyName::DrmPush => "drm-push",
+    };
+    Ok(Policy::named(
+        name,
+        args.link,
+        dir.as_deref(),
+        hand_acc.as_deref(),
+        model,
+    )?)
 }
 
 /// The trajectory's columns.

@@ -131,6 +131,23 @@ impl Shard {
             len: end - start,
         })
     }
+
+    /// Parses `K/N` (`--shard 2/4`) for a grid of `total` cells.
+    pub fn parse(text: &str, total: u64) -> Result<Shard> {
+        let bad = |why: &str| Error::Argument(format!("--shard {text}: {why}"));
+        let (k, n) = text
+            .split_once('/')
+            .ok_or_else(|| bad("expected K/N, e.g. 2/4"))?;
+        let k: u64 = k
+            .trim()
+            .parse()
+            .map_err(|_| bad("K is not a whole number"))?;
+        let n: u64 = n
+            .trim()
+            .parse()
+            .map_err(|_| bad("N is not a whole number"))?;
+        Shard::new(k, n, total)
+    }
 }
 
 /// Seconds spent, for `map.json`.

@@ -1,0 +1,226 @@
+//! Every index of docs/indices.md at given configurations: the columns of `drmap eval` and of
+//! Python's `Arm.eval`, their options and their values (the literal f64 reference,
+//! [`crate::indices::Workspace`]).
+
+use crate::error::{Error, Result};
+use crate::indices::{IndexOptions, Kind, Quantity, RankRule, Workspace};
+use crate::model::Model;
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+/// The columns `eval` appends: every index of every link that has it, in the order drmm, rmm,
+/// drmsi, manip, dynmanip, reach, then `within_limits` for URDF arms.
+pub struct Columns {
+    /// The index columns.
+    pub quantities: Vec<Quantity>,
+    /// Whether `within_limits` follows them.
+    pub limits: bool,
+}
+
+impl Columns {
+    /// The columns of an arm.
+    pub fn of(model: &Model) -> Columns {
+        let ranks = model.ranks();
+        // Kind::ALL is the output order.
+        let quantities = Kind::ALL
+            .into_iter()
+            .flat_map(|kind| {
+                let links = if kind.per_link() {
+                    ranks.links(kind)
+                } else if ranks.has(kind, 0) {
+                    vec![0]
+                } else {
+                    vec![]
+                };
+                links.into_iter().map(move |link| Quantity { kind, link })
+            })
+            .collect();
+        Columns {
+            quantities,
+            limits: !model.is_planar(),
+        }
+    }
+
+    /// The names, in order.
+    pub fn header(&self) -> Vec<String> {
+        let mut h: Vec<String> = self.quantities.iter().map(Quantity::name).collect();
+        if self.limits {
+            h.push("within_limits".into());
+        }
+        h
+    }
+
+    /// One line for stderr naming the links whose reconfiguration indices are left out.
+    pub fn missing(&self, model: &Model) -> Option<String> {
+        let ranks = model.ranks();
+        let left_out: Vec<String> = (1..model.n())
+            .filter(|&j| !ranks.has(Kind::Drmm, j) || !ranks.has(Kind::Rmm, j))
+            .map(|j| j.to_string())
+            .collect();
+        (!left_out.is_empty()).then(|| {
+            format!(
+                "note: no drmm/rmm/reach columns for link(s) {}: their generic rank is 0 (the \
+                 point cannot move while the hand holds its task)",
+                left_out.join(", ")
+            )
+        })
+    }
+}
+
+/// The DRMSI scale and weights and the rank rule, checked against an `n`-joint arm.
+pub fn index_options(
+    scale: f64,
+    weights: Option<Vec<f64>>,
+    rank: RankRule,
+    n: usize,
+) -> Result<IndexOptions> {
+    if !(scale.is_finite() && scale > 0.0) {
+        return Err(Error::Argument(format!(
+            "--scale must be a finite number > 0, got {scale}"
+        )));
+    }
+    if let Some(w) = &weights
+        && w.len() != n - 1
+    {
+        return Err(Error::Argument(format!(
+            "--weights has {} values; this {n}-joint arm has {} intermediate links",
+            w.len(),
+            n - 1
+        )));
+    }
+    if let RankRule::Numerical { tol } = rank
+        && !(tol.is_finite() && tol >= 0.0)
+    {
+        return Err(Error::Argument(format!(
+            "--rank-tol must be a finite number ≥ 0, got {tol}"
+        )));
+    }
+    Ok(IndexOptions {
+        rank,
+        scale,
+        weights,
+    })
+}
+
+/// A non-zero direction "X,Y,Z" (or "Y,Z" in the plane of a planar arm), normalised.
+pub fn parse_dir(text: &str, model: &Model) -> Result<Vector3<f64>> {
+    let v = crate::csv::parse_numbers(text).map_err(Error::Argument)?;
+    normalised(&v, model, text)
+}
+
+/// A non-zero direction of three numbers X, Y, Z (or two, Y, Z, in the plane of a planar arm),
+/// normalised.
+pub fn direction(v: &[f64], model: &Model) -> Result<Vector3<f64>> {
+    let shown: Vec<String> = v.iter().map(f64::to_string).collect();
+    normalised(v, model, &shown.join(","))
+}
+
+/// `v` as a unit vector; `shown` names it in the error.
+fn normalised(v: &[f64], model: &Model, shown: &str) -> Result<Vector3<f64>> {
+    let d = match *v {
+        [x, y, z] => Vector3::new(x, y, z),
+        [y, z] if model.is_planar() => Vector3::new(0.0, y, z),
+        _ if model.is_planar() => {
+            return Err(Error::Argument(format!(
+                "expected two numbers Y,Z or three X,Y,Z, got {}",
+                v.len()
+            )));
+        }
+        _ => {
+            return Err(Error::Argument(format!(
+                "expected three numbers X,Y,Z, got {}",
+                v.len()
+            )));
+        }
+    };
+    let norm = d.norm();
+    if !(norm > 0.0 && norm.is_finite()) {
+        return Err(Error::Argument(format!(
+            "{shown} is not a usable direction: it must be non-zero"
+        )));
+    }
+    Ok(d / norm)
+}
+
+/// The values of the [`Columns`] at each configuration of `rows` (positions in degrees or
+/// metres, q1 first), in row order, computed in parallel over rows: NaN where an index is
+/// undefined, and `within_limits` as 1 or 0. A row whose configuration cannot be evaluated gives
+/// its error.
+pub fn evaluate(
+    model: &Model,
+    columns: &Columns,
+    rows: &[&[f64]],
+    opts: &IndexOptions,
+    dir: &Vector3<f64>,
+) -> Vec<Result<Vec<f64>>> {
+    rows.par_iter()
+        .map(|row| {
+            let q: Vec<f64> = row
+                .iter()
+                .zip(&model.joints)
+                .map(|(&v, joint)| joint.from_user(v))
+                .collect();
+            let ws = Workspace::new(model, &q)?;
+            let ind = ws.indices(opts);
+            let mut values: Vec<f64> = columns
+                .quantities
+                .iter()
+                .map(|&qty| ws.value(&ind, qty, dir))
+                .collect();
+            if columns.limits {
+                values.push(if model.within_limits(&q) { 1.0 } else { 0.0 });
+            }
+            Ok(values)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_planar_arm_gets_every_index_of_every_link_in_order() {
+        let model = crate::robot::Robot {
+            name: "three".into(),
+            gravity: 9.81,
+            links: crate::robot::Robot::preset("paper").unwrap().links[..3].to_vec(),
+        }
+        .model()
+        .unwrap();
+        let columns = Columns::of(&model);
+        assert!(!columns.limits);
+        assert_eq!(
+            columns.header(),
+            [
+                "drmm_1",
+                "drmm_2",
+                "rmm_1",
+                "rmm_2",
+                "drmsi",
+                "manip_1",
+                "manip_2",
+                "manip_3",
+                "dynmanip_1",
+                "dynmanip_2",
+                "dynmanip_3",
+                "reach_1",
+                "reach_2"
+            ]
+        );
+        assert!(columns.missing(&model).is_none());
+    }
+
+    #[test]
+    fn directions_are_normalised_and_zero_is_refused() {
+        let model = crate::robot::Robot::preset("paper")
+            .unwrap()
+            .model()
+            .unwrap();
+        assert_eq!(direction(&[0.0, 3.0], &model).unwrap(), Vector3::y());
+        assert_eq!(parse_dir("0,0,-2", &model).unwrap(), -Vector3::z());
+        let e = parse_dir("0,0", &model).unwrap_err().to_string();
+        assert_eq!(e, "0,0 is not a usable direction: it must be non-zero");
+        assert!(direction(&[1.0], &model).is_err());
+    }
+}
