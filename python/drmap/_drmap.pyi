@@ -1,0 +1,180 @@
+"""Type stubs of drmap's compiled module (re-exported by ``drmap``)."""
+
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from os import PathLike
+from typing import Any, Literal, Optional, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+PRESETS: list[str]
+"""The built-in arms ``Arm.preset`` knows: paper, paper-rod, pa10, panda."""
+
+_Path = Union[str, PathLike[str]]
+_Numbers = Union[Sequence[float], npt.ArrayLike, str]
+_Progress = Union[bool, None, Callable[[int, int], Any]]
+_Range = Union[str, tuple[float, float, int], Sequence[Union[float, int]]]
+
+class Arm:
+    """A robot arm: a serial chain of revolute and prismatic joints, planar (TOML, presets
+    ``paper``, ``paper-rod``) or spatial (URDF, presets ``pa10``, ``panda``). Positions are in
+    degrees (revolute) or metres (prismatic), q1 first. Load one with ``Arm.preset``,
+    ``Arm.from_toml`` or ``Arm.from_urdf``."""
+
+    @staticmethod
+    def preset(
+        name: str,
+        *,
+        tip: Optional[str] = None,
+        task: Optional[Literal["position", "pose"]] = None,
+        lock: Optional[Mapping[str, float]] = None,
+        base: Optional[str] = None,
+        gravity: Optional[float] = None,
+    ) -> Arm:
+        """A built-in arm: ``paper``, ``paper-rod`` (planar, 4 links), ``pa10``, ``panda``
+        (spatial, URDF shipped with drmap; ``tip``, ``task``, ``lock``, ``base`` cut their chain
+        as for ``from_urdf``). Raises ValueError for an unknown name."""
+    @staticmethod
+    def from_toml(path: _Path, *, gravity: Optional[float] = None) -> Arm:
+        """A planar arm from its TOML description (docs/conventions.md#planar-toml-format).
+        Raises ValueError, naming the file, link and field, for a bad or missing file."""
+    @staticmethod
+    def from_urdf(
+        path: _Path,
+        *,
+        tip: Optional[str] = None,
+        task: Optional[Literal["position", "pose"]] = None,
+        lock: Optional[Mapping[str, float]] = None,
+        base: Optional[str] = None,
+        gravity: Optional[float] = None,
+    ) -> Arm:
+        """A spatial serial arm from a URDF file. ``tip``: the hand's link (needed where the
+        tree branches); ``task``: "position" (3 rows, the default) or "pose" (6); ``lock``: the
+        positions of joints off the chain, {name: degrees or metres} (default 0); ``base``: the
+        chain's base link (default the root); ``gravity``: its magnitude along −z, m/s² (default
+        9.81). Raises ValueError, naming the file, line and joint, for a bad file."""
+    @property
+    def name(self) -> str:
+        """The arm's name."""
+    @property
+    def n(self) -> int:
+        """The number of movable joints."""
+    @property
+    def joint_names(self) -> list[str]:
+        """The joints' names, q1 first (``q1``… for planar arms, the URDF's names otherwise)."""
+    @property
+    def units(self) -> list[Literal["deg", "m"]]:
+        """Each joint's unit: ``deg`` (revolute) or ``m`` (prismatic)."""
+    @property
+    def limits(self) -> list[Optional[tuple[float, float]]]:
+        """Each joint's (lower, upper) limits in degrees or metres; None for a continuous joint."""
+    @property
+    def planar(self) -> bool:
+        """Whether the arm is planar (it moves in the y–z plane)."""
+    @property
+    def columns(self) -> list[str]:
+        """The names of the arrays ``eval`` returns, in order."""
+    def eval(
+        self,
+        q: npt.ArrayLike,
+        *,
+        scale: float = 1.0,
+        weights: Optional[_Numbers] = None,
+        rank: Literal["generic", "numerical"] = "generic",
+        rank_tol: float = 1e-9,
+        reach_dir: Optional[_Numbers] = None,
+        progress: _Progress = None,
+    ) -> dict[str, npt.NDArray[Any]]:
+        """Every index of every link that has it at the configurations ``q`` (shape (..., n),
+        degrees or metres), as ``drmap eval`` computes them (the f64 reference), bit for bit.
+
+        Returns a dict from ``drmm_j``, ``rmm_j``, ``drmsi``, ``manip_j``, ``dynmanip_j``,
+        ``reach_j`` (and ``within_limits``, bool, for URDF arms) to float64 arrays of shape
+        ``q.shape[:-1]``, NaN where an index is undefined. ``scale`` and ``weights`` shape the
+        DRMSI; ``rank`` "generic" or "numerical" (with ``rank_tol``); ``reach_dir`` the
+        direction of reach_j (x, y, z; or y, z for a planar arm, default +z). ``progress`` as
+        for ``map``. Raises ValueError for a wrong shape or a non-finite position."""
+    def map(
+        self,
+        axes: Optional[Mapping[str, _Range]] = None,
+        *,
+        set: Optional[Mapping[str, Union[str, float]]] = None,
+        slice: Optional[_Path] = None,
+        index: Union[str, Sequence[str], None] = None,
+        links: Union[int, Sequence[int], None] = None,
+        backend: Literal["auto", "gpu", "cpu", "reference"] = "auto",
+        precision: Literal["f32", "f64"] = "f32",
+        shard: Union[str, tuple[int, int], None] = None,
+        scale: float = 1.0,
+        weights: Optional[_Numbers] = None,
+        rank: Literal["generic", "numerical"] = "generic",
+        reach_dir: Optional[_Numbers] = None,
+        ignore_limits: bool = False,
+        adapter: Optional[str] = None,
+        progress: _Progress = True,
+    ) -> Map:
+        """Maps indices over a slice of configuration space, as ``drmap map`` does, in memory.
+
+        ``axes`` {joint: (from, to, steps)} (or "from:to:steps") sweeps 1 to 3 joints ``qK`` in
+        degrees, sampled like numpy.linspace; ``set`` {joint: expression} fixes the others or
+        sets them to linear expressions of the axes ("-q2/2", 30); joints neither swept nor set
+        are 0. ``slice`` names a built-in slice ("paper") or a slice file (TOML) instead, whose
+        axes ``axes`` may replace. ``index``: drmm, rmm, drmsi, manip, dynmanip, reach (default
+        drmm); ``links``: their links (default every link each exists for). ``backend``: "auto"
+        (a GPU if there is a hardware one, else the CPU fast path; the f64 reference for spatial
+        arms), "gpu", "cpu" or "reference"; ``precision`` of gpu and cpu (the reference
+        computes in f64). ``shard`` "K/N" or (K, N): part K of N of the grid's cells, a 1-D
+        array. ``progress``: True draws a tqdm bar (where tqdm is installed) once a map lasts
+        more than a second; or a callable taking (done, total); False for none. The interpreter
+        is released while the map computes; Ctrl-C stops it with KeyboardInterrupt.
+
+        Raises ValueError (bad arguments, with the command line's message) or RuntimeError (the
+        GPU device or adapter)."""
+    def simulate(
+        self,
+        q0: _Numbers,
+        *,
+        duration: float,
+        dt: float,
+        policy: Literal["free", "hold", "drm-push"] = "free",
+        qd0: Optional[_Numbers] = None,
+        link: Optional[int] = None,
+        dir: Optional[_Numbers] = None,
+        hand_acc: Optional[_Numbers] = None,
+        progress: _Progress = None,
+    ) -> dict[str, npt.NDArray[np.float64]]:
+        """Integrates the arm's dynamics from ``q0`` (degrees or metres; ``qd0`` their rates,
+        default at rest) for ``duration`` s in RK4 steps of ``dt`` s, as ``drmap simulate``
+        does, under ``policy``: "free" (τ = 0), "hold" (τ = g(q)) or "drm-push" (the paper's
+        §3.2: the hand's task accelerates at ``hand_acc``, default 0, while the point of
+        ``link``, default 2, is pushed hardest along ``dir``, default +z).
+
+        Returns ``t`` (S,), ``q`` and ``qd`` (S, n) in degrees (metres) and per second, and
+        ``points`` (S, n, 3): every link's point, the hand last, in metres (x = 0 for a planar
+        arm). Raises ValueError for bad arguments, RuntimeError if the state diverges."""
+
+class Map(Mapping[str, npt.NDArray[Any]]):
+    """The maps of one ``Arm.map`` call: a read-only mapping from each map's name (``drmm_2``,
+    …) to its numpy array (the grid's shape, axes in the order given; float32 or float64; NaN
+    where the index is undefined; read-only, and not a copy of what was computed)."""
+
+    def __getitem__(self, key: str) -> npt.NDArray[Any]: ...
+    def __len__(self) -> int: ...
+    def __iter__(self) -> Iterator[str]: ...
+    def __contains__(self, key: object) -> bool: ...
+    @property
+    def axes(self) -> dict[str, npt.NDArray[np.float64]]:
+        """Each axis' sample values in degrees, {name: array}, in the order of the arrays'
+        dimensions."""
+    @property
+    def meta(self) -> dict[str, Any]:
+        """What map.json holds: the arm, the slice, the options, the backend and precision,
+        each map's statistics and peak, and the timings."""
+    @property
+    def notes(self) -> list[str]:
+        """What the command line would have printed on the way (which backend ``auto`` chose,
+        and why)."""
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """The arrays' shape."""
