@@ -71,7 +71,8 @@ class Arm:
         """Each joint's (lower, upper) limits in degrees or metres; None for a continuous joint."""
     @property
     def planar(self) -> bool:
-        """Whether the arm is planar (it moves in the y–z plane)."""
+        """Whether the arm is planar: revolute joints about x, links along z at q = 0, moving in
+        the y–z plane (a TOML arm, or a URDF written so), which the fast paths compute."""
     @property
     def columns(self) -> list[str]:
         """The names of the arrays ``eval`` returns, in order."""

@@ -350,10 +350,11 @@ impl Arm {
             .collect()
     }
 
-    /// Whether the arm is planar (it moves in the y–z plane).
+    /// Whether the arm is planar: revolute joints about x, links along z at q = 0, moving in
+    /// the y–z plane (a TOML arm, or a URDF written so), which the fast paths compute.
     #[getter]
     fn planar(&self) -> bool {
-        self.model.is_planar()
+        self.model.is_planar() || self.model.as_planar().is_some()
     }
 
     /// The names of the values `eval` returns, in order.
@@ -567,9 +568,9 @@ impl Arm {
     ) -> PyResult<Bound<'py, PyDict>> {
         let model = &self.model;
         let n = model.n();
-        let q0 = from_user(model, "q0", &numbers(q0, "q0")?).map_err(py_err)?;
+        let q0 = from_user(model, "--q0", &numbers(q0, "--q0")?).map_err(py_err)?;
         let qd0 = match qd0 {
-            Some(v) => from_user(model, "qd0", &numbers(v, "qd0")?).map_err(py_err)?,
+            Some(v) => from_user(model, "--qd0", &numbers(v, "--qd0")?).map_err(py_err)?,
             None => vec![0.0; n],
         };
         let dir = dir.map(|d| numbers(d, "--dir")).transpose()?;
