@@ -3,7 +3,7 @@
 Planar arms (TOML, the presets ``paper`` and ``paper-rod``) and spatial serial arms (URDF, the
 presets ``pa10`` and ``panda``), numpy in and out, computed by the Rust crate ``drmap``: maps on
 the GPU (WGSL) or the CPU fast path, exact indices from the f64 reference. See the README's
-Python section and docs/python.md.
+Python section and README.md#python.
 
 >>> import drmap
 >>> arm = drmap.Arm.preset("paper")

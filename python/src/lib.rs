@@ -1,4 +1,4 @@
-//! The compiled half of the Python package `drmap` (docs/python.md): the crate's arms, indices,
+//! The compiled half of the Python package `drmap` (README.md#python): the crate's arms, indices,
 //! maps and simulations, numpy in and out. Every check and computation is the crate's own
 //! (`drmap::select`, `drmap::eval`, `drmap::mapper`, `drmap::simulate`); this file only turns
 //! Python's arguments into the crate's descriptions and its results into numpy arrays. The
