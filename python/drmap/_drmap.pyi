@@ -95,7 +95,8 @@ class Arm:
         ``q.shape[:-1]``, NaN where an index is undefined. ``scale`` and ``weights`` shape the
         DRMSI; ``rank`` "generic" or "numerical" (with ``rank_tol``); ``reach_dir`` the
         direction of reach_j (x, y, z; or y, z for a planar arm, default +z). ``progress`` as
-        for ``map``. Raises ValueError for a wrong shape or a non-finite position."""
+        for ``map`` (by default a bar only for more than 4096 rows). Raises ValueError for a
+        wrong shape or a non-finite position."""
     def map(
         self,
         axes: Optional[Mapping[str, _Range]] = None,
@@ -113,7 +114,7 @@ class Arm:
         reach_dir: Optional[_Numbers] = None,
         ignore_limits: bool = False,
         adapter: Optional[str] = None,
-        progress: _Progress = True,
+        progress: _Progress = None,
     ) -> Map:
         """Maps indices over a slice of configuration space, as ``drmap map`` does, in memory.
 
@@ -126,8 +127,10 @@ class Arm:
         (a GPU if there is a hardware one, else the CPU fast path; the f64 reference for spatial
         arms), "gpu", "cpu" or "reference"; ``precision`` of gpu and cpu (the reference
         computes in f64). ``shard`` "K/N" or (K, N): part K of N of the grid's cells, a 1-D
-        array. ``progress``: True draws a tqdm bar (where tqdm is installed) once a map lasts
-        more than a second; or a callable taking (done, total); False for none. The interpreter
+        array. ``progress``: None (the default) or True draws a tqdm bar (where tqdm is
+        installed) once a map lasts more than a second; False none; or a callable taking
+        (done, total), called at most every 0.1 s and at the end (an exception it raises
+        stops the map). The interpreter
         is released while the map computes; Ctrl-C stops it with KeyboardInterrupt.
 
         Raises ValueError (bad arguments, with the command line's message) or RuntimeError (the
@@ -153,7 +156,8 @@ class Arm:
 
         Returns ``t`` (S,), ``q`` and ``qd`` (S, n) in degrees (metres) and per second, and
         ``points`` (S, n, 3): every link's point, the hand last, in metres (x = 0 for a planar
-        arm). Raises ValueError for bad arguments, RuntimeError if the state diverges."""
+        arm). ``progress`` as for ``map`` (by default a bar only for 10 000 samples or more).
+        Raises ValueError for bad arguments, RuntimeError if the state diverges."""
 
 class Map(Mapping[str, npt.NDArray[Any]]):
     """The maps of one ``Arm.map`` call: a read-only mapping from each map's name (``drmm_2``,
@@ -164,6 +168,14 @@ class Map(Mapping[str, npt.NDArray[Any]]):
     def __len__(self) -> int: ...
     def __iter__(self) -> Iterator[str]: ...
     def __contains__(self, key: object) -> bool: ...
+    def keys(self) -> list[str]:  # type: ignore[override]
+        """The maps' names, in the order asked for."""
+    def values(self) -> list[npt.NDArray[Any]]:  # type: ignore[override]
+        """The arrays, in the order of ``keys()``."""
+    def items(self) -> list[tuple[str, npt.NDArray[Any]]]:  # type: ignore[override]
+        """(name, array) pairs, in the order of ``keys()``."""
+    def get(self, key: str, default: Any = None) -> Any:
+        """The array of ``key``, or ``default``."""
     @property
     def axes(self) -> dict[str, npt.NDArray[np.float64]]:
         """Each axis' sample values in degrees, {name: array}, in the order of the arrays'

@@ -25,8 +25,12 @@ use std::time::{Duration, Instant};
 /// How often, at most, a computation takes the interpreter back for progress and Ctrl-C.
 const TICK: Duration = Duration::from_millis(100);
 
-/// Rows `eval` computes between two looks at progress and Ctrl-C.
+/// Rows `eval` computes between two looks at progress and Ctrl-C; an `eval` of more rows
+/// draws a tqdm bar by default.
 const EVAL_CHUNK: usize = 4096;
+
+/// Samples from which a simulation draws a tqdm bar by default.
+const SIMULATE_BAR_FROM: u64 = 10_000;
 
 /// The crate's error as a Python exception: `RuntimeError` for the GPU device and the
 /// adapter (and a simulation that diverged), `KeyboardInterrupt` for an interrupt, `ValueError`
@@ -70,29 +74,38 @@ enum Report {
 }
 
 impl Watch {
-    /// `progress`: `True` for a tqdm bar where tqdm is installed (drawn once a run lasts more
-    /// than a second), `False` or `None` for none, or a callable taking (done, total).
-    fn new(py: Python<'_>, progress: &Bound<'_, PyAny>, total: u64, desc: &str) -> PyResult<Watch> {
-        let report = if progress.is_none() {
-            Report::Silent
-        } else if progress.is_callable() {
-            Report::Callback(progress.clone().unbind())
-        } else if progress.is_truthy()? {
-            match py.import("tqdm.auto") {
+    /// `progress`: None (the default) or True for a tqdm bar where tqdm is installed (drawn once
+    /// a run lasts more than a second; by default only for runs of at least `bar_from` steps),
+    /// False for none, or a callable taking (done, total). `unit` names the steps.
+    fn new(
+        py: Python<'_>,
+        progress: Option<&Bound<'_, PyAny>>,
+        total: u64,
+        bar_from: u64,
+        desc: &str,
+        unit: &str,
+    ) -> PyResult<Watch> {
+        let bar = match progress {
+            None => total >= bar_from,
+            Some(p) if p.is_callable() => false,
+            Some(p) => p.is_truthy()?,
+        };
+        let report = match progress {
+            Some(p) if p.is_callable() => Report::Callback(p.clone().unbind()),
+            _ if bar => match py.import("tqdm.auto") {
                 Ok(tqdm) => {
                     let kwargs = PyDict::new(py);
                     kwargs.set_item("total", total)?;
                     kwargs.set_item("desc", desc)?;
-                    kwargs.set_item("unit", "cells")?;
+                    kwargs.set_item("unit", unit)?;
                     kwargs.set_item("unit_scale", true)?;
                     kwargs.set_item("delay", 1.0)?;
                     kwargs.set_item("leave", false)?;
                     Report::Bar(tqdm.getattr("tqdm")?.call((), Some(&kwargs))?.unbind())
                 }
                 Err(_) => Report::Silent,
-            }
-        } else {
-            Report::Silent
+            },
+            _ => Report::Silent,
         };
         Ok(Watch {
             report,
@@ -146,21 +159,29 @@ fn text(value: &Bound<'_, PyAny>) -> PyResult<String> {
 /// Names from a string (comma-separated, as on the command line) or a sequence of strings.
 fn names(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<String>> {
     if let Ok(s) = value.cast::<PyString>() {
-        return Ok(s.to_cow()?.split(',').map(|x| x.trim().to_string()).collect());
+        return Ok(s
+            .to_cow()?
+            .split(',')
+            .map(|x| x.trim().to_string())
+            .collect());
     }
     value
         .try_iter()
         .map_err(|_| value_error(format!("{what}: expected a string or a list of strings")))?
         .map(|item| {
-            item?.extract::<String>().map_err(|_| {
-                value_error(format!("{what}: expected a string or a list of strings"))
-            })
+            item?
+                .extract::<String>()
+                .map_err(|_| value_error(format!("{what}: expected a string or a list of strings")))
         })
         .collect()
 }
 
 /// `{name: value}` or `[(name, value), ...]` as `NAME=TEXT` strings, the command line's form.
-fn assignments(value: &Bound<'_, PyAny>, what: &str, form: &str) -> PyResult<Vec<(String, String)>> {
+fn assignments(
+    value: &Bound<'_, PyAny>,
+    what: &str,
+    form: &str,
+) -> PyResult<Vec<(String, String)>> {
     let items: Vec<Bound<'_, PyAny>> = if let Ok(d) = value.cast::<PyDict>() {
         d.items().iter().collect()
     } else {
@@ -219,7 +240,8 @@ fn precision(name: &str) -> PyResult<Precision> {
 /// Numbers from a sequence (or a comma-separated string, as on the command line).
 fn numbers(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
     if let Ok(s) = value.cast::<PyString>() {
-        return drmap::csv::parse_numbers(&s.to_cow()?).map_err(|e| value_error(format!("{what}: {e}")));
+        return drmap::csv::parse_numbers(&s.to_cow()?)
+            .map_err(|e| value_error(format!("{what}: {e}")));
     }
     value
         .extract::<Vec<f64>>()
@@ -378,7 +400,7 @@ impl Arm {
     /// `within_limits` for URDF arms) to float64 arrays of shape q.shape[:-1], NaN where an index
     /// is undefined. `scale` and `weights` shape the DRMSI, `rank` is "generic" or "numerical"
     /// (with `rank_tol`), `reach_dir` the direction of reach_j (x, y, z; or y, z for a planar
-    /// arm). `progress` as for `map`.
+    /// arm). `progress` as for `map` (by default a bar only for more than 4096 rows).
     #[pyo3(signature = (q, *, scale=1.0, weights=None, rank="generic", rank_tol=1e-9, reach_dir=None, progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn eval<'py>(
@@ -424,12 +446,13 @@ impl Arm {
             None => nalgebra::Vector3::z(),
         };
         let columns = Columns::of(model);
-        let none = py.None();
         let mut watch = Watch::new(
             py,
-            progress.unwrap_or(none.bind(py)),
+            progress,
             rows.len() as u64,
+            EVAL_CHUNK as u64 + 1,
             "drmap eval",
+            "configs",
         )?;
         let total = rows.len() as u64;
         let result = py.detach(|| -> drmap::Result<Vec<Vec<f64>>> {
@@ -473,8 +496,9 @@ impl Arm {
     /// `links` their links (default every link each exists for). `backend` "auto", "gpu",
     /// "cpu" or "reference"; `precision` "f32" or "f64" (the reference computes in f64).
     /// `shard` "K/N" or (K, N) computes part K of N of the grid (a 1-D array of its cells).
-    /// `progress` True draws a tqdm bar where tqdm is installed, or give a callable taking
-    /// (done, total); Ctrl-C stops the map with KeyboardInterrupt.
+    /// `progress`: None (the default) or True draws a tqdm bar where tqdm is installed, once the
+    /// map lasts more than a second; False none; or a callable taking (done, total). Ctrl-C
+    /// stops the map with KeyboardInterrupt.
     ///
     /// Returns a `Map`: a mapping from names (`drmm_2`, …) to arrays of the grid's shape
     /// (float32 or float64, NaN where undefined), with `.axes` (each axis' sample values) and
@@ -528,9 +552,7 @@ impl Arm {
             adapter,
         };
         let total = shard.map_or(job.len(), |s| s.len);
-        // No argument: a tqdm bar where tqdm is installed.
-        let bar = pyo3::types::PyBool::new(py, true);
-        let mut watch = Watch::new(py, progress.unwrap_or(bar.as_any()), total, "drmap map")?;
+        let mut watch = Watch::new(py, progress, total, 0, "drmap map", "cells")?;
         let mut notes = Vec::new();
         let result = py.detach(|| -> drmap::Result<MapValues> {
             let mut backend = spec.open(&job, &mut |m| notes.push(m))?;
@@ -550,7 +572,8 @@ impl Arm {
     /// task accelerates at `hand_acc`, default 0, while the point of `link`, default 2, is pushed
     /// hardest along `dir`, default +z). Returns a dict of arrays: `t` (S,), `q` and `qd` (S, n)
     /// in degrees (metres), and `points` (S, n, 3), every link's point (the hand last) in metres
-    /// (x = 0 for a planar arm, which moves in the y–z plane).
+    /// (x = 0 for a planar arm, which moves in the y–z plane). `progress` as for `map` (by
+    /// default a bar only for 10 000 samples or more).
     #[pyo3(signature = (q0, *, duration, dt, policy="free", qd0=None, link=None, dir=None, hand_acc=None, progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn simulate<'py>(
@@ -579,8 +602,14 @@ impl Arm {
             .map_err(py_err)?;
         let sim = Simulation::new(model, &q0, &qd0, policy, duration, dt).map_err(py_err)?;
         let samples = sim.steps() as u64 + 1;
-        let none = py.None();
-        let mut watch = Watch::new(py, progress.unwrap_or(none.bind(py)), samples, "drmap simulate")?;
+        let mut watch = Watch::new(
+            py,
+            progress,
+            samples,
+            SIMULATE_BAR_FROM,
+            "drmap simulate",
+            "samples",
+        )?;
         let result = py.detach(|| -> drmap::Result<[Vec<f64>; 4]> {
             let [mut t, mut q, mut qd, mut points] = [(); 4].map(|()| Vec::new());
             for (k, sample) in sim.enumerate() {
@@ -742,7 +771,8 @@ impl Map {
 
 /// The array, marked read-only (a map is a result; `numpy.array(m)` gives a writable copy).
 fn readonly<T: numpy::Element>(a: Bound<'_, PyArrayDyn<T>>) -> PyResult<Bound<'_, PyArrayDyn<T>>> {
-    a.getattr("setflags")?.call((), Some(&[("write", false)].into_py_dict(a.py())?))?;
+    a.getattr("setflags")?
+        .call((), Some(&[("write", false)].into_py_dict(a.py())?))?;
     Ok(a)
 }
 
@@ -779,12 +809,20 @@ impl Map {
 
     /// The arrays, in the order of `keys()`.
     fn values<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        self.arrays.bind(py).values().cast_into::<PyList>().map_err(Into::into)
+        self.arrays
+            .bind(py)
+            .values()
+            .cast_into::<PyList>()
+            .map_err(Into::into)
     }
 
     /// (name, array) pairs, in the order of `keys()`.
     fn items<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        self.arrays.bind(py).items().cast_into::<PyList>().map_err(Into::into)
+        self.arrays
+            .bind(py)
+            .items()
+            .cast_into::<PyList>()
+            .map_err(Into::into)
     }
 
     /// The array of `key`, or `default`.
@@ -804,7 +842,10 @@ impl Map {
     /// Each axis' sample values, degrees: {name: array}, in the order of the arrays' dimensions.
     #[getter]
     fn axes<'py>(&self, py: Python<'py>) -> Bound<'py, PyDict> {
-        self.axes.bind(py).copy().unwrap_or_else(|_| PyDict::new(py))
+        self.axes
+            .bind(py)
+            .copy()
+            .unwrap_or_else(|_| PyDict::new(py))
     }
 
     /// What map.json holds: the arm, the slice, the options, the backend and precision, each
