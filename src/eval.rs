@@ -217,7 +217,8 @@ mod tests {
             .unwrap()
             .model()
             .unwrap();
-        assert_eq!(direction(&[0.0, 3.0], &model).unwrap(), Vector3::y());
+        assert_eq!(direction(&[3.0, 0.0], &model).unwrap(), Vector3::y());
+        assert_eq!(direction(&[0.0, 3.0], &model).unwrap(), Vector3::z());
         assert_eq!(parse_dir("0,0,-2", &model).unwrap(), -Vector3::z());
         let e = parse_dir("0,0", &model).unwrap_err().to_string();
         assert_eq!(e, "0,0 is not a usable direction: it must be non-zero");

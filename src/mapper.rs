@@ -282,3 +282,108 @@ pub fn describe(job: &Job, info: &BackendInfo, shard: Option<Shard>) -> MapMeta 
         timings: Timings::default(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::cpu::CpuBackend;
+    use crate::engine::reference::ReferenceBackend;
+    use crate::export::map::Shard;
+    use crate::robot::Robot;
+    use crate::slice::Slice;
+
+    /// A map of drmm and rmm over `a` × `b` cells of the paper's slice.
+    fn job(a: usize, b: usize) -> Job {
+        let model = Robot::preset("paper").unwrap().model().unwrap();
+        let slice = Slice::parse(
+            4,
+            &[format!("q2=1:179:{a}"), format!("q4=-30:150:{b}")],
+            &["q1=-q2/2".into(), "q3=-(q2+q4)/2".into()],
+        )
+        .unwrap();
+        let quantities = crate::indices::Quantity::select(
+            model.ranks(),
+            &[crate::indices::Kind::Drmm, crate::indices::Kind::Rmm],
+            &[],
+        )
+        .unwrap();
+        Job::builder(model, slice)
+            .quantities(quantities)
+            .build()
+            .unwrap()
+    }
+
+    /// The values of a map on disk, as f64.
+    fn npy(path: &Path) -> Vec<f64> {
+        let npy = npyz::NpyFile::new(std::fs::File::open(path).unwrap()).unwrap();
+        match npy.dtype() {
+            npyz::DType::Plain(t) if t.size_field() == 4 => npy
+                .into_vec::<f32>()
+                .unwrap()
+                .into_iter()
+                .map(f64::from)
+                .collect(),
+            _ => npy.into_vec::<f64>().unwrap(),
+        }
+    }
+
+    #[test]
+    fn a_map_in_memory_is_the_map_on_disk() {
+        let job = job(13, 11);
+        let dir = tempfile::tempdir().unwrap();
+        for (k, shard) in [None, Some(Shard::new(2, 3, job.len()).unwrap())]
+            .into_iter()
+            .enumerate()
+        {
+            let out = dir.path().join(k.to_string());
+            let mut backend = CpuBackend {
+                precision: Precision::F32,
+            };
+            let on_disk = run_map(&mut backend, &job, &out, shard, &mut |_, _| {}).unwrap();
+            let mut calls = Vec::new();
+            let in_memory = compute_map(&mut backend, &job, shard, &mut |done, total| {
+                calls.push((done, total));
+                Ok(())
+            })
+            .unwrap();
+            let cells = shard.map_or(job.len(), |s| s.len);
+            assert_eq!(calls.last(), Some(&(cells, cells)));
+            assert_eq!(in_memory.maps.len(), job.quantities.len());
+            for (entry, values) in on_disk.maps.iter().zip(&in_memory.maps) {
+                let OwnedBlock::F32(values) = values else {
+                    panic!("the CPU twin in f32 gives f32 values")
+                };
+                let from_file = npy(&out.join(&entry.file));
+                assert_eq!(values.len() as u64, cells);
+                let same = values
+                    .iter()
+                    .zip(&from_file)
+                    .all(|(&a, &b)| (a as f64 == b) || (a.is_nan() && b.is_nan()));
+                assert!(same, "{}", entry.name);
+            }
+            // the same map.json, timings aside
+            let strip = |m: &MapMeta| MapMeta {
+                timings: Timings::default(),
+                ..m.clone()
+            };
+            assert_eq!(strip(&in_memory.meta), strip(&on_disk));
+        }
+    }
+
+    #[test]
+    fn a_progress_error_stops_the_map_and_is_returned() {
+        // several tiles of the reference's 2^14 configurations
+        let job = job(200, 200);
+        let mut seen = 0;
+        let e = compute_map(&mut ReferenceBackend, &job, None, &mut |done, _| {
+            seen = done;
+            Err(Error::Interrupted)
+        })
+        .unwrap_err();
+        assert!(matches!(e, Error::Interrupted), "{e}");
+        assert!(
+            seen > 0 && seen < job.len(),
+            "stopped after the first tile: {seen}"
+        );
+    }
+}

@@ -374,3 +374,103 @@ pub fn open_hardware_gpu(adapter: Option<&str>, precision: Precision) -> Result<
     }
     Ok(Box::new(GpuBackend::new(&ctx, precision)?))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn arms_load_from_each_source_and_refuse_misplaced_options() {
+        let paper = ArmSpec::new(ArmSource::Preset("paper".into()))
+            .load()
+            .unwrap();
+        assert!(paper.is_planar() && paper.n() == 4);
+        let panda = ArmSpec {
+            task: Some("pose".into()),
+            ..ArmSpec::new(ArmSource::Preset("panda".into()))
+        }
+        .load()
+        .unwrap();
+        assert_eq!((panda.n(), panda.task), (7, Task::Pose));
+        let e = ArmSpec {
+            tip: Some("hand".into()),
+            ..ArmSpec::new(ArmSource::Preset("paper".into()))
+        }
+        .load()
+        .unwrap_err();
+        assert!(e.to_string().contains("apply to URDF arms"), "{e}");
+        let e = ArmSpec {
+            gravity: Some(-1.0),
+            ..ArmSpec::new(ArmSource::Preset("paper".into()))
+        }
+        .load()
+        .unwrap_err();
+        assert!(e.to_string().starts_with("--gravity -1"), "{e}");
+        assert_eq!(
+            parse_lock(" finger = 0.02").unwrap(),
+            ("finger".to_string(), 0.02)
+        );
+        assert!(parse_lock("finger").is_err() && parse_lock("finger=x").is_err());
+    }
+
+    #[test]
+    fn a_job_spec_builds_the_clis_job() {
+        let model = ArmSpec::new(ArmSource::Preset("paper".into()))
+            .load()
+            .unwrap();
+        let spec = JobSpec {
+            axes: vec!["q2=1:179:5".into()],
+            set: vec!["q1=-q2/2".into()],
+            index: vec!["drmm".into(), " rmm".into()],
+            links: vec![2],
+            ..JobSpec::default()
+        };
+        let job = spec.job(model.clone()).unwrap();
+        let names: Vec<String> = job.quantities.iter().map(Quantity::name).collect();
+        assert_eq!(names, ["drmm_2", "rmm_2"]);
+        assert_eq!(job.len(), 5);
+        // the named slice, its axis replaced; but not changed by `set`
+        let named = JobSpec {
+            slice: Some("paper".into()),
+            axes: vec!["q2=1:179:7".into()],
+            ..JobSpec::default()
+        };
+        assert_eq!(named.job(model.clone()).unwrap().slice.dims(), [7, 179]);
+        let e = JobSpec {
+            set: vec!["q1=0".into()],
+            ..named
+        }
+        .job(model.clone())
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("--set cannot change a --slice"),
+            "{e}"
+        );
+        assert!(JobSpec::default().job(model).is_err(), "no slice");
+    }
+
+    #[test]
+    fn backend_names_parse_and_the_reference_opens_for_any_arm() {
+        for (k, name) in BackendChoice::NAMES.iter().enumerate() {
+            let choice = BackendChoice::parse(name).unwrap();
+            assert_eq!(BackendChoice::NAMES[choice as usize], *name, "{k}");
+        }
+        assert!(BackendChoice::parse("tpu").is_err());
+        let panda = ArmSpec::new(ArmSource::Preset("panda".into()))
+            .load()
+            .unwrap();
+        let job = JobSpec {
+            axes: vec!["q2=0:10:2".into()],
+            ..JobSpec::default()
+        }
+        .job(panda)
+        .unwrap();
+        let spec = BackendSpec {
+            choice: BackendChoice::Reference,
+            precision: Precision::F32,
+            adapter: None,
+        };
+        let backend = spec.open(&job, &mut |_| {}).unwrap();
+        assert_eq!(backend.info().backend, "reference");
+    }
+}

@@ -395,5 +395,12 @@ mod tests {
             }
         }
         assert!(Shard::new(0, 4, 10).is_err() && Shard::new(5, 4, 10).is_err());
+        assert_eq!(
+            Shard::parse(" 2 / 4", 10).unwrap(),
+            Shard::new(2, 4, 10).unwrap()
+        );
+        for bad in ["2", "x/4", "2/y", "5/4"] {
+            assert!(Shard::parse(bad, 10).is_err(), "{bad}");
+        }
     }
 }
