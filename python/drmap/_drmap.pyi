@@ -162,7 +162,7 @@ class Arm:
 class Map(Mapping[str, npt.NDArray[Any]]):
     """The maps of one ``Arm.map`` call: a read-only mapping from each map's name (``drmm_2``,
     …) to its numpy array (the grid's shape, axes in the order given; float32 or float64; NaN
-    where the index is undefined; read-only, and not a copy of what was computed)."""
+    where the index is undefined; the very vector the engine filled, not a copy)."""
 
     def __getitem__(self, key: str) -> npt.NDArray[Any]: ...
     def __len__(self) -> int: ...

@@ -746,8 +746,8 @@ impl Map {
         let arrays = PyDict::new(py);
         for (name, values) in names.iter().zip(maps) {
             match values {
-                OwnedBlock::F32(v) => arrays.set_item(name, readonly(array(py, &shape, v)?)?)?,
-                OwnedBlock::F64(v) => arrays.set_item(name, readonly(array(py, &shape, v)?)?)?,
+                OwnedBlock::F32(v) => arrays.set_item(name, array(py, &shape, v)?)?,
+                OwnedBlock::F64(v) => arrays.set_item(name, array(py, &shape, v)?)?,
             }
         }
         let axes = PyDict::new(py);
@@ -768,15 +768,6 @@ impl Map {
         })
     }
 }
-
-/// The array, marked read-only (a map is a result; `numpy.array(m)` gives a writable copy).
-fn readonly<T: numpy::Element>(a: Bound<'_, PyArrayDyn<T>>) -> PyResult<Bound<'_, PyArrayDyn<T>>> {
-    a.getattr("setflags")?
-        .call((), Some(&[("write", false)].into_py_dict(a.py())?))?;
-    Ok(a)
-}
-
-use pyo3::types::IntoPyDict;
 
 #[pymethods]
 impl Map {

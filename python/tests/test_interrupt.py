@@ -19,22 +19,27 @@ SET = {"q1": "-q2/2", "q3": "-(q2+q4)/2"}
 ARM = drmap.Arm.preset("paper")
 
 
-@pytest.mark.skipif(not hasattr(signal, "SIGINT") or os.name != "posix", reason="POSIX signals")
+@pytest.mark.skipif(os.name != "posix", reason="POSIX signals")
 def test_ctrl_c_stops_a_long_map():
-    seen = []
-    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
-    start = time.monotonic()
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            ARM.map(LONG, set=SET, backend="reference", progress=lambda d, t: seen.append((d, t)))
-    finally:
-        timer.cancel()
-    stopped = time.monotonic() - start
-    assert seen, "the map reported progress before the signal"
+    seen, sent = [], []
+
+    def ctrl_c():
+        sent.append(time.monotonic())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    def progress(done, total):
+        # once the map is under way, Ctrl-C arrives from another thread while it computes
+        if not seen:
+            threading.Timer(0.05, ctrl_c).start()
+        seen.append((done, total))
+
+    with pytest.raises(KeyboardInterrupt):
+        ARM.map(LONG, set=SET, backend="reference", progress=progress)
+    stopped = time.monotonic()
+    assert sent, "the map ended before the signal"
     done, total = seen[-1]
     assert total == 4_000_000 and done < total / 4, seen[-1]
-    assert stopped < 10, f"stopped {stopped:.1f} s after starting"
+    assert stopped - sent[0] < 10, f"stopped {stopped - sent[0]:.1f} s after the signal"
 
 
 def test_ctrl_c_in_a_python_process_ends_it_with_keyboard_interrupt():

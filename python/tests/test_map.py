@@ -108,8 +108,8 @@ def test_maps_are_numpy_arrays_without_copies_with_their_axes():
     a = m["drmm_2"]
     # the array is the vector the engine filled, not a copy: numpy does not own its data
     assert not a.flags.owndata and a.base is not None and type(a.base).__name__ == "PySliceContainer"
-    assert a.flags.c_contiguous and not a.flags.writeable
-    assert m["drmm_2"] is a  # the same array every time
+    assert a.flags.c_contiguous and a.flags.writeable
+    assert m["drmm_2"] is a  # the same array every time, as from a dict
     # a Map is a mapping
     assert isinstance(m, Mapping) and len(m) == 2 and "rmm_2" in m and "drmm_3" not in m
     assert list(m) == m.keys() == ["drmm_2", "rmm_2"]
