@@ -175,30 +175,23 @@ pub struct BackendArgs {
 
 impl BackendArgs {
     /// Opens the backend for `job`; `note` receives messages such as why `auto` fell back to
-    /// the CPU. A spatial arm runs on the reference under `auto` (the fast paths are planar).
+    /// the CPU. A spatial arm runs on the CPU twin of the spatial closed form under `auto`.
     pub fn open(
         &self,
         job: &Job,
         note: &mut dyn FnMut(String),
     ) -> anyhow::Result<Box<dyn Backend>> {
         if job.planar.is_none() {
+            // The spatial closed form runs on the CPU twin; its shader is not in yet.
             match self.backend {
-                BackendChoice::Auto => {
-                    note(format!(
-                        "'{}' is a spatial arm: computing it on the f64 reference (the cpu and \
-                         gpu fast paths are planar for now)",
-                        job.model.name
-                    ));
-                    return Ok(Box::new(ReferenceBackend));
+                BackendChoice::Auto | BackendChoice::Cpu => {
+                    return Ok(Box::new(CpuBackend {
+                        precision: Precision::from(self.precision),
+                    }));
                 }
-                BackendChoice::Cpu | BackendChoice::Gpu => anyhow::bail!(
-                    "--backend {}: '{}' is a spatial arm, which the cpu and gpu fast paths do \
-                     not compute yet (use --backend reference or auto)",
-                    if self.backend == BackendChoice::Cpu {
-                        "cpu"
-                    } else {
-                        "gpu"
-                    },
+                BackendChoice::Gpu => anyhow::bail!(
+                    "--backend gpu: '{}' is a spatial arm, which the GPU backend does not \
+                     compute yet (use --backend cpu or auto)",
                     job.model.name
                 ),
                 BackendChoice::Reference => {}

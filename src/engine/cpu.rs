@@ -676,6 +676,23 @@ pub struct CpuBackend {
 }
 
 impl CpuBackend {
+    /// A spatial chain (or a limited arm) on the spatial closed form ([`super::chain`]).
+    fn run_chain<T: Scalar + TileScalar>(
+        job: &Job,
+        tiles: &[Tile],
+        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
+    ) -> Result<()> {
+        let params = super::chain::ChainParams::<T>::new(job)?;
+        let tables = super::chain::JointTables::new(job);
+        let mut buf = Vec::new();
+        for &tile in tiles {
+            buf.resize(job.quantities.len() * tile.len, T::default());
+            super::chain::compute_tile(job, &params, &tables, tile, &mut buf);
+            sink(tile, T::tile_data(&buf))?;
+        }
+        Ok(())
+    }
+
     fn run_typed<T: Scalar + TileScalar>(
         job: &Job,
         tiles: &[Tile],
@@ -718,6 +735,12 @@ impl Backend for CpuBackend {
         tiles: &[Tile],
         sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
     ) -> Result<()> {
+        if job.planar.is_none() {
+            return match self.precision {
+                Precision::F32 => Self::run_chain::<f32>(job, tiles, sink),
+                Precision::F64 => Self::run_chain::<f64>(job, tiles, sink),
+            };
+        }
         check_closed_form(job)?;
         match self.precision {
             Precision::F32 => Self::run_typed::<f32>(job, tiles, sink),

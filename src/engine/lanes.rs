@@ -148,3 +148,52 @@ impl<T: Scalar> Neg for Pack<T> {
         self.map(|x| -x)
     }
 }
+
+/// The number a closed-form kernel computes with: a [`Pack`] of f32 or f64 lanes on the map
+/// engines, or any other type with the same arithmetic (a dual number carries derivatives
+/// through the same code). Comparisons look at values only.
+pub trait Real:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// The type of the kernel's constants (f32 or f64).
+    type Scalar: Scalar;
+    /// A constant.
+    fn splat(x: Self::Scalar) -> Self;
+    /// Square root.
+    fn sqrt(self) -> Self;
+    /// self · a + b, fused where the CPU can.
+    fn mul_add(self, a: Self, b: Self) -> Self;
+    /// `yes` where a > b, `no` elsewhere (lane by lane; NaN compares false).
+    fn select_gt(a: Self, b: Self, yes: Self, no: Self) -> Self;
+}
+
+impl<T: Scalar> Real for Pack<T> {
+    type Scalar = T;
+    #[inline(always)]
+    fn splat(x: T) -> Self {
+        Pack::splat(x)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        Pack::sqrt(self)
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        Pack::mul_add(self, a, b)
+    }
+    #[inline(always)]
+    fn select_gt(a: Self, b: Self, yes: Self, no: Self) -> Self {
+        let mut out = no;
+        for l in 0..LANES {
+            if a.0[l] > b.0[l] {
+                out.0[l] = yes.0[l];
+            }
+        }
+        out
+    }
+}

@@ -2,6 +2,7 @@
 //! backends that compute it — the WGSL shader ([`gpu`]), its CPU twin ([`cpu`]) and the
 //! literal f64 reference ([`mod@reference`]).
 
+pub mod chain;
 pub mod cpu;
 pub mod fallback;
 pub mod gpu;
