@@ -3,7 +3,8 @@
 //! - f64: relative error ≤ 1e−9 wherever the reference exceeds 1e−6 of the map's max;
 //! - f32: max |Δ| ≤ 1e−3 · max|reference| over cells where σ_min(Jₙ)/σ_max(Jₙ) ≥ 1e−3;
 //! - both: the peak on the same grid cell, or on a neighbour whose reference value is within
-//!   1e−5 relative of the reference peak; NaN in the same cells.
+//!   1e−5 relative of the reference peak, or anywhere on a cell that ties with it to 1e−12
+//!   (symmetric maps); NaN in the same cells.
 
 use crate::engine::{Job, Precision};
 use crate::indices::singular_values;
@@ -18,6 +19,8 @@ pub const F32_OF_MAX: f64 = 1e-3;
 pub const WELL_CONDITIONED: f64 = 1e-3;
 /// How close a neighbouring peak's reference value must be.
 pub const PEAK_NEIGHBOUR: f64 = 1e-5;
+/// How close a peak's reference value must be anywhere on the grid to tie (symmetric maps).
+pub const PEAK_TIE: f64 = 1e-12;
 
 /// One map's comparison.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -123,6 +126,7 @@ pub fn compare(
                 (Some(a), Some(b)) => {
                     a == b
                         || flat
+                        || (w[b as usize] - w[a as usize]).abs() <= PEAK_TIE * w[a as usize].abs()
                         || (neighbours(&job.slice, a, b)
                             && (w[b as usize] - w[a as usize]).abs()
                                 <= PEAK_NEIGHBOUR * w[a as usize].abs())

@@ -14,7 +14,7 @@
 #![allow(clippy::needless_range_loop)] // index loops keep the code comparable to the shader
 
 use super::Job;
-use super::lanes::{LANES, Pack, Real, Scalar};
+use super::lanes::{Lanes, Real, Scalar, Wide};
 use crate::error::{Error, Result};
 use crate::indices::{IndexOptions, Kind, Quantity, RankRule};
 use crate::model::{JointKind, MAX_JOINTS, Model, Task};
@@ -133,12 +133,7 @@ fn aligning(axis: &Vector3<f64>) -> Rotation3<f64> {
 impl<S: Scalar> ChainParams<S> {
     /// The constants of a job.
     pub fn new(job: &Job) -> Result<ChainParams<S>> {
-        let params = ChainParams::for_model(
-            &job.model,
-            &job.quantities,
-            &job.opts,
-            job.reach_dir,
-        )?;
+        let params = ChainParams::for_model(&job.model, &job.quantities, &job.opts, job.reach_dir)?;
         check(job)?;
         Ok(params)
     }
@@ -484,10 +479,14 @@ fn gram_schmidt<L: Real, const N: usize>(
     let mut volume = one;
     for k in 0..MAX_ROWS {
         if k < rows {
+            // Twice: one pass leaves v off orthogonal to the basis by ε times the ratio of
+            // the column's norm to v's, which a pose task's nearly dependent columns make large.
             let mut v = columns[k];
-            for b in 0..MAX_ROWS {
-                if b < k {
-                    v = axpy(&v, dot(&basis[b], &v), &basis[b]);
+            for _pass in 0..2 {
+                for b in 0..MAX_ROWS {
+                    if b < k {
+                        v = axpy(&v, dot(&basis[b], &v), &basis[b]);
+                    }
                 }
             }
             let norm = dot(&v, &v).sqrt();
@@ -530,24 +529,56 @@ fn area2<L: Real, const N: usize>(a: &[L; N], b: &[L; N]) -> L {
     aa * dot(&perp, &perp)
 }
 
-/// The product of the `rank` largest singular values of the n×3 matrix with columns y
-/// (docs/closed-form.md#spatial-arms): rank 3 by Gram–Schmidt, rank 2 by Cauchy–Binet over the
-/// three column pairs, rank 1 as √trace(YᵀY).
+/// Newton steps on the characteristic polynomial in [`product`]: quadratic convergence where
+/// the root is simple, and enough where it is not (a double root halves the error each step).
+const NEWTON_STEPS: usize = 12;
+
+/// A root of λ³ − e₁λ² + e₂λ − e₃ (the characteristic polynomial of a 3×3 positive
+/// semi-definite S with eigenvalues λ₁ ≥ λ₂ ≥ λ₃) by Newton's method from `start`: from e₁ the
+/// iterates fall monotonically to λ₁, from 0 they rise to λ₃ (the polynomial is convex above e₁/3
+/// and concave below it, and λ₃ ≤ e₁/3 ≤ λ₁).
+#[inline(always)]
+fn eigenvalue<L: Real>(e1: L, e2: L, e3: L, start: L) -> L {
+    let (two, three) = (c::<L>(L::Scalar::of(2.0)), c::<L>(L::Scalar::of(3.0)));
+    let mut x = start;
+    for _ in 0..NEWTON_STEPS {
+        let f = ((x - e1) * x + e2) * x - e3;
+        let slope = (three * x - two * e1) * x + e2;
+        x = x - L::select_gt(slope, zero(), f / slope, zero());
+    }
+    x
+}
+
+/// The product of the `rank` largest singular values of the n×3 matrix Y with columns y
+/// (docs/closed-form.md#spatial-arms), from the elementary symmetric functions of the
+/// eigenvalues of S = YᵀY computed without forming S: e₁ = trace S = Σ‖yₖ‖², e₂ the sum of the
+/// three column pairs' squared areas (Cauchy–Binet), e₃ = det S the squared volume by
+/// Gram–Schmidt. Rank 3: √e₃. Rank 2: √(λ₁λ₂) = √(e₂ − λ₃(e₁ − λ₃)), which is √e₂ where
+/// λ₃ = 0. Rank 1: √λ₁, which is √e₁ where λ₂ = λ₃ = 0. The smaller eigenvalues vanish at
+/// generic configurations when the generic rank is right; where the rank rule counts fewer
+/// than the matrix has (an arm whose wrist weighs 10⁻⁴ of its shoulder: σ₂ falls under the
+/// rule's 10⁻⁴ cut but is not zero), the roots keep the product the r largest singular values'.
 #[inline(always)]
 fn product<L: Real, const N: usize>(y: &[[L; N]; 3], rank: u32) -> L {
-    match rank {
-        0 => zero(),
-        1 => (dot(&y[0], &y[0]) + dot(&y[1], &y[1]) + dot(&y[2], &y[2])).sqrt(),
-        2 => (area2(&y[0], &y[1]) + area2(&y[0], &y[2]) + area2(&y[1], &y[2])).sqrt(),
-        _ => {
-            let aa = dot(&y[0], &y[0]);
-            let b = axpy(&y[1], ratio(dot(&y[0], &y[1]), aa), &y[0]);
-            let c1 = axpy(&y[2], ratio(dot(&y[0], &y[2]), aa), &y[0]);
-            let bb = dot(&b, &b);
-            let c2 = axpy(&c1, ratio(dot(&b, &c1), bb), &b);
-            (aa * bb * dot(&c2, &c2)).sqrt()
-        }
+    if rank == 0 {
+        return zero();
     }
+    let aa = dot(&y[0], &y[0]);
+    let b = axpy(&y[1], ratio(dot(&y[0], &y[1]), aa), &y[0]);
+    let c1 = axpy(&y[2], ratio(dot(&y[0], &y[2]), aa), &y[0]);
+    let bb = dot(&b, &b);
+    let c2 = axpy(&c1, ratio(dot(&b, &c1), bb), &b);
+    let e3 = aa * bb * dot(&c2, &c2);
+    if rank >= 3 {
+        return e3.sqrt();
+    }
+    let e2 = aa * bb + aa * dot(&c1, &c1) + area2(&y[1], &y[2]);
+    let e1 = aa + dot(&y[1], &y[1]) + dot(&y[2], &y[2]);
+    if rank == 2 {
+        let lowest = eigenvalue(e1, e2, e3, zero());
+        return lowest.mul_add(lowest - e1, e2).sqrt();
+    }
+    eigenvalue(e1, e2, e3, e1).sqrt()
 }
 
 /// Jacobian of a point p as three rows over the joints: column k < `upto` is aₖ × (p − oₖ)
@@ -838,7 +869,10 @@ fn link_step<L: Real, const N: usize>(
                 let u = p.reach_dir.map(c::<L>);
                 let mut along = [zero::<L>(); N];
                 for i in 0..N {
-                    along[i] = u[2].mul_add(y_link[2][i], u[1].mul_add(y_link[1][i], u[0] * y_link[0][i]));
+                    along[i] = u[2].mul_add(
+                        y_link[2][i],
+                        u[1].mul_add(y_link[1][i], u[0] * y_link[0][i]),
+                    );
                 }
                 res.reach[jj] = dot(&along, &along).sqrt() + s.mask_dyn;
             }
@@ -918,7 +952,7 @@ impl JointTables {
 const CHUNK: usize = 1024;
 
 /// Computes the configurations of `tile` into `out` (quantity after quantity), in parallel.
-pub fn compute_tile<T: Scalar>(
+pub fn compute_tile<T: Wide>(
     job: &Job,
     params: &ChainParams<T>,
     tables: &JointTables,
@@ -931,7 +965,7 @@ pub fn compute_tile<T: Scalar>(
     )
 }
 
-fn compute_tile_n<T: Scalar, const N: usize>(
+fn compute_tile_n<T: Wide, const N: usize>(
     job: &Job,
     params: &ChainParams<T>,
     tables: &JointTables,
@@ -957,15 +991,16 @@ fn compute_tile_n<T: Scalar, const N: usize>(
             let first = chunk * CHUNK;
             let count = planes[0].len();
             let mut idx = slice.unravel(tile.start + first as u64);
-            let zero = Pack::splat(T::default());
+            let zero = T::Pack::splat(T::default());
+            let width = <T::Pack as Lanes>::WIDTH;
             let mut q = JointValues {
                 cos: [zero; MAX_JOINTS],
                 sin: [zero; MAX_JOINTS],
                 disp: [zero; MAX_JOINTS],
             };
-            for base in (0..count).step_by(LANES) {
-                let valid = LANES.min(count - base);
-                let mut outside = [false; LANES];
+            for base in (0..count).step_by(width) {
+                let valid = width.min(count - base);
+                let mut outside = [false; 64];
                 for lane in 0..valid {
                     for i in 0..N {
                         let (mut co, mut si, mut sum) = (1.0, 0.0, 0.0);
@@ -981,17 +1016,17 @@ fn compute_tile_n<T: Scalar, const N: usize>(
                             let [lo, hi] = params.limits[i];
                             outside[lane] |= !(value >= lo && value <= hi);
                         }
-                        q.cos[i].0[lane] = T::of(co);
-                        q.sin[i].0[lane] = T::of(si);
-                        q.disp[i].0[lane] = T::of(value);
+                        q.cos[i].set_lane(lane, T::of(co));
+                        q.sin[i].set_lane(lane, T::of(si));
+                        q.disp[i].set_lane(lane, T::of(value));
                     }
                     advance(&mut idx, &dims, 1);
                 }
-                let res = evaluate_n::<Pack<T>, N>(params, &q);
+                let res = evaluate_n::<T::Pack, N>(params, &q);
                 for (k, &qty) in job.quantities.iter().enumerate() {
                     let v = res.get(qty);
                     for lane in 0..valid {
-                        planes[k][base + lane] = if outside[lane] { T::NAN } else { v.0[lane] };
+                        planes[k][base + lane] = if outside[lane] { T::NAN } else { v.lane(lane) };
                     }
                 }
             }

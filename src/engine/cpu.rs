@@ -677,7 +677,7 @@ pub struct CpuBackend {
 
 impl CpuBackend {
     /// A spatial chain (or a limited arm) on the spatial closed form ([`super::chain`]).
-    fn run_chain<T: Scalar + TileScalar>(
+    fn run_chain<T: super::lanes::Wide + TileScalar>(
         job: &Job,
         tiles: &[Tile],
         sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,

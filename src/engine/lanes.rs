@@ -68,21 +68,21 @@ impl Scalar for f64 {
     }
 }
 
-/// [`LANES`] values of one variable, one per configuration.
+/// W values of one variable, one per configuration ([`LANES`] unless a kernel picks its width).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pack<T>(pub [T; LANES]);
+pub struct Pack<T, const W: usize = LANES>(pub [T; W]);
 
-impl<T: Scalar> Default for Pack<T> {
+impl<T: Scalar, const W: usize> Default for Pack<T, W> {
     fn default() -> Self {
-        Pack([T::default(); LANES])
+        Pack([T::default(); W])
     }
 }
 
-impl<T: Scalar> Pack<T> {
+impl<T: Scalar, const W: usize> Pack<T, W> {
     /// Every lane `x`.
     #[inline(always)]
     pub fn splat(x: T) -> Self {
-        Pack([x; LANES])
+        Pack([x; W])
     }
 
     /// Element-wise map.
@@ -101,7 +101,7 @@ impl<T: Scalar> Pack<T> {
     #[inline(always)]
     pub fn mul_add(self, a: Self, b: Self) -> Self {
         let mut out = self;
-        for l in 0..LANES {
+        for l in 0..W {
             out.0[l] = self.0[l].mul_add(a.0[l], b.0[l]);
         }
         out
@@ -111,7 +111,7 @@ impl<T: Scalar> Pack<T> {
     #[inline(always)]
     pub fn nan_where_le(self, a: Self, b: Self) -> Self {
         let mut out = self;
-        for l in 0..LANES {
+        for l in 0..W {
             if a.0[l] <= b.0[l] {
                 out.0[l] = T::NAN;
             }
@@ -122,12 +122,12 @@ impl<T: Scalar> Pack<T> {
 
 macro_rules! elementwise {
     ($trait:ident, $method:ident, $op:tt) => {
-        impl<T: Scalar> $trait for Pack<T> {
-            type Output = Pack<T>;
+        impl<T: Scalar, const W: usize> $trait for Pack<T, W> {
+            type Output = Pack<T, W>;
             #[inline(always)]
-            fn $method(self, rhs: Pack<T>) -> Pack<T> {
+            fn $method(self, rhs: Pack<T, W>) -> Pack<T, W> {
                 let mut out = self;
-                for l in 0..LANES {
+                for l in 0..W {
                     out.0[l] = self.0[l] $op rhs.0[l];
                 }
                 out
@@ -141,10 +141,10 @@ elementwise!(Sub, sub, -);
 elementwise!(Mul, mul, *);
 elementwise!(Div, div, /);
 
-impl<T: Scalar> Neg for Pack<T> {
-    type Output = Pack<T>;
+impl<T: Scalar, const W: usize> Neg for Pack<T, W> {
+    type Output = Pack<T, W>;
     #[inline(always)]
-    fn neg(self) -> Pack<T> {
+    fn neg(self) -> Pack<T, W> {
         self.map(|x| -x)
     }
 }
@@ -172,7 +172,7 @@ pub trait Real:
     fn select_gt(a: Self, b: Self, yes: Self, no: Self) -> Self;
 }
 
-impl<T: Scalar> Real for Pack<T> {
+impl<T: Scalar, const W: usize> Real for Pack<T, W> {
     type Scalar = T;
     #[inline(always)]
     fn splat(x: T) -> Self {
@@ -189,7 +189,7 @@ impl<T: Scalar> Real for Pack<T> {
     #[inline(always)]
     fn select_gt(a: Self, b: Self, yes: Self, no: Self) -> Self {
         let mut out = no;
-        for l in 0..LANES {
+        for l in 0..W {
             if a.0[l] > b.0[l] {
                 out.0[l] = yes.0[l];
             }
@@ -197,3 +197,67 @@ impl<T: Scalar> Real for Pack<T> {
         out
     }
 }
+
+/// A [`Real`] made of lanes a tile loop fills and reads one by one.
+pub trait Lanes: Real {
+    /// Configurations per value.
+    const WIDTH: usize;
+    /// Lane `i`.
+    fn lane(&self, i: usize) -> Self::Scalar;
+    /// Sets lane `i`.
+    fn set_lane(&mut self, i: usize, x: Self::Scalar);
+}
+
+impl<T: Scalar, const W: usize> Lanes for Pack<T, W> {
+    const WIDTH: usize = W;
+    #[inline(always)]
+    fn lane(&self, i: usize) -> T {
+        self.0[i]
+    }
+    #[inline(always)]
+    fn set_lane(&mut self, i: usize, x: T) {
+        self.0[i] = x;
+    }
+}
+
+/// The pack the spatial kernel runs on for a precision: 512 bits, 16 f32 or 8 f64 lanes.
+pub trait Wide: Scalar {
+    /// The pack.
+    type Pack: Lanes<Scalar = Self>;
+}
+
+impl Wide for f32 {
+    type Pack = Pack<f32, 16>;
+}
+
+impl Wide for f64 {
+    type Pack = Pack<f64, 8>;
+}
+
+macro_rules! real_scalar {
+    ($t:ty) => {
+        /// One configuration at a time.
+        impl Real for $t {
+            type Scalar = $t;
+            #[inline(always)]
+            fn splat(x: $t) -> $t {
+                x
+            }
+            #[inline(always)]
+            fn sqrt(self) -> $t {
+                <$t>::sqrt(self)
+            }
+            #[inline(always)]
+            fn mul_add(self, a: $t, b: $t) -> $t {
+                <$t>::mul_add(self, a, b)
+            }
+            #[inline(always)]
+            fn select_gt(a: $t, b: $t, yes: $t, no: $t) -> $t {
+                if a > b { yes } else { no }
+            }
+        }
+    };
+}
+
+real_scalar!(f32);
+real_scalar!(f64);

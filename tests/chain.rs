@@ -1,0 +1,223 @@
+//! The spatial closed form (the CPU twin `engine::chain`) against the f64 reference: presets and
+//! random chains of 3…12 joints, position and pose tasks, every index, 1–3-axis slices crossing
+//! the joint limits, tiles that do not divide the slice.
+
+use drmap::accuracy::compare;
+use drmap::engine::cpu::CpuBackend;
+use drmap::engine::reference::ReferenceBackend;
+use drmap::engine::{Backend, Job, Kind, Precision, Quantity, Tile, collect, tiles};
+use drmap::model::urdf::ChainOptions;
+use drmap::model::{Model, Task};
+use drmap::slice::Slice;
+use drmap::testing::random_chain;
+use rand::{Rng, SeedableRng, rngs::StdRng};
+
+/// Every quantity the arm has, on every link that has it (manip and dynmanip of the hand left
+/// out for a pose task below rank 6, which only the reference computes).
+fn everything(model: &Model) -> Vec<Quantity> {
+    let ranks = model.ranks();
+    let mut q: Vec<Quantity> = Kind::ALL
+        .iter()
+        .filter_map(|&k| Quantity::select(ranks, &[k], &[]).ok())
+        .flatten()
+        .collect();
+    if model.task == Task::Pose && ranks.task < 6 {
+        q.retain(|q| !(matches!(q.kind, Kind::Manip | Kind::Dynmanip) && q.link == model.n()));
+    }
+    q
+}
+
+/// A slice over `axes` random joints (1…3), the ranges a little wider than the limits so that
+/// some cells fall outside, the other joints at random constants or expressions of the axes.
+fn random_slice(rng: &mut impl Rng, model: &Model, axes: usize, steps: usize) -> Slice {
+    let n = model.n();
+    let mut joints: Vec<usize> = (1..=n).collect();
+    for i in (1..n).rev() {
+        joints.swap(i, rng.random_range(0..=i));
+    }
+    let swept = &joints[..axes];
+    let spec = swept
+        .iter()
+        .map(|&k| {
+            let j = &model.joints[k - 1];
+            let [lo, hi] = j.sample_range();
+            let (lo, hi) = (j.to_user(lo) * 1.1, j.to_user(hi) * 1.1);
+            format!("q{k}={lo}:{hi}:{steps}")
+        })
+        .collect::<Vec<_>>();
+    let set = joints[axes..]
+        .iter()
+        .map(|&k| {
+            let j = &model.joints[k - 1];
+            let [lo, hi] = j.sample_range();
+            let v = j.to_user(rng.random_range(lo..hi)) * 0.8;
+            if rng.random_bool(0.3) {
+                format!("q{k}={v}+0.25*q{}", swept[0])
+            } else {
+                format!("q{k}={v}")
+            }
+        })
+        .collect::<Vec<_>>();
+    Slice::parse(n, &spec, &set).unwrap()
+}
+
+fn job(model: &Model, slice: Slice) -> Job {
+    Job::builder(model.clone(), slice)
+        .quantities(everything(model))
+        .reach_dir([0.3, -0.5, 0.8])
+        .build()
+        .unwrap()
+}
+
+/// Runs `backend` in tiles of `tile_len` (uneven on purpose).
+fn run_tiled(backend: &mut dyn Backend, job: &Job, tile_len: usize) -> Vec<Vec<f64>> {
+    let mut maps = vec![Vec::new(); job.quantities.len()];
+    let ts: Vec<Tile> = tiles(job.len(), tile_len);
+    backend
+        .run(job, &ts, &mut |tile, data| {
+            for (q, map) in maps.iter_mut().enumerate() {
+                map.extend((0..tile.len).map(|c| data.get(q, tile.len, c)));
+            }
+            Ok(())
+        })
+        .unwrap();
+    maps
+}
+
+/// Both precisions of the twin meet the accuracy contract against the reference on `job`.
+fn meets_contract(job: &Job, what: &str) {
+    meets_contract_in(job, what, &[Precision::F64, Precision::F32]);
+}
+
+/// The twin meets the accuracy contract in `precisions`.
+fn meets_contract_in(job: &Job, what: &str, precisions: &[Precision]) {
+    let want = collect(&mut ReferenceBackend, job).unwrap();
+    for &precision in precisions {
+        let got = run_tiled(&mut CpuBackend { precision }, job, 37);
+        let comparisons = compare(job, &want, &got, precision);
+        let worst = comparisons
+            .iter()
+            .map(|c| c.max_abs_error / c.max_reference)
+            .fold(0.0, f64::max);
+        println!("{what} {precision:?}: worst max|Δ|/max|ref| {worst:.2e}");
+        for c in comparisons {
+            assert!(c.pass, "{what} {precision:?}: {c:?}");
+        }
+        // NaN exactly outside the limits, in every map.
+        for (k, map) in got.iter().enumerate() {
+            for (i, v) in map.iter().enumerate() {
+                let q = drmap::engine::reference::config(job, i as u64);
+                if !job.model.within_limits(&q) {
+                    assert!(
+                        v.is_nan(),
+                        "{what} {precision:?} map {k} cell {i}: {v} outside"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn presets_meet_the_contract() {
+    for name in ["pa10", "panda"] {
+        for task in [Task::Position, Task::Pose] {
+            let opts = ChainOptions {
+                task,
+                ..ChainOptions::default()
+            };
+            let model = Model::preset(name, &opts).unwrap();
+            let mut rng = StdRng::seed_from_u64(7);
+            for axes in 1..=3 {
+                let steps = [97, 15, 6][axes - 1];
+                let slice = random_slice(&mut rng, &model, axes, steps);
+                meets_contract(&job(&model, slice), &format!("{name} {task:?} {axes} axes"));
+            }
+        }
+    }
+}
+
+#[test]
+fn random_chains_meet_the_contract() {
+    let mut rng = StdRng::seed_from_u64(2026);
+    for n in 3..=12 {
+        for task in [Task::Position, Task::Pose] {
+            let model = random_chain(&mut rng, n, task);
+            let axes = 1 + n % 3;
+            let steps = [61, 9, 4][axes - 1];
+            let slice = random_slice(&mut rng, &model, axes, steps);
+            meets_contract(&job(&model, slice), &format!("chain-{n} {task:?}"));
+        }
+    }
+}
+
+/// The paper's planar arm on the spatial closed form gives the planar closed form's values.
+#[test]
+fn the_planar_arm_maps_alike_on_both_closed_forms() {
+    let model = Model::preset("paper", &ChainOptions::default()).unwrap();
+    let slice = Slice::parse(
+        4,
+        &["q2=1:179:41".into(), "q4=1:179:37".into()],
+        &["q1=-q2/2".into(), "q3=-(q2+q4)/2".into()],
+    )
+    .unwrap();
+    let planar = job(&model, slice);
+    assert!(planar.planar.is_some());
+    let mut spatial = planar.clone();
+    spatial.planar = None;
+    for precision in [Precision::F64, Precision::F32] {
+        let a = collect(&mut CpuBackend { precision }, &planar).unwrap();
+        let b = collect(&mut CpuBackend { precision }, &spatial).unwrap();
+        let tol = match precision {
+            Precision::F64 => 1e-12,
+            Precision::F32 => 1e-4,
+        };
+        for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+            let max = x
+                .iter()
+                .filter(|v| v.is_finite())
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            for (i, (u, v)) in x.iter().zip(y).enumerate() {
+                assert_eq!(
+                    u.is_nan(),
+                    v.is_nan(),
+                    "{} cell {i}",
+                    planar.quantities[k].name()
+                );
+                if u.is_finite() {
+                    assert!(
+                        (u - v).abs() <= tol * max,
+                        "{} {precision:?} cell {i}: planar {u}, spatial {v}",
+                        planar.quantities[k].name()
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// An ill-conditioned arm: the wrist's bodies (the last three) carry 10⁻⁴ of the shoulder's mass
+/// and inertia, so that M spans eight orders of magnitude; f32 still meets the contract.
+#[test]
+fn a_light_wrist_meets_the_contract_in_f32() {
+    let mut rng = StdRng::seed_from_u64(99);
+    for task in [Task::Position, Task::Pose] {
+        let mut model = random_chain(&mut rng, 7, task);
+        for b in &mut model.bodies[4..] {
+            b.mass *= 1e-4;
+            b.rot *= 1e-4;
+        }
+        let model = Model::new(
+            model.name.clone(),
+            model.joints.clone(),
+            model.bodies.clone(),
+            model.tip,
+            model.gravity,
+            model.task,
+            model.source.clone(),
+        )
+        .unwrap();
+        let slice = random_slice(&mut rng, &model, 2, 13);
+        meets_contract(&job(&model, slice), &format!("light wrist {task:?}"));
+    }
+}
