@@ -1,5 +1,5 @@
 // drm.wgsl — the closed form of docs/closed-form.md: every requested index of one configuration per
-// invocation. The twin of `eval_pack` in src/engine/cpu.rs: the same steps, in the same order,
+// invocation. The twin of `eval_pack` and `link_step` in src/engine/cpu.rs: the same steps, in the same order,
 // with the same names (`x_hand`, `x_link`, `y_link`, `s_link`, …); keep the two in sync. Two
 // differences: this calls one step per link with a literal j where the twin loops over j (each
 // compiler is fastest so), and this reads the trig tables in link pairs, skipping the factors
@@ -7,7 +7,7 @@
 //
 // Where the twin writes `a.mul_add(b, c)`, this writes `fma(a, b, c)`.
 //
-// One shader text, every arm and both precisions: src/engine/gpu.rs compiles one module per
+// One shader text, every arm and both precisions: src/engine/gpu/pipeline.rs compiles one module per
 // number of links by swapping the `const N` line below, and builds the f64 variant by swapping
 // the `alias real` line (the only line that names the float type). The rest of a job's shape
 // (the number of axes, which links need what, what is requested, which angles vary along which
@@ -29,7 +29,7 @@ const MAX_AXES: u32 = 3u;
 const WORKGROUP_SIZE: u32 = 256u;
 const PI: real = 3.141592653589793;
 
-// The job's shape (`Shape` in src/engine/gpu.rs): the number of slice axes (1…3), the needs of
+// The job's shape (`Shape` in src/engine/gpu/pipeline.rs): the number of slice axes (1…3), the needs of
 // `Needs` in src/engine/mod.rs and the requested quantities of each kind, bit j−1 for link j
 // (drmsi: bit 0).
 override AXES: u32;
@@ -59,7 +59,7 @@ const KIND_MANIP: u32 = 3u;
 const KIND_DYNMANIP: u32 = 4u;
 const KIND_REACH: u32 = 5u;
 
-// The integer constants of a job. Twin of `GpuParams` in src/engine/gpu.rs (keep in sync). A
+// The integer constants of a job. Twin of `GpuParams` in src/engine/gpu/layout.rs (keep in sync). A
 // storage buffer like the others: software drivers (lavapipe) recompile a shader on the values of
 // a uniform buffer, and with N constant there is nothing left for them to specialise.
 struct Params {
@@ -79,7 +79,7 @@ struct Params {
     pad2: u32,
 }
 
-// Where the tile lies. Twin of `GpuTile` in src/engine/gpu.rs (keep in sync).
+// Where the tile lies. Twin of `GpuTile` in src/engine/gpu/layout.rs (keep in sync).
 struct Tile {
     // Grid index along each axis of the tile's first configuration.
     start: vec4<u32>,
@@ -92,7 +92,7 @@ struct Tile {
 }
 
 // The real constants of a job, in the kernel's precision (a storage buffer, so that one layout
-// serves f32 and f64). Twin of `GpuReals` in src/engine/gpu.rs (keep in sync).
+// serves f32 and f64). Twin of `GpuReals` in src/engine/gpu/layout.rs (keep in sync).
 struct Reals {
     // lᵢ.
     length: array<real, MAX_LINKS>,
@@ -115,9 +115,9 @@ struct Reals {
 @group(0) @binding(1) var<storage, read> reals: Reals;
 @group(0) @binding(4) var<storage, read> tile: Tile;
 // Per-axis (cos, sin) tables, links in pairs: (cos, sin) of links 2m + 1 and 2m + 2 of sample k of
-// axis a at [offset[a] + k · PAIRS + m] (`PairedTrig` in src/engine/gpu.rs).
+// axis a at [offset[a] + k · PAIRS + m] (`PairedTrig` in src/engine/gpu/layout.rs).
 @group(0) @binding(2) var<storage, read> trig: array<vec4<real>>;
-// Planar results: quantity q of configuration c at [q * tile_len + c].
+// Quantity-major results: quantity q of configuration c at [q * tile_len + c].
 @group(0) @binding(3) var<storage, read_write> values: array<real>;
 
 // Link pairs in a row of the trig tables.
@@ -166,7 +166,7 @@ fn emit(kind: u32, link: u32, v: real) {
     }
 }
 
-// Orthonormal basis (u1, u2) of span(a, b), ‖b̂‖ and ‖b‖ (`gram_schmidt`'s tuple in cpu.rs).
+// Orthonormal basis (u1, u2) of span(a, b), ‖b̂‖ and ‖b‖ (`Basis` in cpu.rs).
 struct Basis {
     u1: Vector,
     u2: Vector,
@@ -175,7 +175,7 @@ struct Basis {
 }
 
 // What every link's step reads besides the factor L of M: the arm's geometry, L's inverse
-// diagonal and the hand's bases (locals of `eval_pack` in cpu.rs).
+// diagonal and the hand's bases (`Shared` in cpu.rs).
 struct Shared {
     oy: Points,
     oz: Points,
@@ -200,7 +200,7 @@ fn mul_hi(a: u32, b: u32) -> u32 {
 }
 
 // (⌊c / d⌋, c mod d) from m = ⌊(2³² − 1) / d⌋, exact for every c (`divide` in
-// src/engine/gpu.rs, which proves and tests it): SIMD drivers divide integers lane by lane.
+// src/engine/gpu/layout.rs, which proves and tests it): SIMD drivers divide integers lane by lane.
 fn divide(c: u32, d: u32, m: u32) -> vec2<u32> {
     var q = mul_hi(c, m);
     var r = c - q * d;
@@ -320,9 +320,8 @@ fn project_out(x: Vector, u1: Vector, u2: Vector) -> Vector {
 }
 
 // Every requested index of link j (1 ≤ j ≤ N), emitted, and its DRMSI term added to `drmsi`:
-// the body of the `for j in 1..=n` loop
-// of `eval_pack` in cpu.rs. It is called with each j as a literal, so that its arrays are indexed
-// by constants (the CPU compiler needs no such help: there the loop is faster).
+// the twin of `link_step` in cpu.rs. It is called with each j as a literal, so that its arrays
+// are indexed by constants (the twin calls it in a loop over j, which its compiler unrolls).
 fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, drmsi: ptr<function, real>) {
     let bit = 1u << (j - 1u);
     let j_link = tip_jacobian((*sh).oy, (*sh).oz, j);

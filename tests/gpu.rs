@@ -10,7 +10,7 @@ use drmap::algorithm::{Frames, task_jacobian};
 use drmap::engine::cpu::CpuBackend;
 use drmap::engine::gpu::{
     self, GpuBackend, GpuContext, GpuParams, GpuReals32, GpuReals64, GpuSelect, GpuTile,
-    WORKGROUP_SIZE,
+    PipelineShape, WORKGROUP_SIZE,
 };
 use drmap::engine::reference::ReferenceBackend;
 use drmap::engine::{Backend, Job, Kind, Needs, Precision, collect};

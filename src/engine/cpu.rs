@@ -1,14 +1,15 @@
 //! The CPU fast path: the closed form of docs/closed-form.md, the twin of `shaders/drm.wgsl`.
 //!
-//! [`eval_pack`] reads line by line like the shader's `evaluate`, with the same names
-//! (`x_hand`, `x_link`, `y_link`, `s_link`), but each variable is a [`Pack`] of [`LANES`]
+//! [`eval_pack`] reads line by line like the shader's `evaluate`, and its per-link step
+//! `link_step` like the shader's `link_step`, with the same names (`x_hand`, `x_link`,
+//! `y_link`, `s_link`, `Shared`, `Basis`), but each variable is a [`Pack`] of [`LANES`]
 //! configurations so that the compiler emits SIMD; it is generic over f32 and f64. Tiles are
 //! split across cores with rayon.
 #![allow(clippy::needless_range_loop)] // index loops keep the code comparable to the shader
 
 use super::lanes::{LANES, Pack, Scalar};
 use super::{
-    Backend, BackendInfo, Job, Kind, Needs, Precision, Tile, TileData, TrigTables,
+    Backend, BackendInfo, GridIndex, Job, Kind, Needs, Precision, Tile, TileData, TrigTables,
     check_closed_form, ranks,
 };
 use crate::error::Result;
@@ -40,7 +41,7 @@ pub struct Params<T> {
     pub own: [T; MAX_LINKS],
     /// Generic rank rⱼ of Λⱼ.
     pub rank: [u32; MAX_LINKS],
-    /// Which intermediate results each link needs.
+    /// Which intermediate results each link needs, and what is requested.
     pub needs: Needs,
     /// DRMSI weights aⱼ.
     pub weight: [T; MAX_LINKS],
@@ -48,9 +49,6 @@ pub struct Params<T> {
     pub scale: T,
     /// Unit direction of `reach_j(u)`.
     pub reach_dir: [T; 2],
-    /// Bit j−1: `reach_j` is requested (the twin skips the three dot products when it is not;
-    /// in the shader they compile away).
-    pub reach: u32,
 }
 
 impl<T: Scalar> Params<T> {
@@ -83,16 +81,11 @@ impl<T: Scalar> Params<T> {
             arm,
             own,
             rank: ranks(n),
-            needs: Needs::of(job),
+            needs: job.needs,
             weight,
             scale: T::of(job.opts.scale),
             // The planar arm moves in y–z: only those components of u enter.
             reach_dir: [T::of(job.reach_dir[1]), T::of(job.reach_dir[2])],
-            reach: job
-                .quantities
-                .iter()
-                .filter(|q| q.kind == Kind::Reach)
-                .fold(0, |bits, q| bits | 1 << (q.link - 1)),
         })
     }
 }
@@ -236,14 +229,14 @@ fn solve<T: Scalar, const N: usize>(
     y
 }
 
-/// Orthonormal basis (u₁, u₂) of span(a, b) by Gram–Schmidt, and the lanes where b is
-/// (numerically) parallel to a, where the basis is undefined: (u1, u2, ‖b̂‖, ‖b‖).
+/// Orthonormal basis (u₁, u₂) of span(a, b) by Gram–Schmidt, with ‖b̂‖ and ‖b‖: where ‖b̂‖ is
+/// tiny against ‖b‖, b is (numerically) parallel to a and the basis is undefined.
 #[inline(always)]
 fn gram_schmidt<T: Scalar, const N: usize>(
     a: &Vector<T, N>,
     b: &Vector<T, N>,
     n: usize,
-) -> (Vector<T, N>, Vector<T, N>, Pack<T>, Pack<T>) {
+) -> Basis<T, N> {
     let one = Pack::splat(T::of(1.0));
     let inv_a = one / dot(a, a, n).sqrt();
     let mut u1 = *a;
@@ -257,7 +250,12 @@ fn gram_schmidt<T: Scalar, const N: usize>(
     for i in 0..n {
         u2[i] = b_hat[i] * inv_b;
     }
-    (u1, u2, norm_b_hat, dot(b, b, n).sqrt())
+    Basis {
+        u1,
+        u2,
+        resid: norm_b_hat,
+        norm: dot(b, b, n).sqrt(),
+    }
 }
 
 /// x − U Uᵀ x: removes span(u₁, u₂) from x.
@@ -270,6 +268,124 @@ fn project_out<T: Scalar, const N: usize>(
 ) -> Vector<T, N> {
     let x1 = axpy(x, dot(u1, x, n), u1, n);
     axpy(&x1, dot(u2, &x1, n), u2, n)
+}
+
+/// Orthonormal basis (u₁, u₂) of span(a, b), ‖b̂‖ and ‖b‖ ([`gram_schmidt`]; `Basis` in the
+/// shader).
+#[derive(Debug, Clone, Copy)]
+struct Basis<T, const N: usize> {
+    u1: Vector<T, N>,
+    u2: Vector<T, N>,
+    resid: Pack<T>,
+    norm: Pack<T>,
+}
+
+/// What every link's step reads besides the factor L of M: the arm's geometry, L's inverse
+/// diagonal and the hand's bases (`Shared` in the shader).
+struct Shared<T, const N: usize> {
+    oy: [Pack<T>; MAX_LINKS + 1],
+    oz: [Pack<T>; MAX_LINKS + 1],
+    inv_diag: Vector<T, N>,
+    x_hand: [Vector<T, N>; 2],
+    hand: Basis<T, N>,
+    kin: Basis<T, N>,
+}
+
+/// Every requested index of link j (1 ≤ j ≤ N) into `out`, its DRMSI term added to
+/// `out.drmsi`: the twin of `link_step` in `shaders/drm.wgsl`, step for step.
+#[inline(always)]
+fn link_step<T: Scalar, const N: usize>(
+    p: &Params<T>,
+    j: usize,
+    l: &[Vector<T, N>; N],
+    sh: &Shared<T, N>,
+    out: &mut Results<T>,
+) {
+    let n = N;
+    let zero = Pack::splat(T::default());
+    let bit = 1u32 << (j - 1);
+    let j_link = tip_jacobian::<T, N>(&sh.oy, &sh.oz, j);
+    let full_rank = 2.min(j) as u32;
+    if p.needs.manip & bit != 0 {
+        out.manip[j - 1] = sigma_product(&j_link[0], &j_link[1], n, full_rank);
+    }
+    let dyn_needed = p.needs.dynmanip & bit != 0 || (j < n && p.needs.y_dyn & bit != 0);
+    let kin_needed = j < n && p.needs.y_kin & bit != 0;
+    if !dyn_needed && !kin_needed {
+        return;
+    }
+    // 5. Xⱼ = M⁻¹Jⱼᵀ; Yⱼ = Xⱼ − U Uᵀ Xⱼ; Λⱼ Λⱼᵀ = Yⱼᵀ Yⱼ = Sⱼ (paper Eq. 15, docs/closed-form.md#the-idea).
+    let x_link = if j == n {
+        sh.x_hand
+    } else if dyn_needed {
+        [
+            solve(l, &sh.inv_diag, &j_link[0]),
+            solve(l, &sh.inv_diag, &j_link[1]),
+        ]
+    } else {
+        [[zero; N]; 2]
+    };
+    if p.needs.dynmanip & bit != 0 {
+        out.dynmanip[j - 1] = sigma_product(&x_link[0], &x_link[1], n, full_rank);
+    }
+    if j == n {
+        return;
+    }
+    // The generic rank rⱼ of Λⱼ.
+    let rank = p.rank[j - 1];
+    let tol = Pack::splat(singular_tol::<T>());
+    if p.needs.y_dyn & bit != 0 {
+        let Basis {
+            u1,
+            u2,
+            resid,
+            norm,
+        } = &sh.hand;
+        let y_link = [
+            project_out(&x_link[0], u1, u2, n),
+            project_out(&x_link[1], u1, u2, n),
+        ];
+        // DRMM (paper Eq. 23): σ₁⋯σ_r of Λⱼ.
+        let w = sigma_product(&y_link[0], &y_link[1], n, rank);
+        out.drmm[j - 1] = w.nan_where_le(*resid, tol * *norm);
+        // Where reach is not requested the twin skips its three dot products (in the shader
+        // they compile away).
+        if p.needs.requested(Kind::Reach) & bit != 0 {
+            // s_link = Sⱼ, for reach_j(u) = √(uᵀ Sⱼ u).
+            let s_link = [
+                dot(&y_link[0], &y_link[0], n),
+                dot(&y_link[0], &y_link[1], n),
+                dot(&y_link[1], &y_link[1], n),
+            ];
+            let (uy, uz) = (Pack::splat(p.reach_dir[0]), Pack::splat(p.reach_dir[1]));
+            let two = Pack::splat(T::of(2.0));
+            // Without a null space (n = 2) Λⱼ = 0 exactly; the projection leaves only rounding.
+            let reach = if rank == 0 {
+                zero
+            } else {
+                (uy * uy * s_link[0] + two * uy * uz * s_link[1] + uz * uz * s_link[2]).sqrt()
+            };
+            out.reach[j - 1] = reach.nan_where_le(*resid, tol * *norm);
+        }
+        // DRMSI (paper Eq. 24): Vⱼ = π s² σ₁σ₂ (r = 2) or 2 s σ₁ (r = 1).
+        let s = Pack::splat(p.scale);
+        let volume = match rank {
+            2 => Pack::splat(T::of(std::f64::consts::PI)) * s * s * w,
+            1 => Pack::splat(T::of(2.0)) * s * w,
+            _ => zero,
+        };
+        out.drmsi = out.drmsi + Pack::splat(p.weight[j - 1]) * volume;
+    }
+    if p.needs.y_kin & bit != 0 {
+        // The kinematic twin (M = I): Yᵏⱼ = Jⱼᵀ − K Kᵀ Jⱼᵀ.
+        let Basis { u1: k1, u2: k2, .. } = &sh.kin;
+        let y_kin = [
+            project_out(&j_link[0], k1, k2, n),
+            project_out(&j_link[1], k1, k2, n),
+        ];
+        out.rmm[j - 1] = sigma_product(&y_kin[0], &y_kin[1], n, rank)
+            .nan_where_le(sh.kin.resid, tol * sh.kin.norm);
+    }
 }
 
 /// Every requested index at one pack of configurations, from the cos and sin of the absolute
@@ -359,16 +475,29 @@ pub fn eval_pack<T: Scalar, const N: usize>(
     } else {
         [[zero; N]; 2]
     };
-    let none = ([zero; N], [zero; N], one, zero);
-    let (u1, u2, resid, norm) = if reconfig {
+    let none = Basis {
+        u1: [zero; N],
+        u2: [zero; N],
+        resid: one,
+        norm: zero,
+    };
+    let hand = if reconfig {
         gram_schmidt(&x_hand[0], &x_hand[1], n)
     } else {
         none
     };
-    let (k1, k2, k_resid, k_norm) = if p.needs.y_kin != 0 {
+    let kin = if p.needs.y_kin != 0 {
         gram_schmidt(&j_hand[0], &j_hand[1], n)
     } else {
         none
+    };
+    let sh = Shared {
+        oy,
+        oz,
+        inv_diag,
+        x_hand,
+        hand,
+        kin,
     };
 
     let mut out = Results {
@@ -379,89 +508,18 @@ pub fn eval_pack<T: Scalar, const N: usize>(
         dynmanip: [zero; MAX_LINKS],
         drmsi: zero,
     };
-    let pi = Pack::splat(T::of(std::f64::consts::PI));
-    let s = Pack::splat(p.scale);
+    // Every link (the shader calls its `link_step` with each j a literal).
     for j in 1..=n {
-        let bit = 1u32 << (j - 1);
-        let j_link = tip_jacobian::<T, N>(&oy, &oz, j);
-        let full_rank = 2.min(j) as u32;
-        if p.needs.manip & bit != 0 {
-            out.manip[j - 1] = sigma_product(&j_link[0], &j_link[1], n, full_rank);
-        }
-        let dyn_needed = p.needs.dynmanip & bit != 0 || (j < n && p.needs.y_dyn & bit != 0);
-        let kin_needed = j < n && p.needs.y_kin & bit != 0;
-        if !dyn_needed && !kin_needed {
-            continue;
-        }
-        // 5. Xⱼ = M⁻¹Jⱼᵀ; Yⱼ = Xⱼ − U Uᵀ Xⱼ; Λⱼ Λⱼᵀ = Yⱼᵀ Yⱼ = Sⱼ (paper Eq. 15, docs/closed-form.md#the-idea).
-        let x_link = if j == n {
-            x_hand
-        } else if dyn_needed {
-            [
-                solve(&l, &inv_diag, &j_link[0]),
-                solve(&l, &inv_diag, &j_link[1]),
-            ]
-        } else {
-            [[zero; N]; 2]
-        };
-        if p.needs.dynmanip & bit != 0 {
-            out.dynmanip[j - 1] = sigma_product(&x_link[0], &x_link[1], n, full_rank);
-        }
-        if j == n {
-            continue;
-        }
-        let rank = p.rank[j - 1];
-        if p.needs.y_dyn & bit != 0 {
-            let y_link = [
-                project_out(&x_link[0], &u1, &u2, n),
-                project_out(&x_link[1], &u1, &u2, n),
-            ];
-            // DRMM (paper Eq. 23): σ₁⋯σ_r of Λⱼ.
-            let w = sigma_product(&y_link[0], &y_link[1], n, rank);
-            out.drmm[j - 1] = w.nan_where_le(resid, tol * norm);
-            if p.reach & bit != 0 {
-                // s_link = Sⱼ, for reach_j(u) = √(uᵀ Sⱼ u).
-                let s_link = [
-                    dot(&y_link[0], &y_link[0], n),
-                    dot(&y_link[0], &y_link[1], n),
-                    dot(&y_link[1], &y_link[1], n),
-                ];
-                let (uy, uz) = (Pack::splat(p.reach_dir[0]), Pack::splat(p.reach_dir[1]));
-                let two = Pack::splat(T::of(2.0));
-                // Without a null space (n = 2) Λⱼ = 0 exactly; the projection leaves only rounding.
-                let reach = if rank == 0 {
-                    zero
-                } else {
-                    (uy * uy * s_link[0] + two * uy * uz * s_link[1] + uz * uz * s_link[2]).sqrt()
-                };
-                out.reach[j - 1] = reach.nan_where_le(resid, tol * norm);
-            }
-            // DRMSI (paper Eq. 24): Vⱼ = π s² σ₁σ₂ (r = 2) or 2 s σ₁ (r = 1).
-            let volume = match rank {
-                2 => pi * s * s * w,
-                1 => Pack::splat(T::of(2.0)) * s * w,
-                _ => zero,
-            };
-            out.drmsi = out.drmsi + Pack::splat(p.weight[j - 1]) * volume;
-        }
-        if p.needs.y_kin & bit != 0 {
-            // The kinematic twin (M = I): Yᵏⱼ = Jⱼᵀ − K Kᵀ Jⱼᵀ.
-            let y_kin = [
-                project_out(&j_link[0], &k1, &k2, n),
-                project_out(&j_link[1], &k1, &k2, n),
-            ];
-            out.rmm[j - 1] =
-                sigma_product(&y_kin[0], &y_kin[1], n, rank).nan_where_le(k_resid, tol * k_norm);
-        }
+        link_step(p, j, &l, &sh, &mut out);
     }
-    out.drmsi = out.drmsi.nan_where_le(resid, tol * norm);
+    out.drmsi = out.drmsi.nan_where_le(sh.hand.resid, tol * sh.hand.norm);
     out
 }
 
 /// The trig tables in the kernel's precision.
 struct Tables<T> {
     table: Vec<[T; 2]>,
-    offset: [usize; 3],
+    offset: [usize; MAX_AXES],
     /// The last axis' cos and sin, link-major (`[i · steps + k]`), so that the lanes of a pack
     /// along that axis load as one vector.
     last_cos: Vec<T>,
@@ -489,18 +547,6 @@ impl<T: Scalar> Tables<T> {
     }
 }
 
-/// Moves a grid index `by` cells on in C order.
-fn advance(idx: &mut [usize; MAX_AXES], dims: &[usize], by: usize) {
-    let last = dims.len() - 1;
-    idx[last] += by;
-    for a in (1..=last).rev() {
-        while idx[a] >= dims[a] {
-            idx[a] -= dims[a];
-            idx[a - 1] += 1;
-        }
-    }
-}
-
 /// Calls `f::<N>()` with the number of links `n` as a constant (2…8).
 macro_rules! with_links {
     ($n:expr, $f:ident :: <$t:ty>($($arg:expr),*)) => {
@@ -516,7 +562,8 @@ macro_rules! with_links {
     };
 }
 
-/// Computes the configurations of `tile` into `out` (planar, quantity after quantity), in parallel.
+/// Computes the configurations of `tile` into `out` (quantity-major: quantity after quantity),
+/// in parallel.
 fn compute_tile<T: Scalar>(
     job: &Job,
     params: &Params<T>,
@@ -543,26 +590,26 @@ fn compute_tile_n<T: Scalar, const N: usize>(
     let n_axes = slice.axes.len();
     let mut per_chunk: Vec<Vec<&mut [T]>> =
         (0..tile.len.div_ceil(CHUNK)).map(|_| Vec::new()).collect();
-    for plane in out.chunks_mut(tile.len) {
-        for (c, part) in plane.chunks_mut(CHUNK).enumerate() {
+    for block in out.chunks_mut(tile.len) {
+        for (c, part) in block.chunks_mut(CHUNK).enumerate() {
             per_chunk[c].push(part);
         }
     }
     per_chunk
         .into_par_iter()
         .enumerate()
-        .for_each(|(chunk, mut planes)| {
+        .for_each(|(chunk, mut blocks)| {
             let first = chunk * CHUNK;
-            let count = planes[0].len();
-            let dims = slice.dims();
+            let count = blocks[0].len();
             // The grid index of the pack's first configuration (C order).
-            let mut idx = slice.unravel(tile.start + first as u64);
-            let last = n_axes - 1;
-            let steps = dims[last];
+            let mut grid = GridIndex::new(slice, tile.start + first as u64);
+            let last = grid.last();
+            let steps = grid.dims()[last];
             let zero = Pack::splat(T::default());
             let (mut cos, mut sin) = ([zero; N], [zero; N]);
             for base in (0..count).step_by(LANES) {
                 let valid = LANES.min(count - base);
+                let idx = grid.idx;
                 if valid == LANES && idx[last] + LANES <= steps {
                     // The lanes run along the last axis and share the others: the other axes'
                     // angle once, the last axis' as one vector load, one complex product.
@@ -583,11 +630,12 @@ fn compute_tile_n<T: Scalar, const N: usize>(
                     }
                 } else {
                     // Padding lanes of the last pack keep earlier values; their results are dropped.
-                    let mut lane_idx = idx;
+                    let mut lane_grid = grid;
                     for lane in 0..valid {
                         if lane > 0 {
-                            advance(&mut lane_idx, &dims, 1);
+                            lane_grid.advance(1);
                         }
+                        let lane_idx = lane_grid.idx;
                         for i in 0..n {
                             let [mut co, mut si] =
                                 tables.table[tables.offset[0] + lane_idx[0] * n + i];
@@ -600,17 +648,17 @@ fn compute_tile_n<T: Scalar, const N: usize>(
                         }
                     }
                 }
-                advance(&mut idx, &dims, valid);
+                grid.advance(valid);
                 let res = eval_pack::<T, N>(params, &cos, &sin);
                 for (q, qty) in job.quantities.iter().enumerate() {
                     let v = res.get(qty.kind, qty.link);
-                    planes[q][base..base + valid].copy_from_slice(&v.0[..valid]);
+                    blocks[q][base..base + valid].copy_from_slice(&v.0[..valid]);
                 }
             }
         });
 }
 
-/// Every quantity of `job` at explicit configurations `q` (rad), planar (for `drmap eval`).
+/// Every quantity of `job` at explicit configurations `q` (rad), quantity-major (for `drmap eval`).
 pub fn evaluate_configs<T: Scalar>(job: &Job, configs: &[Vec<f64>]) -> Result<Vec<T>> {
     let params = Params::<T>::new(job)?;
     Ok(with_links!(

@@ -33,6 +33,8 @@ pub struct Job {
     pub reach_dir: [f64; 3],
     /// Whether cells outside the joint limits are computed (else NaN).
     pub ignore_limits: bool,
+    /// What the quantities ask of each link, derived once here for every backend.
+    pub needs: Needs,
 }
 
 /// The parts of a [`Job`], with defaults: the DRMM of every link that has one, the default
@@ -144,6 +146,7 @@ impl JobBuilder {
         let limited = !ignore_limits && model.joints.iter().any(|j| j.limits.is_some());
         Ok(Job {
             planar: model.as_planar().filter(|_| !limited),
+            needs: Needs::new(n, &quantities),
             model,
             slice,
             quantities,
@@ -210,6 +213,54 @@ pub fn tiles(total: u64, tile_len: usize) -> Vec<Tile> {
             }
         })
         .collect()
+}
+
+/// A grid index walking a slice in C order: unravelled once from a flat index, then moved on
+/// with carries, never divided again. The CPU twins iterate with it; the shaders add an
+/// invocation's offset to its tile's start (unravelled here) the same way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GridIndex {
+    /// The index along each axis (axes the slice does not have stay 0).
+    pub idx: [usize; MAX_AXES],
+    dims: [usize; MAX_AXES],
+    axes: usize,
+}
+
+impl GridIndex {
+    /// The grid index of flat index `flat` of `slice`.
+    pub fn new(slice: &Slice, flat: u64) -> GridIndex {
+        let mut dims = [1; MAX_AXES];
+        for (a, axis) in slice.axes.iter().enumerate() {
+            dims[a] = axis.steps;
+        }
+        GridIndex {
+            idx: slice.unravel(flat),
+            dims,
+            axes: slice.axes.len(),
+        }
+    }
+
+    /// Samples along each of the slice's axes.
+    pub fn dims(&self) -> &[usize] {
+        &self.dims[..self.axes]
+    }
+
+    /// The last axis (along which consecutive flat indices lie).
+    pub fn last(&self) -> usize {
+        self.axes - 1
+    }
+
+    /// Moves `by` cells on in C order.
+    pub fn advance(&mut self, by: usize) {
+        let last = self.last();
+        self.idx[last] += by;
+        for a in (1..=last).rev() {
+            while self.idx[a] >= self.dims[a] {
+                self.idx[a] -= self.dims[a];
+                self.idx[a - 1] += 1;
+            }
+        }
+    }
 }
 
 /// The values of one tile, quantity-major ([`Block`]).
@@ -279,26 +330,31 @@ pub fn collect(backend: &mut dyn Backend, job: &Job) -> Result<Vec<Vec<f64>>> {
     Ok(maps)
 }
 
-/// Which links need which intermediate results: derived once from a job's quantities.
+/// What a job's quantities ask of each link, as bitmasks (bit j−1 for link j): derived once
+/// when the job is built ([`Job::needs`]) and read by every backend — the CPU twins' tests, the
+/// shaders' `override` constants.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Needs {
-    /// Bit j−1: link j needs Yⱼ of the dynamic problem (drmm, drmsi or reach).
+    /// Link j needs Yⱼ of the dynamic problem (drmm, drmsi or reach).
     pub y_dyn: u32,
-    /// Bit j−1: link j needs Yⱼ of the kinematic problem (rmm).
+    /// Link j needs Yⱼ of the kinematic problem (rmm).
     pub y_kin: u32,
-    /// Bit j−1: manip_j.
+    /// manip_j.
     pub manip: u32,
-    /// Bit j−1: dynmanip_j.
+    /// dynmanip_j.
     pub dynmanip: u32,
+    /// Per kind, in [`Kind::ALL`] order ([`Needs::requested`]): link j is requested (`drmsi`:
+    /// bit 0).
+    pub requested: [u32; Kind::ALL.len()],
 }
 
 impl Needs {
-    /// The needs of a job.
-    pub fn of(job: &Job) -> Needs {
-        let n = job.model.n();
+    /// The needs of `quantities` on an arm of `n` links.
+    pub fn new(n: usize, quantities: &[Quantity]) -> Needs {
         let mut needs = Needs::default();
-        for q in &job.quantities {
+        for q in quantities {
             let bit = 1u32 << q.link.saturating_sub(1);
+            needs.requested[kind_index(q.kind)] |= bit;
             match q.kind {
                 Kind::Drmm | Kind::Reach => needs.y_dyn |= bit,
                 Kind::Drmsi => needs.y_dyn |= (1 << (n - 1)) - 1,
@@ -309,6 +365,24 @@ impl Needs {
         }
         needs
     }
+
+    /// The needs of a job (derived when it was built).
+    pub fn of(job: &Job) -> Needs {
+        job.needs
+    }
+
+    /// Bit j−1: (kind, link j) is requested (`drmsi`: bit 0).
+    pub fn requested(&self, kind: Kind) -> u32 {
+        self.requested[kind_index(kind)]
+    }
+}
+
+/// The position of `kind` in [`Kind::ALL`] (the shaders' `KIND_*` codes).
+pub fn kind_index(kind: Kind) -> usize {
+    Kind::ALL
+        .iter()
+        .position(|&k| k == kind)
+        .expect("every kind is in Kind::ALL")
 }
 
 /// The generic rank rⱼ of every link, as the CPU twin uses it (the shader computes the same
@@ -426,6 +500,50 @@ mod tests {
         let job = Job::builder(paper(), Slice::paper(3)).build().unwrap();
         assert_eq!(job.reach_dir, [0.0, 0.0, 1.0]);
         assert_eq!(job.planar.as_ref().map(Robot::n), Some(4));
+    }
+
+    #[test]
+    fn a_grid_index_walks_the_slice_as_unravel_does() {
+        let slice = Slice::parse(
+            4,
+            &[
+                "q2=1:179:5".into(),
+                "q4=-30:60:1".into(),
+                "q3=0:10:3".into(),
+            ],
+            &[],
+        )
+        .unwrap();
+        for start in [0, 1, 4, 7, 14] {
+            for by in [1, 2, 3, 8] {
+                let mut grid = GridIndex::new(&slice, start);
+                let mut flat = start;
+                while flat < slice.len() {
+                    assert_eq!(grid.idx, slice.unravel(flat), "from {start} by {by}");
+                    grid.advance(by);
+                    flat += by as u64;
+                }
+            }
+        }
+        assert_eq!(GridIndex::new(&slice, 0).dims(), [5, 1, 3]);
+    }
+
+    #[test]
+    fn needs_are_the_requested_bits_and_what_they_need() {
+        let ranks = Ranks::planar(4);
+        let q = Quantity::select(&ranks, &[Kind::Reach, Kind::Drmsi, Kind::Rmm], &[2, 3]).unwrap();
+        let job = Job::builder(paper(), Slice::paper(3))
+            .quantities(q)
+            .build()
+            .unwrap();
+        let needs = Needs::of(&job);
+        assert_eq!(needs.requested(Kind::Reach), 0b110);
+        assert_eq!(needs.requested(Kind::Drmsi), 0b1);
+        assert_eq!(needs.requested(Kind::Drmm), 0);
+        // drmsi needs Yⱼ of every link 1…n−1, reach of links 2 and 3.
+        assert_eq!(needs.y_dyn, 0b111);
+        assert_eq!(needs.y_kin, 0b110);
+        assert_eq!((needs.manip, needs.dynmanip), (0, 0));
     }
 
     #[test]

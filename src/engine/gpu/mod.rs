@@ -1,0 +1,206 @@
+//! The GPU backend: the shaders run with wgpu, one invocation per configuration.
+//!
+//! Set-up is kept apart from the work, as in wgpu's examples, and shared by every shader:
+//! [`context`] chooses the adapter and creates the device ([`GpuContext::new`]); [`layout`]
+//! holds the Pod twins of the shaders' buffers and packs the tables they read; [`pipeline`]
+//! templates a shader's text and compiles it once per job [`Shape`] on first use; [`run`]
+//! dispatches the tiles, double-buffered, times them and reads them back.
+//! [`GpuBackend::new`] sets up a precision on a context, [`Backend::run`] computes tiles.
+//!
+//! Every GPU failure is an [`Error`]: no adapter is [`Error::NoAdapter`]; validation errors,
+//! out-of-memory, failed mappings and a lost device are [`Error::Device`]. Nothing panics.
+
+pub mod context;
+pub mod layout;
+pub mod pipeline;
+pub mod run;
+
+pub use context::{Bandwidth, GpuContext, GpuSelect};
+pub use layout::{
+    GpuParams, GpuReals32, GpuReals64, GpuScalar, GpuTile, NO_SLOT, PairedTrig, divide, kind_code,
+    reciprocal, slot_index,
+};
+pub use pipeline::{
+    LINKS_LINE, PLANAR, PipelineShape, REAL_ALIAS_F32, REAL_ALIAS_F64, SHADER, ShaderText, Shape,
+    shader_source,
+};
+pub use run::{
+    GpuTimings, MAX_TILE_BYTES, MAX_WORKGROUPS_PER_DIMENSION, SOFTWARE_TILE_BYTES, fold_dispatch,
+};
+
+use super::cpu::Params;
+use super::{Backend, BackendInfo, Job, Precision, Tile, TileData, TrigTables, check_closed_form};
+use crate::error::{Error, Result};
+use context::ErrorLog;
+use pipeline::Pipelines;
+use run::Input;
+use std::time::Instant;
+
+/// Invocations per workgroup (`WORKGROUP_SIZE` in every shader).
+pub const WORKGROUP_SIZE: u32 = 256;
+
+/// The GPU backend: the shaders compiled for one precision on a [`GpuContext`].
+#[derive(Debug)]
+pub struct GpuBackend {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    adapter: String,
+    limits: wgpu::Limits,
+    /// A software adapter: it runs on the CPU's cores.
+    software: bool,
+    precision: Precision,
+    /// The planar shader's modules and pipelines, made on first use.
+    planar: Pipelines<Shape>,
+    errors: ErrorLog,
+    tile_len: Option<usize>,
+    /// Copy the results to a staging buffer even where the output itself can be mapped.
+    staged: bool,
+    timings: GpuTimings,
+    /// Test hook: report the device lost after this many tiles.
+    lose_after: Option<usize>,
+}
+
+impl GpuBackend {
+    /// The backend in `precision` on `ctx`'s device (f64 needs `SHADER_F64`). The shader is
+    /// compiled for each arm size, and a pipeline made for each job [`Shape`], the first time a
+    /// job of that shape runs; compile errors are [`Error::Device`] then.
+    pub fn new(ctx: &GpuContext, precision: Precision) -> Result<GpuBackend> {
+        if precision == Precision::F64 && !ctx.has_f64() {
+            let why = if ctx.adapter.features().contains(wgpu::Features::SHADER_F64) {
+                "its device was created without SHADER_F64 (GpuSelect::shader_f64 is false)"
+            } else {
+                "the adapter has no SHADER_F64"
+            };
+            return Err(Error::Argument(format!(
+                "f64 is not available on the GPU {}: {why}; use --precision f32 or --backend cpu",
+                ctx.describe()
+            )));
+        }
+        Ok(GpuBackend {
+            device: ctx.device.clone(),
+            queue: ctx.queue.clone(),
+            adapter: ctx.describe(),
+            limits: ctx.limits.clone(),
+            software: ctx.info.device_type == wgpu::DeviceType::Cpu,
+            precision,
+            planar: Pipelines::default(),
+            errors: ctx.errors.clone(),
+            tile_len: None,
+            staged: false,
+            timings: GpuTimings::default(),
+            lose_after: None,
+        })
+    }
+
+    /// Copies the results to a staging buffer before mapping them, as on a GPU with memory of its
+    /// own, even where the output buffer could be mapped itself (a software adapter).
+    pub fn with_staging(mut self) -> Self {
+        self.staged = true;
+        self
+    }
+
+    /// A test hook: the device is reported lost (an [`Error::Device`]) when the tile after the
+    /// first `tiles` would be handed over, as a GPU that goes away mid-map would.
+    pub fn with_lost_device_after(mut self, tiles: usize) -> Self {
+        self.lose_after = Some(tiles);
+        self
+    }
+
+    /// Forces tiles of at most `n` configurations (at least 1; never above [`Self::max_tile_len`]).
+    pub fn with_tile_len(mut self, n: usize) -> Self {
+        self.tile_len = Some(n.max(1));
+        self
+    }
+
+    /// The precision it computes in.
+    pub fn precision(&self) -> Precision {
+        self.precision
+    }
+
+    /// The timings of the last run.
+    pub fn timings(&self) -> GpuTimings {
+        self.timings
+    }
+
+    /// A planar job: the trig tables, the job's constants and the planar pipeline.
+    fn run_planar<T: GpuScalar>(
+        &mut self,
+        job: &Job,
+        tiles: &[Tile],
+        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
+    ) -> Result<()> {
+        let started = Instant::now();
+        let Some(longest) = self.begin(job, tiles)? else {
+            return Ok(());
+        };
+        let trig = PairedTrig::new(&TrigTables::new(&job.slice), job.planar()?.n());
+        let params = GpuParams::new(job, &trig.offset)?;
+        let table: Vec<[T; 4]> = trig.table.iter().map(|p| p.map(T::of)).collect();
+        let reals = T::reals(&Params::<T>::new(job)?);
+        let pipeline = self
+            .planar
+            .get(&self.device, self.precision, Shape::of(job))?;
+        let inputs = [
+            Input {
+                label: "params",
+                bytes: bytemuck::bytes_of(&params),
+            },
+            Input {
+                label: "reals",
+                bytes: bytemuck::bytes_of(&reals),
+            },
+            Input {
+                label: "trig",
+                bytes: bytemuck::cast_slice(&table),
+            },
+        ];
+        self.run_tiles::<T>(job, tiles, longest, started, &pipeline, &inputs, sink)
+    }
+}
+
+impl Backend for GpuBackend {
+    fn info(&self) -> BackendInfo {
+        BackendInfo {
+            backend: "gpu".into(),
+            adapter: self.adapter.clone(),
+            precision: self.precision,
+        }
+    }
+
+    fn readback_seconds(&self) -> Option<f64> {
+        Some(self.timings.readback.as_secs_f64())
+    }
+
+    fn kernel_seconds(&self) -> Option<f64> {
+        self.timings.kernel.map(|d| d.as_secs_f64())
+    }
+
+    fn tile_len(&self, job: &Job) -> usize {
+        let max = self.max_tile_len(job);
+        self.tile_len.map_or(max, |n| n.min(max))
+    }
+
+    fn run(
+        &mut self,
+        job: &Job,
+        tiles: &[Tile],
+        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
+    ) -> Result<()> {
+        check_closed_form(job)?;
+        let mut handed = 0;
+        let lose_after = self.lose_after;
+        let mut sink = |tile: Tile, data: TileData<'_>| -> Result<()> {
+            if lose_after == Some(handed) {
+                return Err(Error::Device(format!(
+                    "device lost (injected after {handed} tiles)"
+                )));
+            }
+            handed += 1;
+            sink(tile, data)
+        };
+        match self.precision {
+            Precision::F32 => self.run_planar::<f32>(job, tiles, &mut sink),
+            Precision::F64 => self.run_planar::<f64>(job, tiles, &mut sink),
+        }
+    }
+}
