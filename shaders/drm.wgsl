@@ -25,6 +25,8 @@ alias real = f32;
 const N: u32 = 4u;
 
 const MAX_LINKS: u32 = 8u;
+// Links of the longest spatial chain: the stride of `Params.slot_of`, shared with chain.wgsl.
+const MAX_JOINTS: u32 = 12u;
 const MAX_AXES: u32 = 3u;
 const WORKGROUP_SIZE: u32 = 256u;
 const PI: real = 3.141592653589793;
@@ -59,7 +61,7 @@ const KIND_MANIP: u32 = 3u;
 const KIND_DYNMANIP: u32 = 4u;
 const KIND_REACH: u32 = 5u;
 
-// The integer constants of a job. Twin of `GpuParams` in src/engine/gpu/layout.rs (keep in sync). A
+// The integer constants of a job, shared with chain.wgsl. Twin of `GpuParams` in src/engine/gpu/layout.rs (keep in sync). A
 // storage buffer like the others: software drivers (lavapipe) recompile a shader on the values of
 // a uniform buffer, and with N constant there is nothing left for them to specialise.
 struct Params {
@@ -70,8 +72,8 @@ struct Params {
     // Where each axis' block starts in `trig`.
     offset: vec4<u32>,
     // The output slot of each requested (kind, link) (the others are never read): entry
-    // k = kind · MAX_LINKS + link − 1 at [k / 4][k % 4] (drmsi at link 1's place).
-    slot_of: array<vec4<u32>, 12>,
+    // k = kind · MAX_JOINTS + link − 1 at [k / 4][k % 4] (drmsi at link 1's place).
+    slot_of: array<vec4<u32>, 18>,
     // 0x7fc00000, a quiet NaN's bits: read at run time (WGSL has no NaN constant).
     nan_bits: u32,
     pad0: u32,
@@ -158,7 +160,7 @@ fn requested(kind: u32, link: u32) -> bool {
 // with literal kinds and links: what is not requested, and its value, compiles away.
 fn emit(kind: u32, link: u32, v: real) {
     if requested(kind, link) {
-        let k = kind * MAX_LINKS + link - 1u;
+        let k = kind * MAX_JOINTS + link - 1u;
         let at = p.slot_of[k / 4u][k % 4u] * tile_len + config;
         if live {
             values[at] = v;

@@ -101,6 +101,10 @@ fn shader_constants_match_rust() {
     let module = parse(Precision::F32);
     assert_eq!(wgsl_u32(&module, "MAX_LINKS") as usize, MAX_LINKS);
     assert_eq!(wgsl_u32(&module, "MAX_AXES") as usize, MAX_AXES);
+    assert_eq!(
+        wgsl_u32(&module, "MAX_JOINTS") as usize,
+        drmap::model::MAX_JOINTS
+    );
     assert_eq!(wgsl_u32(&module, "WORKGROUP_SIZE"), WORKGROUP_SIZE);
     for kind in Kind::ALL {
         let name = format!("KIND_{}", kind.name().to_uppercase());

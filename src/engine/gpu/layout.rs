@@ -3,10 +3,12 @@
 //! of the shader in `tests/gpu.rs`), the integer division they do by multiplication, and the
 //! packing of the trig tables.
 
+use super::super::chain::{self, ChainParams};
 use super::super::cpu::{Params, TileScalar, singular_tol};
 use super::super::lanes::Scalar;
 use super::super::{GridIndex, Job, Kind, Tile, TrigTables, kind_index};
 use crate::error::{Error, Result};
+use crate::model::MAX_JOINTS;
 use crate::robot::MAX_LINKS;
 use crate::slice::MAX_AXES;
 
@@ -15,10 +17,10 @@ pub fn kind_code(kind: Kind) -> u32 {
     kind_index(kind) as u32
 }
 
-/// The integer constants of a job: the shader's `Params`, a read-only storage buffer (not a
+/// The integer constants of a job, the same for both shaders: their `Params`, a read-only storage buffer (not a
 /// uniform: lavapipe recompiles a shader on every new content of a uniform buffer it can inline).
 ///
-/// WGSL twin: `struct Params` in `shaders/drm.wgsl` — keep in sync (the layout is tested
+/// WGSL twin: `struct Params` in `shaders/drm.wgsl` and `shaders/chain.wgsl` — keep in sync (the layout is tested
 /// against naga's reflection of the shader in `tests/gpu.rs`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -30,8 +32,9 @@ pub struct GpuParams {
     /// Where each axis' block starts in the trig table.
     pub offset: [u32; 4],
     /// The output slot of each (kind, link), [`NO_SLOT`] where it is not requested: entry
-    /// k = kind_code · MAX_LINKS + link − 1 at `[k / 4][k % 4]` (`drmsi` at link 1's place).
-    pub slot_of: [[u32; 4]; Kind::ALL.len() * MAX_LINKS / 4],
+    /// k = kind_code · MAX_JOINTS + link − 1 at `[k / 4][k % 4]` (`drmsi` at link 1's place;
+    /// the stride is the longest spatial chain's, the planar shader uses the first 8 links).
+    pub slot_of: [[u32; 4]; SLOTS / 4],
     /// The bits of a quiet NaN (0x7fc00000), read by the shader at run time.
     pub nan_bits: u32,
     /// Padding to the struct's 16-byte alignment.
@@ -74,8 +77,11 @@ pub const NO_SLOT: u32 = u32::MAX;
 
 /// The entry of (kind, link) in [`GpuParams::slot_of`].
 pub fn slot_index(kind: Kind, link: usize) -> usize {
-    kind_code(kind) as usize * MAX_LINKS + link.max(1) - 1
+    kind_code(kind) as usize * MAX_JOINTS + link.max(1) - 1
 }
+
+/// Entries of [`GpuParams::slot_of`]: one per kind and link of the longest chain.
+pub const SLOTS: usize = Kind::ALL.len() * MAX_JOINTS;
 
 impl GpuParams {
     /// The constants of a job.
@@ -102,7 +108,7 @@ impl GpuParams {
                 Error::Slice("the slice's trig tables are too large for the GPU".into())
             })?;
         }
-        params.slot_of = [[NO_SLOT; 4]; Kind::ALL.len() * MAX_LINKS / 4];
+        params.slot_of = [[NO_SLOT; 4]; SLOTS / 4];
         for (q, qty) in job.quantities.iter().enumerate() {
             let k = slot_index(qty.kind, qty.link);
             params.slot_of[k / 4][k % 4] = q as u32;
@@ -239,24 +245,197 @@ gpu_reals!(
     "The real constants of a job in f64: the `Reals` storage buffer of the f64 variant."
 );
 
-/// The float types the shader runs in.
+macro_rules! gpu_chain {
+    ($name:ident, $t:ty, $doc:literal) => {
+        #[doc = $doc]
+        ///
+        /// WGSL twin: `struct Chain` in `shaders/chain.wgsl` — keep in sync (the layout is
+        /// tested against naga's reflection of both shader variants in `tests/gpu_spatial.rs`).
+        #[repr(C)]
+        #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+        pub struct $name {
+            /// [`ChainParams::rot`].
+            pub rot: [[$t; 9]; MAX_JOINTS],
+            /// [`ChainParams::shift`].
+            pub shift: [[$t; 3]; MAX_JOINTS],
+            /// [`ChainParams::com`].
+            pub com: [[$t; 3]; MAX_JOINTS],
+            /// [`ChainParams::inertia`].
+            pub inertia: [[$t; 6]; MAX_JOINTS],
+            /// [`ChainParams::total`].
+            pub total: [$t; MAX_JOINTS],
+            /// [`ChainParams::share`].
+            pub share: [$t; MAX_JOINTS],
+            /// [`ChainParams::reduced`].
+            pub reduced: [$t; MAX_JOINTS],
+            /// [`ChainParams::drmsi_coef`].
+            pub drmsi_coef: [$t; MAX_JOINTS],
+            /// Lower limits of the joints the shader tests itself ([`ChainParams::limits`]).
+            pub lower: [$t; MAX_JOINTS],
+            /// Their upper limits.
+            pub upper: [$t; MAX_JOINTS],
+            /// [`ChainParams::tip`].
+            pub tip: [$t; 3],
+            /// [`ChainParams::reach_dir`].
+            pub reach_dir: [$t; 3],
+            /// 64 ε: [`chain::singular_tol`].
+            pub tol: $t,
+        }
+
+        impl $name {
+            /// From the CPU twin's constants (the same conversions, so both see the same
+            /// numbers); the integer ones go to the pipeline ([`super::ChainShape`]).
+            pub fn new(p: &ChainParams<$t>) -> $name {
+                let limit = |k: usize| {
+                    let mut out = [0.0; MAX_JOINTS];
+                    for (o, l) in out.iter_mut().zip(&p.limits) {
+                        // ±∞ (no limit) stays ±∞ in the shader's precision.
+                        *o = l[k] as $t;
+                    }
+                    out
+                };
+                $name {
+                    rot: p.rot,
+                    shift: p.shift,
+                    com: p.com,
+                    inertia: p.inertia,
+                    total: p.total,
+                    share: p.share,
+                    reduced: p.reduced,
+                    drmsi_coef: p.drmsi_coef,
+                    lower: limit(0),
+                    upper: limit(1),
+                    tip: p.tip,
+                    reach_dir: p.reach_dir,
+                    tol: chain::singular_tol::<$t>(),
+                }
+            }
+        }
+    };
+}
+
+gpu_chain!(
+    GpuChain32,
+    f32,
+    "The real constants of a spatial job in f32: the `Chain` storage buffer of `shaders/chain.wgsl`."
+);
+gpu_chain!(
+    GpuChain64,
+    f64,
+    "The real constants of a spatial job in f64: the `Chain` buffer of the f64 variant."
+);
+
+/// The joint tables of a spatial job as `shaders/chain.wgsl` reads them: per axis a, sample k
+/// and joint i, at `[offset[a] + k · n + i]`, (cos, sin, value, outside) of joint i's share
+/// of its position along that axis — cos and sin of a revolute joint's share, the share in model
+/// units (rad or m; the constant folded into axis 0), and 1 where the joint is outside its
+/// limits at this sample, for a joint whose position varies along this axis alone (or along
+/// none, on axis 0). That flag is decided here in f64, on the position exactly as
+/// [`crate::slice::Slice::user_config`] and the reference compute it, so that the GPU's NaN cells
+/// are the reference's; a limited joint that varies along several axes is tested by the shader
+/// on the sum of its shares ([`ChainTables::tested_in_shader`]).
+#[derive(Debug, Clone)]
+pub struct ChainTables {
+    /// The entries, axis after axis, sample after sample, joint after joint.
+    pub table: Vec<[f64; 4]>,
+    /// Where each axis' block starts in `table`.
+    pub offset: [usize; MAX_AXES],
+    /// Bit i: joint i is limited and varies along two or more axes (`LIMITED` in the shader).
+    pub tested_in_shader: u32,
+}
+
+/// The axes along which joint i's position varies in `job`'s slice, as bits.
+pub fn joint_axes(job: &Job, i: usize) -> u32 {
+    let joint = &job.slice.joints[i];
+    (0..job.slice.axes.len())
+        .filter(|&a| joint.gain[a] != 0.0)
+        .fold(0, |bits, a| bits | 1 << a)
+}
+
+impl ChainTables {
+    /// The tables of a spatial job.
+    pub fn new(job: &Job) -> ChainTables {
+        let slice = &job.slice;
+        let n = slice.n;
+        let limited = |i: usize| !job.ignore_limits && job.model.joints[i].limits.is_some();
+        let mut tested_in_shader = 0;
+        // The one axis whose samples carry joint i's limit flag, if any.
+        let flag_axis: Vec<Option<usize>> = (0..n)
+            .map(|i| {
+                let axes = joint_axes(job, i);
+                if !limited(i) {
+                    None
+                } else if axes == 0 {
+                    Some(0)
+                } else if axes.count_ones() == 1 {
+                    Some(axes.trailing_zeros() as usize)
+                } else {
+                    tested_in_shader |= 1 << i;
+                    None
+                }
+            })
+            .collect();
+        let mut table = Vec::new();
+        let mut offset = [0; MAX_AXES];
+        for (a, axis) in slice.axes.iter().enumerate() {
+            offset[a] = table.len();
+            for k in 0..axis.steps {
+                let u = axis.value(k);
+                for (i, joint) in slice.joints.iter().enumerate() {
+                    let model_joint = &job.model.joints[i];
+                    let part = joint.gain[a] * u + if a == 0 { joint.constant } else { 0.0 };
+                    let share = model_joint.from_user(part);
+                    let (sin, cos) = share.sin_cos();
+                    let outside = flag_axis[i] == Some(a) && {
+                        let value = model_joint.from_user(joint.constant + joint.gain[a] * u);
+                        let [lo, hi] = model_joint.limits.unwrap_or([f64::NEG_INFINITY; 2]);
+                        !(value >= lo && value <= hi)
+                    };
+                    table.push([cos, sin, share, if outside { 1.0 } else { 0.0 }]);
+                }
+            }
+        }
+        for a in slice.axes.len()..MAX_AXES {
+            offset[a] = table.len();
+        }
+        ChainTables {
+            table,
+            offset,
+            tested_in_shader,
+        }
+    }
+}
+
+/// The float types the shaders run in.
 pub trait GpuScalar: Scalar + TileScalar {
-    /// Its `Reals` buffer.
+    /// Its `Reals` buffer (the planar shader).
     type Reals: bytemuck::Pod;
+    /// Its `Chain` buffer (the spatial shader).
+    type Chain: bytemuck::Pod;
     /// The `Reals` of a job's constants.
     fn reals(p: &Params<Self>) -> Self::Reals;
+    /// The `Chain` of a spatial job's constants.
+    fn chain(p: &ChainParams<Self>) -> Self::Chain;
 }
 
 impl GpuScalar for f32 {
     type Reals = GpuReals32;
+    type Chain = GpuChain32;
     fn reals(p: &Params<f32>) -> GpuReals32 {
         GpuReals32::new(p)
+    }
+    fn chain(p: &ChainParams<f32>) -> GpuChain32 {
+        GpuChain32::new(p)
     }
 }
 
 impl GpuScalar for f64 {
     type Reals = GpuReals64;
+    type Chain = GpuChain64;
     fn reals(p: &Params<f64>) -> GpuReals64 {
         GpuReals64::new(p)
+    }
+    fn chain(p: &ChainParams<f64>) -> GpuChain64 {
+        GpuChain64::new(p)
     }
 }

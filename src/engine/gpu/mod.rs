@@ -3,7 +3,8 @@
 //! Set-up is kept apart from the work, as in wgpu's examples, and shared by every shader:
 //! [`context`] chooses the adapter and creates the device ([`GpuContext::new`]); [`layout`]
 //! holds the Pod twins of the shaders' buffers and packs the tables they read; [`pipeline`]
-//! templates a shader's text and compiles it once per job [`Shape`] on first use; [`run`]
+//! templates a shader's text and compiles it once per job shape ([`Shape`] for the planar
+//! `shaders/drm.wgsl`, [`ChainShape`] for the spatial `shaders/chain.wgsl`) on first use; [`run`]
 //! dispatches the tiles, double-buffered, times them and reads them back.
 //! [`GpuBackend::new`] sets up a precision on a context, [`Backend::run`] computes tiles.
 //!
@@ -17,17 +18,18 @@ pub mod run;
 
 pub use context::{Bandwidth, GpuContext, GpuSelect};
 pub use layout::{
-    GpuParams, GpuReals32, GpuReals64, GpuScalar, GpuTile, NO_SLOT, PairedTrig, divide, kind_code,
-    reciprocal, slot_index,
+    ChainTables, GpuChain32, GpuChain64, GpuParams, GpuReals32, GpuReals64, GpuScalar, GpuTile,
+    NO_SLOT, PairedTrig, SLOTS, divide, kind_code, reciprocal, slot_index,
 };
 pub use pipeline::{
-    LINKS_LINE, PLANAR, PipelineShape, REAL_ALIAS_F32, REAL_ALIAS_F64, SHADER, ShaderText, Shape,
-    shader_source,
+    CHAIN, CHAIN_JOINTS_LINE, CHAIN_SHADER, ChainShape, LINKS_LINE, PLANAR, PipelineShape,
+    REAL_ALIAS_F32, REAL_ALIAS_F64, SHADER, ShaderText, Shape, shader_source,
 };
 pub use run::{
     GpuTimings, MAX_TILE_BYTES, MAX_WORKGROUPS_PER_DIMENSION, SOFTWARE_TILE_BYTES, fold_dispatch,
 };
 
+use super::chain::ChainParams;
 use super::cpu::Params;
 use super::{Backend, BackendInfo, Job, Precision, Tile, TileData, TrigTables, check_closed_form};
 use crate::error::{Error, Result};
@@ -51,6 +53,8 @@ pub struct GpuBackend {
     precision: Precision,
     /// The planar shader's modules and pipelines, made on first use.
     planar: Pipelines<Shape>,
+    /// The spatial shader's.
+    chain: Pipelines<ChainShape>,
     errors: ErrorLog,
     tile_len: Option<usize>,
     /// Copy the results to a staging buffer even where the output itself can be mapped.
@@ -84,6 +88,7 @@ impl GpuBackend {
             software: ctx.info.device_type == wgpu::DeviceType::Cpu,
             precision,
             planar: Pipelines::default(),
+            chain: Pipelines::default(),
             errors: ctx.errors.clone(),
             tile_len: None,
             staged: false,
@@ -156,6 +161,43 @@ impl GpuBackend {
         ];
         self.run_tiles::<T>(job, tiles, longest, started, &pipeline, &inputs, sink)
     }
+
+    /// A spatial job (or a limited one): the joint tables, the chain's constants and the
+    /// spatial pipeline (`shaders/chain.wgsl`, the twin of [`super::chain`]).
+    fn run_chain<T: GpuScalar>(
+        &mut self,
+        job: &Job,
+        tiles: &[Tile],
+        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
+    ) -> Result<()> {
+        let started = Instant::now();
+        let constants = ChainParams::<T>::new(job)?;
+        let Some(longest) = self.begin(job, tiles)? else {
+            return Ok(());
+        };
+        let tables = ChainTables::new(job);
+        let params = GpuParams::new(job, &tables.offset)?;
+        let table: Vec<[T; 4]> = tables.table.iter().map(|e| e.map(T::of)).collect();
+        let chain = T::chain(&constants);
+        let pipeline =
+            self.chain
+                .get(&self.device, self.precision, ChainShape::of(job, &tables))?;
+        let inputs = [
+            Input {
+                label: "params",
+                bytes: bytemuck::bytes_of(&params),
+            },
+            Input {
+                label: "chain",
+                bytes: bytemuck::bytes_of(&chain),
+            },
+            Input {
+                label: "joints",
+                bytes: bytemuck::cast_slice(&table),
+            },
+        ];
+        self.run_tiles::<T>(job, tiles, longest, started, &pipeline, &inputs, sink)
+    }
 }
 
 impl Backend for GpuBackend {
@@ -186,7 +228,11 @@ impl Backend for GpuBackend {
         tiles: &[Tile],
         sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
     ) -> Result<()> {
-        check_closed_form(job)?;
+        // A planar arm without limits on the planar shader, every other chain on the spatial one.
+        let spatial = job.planar.is_none();
+        if !spatial {
+            check_closed_form(job)?;
+        }
         let mut handed = 0;
         let lose_after = self.lose_after;
         let mut sink = |tile: Tile, data: TileData<'_>| -> Result<()> {
@@ -198,9 +244,11 @@ impl Backend for GpuBackend {
             handed += 1;
             sink(tile, data)
         };
-        match self.precision {
-            Precision::F32 => self.run_planar::<f32>(job, tiles, &mut sink),
-            Precision::F64 => self.run_planar::<f64>(job, tiles, &mut sink),
+        match (self.precision, spatial) {
+            (Precision::F32, false) => self.run_planar::<f32>(job, tiles, &mut sink),
+            (Precision::F64, false) => self.run_planar::<f64>(job, tiles, &mut sink),
+            (Precision::F32, true) => self.run_chain::<f32>(job, tiles, &mut sink),
+            (Precision::F64, true) => self.run_chain::<f64>(job, tiles, &mut sink),
         }
     }
 }

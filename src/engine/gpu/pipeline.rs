@@ -5,8 +5,11 @@
 
 use super::super::{Job, Kind, Needs, Precision, kind_index};
 use super::context::scoped;
+use super::layout::{ChainTables, joint_axes};
 use crate::error::Result;
+use crate::model::JointKind;
 use crate::robot::MAX_LINKS;
+use crate::slice::MAX_AXES;
 
 /// The planar shader's text, f32 variant (`alias real = f32;`) for arms of 4 links
 /// (`const N: u32 = 4u;`).
@@ -55,6 +58,19 @@ impl ShaderText {
         }
     }
 }
+
+/// The spatial shader's text, f32 variant for chains of 7 joints (`const N: u32 = 7u;`).
+pub const CHAIN_SHADER: &str = include_str!("../../../shaders/chain.wgsl");
+
+/// The one line of [`CHAIN_SHADER`] that sets the number of joints.
+pub const CHAIN_JOINTS_LINE: &str = "const N: u32 = 7u;";
+
+/// The spatial shader, `shaders/chain.wgsl`.
+pub const CHAIN: ShaderText = ShaderText {
+    label: "shaders/chain.wgsl",
+    text: CHAIN_SHADER,
+    links_line: CHAIN_JOINTS_LINE,
+};
 
 /// The planar shader's text for arms of `n` links in a precision ([`ShaderText::source`]).
 pub fn shader_source(precision: Precision, n: usize) -> String {
@@ -140,6 +156,104 @@ impl PipelineShape for Shape {
             ("AXES".to_string(), self.axes as f64),
             ("DEPENDS".to_string(), self.depends.into()),
         ];
+        constants.extend(needs_constants(&self.needs));
+        constants
+    }
+}
+
+/// A spatial job's [`PipelineShape`] (`shaders/chain.wgsl`): the chain's number of joints and,
+/// as the shader's `override` constants, the task, the joint kinds, the generic ranks, the
+/// job's [`Needs`], which joint varies along which axis and which limits the shader tests.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ChainShape {
+    /// Joints of the chain.
+    pub n: usize,
+    /// Axes of the slice.
+    pub axes: usize,
+    /// Rows of the hand's task Jacobian (3 or 6).
+    pub rows: u32,
+    /// The task's generic rank.
+    pub task_rank: u32,
+    /// Bit i: joint i is prismatic.
+    pub prismatic: u32,
+    /// Generic ranks of Λⱼ, Λᵏⱼ, Jⱼ and Jⱼ M⁻¹, two bits per link ([`pack_ranks`]).
+    pub ranks: [u32; 4],
+    /// Which links need which intermediate results, and what is requested.
+    pub needs: Needs,
+    /// Per axis, bit i: joint i's position varies along it.
+    pub depends: [u32; MAX_AXES],
+    /// Bit i: the shader tests joint i's limits ([`ChainTables::tested_in_shader`]).
+    pub limited: u32,
+}
+
+/// Ranks by link − 1 as two bits each, capped at 3 (a link's Jacobian has three rows; the
+/// hand's own entry is read only for a position task).
+pub fn pack_ranks(ranks: &[usize]) -> u32 {
+    ranks
+        .iter()
+        .enumerate()
+        .fold(0, |bits, (jj, &r)| bits | (r.min(3) as u32) << (2 * jj))
+}
+
+impl ChainShape {
+    /// The shape of a spatial job, whose tables are `tables`.
+    pub fn of(job: &Job, tables: &ChainTables) -> ChainShape {
+        let model = &job.model;
+        let ranks = model.ranks();
+        let mut depends = [0; MAX_AXES];
+        for i in 0..model.n() {
+            let axes = joint_axes(job, i);
+            for (a, bits) in depends.iter_mut().enumerate() {
+                *bits |= (axes >> a & 1) << i;
+            }
+        }
+        ChainShape {
+            n: model.n(),
+            axes: job.slice.axes.len(),
+            rows: model.task.rows() as u32,
+            task_rank: ranks.task as u32,
+            prismatic: model
+                .joints
+                .iter()
+                .enumerate()
+                .filter(|(_, j)| j.kind == JointKind::Prismatic)
+                .fold(0, |bits, (i, _)| bits | 1 << i),
+            ranks: [
+                pack_ranks(&ranks.drmm),
+                pack_ranks(&ranks.rmm),
+                pack_ranks(&ranks.manip),
+                pack_ranks(&ranks.dynmanip),
+            ],
+            needs: job.needs,
+            depends,
+            limited: tables.tested_in_shader,
+        }
+    }
+}
+
+impl PipelineShape for ChainShape {
+    const SHADER: ShaderText = CHAIN;
+
+    fn links(&self) -> usize {
+        self.n
+    }
+
+    fn constants(&self) -> Vec<(String, f64)> {
+        let [drmm, rmm, manip, dynmanip] = self.ranks;
+        let mut constants = vec![
+            ("AXES".to_string(), self.axes as f64),
+            ("ROWS".to_string(), self.rows.into()),
+            ("TASK_RANK".to_string(), self.task_rank.into()),
+            ("PRISMATIC".to_string(), self.prismatic.into()),
+            ("RANK_DRMM".to_string(), drmm.into()),
+            ("RANK_RMM".to_string(), rmm.into()),
+            ("RANK_MANIP".to_string(), manip.into()),
+            ("RANK_DYNMANIP".to_string(), dynmanip.into()),
+            ("LIMITED".to_string(), self.limited.into()),
+        ];
+        for (a, bits) in self.depends.iter().enumerate() {
+            constants.push((format!("DEPENDS_{a}"), (*bits).into()));
+        }
         constants.extend(needs_constants(&self.needs));
         constants
     }

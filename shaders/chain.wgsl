@@ -1,0 +1,787 @@
+// chain.wgsl — the spatial closed form of docs/closed-form.md#spatial-arms for a serial chain of
+// revolute and prismatic joints: every requested index of one configuration per invocation. The
+// twin of `evaluate_n` and `link_step` in src/engine/chain.rs: the same steps (`frames`, `crba`,
+// `cholesky`, `hand`, then one `link_step` per link), in the same order, with the same names;
+// keep the two in sync. Joint frames are aligned as there: each joint's axis is its frame's +z,
+// so a revolute joint mixes two columns by cos and sin and a prismatic one shifts along z.
+//
+// Where the twin writes `a.mul_add(b, c)`, this writes `fma(a, b, c)`; where it writes
+// `L::select_gt(a, b, yes, no)`, this writes `select(no, yes, a > b)`. Three differences: this
+// calls `link_step` with a literal link where the twin loops (each compiler is fastest so);
+// the twin's `Shared` is a private variable here (`sh`), read by every step; and the joint
+// values come from per-axis tables that also carry the joint-limit test (`main` below).
+//
+// One text, every chain length and both precisions: src/engine/gpu/pipeline.rs compiles one
+// module per number of joints by swapping the `const N` line below, and builds the f64 variant
+// by swapping the `alias real` line (the only line that names the float type). The rest of a
+// job's shape — the task, which joints are prismatic, the generic ranks, what each link needs,
+// what is requested, which joint varies along which axis — comes in as `override` constants, one
+// pipeline per shape (`ChainShape` in src/engine/gpu/pipeline.rs). With them every loop has a
+// constant trip count, every branch but the stores is decided when the pipeline is compiled and
+// what is not requested is not computed.
+//
+// Control flow is uniform: values are masked with `select`, an invocation past the tile's end
+// computes its neighbour's configuration without storing it, nothing returns early.
+
+alias real = f32;
+const N: u32 = 7u;
+
+const MAX_JOINTS: u32 = 12u;
+const MAX_ROWS: u32 = 6u;
+const MAX_AXES: u32 = 3u;
+const WORKGROUP_SIZE: u32 = 256u;
+
+// The job's shape. Rows of the hand's task Jacobian (3: position, 6: pose) and its generic rank.
+override ROWS: u32;
+override TASK_RANK: u32;
+// Bit i: joint i (0-based) is prismatic.
+override PRISMATIC: u32;
+// Generic ranks, two bits per link (bits 2(j−1), 2(j−1)+1 for link j, at most 3; the hand's
+// manip and dynmanip ranks are read only for a position task): Λⱼ, Λᵏⱼ, Jⱼ, Jⱼ M⁻¹.
+override RANK_DRMM: u32;
+override RANK_RMM: u32;
+override RANK_MANIP: u32;
+override RANK_DYNMANIP: u32;
+// The slice's axes (1…3) and, per axis, bit i: joint i's position varies along it.
+override AXES: u32;
+override DEPENDS_0: u32;
+override DEPENDS_1: u32;
+override DEPENDS_2: u32;
+// Bit i: joint i is limited and its position varies along two or more axes; its limits are
+// tested here. The limits of every other joint come with the tables (`ChainTables`).
+override LIMITED: u32;
+// What each link needs and what is requested (`Needs` in src/engine/mod.rs), bit j−1 for link j.
+override NEEDS_Y_DYN: u32;
+override NEEDS_Y_KIN: u32;
+override NEEDS_MANIP: u32;
+override NEEDS_DYNMANIP: u32;
+override REQUESTED_DRMM: u32;
+override REQUESTED_RMM: u32;
+override REQUESTED_DRMSI: u32;
+override REQUESTED_MANIP: u32;
+override REQUESTED_DYNMANIP: u32;
+override REQUESTED_REACH: u32;
+
+// Output kinds: the order of `Kind::ALL`.
+const KIND_DRMM: u32 = 0u;
+const KIND_RMM: u32 = 1u;
+const KIND_DRMSI: u32 = 2u;
+const KIND_MANIP: u32 = 3u;
+const KIND_DYNMANIP: u32 = 4u;
+const KIND_REACH: u32 = 5u;
+
+// The integer constants of a job, shared with shaders/drm.wgsl. Twin of `GpuParams` in
+// src/engine/gpu/layout.rs (keep in sync).
+struct Params {
+    // Samples along each axis.
+    dims: vec4<u32>,
+    // ⌊(2³² − 1) / dims⌋, for `divide`.
+    reciprocal: vec4<u32>,
+    // Where each axis' block starts in `joints`.
+    offset: vec4<u32>,
+    // The output slot of each requested (kind, link): entry k = kind · MAX_JOINTS + link − 1 at
+    // [k / 4][k % 4] (drmsi at link 1's place).
+    slot_of: array<vec4<u32>, 18>,
+    // 0x7fc00000, a quiet NaN's bits: read at run time (WGSL has no NaN constant).
+    nan_bits: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
+}
+
+// Where the tile lies. Twin of `GpuTile` in src/engine/gpu/layout.rs (keep in sync).
+struct Tile {
+    start: vec4<u32>,
+    len: u32,
+    groups_x: u32,
+    pad0: u32,
+    pad1: u32,
+}
+
+// The real constants of the chain and the job, in the kernel's precision: the twin of the real
+// fields of `ChainParams` in src/engine/chain.rs, as `GpuChain32`/`GpuChain64` in
+// src/engine/gpu/layout.rs lay them out (keep in sync). Index i is joint i, which moves body i.
+struct Chain {
+    // Joint i's frame at qᵢ = 0 in joint i − 1's aligned frame: rotation, row-major.
+    rot: array<array<real, 9>, MAX_JOINTS>,
+    // The same placement's translation.
+    shift: array<array<real, 3>, MAX_JOINTS>,
+    // Body i's centre of mass in joint i's aligned frame.
+    com: array<array<real, 3>, MAX_JOINTS>,
+    // Body i's inertia about its centre of mass there: xx, yy, zz, xy, xz, yz.
+    inertia: array<array<real, 6>, MAX_JOINTS>,
+    // W_l: the mass of bodies l…n−1.
+    total: array<real, MAX_JOINTS>,
+    // m_l / W_l.
+    share: array<real, MAX_JOINTS>,
+    // W_{l+1} m_l / W_l.
+    reduced: array<real, MAX_JOINTS>,
+    // aⱼ times the DRMSI volume's constant for link j's rank.
+    drmsi_coef: array<real, MAX_JOINTS>,
+    // Limits of the joints in `LIMITED`, model units.
+    lower: array<real, MAX_JOINTS>,
+    upper: array<real, MAX_JOINTS>,
+    // The hand in the last joint's aligned frame.
+    tip: array<real, 3>,
+    // Unit direction u of `reach_j(u)`.
+    reach_dir: array<real, 3>,
+    // 64 ε of the precision: `singular_tol` in chain.rs.
+    tol: real,
+}
+
+@group(0) @binding(0) var<storage, read> p: Params;
+@group(0) @binding(1) var<storage, read> chain: Chain;
+// Per axis and sample, each joint's share of its position, (cos, sin, value, outside): cos and
+// sin of a revolute joint's share, the share in model units (rad or m), and 1 where the joint,
+// whose position varies along this axis alone (or none, on axis 0), is outside its limits at
+// this sample. Joint i at sample k of axis a: [offset[a] + k · N + i]; the constant of its
+// position is folded into axis 0.
+@group(0) @binding(2) var<storage, read> joints: array<vec4<real>>;
+// Quantity-major results: quantity q of configuration c at [q * tile_len + c].
+@group(0) @binding(3) var<storage, read_write> values: array<real>;
+@group(0) @binding(4) var<storage, read> tile: Tile;
+
+alias V3 = vec3<real>;
+// Three rows of a 3×3 matrix, r[row][col].
+alias M3 = array<V3, 3>;
+// One value per joint.
+alias Vector = array<real, N>;
+// A Jacobian's three rows over the joints, or the three columns of an n×3 matrix.
+alias Jac = array<Vector, 3>;
+// Up to six rows (the task Jacobian's), or the columns of an n×6 matrix.
+alias Rows = array<Vector, MAX_ROWS>;
+// n×n.
+alias Matrix = array<Vector, N>;
+
+// The joints' positions at this configuration: cos and sin of a revolute joint's angle, the
+// displacement of a prismatic one (`JointValues` in chain.rs).
+struct JointValues {
+    cos: Vector,
+    sin: Vector,
+    disp: Vector,
+}
+
+// The pieces of one configuration every link shares (`Shared` in chain.rs).
+struct Shared {
+    axis: array<V3, N>,
+    origin: array<V3, N>,
+    point: array<V3, N>,
+    chol: Matrix,
+    inv_diag: Vector,
+    basis_dyn: Rows,
+    mask_dyn: real,
+    basis_kin: Rows,
+    mask_kin: real,
+}
+
+// What `gram_schmidt` returns: the basis, the mask (0, or NaN where the hand is singular) and
+// the Gram volume.
+struct GramSchmidt {
+    basis: Rows,
+    mask: real,
+    volume: real,
+}
+
+var<private> sh: Shared;
+// This invocation's configuration: its index in the tile.
+var<private> config: u32;
+// Whether that is this invocation's own (false past the tile's end: nothing is stored).
+var<private> live: bool;
+// Whether a joint is outside its limits here (every index is NaN).
+var<private> outside: bool;
+var<private> tile_len: u32;
+var<private> nan_value: real;
+
+fn is_prismatic(i: u32) -> bool {
+    return ((PRISMATIC >> i) & 1u) == 1u;
+}
+
+// Link j = jj + 1's generic rank in one of the `RANK_*` constants.
+fn rank_of(ranks: u32, jj: u32) -> u32 {
+    return (ranks >> (2u * jj)) & 3u;
+}
+
+fn depends(a: u32, i: u32) -> bool {
+    let bits = select(0u, DEPENDS_0, a == 0u) | select(0u, DEPENDS_1, a == 1u)
+        | select(0u, DEPENDS_2, a == 2u);
+    return ((bits >> i) & 1u) == 1u;
+}
+
+fn requested(kind: u32, link: u32) -> bool {
+    let bits = select(0u, REQUESTED_DRMM, kind == KIND_DRMM)
+        | select(0u, REQUESTED_RMM, kind == KIND_RMM)
+        | select(0u, REQUESTED_DRMSI, kind == KIND_DRMSI)
+        | select(0u, REQUESTED_MANIP, kind == KIND_MANIP)
+        | select(0u, REQUESTED_DYNMANIP, kind == KIND_DYNMANIP)
+        | select(0u, REQUESTED_REACH, kind == KIND_REACH);
+    return ((bits >> (link - 1u)) & 1u) == 1u;
+}
+
+// Writes the value of (kind, link) to its output slot, if it was requested (`ChainResults` and
+// the store in `compute_tile_n` in chain.rs, NaN outside the limits). Called with literal kinds
+// and links: what is not requested, and its value, compiles away.
+fn emit(kind: u32, link: u32, v: real) {
+    if requested(kind, link) {
+        let k = kind * MAX_JOINTS + link - 1u;
+        let at = p.slot_of[k / 4u][k % 4u] * tile_len + config;
+        if live {
+            values[at] = select(v, nan_value, outside);
+        }
+    }
+}
+
+// The high 32 bits of the 64-bit product a·b (`mul_hi` in shaders/drm.wgsl).
+fn mul_hi(a: u32, b: u32) -> u32 {
+    let a_lo = a & 0xffffu;
+    let a_hi = a >> 16u;
+    let b_lo = b & 0xffffu;
+    let b_hi = b >> 16u;
+    let lo_lo = a_lo * b_lo;
+    let hi_lo = a_hi * b_lo;
+    let lo_hi = a_lo * b_hi;
+    let hi_hi = a_hi * b_hi;
+    let cross = (lo_lo >> 16u) + (hi_lo & 0xffffu) + lo_hi;
+    return hi_hi + (hi_lo >> 16u) + (cross >> 16u);
+}
+
+// (⌊c / d⌋, c mod d) from m = ⌊(2³² − 1) / d⌋ (`divide` in src/engine/gpu/layout.rs).
+fn divide(c: u32, d: u32, m: u32) -> vec2<u32> {
+    var q = mul_hi(c, m);
+    var r = c - q * d;
+    let over = r >= d;
+    q = select(q, q + 1u, over);
+    r = select(r, r - d, over);
+    return vec2(q, r);
+}
+
+// `cross` in chain.rs (WGSL's own `cross` takes no f64).
+fn cross3(a: V3, b: V3) -> V3 {
+    return V3(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
+}
+
+fn dot3(a: V3, b: V3) -> real {
+    return fma(a[2], b[2], fma(a[1], b[1], a[0] * b[0]));
+}
+
+fn sub3(a: V3, b: V3) -> V3 {
+    return a - b;
+}
+
+// a + R x for a row-major R.
+fn affine(a: V3, r: M3, x: array<real, 3>) -> V3 {
+    var out = a;
+    for (var row = 0u; row < 3u; row++) {
+        for (var k = 0u; k < 3u; k++) {
+            out[row] = fma(r[row][k], x[k], out[row]);
+        }
+    }
+    return out;
+}
+
+fn dot(a: Vector, b: Vector) -> real {
+    var s = a[0] * b[0];
+    for (var i = 1u; i < N; i++) {
+        s = fma(a[i], b[i], s);
+    }
+    return s;
+}
+
+// y − α x.
+fn axpy(y: Vector, alpha: real, x: Vector) -> Vector {
+    var out = y;
+    for (var i = 0u; i < N; i++) {
+        out[i] = fma(-alpha, x[i], y[i]);
+    }
+    return out;
+}
+
+// a / b where b > 0, else 0.
+fn ratio(a: real, b: real) -> real {
+    return select(0.0, a / b, b > 0.0);
+}
+
+// The Cholesky factor L (lower) of M into `sh.chol`, the inverses of its diagonal into
+// `sh.inv_diag`.
+fn cholesky(m: ptr<function, Matrix>) {
+    let one: real = 1.0;
+    for (var j = 0u; j < N; j++) {
+        var d = (*m)[j][j];
+        for (var q = 0u; q < N; q++) {
+            if q < j {
+                d = fma(-sh.chol[j][q], sh.chol[j][q], d);
+            }
+        }
+        let ljj = sqrt(d);
+        sh.chol[j][j] = ljj;
+        sh.inv_diag[j] = one / ljj;
+        for (var i = 0u; i < N; i++) {
+            if i > j {
+                var s = (*m)[i][j];
+                for (var q = 0u; q < N; q++) {
+                    if q < j {
+                        s = fma(-sh.chol[i][q], sh.chol[j][q], s);
+                    }
+                }
+                sh.chol[i][j] = s * sh.inv_diag[j];
+            }
+        }
+    }
+}
+
+// Solves M x = v with M's Cholesky factor.
+fn solve(v: Vector) -> Vector {
+    var y = v;
+    for (var i = 0u; i < N; i++) {
+        var s = v[i];
+        for (var q = 0u; q < N; q++) {
+            if q < i {
+                s = fma(-sh.chol[i][q], y[q], s);
+            }
+        }
+        y[i] = s * sh.inv_diag[i];
+    }
+    for (var k = 0u; k < N; k++) {
+        let i = N - 1u - k;
+        var s = y[i];
+        for (var q = 0u; q < N; q++) {
+            if q > i {
+                s = fma(-sh.chol[q][i], y[q], s);
+            }
+        }
+        y[i] = s * sh.inv_diag[i];
+    }
+    return y;
+}
+
+// An orthonormal basis of the span of `rows` columns by Gram–Schmidt (`gram_schmidt` in
+// chain.rs): a column adds its direction while fewer than `rank` are kept and it keeps more than
+// the tolerance of the largest column's norm.
+fn gram_schmidt(columns: Rows, rows: u32, rank: u32) -> GramSchmidt {
+    let one: real = 1.0;
+    var largest: real = 0.0;
+    for (var k = 0u; k < MAX_ROWS; k++) {
+        if k < rows {
+            let norm = sqrt(dot(columns[k], columns[k]));
+            largest = select(largest, norm, norm > largest);
+        }
+    }
+    let floor = chain.tol * largest;
+    let wanted = real(rank) - 0.5;
+    var basis: Rows;
+    var kept: real = 0.0;
+    var volume = one;
+    for (var k = 0u; k < MAX_ROWS; k++) {
+        if k < rows {
+            var v = columns[k];
+            for (var b = 0u; b < MAX_ROWS; b++) {
+                if b < k {
+                    v = axpy(v, dot(basis[b], v), basis[b]);
+                }
+            }
+            let norm = sqrt(dot(v, v));
+            volume = volume * norm;
+            let room = select(0.0, one, wanted > kept);
+            let keep = select(0.0, room, norm > floor);
+            let scale = select(0.0, one / norm, keep > 0.0);
+            for (var i = 0u; i < N; i++) {
+                basis[k][i] = v[i] * scale;
+            }
+            kept = kept + keep;
+        }
+    }
+    let mask = select(0.0, nan_value, wanted > kept);
+    return GramSchmidt(basis, mask, volume);
+}
+
+// x − U Uᵀ x for a basis of `gram_schmidt`.
+fn project_out(x: Vector, basis: Rows, rows: u32) -> Vector {
+    var y = x;
+    for (var b = 0u; b < MAX_ROWS; b++) {
+        if b < rows {
+            y = axpy(y, dot(basis[b], y), basis[b]);
+        }
+    }
+    return y;
+}
+
+// The squared area ‖a‖²‖b − proj_a b‖².
+fn area2(a: Vector, b: Vector) -> real {
+    let aa = dot(a, a);
+    let perp = axpy(b, ratio(dot(a, b), aa), a);
+    return aa * dot(perp, perp);
+}
+
+// The product of the `rank` largest singular values of the n×3 matrix with columns y: rank 3 by
+// Gram–Schmidt, rank 2 by Cauchy–Binet over the three column pairs, rank 1 as √trace(YᵀY).
+fn product(y: Jac, rank: u32) -> real {
+    switch rank {
+        case 0u: {
+            return 0.0;
+        }
+        case 1u: {
+            return sqrt(dot(y[0], y[0]) + dot(y[1], y[1]) + dot(y[2], y[2]));
+        }
+        case 2u: {
+            return sqrt(area2(y[0], y[1]) + area2(y[0], y[2]) + area2(y[1], y[2]));
+        }
+        default: {
+            let aa = dot(y[0], y[0]);
+            let b = axpy(y[1], ratio(dot(y[0], y[1]), aa), y[0]);
+            let c1 = axpy(y[2], ratio(dot(y[0], y[2]), aa), y[0]);
+            let bb = dot(b, b);
+            let c2 = axpy(c1, ratio(dot(b, c1), bb), b);
+            return sqrt(aa * bb * dot(c2, c2));
+        }
+    }
+}
+
+// The Jacobian of `point` as three rows over the joints: column k < `upto` is aₖ × (p − oₖ)
+// (revolute) or aₖ (prismatic).
+fn point_jacobian(point: V3, upto: u32) -> Jac {
+    var jac: Jac;
+    for (var k = 0u; k < N; k++) {
+        if k < upto {
+            var column: V3;
+            if is_prismatic(k) {
+                column = sh.axis[k];
+            } else {
+                column = cross3(sh.axis[k], sub3(point, sh.origin[k]));
+            }
+            for (var r = 0u; r < 3u; r++) {
+                jac[r][k] = column[r];
+            }
+        }
+    }
+    return jac;
+}
+
+// Link j = jj + 1: Xⱼ = M⁻¹Jⱼᵀ, Yⱼ = Xⱼ − U UᵀXⱼ, and the indices from them, emitted; its DRMSI
+// term added to `drmsi` (`link_step` in chain.rs, whose `s` is `sh` here).
+fn link_step(jj: u32, drmsi: ptr<function, real>) {
+    let bit = 1u << jj;
+    let y_dyn = (NEEDS_Y_DYN & bit) != 0u;
+    let y_kin = (NEEDS_Y_KIN & bit) != 0u;
+    let manip = (NEEDS_MANIP & bit) != 0u;
+    let dynmanip = (NEEDS_DYNMANIP & bit) != 0u;
+    if !(y_dyn || y_kin || manip || dynmanip) {
+        return;
+    }
+    let rows = ROWS;
+    let link = jj + 1u;
+    let jac = point_jacobian(sh.point[jj], jj + 1u);
+    if manip {
+        emit(KIND_MANIP, link, product(jac, rank_of(RANK_MANIP, jj)));
+    }
+    if y_dyn || dynmanip {
+        let x_link = Jac(solve(jac[0]), solve(jac[1]), solve(jac[2]));
+        if dynmanip {
+            emit(KIND_DYNMANIP, link, product(x_link, rank_of(RANK_DYNMANIP, jj)));
+        }
+        if y_dyn {
+            let y_link = Jac(
+                project_out(x_link[0], sh.basis_dyn, rows),
+                project_out(x_link[1], sh.basis_dyn, rows),
+                project_out(x_link[2], sh.basis_dyn, rows),
+            );
+            let drmm = product(y_link, rank_of(RANK_DRMM, jj));
+            emit(KIND_DRMM, link, drmm + sh.mask_dyn);
+            if REQUESTED_DRMSI != 0u {
+                *drmsi = fma(chain.drmsi_coef[jj], drmm, *drmsi);
+            }
+            if (REQUESTED_REACH & bit) != 0u {
+                let u = chain.reach_dir;
+                var along: Vector;
+                for (var i = 0u; i < N; i++) {
+                    along[i] = fma(u[2], y_link[2][i], fma(u[1], y_link[1][i], u[0] * y_link[0][i]));
+                }
+                emit(KIND_REACH, link, sqrt(dot(along, along)) + sh.mask_dyn);
+            }
+        }
+    }
+    if y_kin {
+        let y_kin_link = Jac(
+            project_out(jac[0], sh.basis_kin, rows),
+            project_out(jac[1], sh.basis_kin, rows),
+            project_out(jac[2], sh.basis_kin, rows),
+        );
+        emit(KIND_RMM, link, product(y_kin_link, rank_of(RANK_RMM, jj)) + sh.mask_kin);
+    }
+}
+
+// Every requested index at one configuration of the N-joint chain, emitted (`evaluate_n` in
+// chain.rs).
+fn evaluate(q: JointValues) {
+    let z: real = 0.0;
+    let one: real = 1.0;
+
+    // 1. Frames: joint i's frame is joint i−1's aligned frame times its constant placement
+    // (rot, shift), then its motion about or along z. Its axis is that frame's third column,
+    // link i's point is its origin (i ≥ 1), body i's centre and inertia follow it.
+    var r = M3(V3(one, z, z), V3(z, one, z), V3(z, z, one));
+    var o = V3(z, z, z);
+    var com: array<V3, N>;
+    var inertia: array<array<real, 6>, N>;
+    for (var i = 0u; i < N; i++) {
+        let at = affine(o, r, chain.shift[i]);
+        var fixed: M3;
+        for (var row = 0u; row < 3u; row++) {
+            for (var col = 0u; col < 3u; col++) {
+                var s = r[row][0] * chain.rot[i][col];
+                s = fma(r[row][1], chain.rot[i][3u + col], s);
+                fixed[row][col] = fma(r[row][2], chain.rot[i][6u + col], s);
+            }
+        }
+        sh.axis[i] = V3(fixed[0][2], fixed[1][2], fixed[2][2]);
+        if i > 0u {
+            sh.point[i - 1u] = at;
+        }
+        if is_prismatic(i) {
+            o = V3(
+                fma(q.disp[i], sh.axis[i][0], at[0]),
+                fma(q.disp[i], sh.axis[i][1], at[1]),
+                fma(q.disp[i], sh.axis[i][2], at[2]),
+            );
+            r = fixed;
+        } else {
+            o = at;
+            let co = q.cos[i];
+            let si = q.sin[i];
+            for (var row = 0u; row < 3u; row++) {
+                r[row][0] = fma(co, fixed[row][0], si * fixed[row][1]);
+                r[row][1] = fma(co, fixed[row][1], -(si * fixed[row][0]));
+                r[row][2] = fixed[row][2];
+            }
+        }
+        sh.origin[i] = o;
+        com[i] = affine(o, r, chain.com[i]);
+        // R I Rᵀ, I symmetric.
+        let c = chain.inertia[i];
+        let local = M3(V3(c[0], c[3], c[4]), V3(c[3], c[1], c[5]), V3(c[4], c[5], c[2]));
+        var ri: M3;
+        for (var row = 0u; row < 3u; row++) {
+            for (var col = 0u; col < 3u; col++) {
+                var s = r[row][0] * local[0][col];
+                s = fma(r[row][1], local[1][col], s);
+                ri[row][col] = fma(r[row][2], local[2][col], s);
+            }
+        }
+        inertia[i] = array<real, 6>(
+            entry(ri, r, 0u, 0u),
+            entry(ri, r, 1u, 1u),
+            entry(ri, r, 2u, 2u),
+            entry(ri, r, 0u, 1u),
+            entry(ri, r, 0u, 2u),
+            entry(ri, r, 1u, 2u),
+        );
+    }
+    sh.point[N - 1u] = affine(o, r, chain.tip);
+
+    // 2. M by the composite-rigid-body algorithm, as src/algorithm/crba.rs: from the hand down,
+    // the composite of bodies l…n−1 (centre cc, inertia about it kk) moved by a unit rate of
+    // joint l has momentum (lin, ang about cc); M_kl is its generalised force on joint k ≤ l.
+    var m: Matrix;
+    var cc = V3(z, z, z);
+    var kk = array<real, 6>(z, z, z, z, z, z);
+    for (var step = 0u; step < N; step++) {
+        let l = N - 1u - step;
+        let d = sub3(com[l], cc);
+        let share = chain.share[l];
+        cc = V3(fma(share, d[0], cc[0]), fma(share, d[1], cc[1]), fma(share, d[2], cc[2]));
+        // + μ (|d|² I − d dᵀ), μ the reduced mass.
+        let mu = chain.reduced[l];
+        let dd = dot3(d, d);
+        kk = array<real, 6>(
+            kk[0] + inertia[l][0] + mu * (dd - d[0] * d[0]),
+            kk[1] + inertia[l][1] + mu * (dd - d[1] * d[1]),
+            kk[2] + inertia[l][2] + mu * (dd - d[2] * d[2]),
+            kk[3] + inertia[l][3] - mu * (d[0] * d[1]),
+            kk[4] + inertia[l][4] - mu * (d[0] * d[2]),
+            kk[5] + inertia[l][5] - mu * (d[1] * d[2]),
+        );
+        let total = chain.total[l];
+        let a = sh.axis[l];
+        var lin: V3;
+        var ang: V3;
+        if is_prismatic(l) {
+            lin = V3(total * a[0], total * a[1], total * a[2]);
+            ang = V3(z, z, z);
+        } else {
+            let arm = cross3(a, sub3(cc, sh.origin[l]));
+            ang = V3(
+                fma(kk[4], a[2], fma(kk[3], a[1], kk[0] * a[0])),
+                fma(kk[5], a[2], fma(kk[1], a[1], kk[3] * a[0])),
+                fma(kk[2], a[2], fma(kk[5], a[1], kk[4] * a[0])),
+            );
+            lin = V3(total * arm[0], total * arm[1], total * arm[2]);
+        }
+        for (var k = 0u; k < N; k++) {
+            if k <= l {
+                var f: real;
+                if is_prismatic(k) {
+                    f = dot3(sh.axis[k], lin);
+                } else {
+                    let moment = cross3(sub3(cc, sh.origin[k]), lin);
+                    let total_moment = V3(ang[0] + moment[0], ang[1] + moment[1], ang[2] + moment[2]);
+                    f = dot3(sh.axis[k], total_moment);
+                }
+                m[k][l] = f;
+                m[l][k] = f;
+            }
+        }
+    }
+
+    // 3. Cholesky M = L Lᵀ.
+    cholesky(&m);
+
+    // 4. The hand: Jₙ's rows (linear, then angular for a pose task), Xₙ = M⁻¹Jₙᵀ and the
+    // orthonormal bases of span(Xₙ) and, for the kinematic indices, of span(Jₙᵀ).
+    let lin = point_jacobian(sh.point[N - 1u], N);
+    var jac_hand: Rows;
+    for (var k = 0u; k < N; k++) {
+        for (var row = 0u; row < 3u; row++) {
+            jac_hand[row][k] = lin[row][k];
+            if !is_prismatic(k) {
+                jac_hand[3u + row][k] = sh.axis[k][row];
+            }
+        }
+    }
+    let rows = ROWS;
+    let hand = N - 1u;
+    let links = (1u << hand) - 1u;
+    sh.mask_dyn = z;
+    if (NEEDS_Y_DYN & links) != 0u || ((NEEDS_DYNMANIP >> hand) & 1u) == 1u {
+        var x_hand: Rows;
+        for (var k = 0u; k < MAX_ROWS; k++) {
+            if k < rows {
+                x_hand[k] = solve(jac_hand[k]);
+            }
+        }
+        let gs = gram_schmidt(x_hand, rows, TASK_RANK);
+        sh.basis_dyn = gs.basis;
+        sh.mask_dyn = gs.mask;
+        if ((NEEDS_DYNMANIP >> hand) & 1u) == 1u {
+            var v = gs.volume;
+            if rows == 3u {
+                v = product(Jac(x_hand[0], x_hand[1], x_hand[2]), rank_of(RANK_DYNMANIP, hand));
+            }
+            emit(KIND_DYNMANIP, N, v);
+        }
+    }
+    sh.mask_kin = z;
+    if (NEEDS_Y_KIN & links) != 0u || ((NEEDS_MANIP >> hand) & 1u) == 1u {
+        let gs = gram_schmidt(jac_hand, rows, TASK_RANK);
+        sh.basis_kin = gs.basis;
+        sh.mask_kin = gs.mask;
+        if ((NEEDS_MANIP >> hand) & 1u) == 1u {
+            var v = gs.volume;
+            if rows == 3u {
+                v = product(Jac(jac_hand[0], jac_hand[1], jac_hand[2]), rank_of(RANK_MANIP, hand));
+            }
+            emit(KIND_MANIP, N, v);
+        }
+    }
+
+    // 5. Each link, one at a time, each jj a literal (links beyond N − 1 are not there).
+    var drmsi: real = 0.0;
+    if N > 1u {
+        link_step(0u, &drmsi);
+    }
+    if N > 2u {
+        link_step(1u, &drmsi);
+    }
+    if N > 3u {
+        link_step(2u, &drmsi);
+    }
+    if N > 4u {
+        link_step(3u, &drmsi);
+    }
+    if N > 5u {
+        link_step(4u, &drmsi);
+    }
+    if N > 6u {
+        link_step(5u, &drmsi);
+    }
+    if N > 7u {
+        link_step(6u, &drmsi);
+    }
+    if N > 8u {
+        link_step(7u, &drmsi);
+    }
+    if N > 9u {
+        link_step(8u, &drmsi);
+    }
+    if N > 10u {
+        link_step(9u, &drmsi);
+    }
+    if N > 11u {
+        link_step(10u, &drmsi);
+    }
+    emit(KIND_DRMSI, 1u, drmsi + sh.mask_dyn);
+}
+
+// Entry (a, b) of (R I) Rᵀ (the `entry` closure in chain.rs).
+fn entry(ri: M3, r: M3, a: u32, b: u32) -> real {
+    let s = ri[a][0] * r[b][0];
+    let s1 = fma(ri[a][1], r[b][1], s);
+    return fma(ri[a][2], r[b][2], s1);
+}
+
+// One invocation per configuration: c = its index in the tile (`compute_tile_n` in chain.rs).
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    tile_len = tile.len;
+    let own = gid.y * (tile.groups_x * WORKGROUP_SIZE) + gid.x;
+    live = own < tile_len;
+    let c = min(own, tile_len - 1u);
+    nan_value = real(bitcast<f32>(p.nan_bits));
+    // The grid index of each axis of flat index (tile start + c), as in shaders/drm.wgsl: the
+    // tile's start (unravelled on the CPU) plus c, digit by digit with carry.
+    var idx: array<u32, MAX_AXES>;
+    var rest = c;
+    var carry = 0u;
+    for (var k = 1u; k < AXES; k++) {
+        let a = AXES - k;
+        let d = p.dims[a];
+        let qr = divide(rest, d, p.reciprocal[a]);
+        let sum = tile.start[a] + qr.y + carry;
+        carry = select(0u, 1u, sum >= d);
+        idx[a] = sum - carry * d;
+        rest = qr.x;
+    }
+    idx[0] = tile.start[0] + rest + carry;
+    // Each joint's position: the complex product over the axes of its (cos, sin) shares and the
+    // sum of its shares, of the axes along which it varies (the others' factors are (1, 0), or
+    // sample 0's on axis 0, which holds the constant); the limits from the tables' flags, or,
+    // for a joint that varies along several axes, tested on the sum.
+    var q: JointValues;
+    outside = false;
+    for (var i = 0u; i < N; i++) {
+        var t = joints[i];
+        if depends(0u, i) {
+            t = joints[idx[0] * N + i];
+        }
+        var co = t.x;
+        var si = t.y;
+        var value = t.z;
+        var out = t.w != 0.0;
+        for (var a = 1u; a < AXES; a++) {
+            if depends(a, i) {
+                let ta = joints[p.offset[a] + idx[a] * N + i];
+                let co_next = co * ta.x - si * ta.y;
+                si = si * ta.x + co * ta.y;
+                co = co_next;
+                value = value + ta.z;
+                out = out || ta.w != 0.0;
+            }
+        }
+        if ((LIMITED >> i) & 1u) == 1u {
+            out = out || !(value >= chain.lower[i] && value <= chain.upper[i]);
+        }
+        outside = outside || out;
+        q.cos[i] = co;
+        q.sin[i] = si;
+        q.disp[i] = value;
+    }
+    config = c;
+    evaluate(q);
+}
