@@ -10,7 +10,7 @@ use drmap::algorithm::{Frames, task_jacobian};
 use drmap::engine::cpu::CpuBackend;
 use drmap::engine::gpu::{
     self, GpuBackend, GpuContext, GpuParams, GpuReals32, GpuReals64, GpuSelect, GpuTile,
-    WORKGROUP_SIZE,
+    PipelineShape, WORKGROUP_SIZE,
 };
 use drmap::engine::reference::ReferenceBackend;
 use drmap::engine::{Backend, Job, Kind, Needs, Precision, collect};
@@ -101,6 +101,10 @@ fn shader_constants_match_rust() {
     let module = parse(Precision::F32);
     assert_eq!(wgsl_u32(&module, "MAX_LINKS") as usize, MAX_LINKS);
     assert_eq!(wgsl_u32(&module, "MAX_AXES") as usize, MAX_AXES);
+    assert_eq!(
+        wgsl_u32(&module, "MAX_JOINTS") as usize,
+        drmap::model::MAX_JOINTS
+    );
     assert_eq!(wgsl_u32(&module, "WORKGROUP_SIZE"), WORKGROUP_SIZE);
     for kind in Kind::ALL {
         let name = format!("KIND_{}", kind.name().to_uppercase());
