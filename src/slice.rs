@@ -3,6 +3,10 @@
 //! An axis is `qK=from:to:steps`, sampled like numpy.linspace (both ends included). Every other
 //! joint is fixed or a linear expression of the axes (`q1=-q2/2`, `q3=-(q2+q4)/2`, `q3=30`).
 //! Joints that are neither default to 0°. Angles are in degrees here; [`Slice::config`] gives radians.
+//!
+//! A joint is named by its number (`q4`) or, given the arm's joint names ([`Slice::parse_named`]),
+//! by its own name (`panda_joint4`), in axes, settings and expressions alike; a name that is a
+//! joint's own name wins over the `qK` reading.
 
 use crate::error::{Error, Result};
 use std::path::Path;
@@ -50,12 +54,18 @@ impl Axis {
         }
     }
 
-    /// Parses `q2=1:179:179`.
+    /// Parses `q2=1:179:179` for an arm of n joints named q1…qn.
     pub fn parse(text: &str, n: usize) -> Result<Axis> {
+        Axis::parse_named(text, &numbered(n))
+    }
+
+    /// Parses `q2=1:179:179` or `panda_joint2=-100:100:201` for an arm whose joints have these
+    /// names (q1 first).
+    pub fn parse_named(text: &str, names: &[String]) -> Result<Axis> {
         let bad =
             |why: &str| Error::Slice(format!("axis '{text}': {why} (expected qK=from:to:steps)"));
         let (name, range) = text.split_once('=').ok_or_else(|| bad("no '='"))?;
-        let joint = joint_index(name.trim(), n)?;
+        let joint = joint_index(name.trim(), names)?;
         let parts: Vec<&str> = range.split(':').map(str::trim).collect();
         let [from, to, steps] = parts[..] else {
             return Err(bad("not three fields"));
@@ -87,15 +97,41 @@ impl Axis {
     }
 }
 
-/// `qK` → K − 1, checked against the arm's n.
-fn joint_index(name: &str, n: usize) -> Result<usize> {
+/// The names q1…qn.
+pub fn numbered(n: usize) -> Vec<String> {
+    (1..=n).map(|k| format!("q{k}")).collect()
+}
+
+/// The joints an arm has, for error messages: `q1…q4`, or `q1…q7 (panda_joint1, …)` where the
+/// joints have names of their own.
+fn known_joints(names: &[String]) -> String {
+    let n = names.len();
+    if names.iter().enumerate().all(|(k, name)| *name == format!("q{}", k + 1)) {
+        format!("q1…q{n}")
+    } else {
+        format!("q1…q{n} ({})", names.join(", "))
+    }
+}
+
+/// A joint's name (`panda_joint4`) or `qK` → its 0-based index.
+fn joint_index(name: &str, names: &[String]) -> Result<usize> {
+    if let Some(k) = names.iter().position(|j| j == name) {
+        return Ok(k);
+    }
+    let n = names.len();
     let k: usize = name
         .strip_prefix('q')
         .and_then(|d| d.parse().ok())
-        .ok_or_else(|| Error::Slice(format!("'{name}' is not a joint name (q1…q{n})")))?;
+        .ok_or_else(|| {
+            Error::Slice(format!(
+                "'{name}' is not a joint of this arm (known: {})",
+                known_joints(names)
+            ))
+        })?;
     if k == 0 || k > n {
         return Err(Error::Slice(format!(
-            "unknown joint '{name}': the arm has joints q1…q{n}"
+            "unknown joint '{name}': the arm has joints {}",
+            known_joints(names)
         )));
     }
     Ok(k - 1)
@@ -126,6 +162,13 @@ pub struct Slice {
 impl Slice {
     /// A slice of an n-joint arm from axis specs (`q2=1:179:179`) and joint settings (`q1=-q2/2`).
     pub fn parse(n: usize, axes: &[String], set: &[String]) -> Result<Slice> {
+        Slice::parse_named(&numbered(n), axes, set)
+    }
+
+    /// A slice of an arm whose joints have these names (q1 first): axes and settings may name
+    /// a joint by its name or by `qK` (`panda_joint4=-170:-10:161`, `q1=-panda_joint2/2`).
+    pub fn parse_named(names: &[String], axes: &[String], set: &[String]) -> Result<Slice> {
+        let n = names.len();
         if axes.is_empty() || axes.len() > MAX_AXES {
             return Err(Error::Slice(format!(
                 "{} axes given; a slice has 1 to {MAX_AXES}",
@@ -134,7 +177,7 @@ impl Slice {
         }
         let axes: Vec<Axis> = axes
             .iter()
-            .map(|a| Axis::parse(a, n))
+            .map(|a| Axis::parse_named(a, names))
             .collect::<Result<_>>()?;
         let mut joints = vec![Affine::default(); n];
         for (a, axis) in axes.iter().enumerate() {
@@ -161,7 +204,7 @@ impl Slice {
             let (name, expr) = text
                 .split_once('=')
                 .ok_or_else(|| Error::Slice(format!("'{text}': expected qK=expression")))?;
-            let j = joint_index(name.trim(), n)?;
+            let j = joint_index(name.trim(), names)?;
             if axes.iter().any(|a| a.joint == j) {
                 return Err(Error::Slice(format!(
                     "'{text}': q{} is an axis and cannot also be set",
@@ -172,7 +215,7 @@ impl Slice {
                 return Err(Error::Slice(format!("'{text}': q{} is set twice", j + 1)));
             }
             done[j] = true;
-            joints[j] = expr::parse(expr, &axes, n)
+            joints[j] = expr::parse(expr, &axes, names)
                 .map_err(|why| Error::Slice(format!("'{text}': {why}")))?;
         }
         Ok(Slice {
@@ -209,6 +252,11 @@ impl Slice {
 
     /// Reads a slice file: `axes = ["q2=1:179:179", …]` and optional `set = ["q1=-q2/2", …]`.
     pub fn load(path: &Path, n: usize) -> Result<Slice> {
+        Slice::load_named(path, &numbered(n))
+    }
+
+    /// [`Slice::load`] for an arm whose joints have these names (q1 first).
+    pub fn load_named(path: &Path, names: &[String]) -> Result<Slice> {
         #[derive(serde::Deserialize)]
         #[serde(deny_unknown_fields)]
         struct File {
@@ -219,7 +267,7 @@ impl Slice {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         let file: File = toml::from_str(&text)
             .map_err(|e| Error::Slice(format!("{}: {}", path.display(), e.message())))?;
-        Slice::parse(n, &file.axes, &file.set)
+        Slice::parse_named(names, &file.axes, &file.set)
             .map_err(|e| Error::Slice(format!("{}: {e}", path.display())))
     }
 
@@ -298,15 +346,15 @@ mod expr {
         s: &'a [u8],
         pos: usize,
         axes: &'a [Axis],
-        n: usize,
+        names: &'a [String],
     }
 
-    pub(super) fn parse(text: &str, axes: &[Axis], n: usize) -> Result<Affine, String> {
+    pub(super) fn parse(text: &str, axes: &[Axis], names: &[String]) -> Result<Affine, String> {
         let mut p = Parser {
             s: text.as_bytes(),
             pos: 0,
             axes,
-            n,
+            names,
         };
         let v = p.sum()?;
         p.skip();
@@ -435,16 +483,18 @@ mod expr {
                         gain: [0.0; MAX_AXES],
                     })
                 }
-                Some(c) if c.is_ascii_alphabetic() => {
+                Some(c) if c.is_ascii_alphabetic() || c == b'_' => {
                     let first = self.pos;
-                    while self.pos < self.s.len() && self.s[self.pos].is_ascii_alphanumeric() {
+                    while self.pos < self.s.len()
+                        && (self.s[self.pos].is_ascii_alphanumeric() || self.s[self.pos] == b'_')
+                    {
                         self.pos += 1;
                     }
                     let name = std::str::from_utf8(&self.s[first..self.pos]).expect("ASCII");
                     if self.peek() == Some(b'(') {
                         return Err(format!("function '{name}' is not linear"));
                     }
-                    let j = joint_index(name, self.n).map_err(|e| e.to_string())?;
+                    let j = joint_index(name, self.names).map_err(|e| e.to_string())?;
                     let a = self.axes.iter().position(|x| x.joint == j).ok_or_else(|| {
                         format!("'{name}' is not an axis (expressions use axes only)")
                     })?;
@@ -508,6 +558,42 @@ mod tests {
                 && (deg[1] - 3.0).abs() < 1e-12
                 && (deg[2] - 1.0).abs() < 1e-12
         );
+    }
+
+    #[test]
+    fn joints_are_named_by_number_or_by_their_own_names() {
+        let names: Vec<String> = ["shoulder", "elbow_2", "q1", "wrist"]
+            .map(String::from)
+            .to_vec();
+        let by_name = Slice::parse_named(
+            &names,
+            &["elbow_2=-10:10:3".into(), "wrist=0:90:4".into()],
+            &["shoulder=-elbow_2/2 + 2*wrist".into()],
+        )
+        .unwrap();
+        let by_number = Slice::parse(
+            4,
+            &["q2=-10:10:3".into(), "q4=0:90:4".into()],
+            &["q1=-q2/2 + 2*q4".into()],
+        )
+        .unwrap();
+        assert_eq!(by_name.axes, by_number.axes);
+        assert_eq!(by_name.joints, by_number.joints);
+        // a joint's own name wins over the qK reading: "q1" here is the third joint
+        let s = Slice::parse_named(&names, &["q1=0:1:2".into()], &["q2=5".into()]).unwrap();
+        assert_eq!(s.axes[0].joint, 2);
+        assert_eq!(s.joints[1].constant, 5.0);
+        let e = Slice::parse_named(&names, &["knee=0:1:2".into()], &[])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("'knee' is not a joint") && e.contains("shoulder, elbow_2, q1, wrist"),
+            "{e}"
+        );
+        let e = Slice::parse_named(&names, &["wrist=0:1:2".into()], &["shoulder=elbow_2".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("'elbow_2' is not an axis"), "{e}");
     }
 
     #[test]

@@ -59,12 +59,14 @@ pub struct JobArgs {
     /// A named slice (`paper`) or a slice file (TOML: axes = ["q2=1:179:179", …], set = ["q1=-q2/2", …]).
     #[arg(long)]
     pub slice: Option<String>,
-    /// A swept joint, `qK=from:to:steps` in degrees (linspace, both ends). With --slice, replaces
-    /// that slice's axis of the same joint (e.g. to change the resolution).
+    /// A swept joint, `qK=from:to:steps` in degrees (metres for a prismatic joint; linspace,
+    /// both ends); a URDF arm's joints may also be named (`panda_joint4=-170:-10:161`). 1 to 3
+    /// axes. With --slice, replaces that slice's axis of the same joint (e.g. to change the
+    /// resolution).
     #[arg(long = "axis", value_name = "qK=FROM:TO:STEPS")]
     pub axes: Vec<String>,
-    /// A joint fixed or set to a linear expression of the axes, degrees: `q1=-q2/2`, `q3=30`.
-    /// Joints neither swept nor set are 0°.
+    /// A joint fixed or set to a linear expression of the axes, degrees: `q1=-q2/2`, `q3=30`,
+    /// `panda_joint6=90`, `q1=-panda_joint2/2`. Joints neither swept nor set are 0°.
     #[arg(long = "set", value_name = "qK=EXPR", allow_hyphen_values = true)]
     pub set: Vec<String>,
     /// Indices to compute, comma-separated: drmm, rmm, drmsi, manip, dynmanip, reach.
@@ -95,18 +97,19 @@ impl JobArgs {
     pub fn job(&self) -> anyhow::Result<Job> {
         let model = self.robot.load()?;
         let n = model.n();
+        let names = model.joint_names();
         let slice = match &self.slice {
             Some(name) => {
                 // A built-in name first (a folder called `paper` must not shadow it), else a file.
                 let mut slice = if drmap::slice::NAMED.contains(&name.as_str()) {
                     Slice::named(name, n)?
                 } else if Path::new(name).exists() || name.ends_with(".toml") {
-                    Slice::load(Path::new(name), n)?
+                    Slice::load_named(Path::new(name), &names)?
                 } else {
                     Slice::named(name, n)?
                 };
                 for a in &self.axes {
-                    slice = slice.with_axis(Axis::parse(a, n)?)?;
+                    slice = slice.with_axis(Axis::parse_named(a, &names)?)?;
                 }
                 if !self.set.is_empty() {
                     anyhow::bail!(
@@ -121,7 +124,7 @@ impl JobArgs {
                         "no slice: give --slice NAME|FILE or at least one --axis qK=from:to:steps"
                     );
                 }
-                Slice::parse(n, &self.axes, &self.set)?
+                Slice::parse_named(&names, &self.axes, &self.set)?
             }
         };
         let kinds = self
