@@ -2,6 +2,7 @@
 
 pub mod accuracy;
 pub mod algorithm;
+pub mod atlas;
 pub mod bench;
 pub mod csv;
 pub mod engine;

@@ -106,7 +106,11 @@ pub fn numbered(n: usize) -> Vec<String> {
 /// joints have names of their own.
 fn known_joints(names: &[String]) -> String {
     let n = names.len();
-    if names.iter().enumerate().all(|(k, name)| *name == format!("q{}", k + 1)) {
+    if names
+        .iter()
+        .enumerate()
+        .all(|(k, name)| *name == format!("q{}", k + 1))
+    {
         format!("q1…q{n}")
     } else {
         format!("q1…q{n} ({})", names.join(", "))
@@ -590,9 +594,13 @@ mod tests {
             e.contains("'knee' is not a joint") && e.contains("shoulder, elbow_2, q1, wrist"),
             "{e}"
         );
-        let e = Slice::parse_named(&names, &["wrist=0:1:2".into()], &["shoulder=elbow_2".into()])
-            .unwrap_err()
-            .to_string();
+        let e = Slice::parse_named(
+            &names,
+            &["wrist=0:1:2".into()],
+            &["shoulder=elbow_2".into()],
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("'elbow_2' is not an axis"), "{e}");
     }
 

@@ -7,6 +7,7 @@ use drmap::robot::Robot;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+mod atlas;
 mod bench;
 mod check;
 mod eval;
@@ -41,6 +42,9 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Reproduce the seed paper's figures (Figs. 2, 5–8) and its table of peaks.
     Paper(paper::PaperArgs),
+    /// An atlas of any arm: each link's DRMM over the two joints it depends on most, the peaks,
+    /// the arm in three views with its DRMEs, and a summary.
+    Atlas(atlas::AtlasArgs),
 }
 
 /// How much to print.
@@ -225,6 +229,7 @@ pub fn main() -> ExitCode {
     | Command::Merge(_)
     | Command::Paper(_)
     | Command::Bench(_)
+    | Command::Atlas(_)
     | Command::Simulate(_) = cli.command
         && let Err(e) = drmap::interrupt::install()
     {
@@ -239,6 +244,7 @@ pub fn main() -> ExitCode {
         Command::Merge(args) => merge::run(args),
         Command::Paper(args) => paper::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Atlas(args) => atlas::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -7,6 +7,8 @@
 //!   [`NAN_COLOR`] and the peak marked ([`Peak::of_map`]).
 //! - [`render_lines`]: named curves ([`Series`]) with a legend.
 //! - [`render_arms`]: panels of the arm ([`ArmPanel`]) with ellipses ([`PlacedEllipse`]).
+//! - [`render_views`]: a spatial arm in three orthographic views with its ellipsoids
+//!   ([`PlacedEllipsoid`]) as their shadows.
 //! - [`save_png`]: writes a picture atomically.
 //!
 //! Sizes are in pixels; the default font size (20 px) suits a figure of about 800 px printed one
@@ -20,6 +22,7 @@ mod font;
 mod heatmap;
 mod lineplot;
 mod ticks;
+mod views;
 
 pub use arm::{ArmOptions, ArmPanel, PlacedEllipse, render_arms};
 pub use canvas::Color;
@@ -27,6 +30,7 @@ pub use colormap::{COLORMAPS, Colormap, NAN_COLOR};
 pub use heatmap::{HeatmapOptions, MapAxis, Peak, render_heatmap, resample};
 pub use lineplot::{LegendPosition, LinePlotOptions, Series, palette, render_lines};
 pub use ticks::nice_ticks;
+pub use views::{PlacedEllipsoid, VIEWS, ViewOptions, render_views};
 
 use crate::error::{Error, Result};
 use crate::export::atomic::AtomicFile;
