@@ -1,6 +1,6 @@
 //! Benchmark support: the machine's limits (a measured peak of fused multiply-adds), the
-//! kernel's operation count (counted, not estimated), peak memory, and a least-squares fit of
-//! time against size.
+//! kernel's operation count (counted, not estimated), peak memory, a least-squares fit of
+//! time against size, and the spatial shapes of `drmap bench` ([`SpatialShape`]).
 
 use crate::engine::Job;
 use crate::engine::cpu::{Params, eval_pack};
@@ -131,6 +131,88 @@ pub fn operations_per_configuration(job: &Job) -> crate::error::Result<f64> {
     Ok(OPERATIONS.with(|c| c.get()) as f64 / LANES as f64)
 }
 
+/// The spatial shapes `drmap bench` measures by default: both URDF presets, both tasks, 1024²
+/// and 4096² (`scripts/device-bench.sh` names them too).
+pub const SPATIAL_SHAPES: [&str; 8] = [
+    "pa10-position-1024",
+    "pa10-pose-1024",
+    "panda-position-1024",
+    "panda-pose-1024",
+    "pa10-position-4096",
+    "pa10-pose-4096",
+    "panda-position-4096",
+    "panda-pose-4096",
+];
+
+/// A spatial shape of `drmap bench`, named `ARM-TASK-STEPS` (`panda-position-1024`): the DRMM
+/// of every link that has one over q2 × q4 (shoulder × elbow of the PA-10 and the Panda)
+/// across both joints' limits, `STEPS` samples each, every other joint at the middle of its
+/// range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpatialShape {
+    /// A spatial preset (`pa10`, `panda`).
+    pub arm: String,
+    /// The hand's task.
+    pub task: crate::model::Task,
+    /// Samples per axis.
+    pub steps: usize,
+}
+
+impl SpatialShape {
+    /// Parses `panda-position-1024`.
+    pub fn parse(name: &str) -> crate::error::Result<SpatialShape> {
+        let bad = |why: String| {
+            crate::error::Error::Argument(format!(
+                "spatial shape '{name}': {why} (expected ARM-TASK-STEPS, e.g. panda-position-1024; \
+                 ARM a spatial preset, TASK position or pose)"
+            ))
+        };
+        let mut parts = name.rsplitn(3, '-');
+        let (Some(steps), Some(task), Some(arm)) = (parts.next(), parts.next(), parts.next())
+        else {
+            return Err(bad("not three parts".into()));
+        };
+        if crate::model::preset_urdf(arm).is_none() {
+            return Err(bad(format!("'{arm}' is not a spatial preset")));
+        }
+        let task = crate::model::Task::parse(task).map_err(|e| bad(e.to_string()))?;
+        let steps: usize = steps
+            .parse()
+            .ok()
+            .filter(|s| (2..=1 << 16).contains(s))
+            .ok_or_else(|| bad(format!("'{steps}' is not a number of steps, 2…65536")))?;
+        Ok(SpatialShape {
+            arm: arm.to_string(),
+            task,
+            steps,
+        })
+    }
+
+    /// Its name, `panda-position-1024`.
+    pub fn name(&self) -> String {
+        let task = match self.task {
+            crate::model::Task::Position => "position",
+            crate::model::Task::Pose => "pose",
+        };
+        format!("{}-{task}-{}", self.arm, self.steps)
+    }
+
+    /// The job it measures, at `steps` samples per axis (the shape's own, or fewer for a warm-up
+    /// or the slow reference).
+    pub fn job(&self, steps: usize) -> crate::error::Result<Job> {
+        let opts = crate::model::urdf::ChainOptions {
+            task: self.task,
+            ..Default::default()
+        };
+        let model = crate::model::Model::preset(&self.arm, &opts)?;
+        let home = crate::atlas::middle(&model);
+        let slice = crate::atlas::pair_slice(&model, [1, 3], &home, steps)?;
+        let quantities =
+            crate::engine::Quantity::select(model.ranks(), &[crate::engine::Kind::Drmm], &[])?;
+        Job::builder(model, slice).quantities(quantities).build()
+    }
+}
+
 /// Resets the peak resident set size of this process (Linux: `5` into /proc/self/clear_refs).
 pub fn reset_peak_rss() -> bool {
     std::fs::write("/proc/self/clear_refs", "5").is_ok()
@@ -189,6 +271,40 @@ mod tests {
         let eight =
             operations_per_configuration(&Job::builder(big, slice).build().unwrap()).unwrap();
         assert!(eight > 3.0 * drmm, "{eight} {drmm}");
+    }
+
+    #[test]
+    fn spatial_shapes_name_their_jobs() {
+        for name in SPATIAL_SHAPES {
+            let shape = SpatialShape::parse(name).unwrap();
+            assert_eq!(shape.name(), name);
+            let job = shape.job(8).unwrap();
+            assert_eq!(job.slice.dims(), [8, 8]);
+            assert_eq!(
+                job.slice.axes.iter().map(|a| a.joint).collect::<Vec<_>>(),
+                [1, 3]
+            );
+            // every link that has a DRMM, and nothing outside the limits
+            assert_eq!(
+                job.quantities.iter().map(|q| q.link).collect::<Vec<_>>(),
+                job.model.ranks().links(Kind::Drmm)
+            );
+            assert!(!job.quantities.is_empty() && job.planar.is_none());
+            for c in 0..job.len() {
+                assert!(
+                    job.model
+                        .within_limits(&crate::engine::reference::config(&job, c))
+                );
+            }
+        }
+        for bad in [
+            "panda-1024",
+            "paper-position-64",
+            "panda-grip-64",
+            "panda-pose-1",
+        ] {
+            assert!(SpatialShape::parse(bad).is_err(), "{bad}");
+        }
     }
 
     #[test]

@@ -2,7 +2,8 @@
 
 use super::select::PrecisionChoice;
 use drmap::bench::{
-    fma_peak_f32, linear_fit, operations_per_configuration, peak_rss, reset_peak_rss,
+    SPATIAL_SHAPES, SpatialShape, fma_peak_f32, linear_fit, operations_per_configuration, peak_rss,
+    reset_peak_rss,
 };
 use drmap::engine::cpu::CpuBackend;
 use drmap::engine::reference::ReferenceBackend;
@@ -27,9 +28,17 @@ pub struct BenchArgs {
     /// Precisions of gpu and cpu, comma-separated.
     #[arg(long, value_delimiter = ',', value_enum, default_values_t = [PrecisionChoice::F32, PrecisionChoice::F64])]
     pub precision: Vec<PrecisionChoice>,
-    /// The reference is slow: it runs only maps of at most this many configurations.
+    /// Spatial shapes ARM-TASK-STEPS (the DRMM of every link over q2 × q4 of a URDF preset
+    /// across their limits, the other joints mid-range), comma-separated; `none` skips them.
+    #[arg(long, value_delimiter = ',', default_values_t = SPATIAL_SHAPES.map(String::from))]
+    pub spatial: Vec<String>,
+    /// The reference is slow: it runs only planar maps of at most this many configurations.
     #[arg(long, default_value_t = 1 << 16)]
     pub reference_max: u64,
+    /// The reference is slower still on spatial arms: it measures each spatial shape on a
+    /// sub-grid of the same ranges with about this many configurations (said in the table).
+    #[arg(long, default_value_t = 4096)]
+    pub reference_spatial: u64,
     /// GPU adapter whose name contains this text.
     #[arg(long)]
     pub adapter: Option<String>,
@@ -52,6 +61,11 @@ struct Row {
     adapter: String,
     precision: &'static str,
     slice: String,
+    /// Whether the arm is spatial (a URDF preset).
+    spatial: bool,
+    /// Where the backend ran a coarser grid of the same ranges than the shape's (the reference
+    /// on spatial shapes): its dimensions.
+    sub_grid: Option<String>,
     configurations: u64,
     compute_s: f64,
     kernel_s: Option<f64>,
@@ -79,6 +93,14 @@ fn cube_job(steps: usize) -> drmap::Result<Job> {
     let axes = [2, 3, 4].map(|k| format!("q{k}=1:179:{steps}"));
     let slice = Slice::parse(4, &axes, &["q1=-q2/2".into()])?;
     Job::builder(Robot::preset("paper")?.model()?, slice).build()
+}
+
+/// The slice column: the shape, and the sub-grid the backend ran where it ran one.
+fn slice_column(r: &Row) -> String {
+    match &r.sub_grid {
+        Some(g) => format!("{} ({g})", r.slice),
+        None => r.slice.clone(),
+    }
 }
 
 /// Runs `drmap bench`.
@@ -116,14 +138,25 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         backends.push((Box::new(ReferenceBackend), true));
     }
     let mut rows = Vec::new();
-    let mut jobs: Vec<(String, Job)> = args
+    let mut jobs: Vec<(String, Job, Option<SpatialShape>)> = args
         .size
         .iter()
-        .map(|&s| Ok((format!("paper {s}²"), paper_job(s)?)))
+        .map(|&s| Ok((format!("paper {s}²"), paper_job(s)?, None)))
         .collect::<drmap::Result<_>>()?;
     if args.cube > 0 {
-        jobs.push((format!("3-axis {}³", args.cube), cube_job(args.cube)?));
+        jobs.push((format!("3-axis {}³", args.cube), cube_job(args.cube)?, None));
     }
+    let spatial: Vec<SpatialShape> = args
+        .spatial
+        .iter()
+        .filter(|s| !s.is_empty() && s.as_str() != "none")
+        .map(|s| SpatialShape::parse(s.trim()))
+        .collect::<drmap::Result<_>>()?;
+    for shape in &spatial {
+        jobs.push((shape.name(), shape.job(shape.steps)?, Some(shape.clone())));
+    }
+    // The reference's sub-grid of the spatial shapes: the same ranges, fewer steps.
+    let sub_steps = ((args.reference_spatial.max(4) as f64).sqrt().floor() as usize).max(2);
     // Small maps first, unmeasured, one of each shape (the GPU compiles a pipeline per shape):
     // shader compiles and first dispatches are not throughput.
     let mut small = vec![paper_job(16)?];
@@ -131,11 +164,20 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         small.push(cube_job(4)?);
     }
     let mut warm_up = Vec::new();
+    // Per backend: why it cannot compute the spatial shapes, if it cannot.
+    let mut no_spatial: Vec<Option<String>> = Vec::new();
     for (backend, _) in &mut backends {
         let info = backend.info();
         let t = std::time::Instant::now();
         for job in &small {
             drmap::engine::collect(backend.as_mut(), job)?;
+        }
+        let mut refused = None;
+        for shape in &spatial {
+            if let Err(e) = drmap::engine::collect(backend.as_mut(), &shape.job(4)?) {
+                refused = Some(e.to_string());
+                break;
+            }
         }
         let seconds = t.elapsed().as_secs_f64();
         eprintln!(
@@ -143,13 +185,30 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             info.backend,
             info.precision.name()
         );
+        if let Some(why) = &refused {
+            eprintln!(
+                "{:<10} {:<4} spatial shapes skipped: {why}",
+                info.backend,
+                info.precision.name()
+            );
+        }
+        no_spatial.push(refused);
         warm_up.push(serde_json::json!({"backend": info.backend, "precision": info.precision.name(), "seconds": seconds}));
     }
-    for (backend, is_reference) in &mut backends {
-        for (name, job) in &jobs {
-            if *is_reference && job.len() > args.reference_max {
+    for ((backend, is_reference), refused) in backends.iter_mut().zip(&no_spatial) {
+        for (name, job, shape) in &jobs {
+            if shape.is_some() && refused.is_some() {
                 continue;
             }
+            let coarse;
+            let (job, sub_grid) = match shape {
+                Some(shape) if *is_reference && sub_steps < shape.steps => {
+                    coarse = shape.job(sub_steps)?;
+                    (&coarse, Some(format!("{sub_steps}×{sub_steps}")))
+                }
+                None if *is_reference && job.len() > args.reference_max => continue,
+                _ => (job, None),
+            };
             let info = backend.info();
             let dir = args
                 .scratch
@@ -170,6 +229,8 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
                 adapter: info.adapter.clone(),
                 precision: info.precision.name(),
                 slice: name.clone(),
+                spatial: shape.is_some(),
+                sub_grid,
                 configurations: job.len(),
                 compute_s,
                 kernel_s,
@@ -187,8 +248,11 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
                 .kernel_rate
                 .map_or(String::new(), |k| format!(" ({k:.3e}/s in the kernel)"));
             eprintln!(
-                "{:<10} {:<4} {:<14} {:>12.3e} configurations/s{kernel}",
-                row.backend, row.precision, row.slice, row.rate
+                "{:<10} {:<4} {:<26} {:>12.3e} configurations/s{kernel}",
+                row.backend,
+                row.precision,
+                slice_column(&row),
+                row.rate
             );
             rows.push(row);
         }
@@ -211,7 +275,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         );
     }
     println!(
-        "{:<10} {:<4} {:<14} {:>12} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>12} {:>12} {:>9} {:>8}",
+        "{:<10} {:<4} {:<26} {:>12} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>12} {:>12} {:>9} {:>8}",
         "backend",
         "prec",
         "slice",
@@ -231,6 +295,8 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         // The CPU's limit is its arithmetic; a GPU's is copying the results back.
         let bytes_per_config = 3.0 * if r.precision == "f64" { 8.0 } else { 4.0 };
         let of_peak = match (r.backend.as_str(), &bandwidth) {
+            // (the operation count is the planar twin's)
+            _ if r.spatial => "-".into(),
             ("cpu", _) => format!("{:.1}%", 100.0 * r.rate * ops / (2.0 * fma)),
             ("gpu", Some((_, bw))) => {
                 format!("{:.1}%", 100.0 * r.rate * bytes_per_config / bw.readback)
@@ -238,10 +304,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             _ => "-".into(),
         };
         println!(
-            "{:<10} {:<4} {:<14} {:>12} {:>8.3}s {:>9} {:>9} {:>8.3}s {:>8.3}s {:>7.2} {:>12.3e} {:>12.3e} {:>9.0} {:>8}",
+            "{:<10} {:<4} {:<26} {:>12} {:>8.3}s {:>9} {:>9} {:>8.3}s {:>8.3}s {:>7.2} {:>12.3e} {:>12.3e} {:>9.0} {:>8}",
             r.backend,
             r.precision,
-            r.slice,
+            slice_column(r),
             r.configurations,
             r.compute_s,
             r.kernel_s.map_or("-".into(), |s| format!("{s:.4}s")),
@@ -253,6 +319,28 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             r.rate_per_thread,
             r.peak_rss_mib.unwrap_or(f64::NAN),
             of_peak
+        );
+    }
+    let whole_s = rows
+        .iter()
+        .filter(|r| r.sub_grid.is_some())
+        .filter_map(|r| {
+            let shape = spatial.iter().find(|s| s.name() == r.slice)?;
+            Some((shape.steps * shape.steps) as f64 / r.rate)
+        })
+        .fold(0.0, f64::max);
+    if whole_s > 0.0 {
+        println!(
+            "(N×N): the reference ran a sub-grid of the shape's ranges, about {} configurations \
+             (--reference-spatial); at the rates it measured there, the whole maps would take up \
+             to {:.0} s each",
+            args.reference_spatial, whole_s
+        );
+    }
+    if !spatial.is_empty() {
+        println!(
+            "spatial shapes ARM-TASK-STEPS: the DRMM of every link that has one over q2 × q4 across \
+             their limits, STEPS² cells, the other joints at the middle of their ranges"
         );
     }
     let mut fits = Vec::new();
