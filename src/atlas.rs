@@ -1017,7 +1017,7 @@ impl Summary {
         let _ = writeln!(
             s,
             "\nSensitivities are given relative to the link's largest (÷ that value, in the \
-             square of the DRMM's unit); the pair's are bold. Angles in degrees, prismatic \
+             DRMM's unit); the pair's are bold. Angles in degrees, prismatic \
              joints in metres.\n"
         );
         for l in &self.links {

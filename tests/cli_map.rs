@@ -168,8 +168,8 @@ use predicates::prelude::PredicateBooleanExt;
 fn npy(dir: &Path, name: &str) -> Vec<f64> {
     let bytes = read(dir, name);
     let npy = npyz::NpyFile::new(&bytes[..]).unwrap();
-    match npy.dtype().descr().as_str() {
-        "<f4" => npy
+    match meta(dir)["precision"].as_str().unwrap() {
+        "f32" => npy
             .into_vec::<f32>()
             .unwrap()
             .into_iter()
@@ -280,24 +280,29 @@ fn a_urdf_arm_maps_over_one_to_three_joints_named_by_number_or_by_name() {
         assert_eq!(meta(&a)["shape"], meta(&b)["shape"]);
         assert_eq!(meta(&a)["axes"].as_array().unwrap().len(), k + 1);
     }
-    // every cell of the 2-axis map is the reference's at its configuration
+    // every cell of the 2-axis map is the reference's at its configuration, within the
+    // accuracy contract of its precision (docs/accuracy.md)
     let m = meta(&dir.path().join("named1"));
-    let tolerance = if m["precision"] == "f64" { 1e-9 } else { 1e-3 };
-    let (d3, d6) = (
+    let got = [
         npy(&dir.path().join("named1"), "drmm_3.npy"),
         npy(&dir.path().join("named1"), "drmm_6.npy"),
-    );
-    let mut cell = 0;
+    ];
+    let mut want = [Vec::new(), Vec::new()];
     for q2 in linspace(-60.0, 60.0, 5) {
         for q4 in linspace(-170.0, -10.0, 4) {
-            let want = panda_reference(&[-q2 / 2.0, q2, 0.0, q4, 0.0, 90.0, 0.0]);
-            for (got, want) in [(d3[cell], want[0]), (d6[cell], want[1])] {
-                assert!(
-                    (got - want).abs() <= tolerance * want.abs(),
-                    "cell {cell}: {got} {want}"
-                );
-            }
-            cell += 1;
+            let w = panda_reference(&[-q2 / 2.0, q2, 0.0, q4, 0.0, 90.0, 0.0]);
+            want[0].push(w[0]);
+            want[1].push(w[1]);
+        }
+    }
+    for (got, want) in got.iter().zip(&want) {
+        let max = want.iter().copied().fold(0.0, f64::max);
+        for (cell, (g, w)) in got.iter().zip(want).enumerate() {
+            let allowed = match m["precision"].as_str() {
+                Some("f64") => 1e-9 * w.abs(),
+                _ => 1e-3 * max,
+            };
+            assert!((g - w).abs() <= allowed, "cell {cell}: {g} {w}");
         }
     }
     // a name the arm does not have is refused with the names it has
@@ -368,14 +373,27 @@ fn cells_outside_the_joint_limits_are_nan_and_counted_unless_ignored() {
     assert_eq!(m["options"]["ignore_limits"], true);
     let all = npy(&ignored, "drmm_3.npy");
     let model = drmap::model::Model::preset("panda", &Default::default()).unwrap();
-    let tolerance = if m["precision"] == "f64" { 1e-9 } else { 1e-3 };
+    let mut want = Vec::new();
+    for a in &q2 {
+        for b in &q4 {
+            let q = [0.0, *a, 0.0, *b, 0.0, 90.0, 0.0].map(f64::to_radians);
+            want.push(
+                drmap::indices::reference(&model, &q, &Default::default())
+                    .unwrap()
+                    .drmm[2],
+            );
+        }
+    }
+    let max = want
+        .iter()
+        .copied()
+        .filter(|w| w.is_finite())
+        .fold(0.0, f64::max);
     let mut cell = 0;
     for a in &q2 {
         for b in &q4 {
             let q = [0.0, *a, 0.0, *b, 0.0, 90.0, 0.0].map(f64::to_radians);
-            let want = drmap::indices::reference(&model, &q, &Default::default())
-                .unwrap()
-                .drmm[2];
+            let want = want[cell];
             let inside = model.within_limits(&q);
             // NaN exactly outside the limits; with --ignore-limits the reference's value there
             assert_eq!(
@@ -383,9 +401,12 @@ fn cells_outside_the_joint_limits_are_nan_and_counted_unless_ignored() {
                 !inside || want.is_nan(),
                 "cell {cell}"
             );
+            let allowed = match m["precision"].as_str() {
+                Some("f64") => 1e-9 * want.abs(),
+                _ => 1e-3 * max,
+            };
             assert!(
-                (all[cell] - want).abs() <= tolerance * want.abs()
-                    || (want.is_nan() && all[cell].is_nan()),
+                (all[cell] - want).abs() <= allowed || (want.is_nan() && all[cell].is_nan()),
                 "cell {cell}: {} {want}",
                 all[cell]
             );
@@ -447,23 +468,38 @@ fn shards_of_a_urdf_arm_merge_into_the_whole_map_bit_for_bit() {
 
 #[test]
 fn check_compares_a_urdf_arm_with_the_reference() {
+    // (an asymmetric slice: on one symmetric about q2 = 0 two mirrored cells tie for the peak
+    // of reach, and rounding picks either, which the peak rule counts as a moved peak)
+    for precision in ["f32", "f64"] {
+        check_panda(&["--backend", "cpu", "--precision", precision]);
+    }
+}
+
+fn check_panda(backend: &[&str]) {
     drmap()
+        .arg("check")
+        .args(backend)
         .args([
-            "check",
             "--preset",
             "panda",
             "--axis",
-            "panda_joint2=-90:90:6",
+            "panda_joint2=-80:95:6",
             "--axis",
             "panda_joint4=-170:-10:5",
             "--set",
             "panda_joint6=90",
+            "--set",
+            "panda_joint3=15",
             "--index",
-            "drmm,rmm,manip",
+            "drmm,rmm,drmsi,reach,manip,dynmanip",
         ])
         .assert()
         .success()
-        .stdout(predicates::str::contains("drmm_6").and(predicates::str::contains("FAIL").not()));
+        .stdout(
+            predicates::str::contains("drmm_6")
+                .and(predicates::str::contains("cpu"))
+                .and(predicates::str::contains("FAIL").not()),
+        );
 }
 
 #[test]
