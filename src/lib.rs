@@ -16,6 +16,7 @@ pub mod robot;
 pub mod simulate;
 pub mod slice;
 pub mod testing;
+pub mod track;
 pub mod values;
 
 pub use error::{Error, Result};

@@ -61,6 +61,19 @@ pub struct ArmPanel {
     pub ellipses: Vec<PlacedEllipse>,
 }
 
+/// Earlier poses of a panel's arm and the path of its hand, drawn under the arm
+/// ([`render_arms_with_traces`]): a motion along a path in one picture.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ArmTrace {
+    /// Earlier poses, oldest first, each as [`ArmPanel::joints`]: drawn as thin lines, the
+    /// older the lighter.
+    pub poses: Vec<Vec<Vector2<f64>>>,
+    /// The hand's path (y, z) in m, drawn as a line over the poses.
+    pub path: Vec<Vector2<f64>>,
+    /// Colour of the path.
+    pub path_color: Color,
+}
+
 /// How to draw arm panels.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArmOptions {
@@ -107,7 +120,11 @@ impl Default for ArmOptions {
 }
 
 /// The shared (y, z) ranges of all panels, widened to the aspect ratio of a panel.
-fn shared_ranges(panels: &[ArmPanel], opts: &ArmOptions) -> ((f64, f64), (f64, f64)) {
+fn shared_ranges(
+    panels: &[ArmPanel],
+    traces: &[ArmTrace],
+    opts: &ArmOptions,
+) -> ((f64, f64), (f64, f64)) {
     let mut b = [
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -126,6 +143,11 @@ fn shared_ranges(panels: &[ArmPanel], opts: &ArmOptions) -> ((f64, f64), (f64, f
         for e in &p.ellipses {
             let [y0, y1, z0, z1] = e.bounds();
             grow(y0, y1, z0, z1);
+        }
+    }
+    for t in traces {
+        for j in t.poses.iter().flatten().chain(&t.path) {
+            grow(j.x, j.x, j.y, j.y);
         }
     }
     if !b[0].is_finite() {
@@ -151,15 +173,29 @@ fn shared_ranges(panels: &[ArmPanel], opts: &ArmOptions) -> ((f64, f64), (f64, f
 /// Renders arm panels side by side (or in a grid of `columns`), with a legend of the ellipse
 /// kinds under them.
 pub fn render_arms(panels: &[ArmPanel], opts: &ArmOptions) -> RgbImage {
-    render(panels, opts).0
+    render(panels, &[], opts).0
 }
 
-/// [`render_arms`], also returning each panel's frame (for tests).
-pub(crate) fn render(panels: &[ArmPanel], opts: &ArmOptions) -> (RgbImage, Vec<Frame>) {
+/// [`render_arms`] with each panel's [`ArmTrace`] (`traces[k]` under `panels[k]`; panels
+/// beyond the traces have none): earlier poses and the hand's path.
+pub fn render_arms_with_traces(
+    panels: &[ArmPanel],
+    traces: &[ArmTrace],
+    opts: &ArmOptions,
+) -> RgbImage {
+    render(panels, traces, opts).0
+}
+
+/// [`render_arms_with_traces`], also returning each panel's frame (for tests).
+pub(crate) fn render(
+    panels: &[ArmPanel],
+    traces: &[ArmTrace],
+    opts: &ArmOptions,
+) -> (RgbImage, Vec<Frame>) {
     let style = Style::new(opts.font_size);
     let (pad, gap) = (style.pad(), style.gap());
     let [pw, ph] = opts.panel_size.map(|s| s.max(10) as i32);
-    let ((y_lo, y_hi), (z_lo, z_hi)) = shared_ranges(panels, opts);
+    let ((y_lo, y_hi), (z_lo, z_hi)) = shared_ranges(panels, traces, opts);
     let y_axis = Axis::linear(
         &opts.y_label,
         y_lo,
@@ -249,7 +285,7 @@ pub(crate) fn render(panels: &[ArmPanel], opts: &ArmOptions) -> (RgbImage, Vec<F
             x: y_axis.clone(),
             y: z_axis.clone(),
         };
-        draw_panel(&mut canvas, &frame, &style, panel, opts);
+        draw_panel(&mut canvas, &frame, &style, panel, traces.get(k), opts);
         if !panel.title.is_empty() {
             canvas.text(
                 &panel.title,
@@ -301,12 +337,32 @@ fn draw_panel(
     frame: &Frame,
     style: &Style,
     panel: &ArmPanel,
+    trace: Option<&ArmTrace>,
     opts: &ArmOptions,
 ) {
     frame.draw_grid(canvas, [232, 232, 232]);
     let to_px = |p: Vector2<f64>| (frame.px(p.x) as f32, frame.py(p.y) as f32);
     canvas.clip = Some([frame.x0, frame.y0, frame.x0 + frame.w, frame.y0 + frame.h]);
     let lw = opts.link_width;
+    // earlier poses, the older the lighter, then the hand's path over them
+    if let Some(trace) = trace {
+        let count = trace.poses.len().max(1) as f32;
+        for (k, pose) in trace.poses.iter().enumerate() {
+            let fade = 0.75 - 0.45 * (k as f32 + 1.0) / count;
+            let shade = opts
+                .link_color
+                .map(|c| (c as f32 + (255.0 - c as f32) * fade).round() as u8);
+            let pts: Vec<(f32, f32)> = pose.iter().map(|&p| to_px(p)).collect();
+            canvas.polyline(&pts, (lw * 0.4).max(1.5), shade, None);
+            for &(x, y) in &pts {
+                canvas.disc(x, y, (lw * 0.35).max(1.5), shade);
+            }
+        }
+        let path: Vec<(f32, f32)> = trace.path.iter().map(|&p| to_px(p)).collect();
+        if path.len() > 1 {
+            canvas.polyline(&path, 2.5, trace.path_color, None);
+        }
+    }
     // ellipse fills under the arm
     for e in &panel.ellipses {
         let pts: Vec<(f32, f32)> = e.outline(96).into_iter().map(to_px).collect();
@@ -390,7 +446,7 @@ mod tests {
             panel_size: [300, 200],
             ..ArmOptions::default()
         };
-        let (img, frames) = render(&[panel.clone(), panel], &opts);
+        let (img, frames) = render(&[panel.clone(), panel], &[], &opts);
         assert_eq!(frames.len(), 2);
         let f = &frames[1];
         assert!(f.x0 > frames[0].x0 + 300, "side by side");

@@ -6,7 +6,8 @@
 //! - [`render_heatmap`]: a 2-D map with a colour bar, degrees on both axes, NaN cells in
 //!   [`NAN_COLOR`] and the peak marked ([`Peak::of_map`]).
 //! - [`render_lines`]: named curves ([`Series`]) with a legend.
-//! - [`render_arms`]: panels of the arm ([`ArmPanel`]) with ellipses ([`PlacedEllipse`]).
+//! - [`render_arms`]: panels of the arm ([`ArmPanel`]) with ellipses ([`PlacedEllipse`]);
+//!   [`render_arms_with_traces`] adds earlier poses and the hand's path ([`ArmTrace`]).
 //! - [`save_png`]: writes a picture atomically.
 //!
 //! Sizes are in pixels; the default font size (20 px) suits a figure of about 800 px printed one
@@ -21,7 +22,7 @@ mod heatmap;
 mod lineplot;
 mod ticks;
 
-pub use arm::{ArmOptions, ArmPanel, PlacedEllipse, render_arms};
+pub use arm::{ArmOptions, ArmPanel, ArmTrace, PlacedEllipse, render_arms, render_arms_with_traces};
 pub use canvas::Color;
 pub use colormap::{COLORMAPS, Colormap, NAN_COLOR};
 pub use heatmap::{HeatmapOptions, MapAxis, Peak, render_heatmap, resample};
