@@ -1,13 +1,14 @@
 //! Integrating the arm's dynamics (paper Eq. 1) under a torque policy: the `simulate` command of
 //! docs/outputs.md#simulate-csv and the paper's §3.2 experiment, with the classic RK4 step of [`dynamics::rk4_step`].
 //!
-//! The policy is a state feedback: its torque is evaluated at every RK4 stage, from the stage's
-//! (q, q̇), and turned into q̈ by [`dynamics::forward_dynamics`].
+//! The policy is a feedback of the time and the state: its torque is evaluated at every RK4
+//! stage, from the stage's (t, q, q̇), and turned into q̈ by [`dynamics::forward_dynamics`].
 
 use crate::algorithm::{self, Frames, State};
 use crate::error::{Error, Result};
 use crate::indices::{self, Kind};
 use crate::model::Model;
+use crate::track::motion::DesiredMotion;
 use nalgebra::{DVector, Vector3};
 
 /// The most integration steps one simulation may take (duration / dt).
@@ -38,6 +39,46 @@ pub enum Policy {
         /// m/s², then angular rad/s²); the paper holds it at 0.
         hand_acc: DVector<f64>,
     },
+    /// Computed-torque control of a desired motion (a trajectory of `drmap track`):
+    /// τ = M(q̈_d + K_d ė + K_p e) + h + g + Dq̇ with e = q_d − q, ė = q̇_d − q̇.
+    Track(Box<Tracking>),
+}
+
+/// Computed-torque control of a desired motion (docs/tracking.md#simulating-a-tracked-trajectory).
+/// With the arm's own model in the law, the error obeys ë + K_d ė + K_p e = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tracking {
+    /// The desired motion; simulated time 0 is its first sample.
+    pub motion: DesiredMotion,
+    /// K_p, s⁻² (the same for every joint).
+    pub kp: f64,
+    /// K_d, s⁻¹.
+    pub kd: f64,
+}
+
+impl Tracking {
+    /// The natural frequency ω of the default gains, rad/s.
+    pub const OMEGA: f64 = 20.0;
+
+    /// The default gains: critically damped at ω = [`Tracking::OMEGA`], K_p = ω² = 400 s⁻²,
+    /// K_d = 2ω = 40 s⁻¹ (an error halves in about 0.08 s).
+    pub fn new(motion: DesiredMotion) -> Tracking {
+        Tracking {
+            motion,
+            kp: Self::OMEGA * Self::OMEGA,
+            kd: 2.0 * Self::OMEGA,
+        }
+    }
+
+    /// The fastest rate of the error's decay: the largest |root| of s² + K_d s + K_p.
+    pub fn rate(&self) -> f64 {
+        let disc = self.kd * self.kd - 4.0 * self.kp;
+        if disc >= 0.0 {
+            0.5 * (self.kd + disc.sqrt())
+        } else {
+            self.kp.sqrt()
+        }
+    }
 }
 
 impl Policy {
@@ -74,11 +115,28 @@ impl Policy {
                 )));
             }
         }
+        if let Policy::Track(tracking) = self {
+            if tracking.motion.joints() != model.n() {
+                return Err(Error::Argument(format!(
+                    "the trajectory has {} joints; the arm '{}' has {}",
+                    tracking.motion.joints(),
+                    model.name,
+                    model.n()
+                )));
+            }
+            for (name, v) in [("K_p", tracking.kp), ("K_d", tracking.kd)] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(Error::Argument(format!(
+                        "the gain {name} = {v} must be finite and ≥ 0"
+                    )));
+                }
+            }
+        }
         Ok(())
     }
 
-    /// The joint torque τ at (q, q̇) (model units).
-    pub fn torque(&self, model: &Model, q: &[f64], qd: &[f64]) -> Result<DVector<f64>> {
+    /// The joint torque τ at time t and state (q, q̇) (model units).
+    pub fn torque(&self, model: &Model, t: f64, q: &[f64], qd: &[f64]) -> Result<DVector<f64>> {
         let n = model.n();
         Ok(match self {
             Policy::Free => DVector::zeros(n),
@@ -96,17 +154,29 @@ impl Policy {
                     + algorithm::gravity(model, &frames)
                     + algorithm::damping(model, qd)
             }
+            Policy::Track(tracking) => {
+                let d = tracking.motion.at(tracking.motion.t0 + t);
+                let qdd: Vec<f64> = (0..n)
+                    .map(|i| {
+                        d.qdd[i] + tracking.kd * (d.qd[i] - qd[i]) + tracking.kp * (d.q[i] - q[i])
+                    })
+                    .collect();
+                // M q̈ + h + g by inverse dynamics, then D q̇.
+                algorithm::rnea(model, &Frames::new(model, q), qd, &qdd, 1.0)
+                    + algorithm::damping(model, qd)
+            }
         })
     }
 
-    /// q̈ at (q, q̇) under this policy; NaN where it is undefined (a non-finite state, or an
-    /// inertia matrix that is not positive definite), so that the caller stops instead of panicking.
-    pub fn acceleration(&self, model: &Model, q: &[f64], qd: &[f64]) -> DVector<f64> {
+    /// q̈ at time t and (q, q̇) under this policy; NaN where it is undefined (a non-finite
+    /// state, or an inertia matrix that is not positive definite), so that the caller stops
+    /// instead of panicking.
+    pub fn acceleration(&self, model: &Model, t: f64, q: &[f64], qd: &[f64]) -> DVector<f64> {
         let undefined = || DVector::from_element(model.n(), f64::NAN);
         if !q.iter().chain(qd).all(|x| x.is_finite()) {
             return undefined();
         }
-        let Ok(tau) = self.torque(model, q, qd) else {
+        let Ok(tau) = self.torque(model, t, q, qd) else {
             return undefined();
         };
         if !tau.iter().all(|x| x.is_finite()) {
@@ -115,10 +185,28 @@ impl Policy {
         algorithm::forward_dynamics(model, q, qd, tau.as_slice()).unwrap_or_else(undefined)
     }
 
-    /// Whether the arm's damping acts on the motion (it is compensated by `drm-push`).
+    /// Whether the arm's damping acts on the motion (it is compensated by `drm-push` and
+    /// `track`).
     fn damped(&self) -> bool {
-        !matches!(self, Policy::DrmPush { .. })
+        !matches!(self, Policy::DrmPush { .. } | Policy::Track(_))
     }
+}
+
+/// One classic fourth-order Runge–Kutta step of q̈ = `accel`(t, q, q̇) from time t: the stages
+/// of [`algorithm::rk4_step`], each told its time (t, t + dt/2, t + dt/2, t + dt).
+pub fn rk4_step_at(
+    state: &State,
+    t: f64,
+    dt: f64,
+    mut accel: impl FnMut(f64, &[f64], &[f64]) -> DVector<f64>,
+) -> State {
+    let mut stage = 0usize;
+    let times = [t, t + dt / 2.0, t + dt / 2.0, t + dt];
+    algorithm::rk4_step(state, dt, |q, qd| {
+        let at = times[stage.min(3)];
+        stage += 1;
+        accel(at, q, qd)
+    })
 }
 
 /// The largest RK4 step that is stable for the damping of the arm at q: RK4's stability bound
@@ -225,6 +313,18 @@ impl<'a> Simulation<'a> {
         }
         let steps = step_count(duration, dt)?;
         policy.validate(model)?;
+        if let Policy::Track(tracking) = &policy {
+            let rate = tracking.rate();
+            if dt * rate > RK4_STABLE {
+                return Err(Error::Argument(format!(
+                    "dt {dt} s is beyond RK4's stable step for the gains K_p = {}, K_d = {}:                      {:.3e} s (use --dt {:.1e} or smaller)",
+                    tracking.kp,
+                    tracking.kd,
+                    RK4_STABLE / rate,
+                    0.9 * RK4_STABLE / rate
+                )));
+            }
+        }
         if policy.damped()
             && let Some(bound) = stable_step(model, q0)
             && dt > bound
@@ -256,6 +356,12 @@ impl<'a> Simulation<'a> {
         self.steps
     }
 
+    /// The policy's torque at a sample (what the arm's motors apply there).
+    pub fn torque(&self, sample: &Sample) -> Result<DVector<f64>> {
+        self.policy
+            .torque(self.model, sample.t, &sample.state.q, &sample.state.qd)
+    }
+
     /// Time of sample k: k·dt, and exactly the duration for the last.
     fn time(&self, k: usize) -> f64 {
         if k == self.steps {
@@ -281,8 +387,9 @@ impl Iterator for Simulation<'_> {
                 self.dt
             };
             let (model, policy) = (self.model, &self.policy);
-            self.state =
-                algorithm::rk4_step(&self.state, h, |q, qd| policy.acceleration(model, q, qd));
+            self.state = rk4_step_at(&self.state, t0, h, |t, q, qd| {
+                policy.acceleration(model, t, q, qd)
+            });
             let finite = self
                 .state
                 .q
@@ -475,7 +582,7 @@ mod tests {
         };
         for _ in 0..400 {
             state = algorithm::rk4_step(&state, bound * 1.3, |q, qd| {
-                Policy::Hold.acceleration(&robot, q, qd)
+                Policy::Hold.acceleration(&robot, 0.0, q, qd)
             });
         }
         assert!(
@@ -483,6 +590,58 @@ mod tests {
             "{:?}",
             state.qd
         );
+    }
+
+    #[test]
+    fn each_rk4_stage_is_told_its_time() {
+        // q̈ = cos t from rest at t0: q(t) = cos t0 − cos t − (t − t0) sin t0, integrated to
+        // RK4's order only if the stages see t, t + h/2, t + h/2, t + h
+        let (t0, h) = (0.4, 0.05);
+        let mut state = State {
+            q: vec![0.0],
+            qd: vec![0.0],
+        };
+        for k in 0..20 {
+            state = rk4_step_at(&state, t0 + k as f64 * h, h, |t, _, _| {
+                DVector::from_element(1, t.cos())
+            });
+        }
+        let t = t0 + 20.0 * h;
+        let exact = t0.cos() - t.cos() - (t - t0) * t0.sin();
+        assert!((state.q[0] - exact).abs() < 1e-9, "{} {exact}", state.q[0]);
+        assert!((state.qd[0] - (t.sin() - t0.sin())).abs() < 1e-9);
+    }
+
+    #[test]
+    fn track_control_removes_an_initial_error_at_the_gains_rate() {
+        // a desired motion at rest: the error obeys ë + K_d ė + K_p e = 0 (critically damped)
+        let robot = paper();
+        let q0 = paper_q0();
+        let motion = DesiredMotion::new(0.0, 0.1, vec![q0.clone(); 3]).unwrap();
+        let tracking = Tracking::new(motion);
+        let mut start = q0.clone();
+        start[2] += 0.01;
+        let policy = Policy::Track(Box::new(tracking.clone()));
+        let traj = simulate(&robot, &start, &[0.0; 4], policy, 0.2, 1e-3).unwrap();
+        let w = Tracking::OMEGA;
+        for s in &traj.samples {
+            let want = 0.01 * (1.0 + w * s.t) * (-w * s.t).exp();
+            assert!((s.state.q[2] - q0[2] - want).abs() < 1e-7, "t = {}", s.t);
+            assert!((s.state.q[0] - q0[0]).abs() < 1e-7);
+        }
+        // a step beyond RK4's bound for the gains is refused, with it
+        let e = Simulation::new(
+            &robot,
+            &q0,
+            &[0.0; 4],
+            Policy::Track(Box::new(tracking)),
+            1.0,
+            0.2,
+        )
+        .err()
+        .unwrap()
+        .to_string();
+        assert!(e.contains("stable step for the gains"), "{e}");
     }
 
     #[test]

@@ -51,6 +51,11 @@ pub struct EvalArgs {
     /// pseudo-inverse, docs/indices.md) for now.
     #[arg(long, value_name = "B", default_value = "reference")]
     backend: String,
+    /// Also write the exact gradient of every index: a column d_NAME_d_qK per index and joint,
+    /// ∂NAME/∂qK per degree (per metre for a prismatic joint), by dual numbers through the
+    /// closed form (docs/tracking.md#gradients).
+    #[arg(long)]
+    gradient: bool,
 }
 
 /// The rank rule on the command line.
@@ -93,14 +98,21 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     if let Some(out) = &args.out {
         csv::check_output(out)?;
     }
-    let columns = Columns::of(&model);
+    let mut columns = Columns::of(&model);
+    columns.gradient = args.gradient;
+    if args.gradient && !matches!(opts.rank, RankRule::Generic) {
+        bail!("--gradient differentiates the generic rank rule's indices (leave out --rank numerical)");
+    }
     if let Some(note) = columns.missing(&model) {
         eprintln!("{note}");
     }
     let table = csv::read_configs(&args.configs, &model.joint_names())?;
     table.refuse_columns(&args.configs.display().to_string(), &columns.header())?;
-    let values = evaluate(backend, &model, &columns, &table, &opts, &dir)
+    let mut values = evaluate(backend, &model, &columns, &table, &opts, &dir)
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.configs.display()))?;
+    if columns.gradient {
+        gradients(&model, &columns, &table, &opts, &dir, &mut values)?;
+    }
     match &args.out {
         Some(path) => {
             let mut file = csv::create_output(path)?;
@@ -123,8 +135,12 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
 pub struct Columns {
     /// The index columns.
     pub quantities: Vec<Quantity>,
+    /// Joints of the arm.
+    pub n: usize,
     /// Whether `within_limits` follows them.
     pub limits: bool,
+    /// Whether the gradient columns `d_NAME_d_qK` follow (every index, every joint).
+    pub gradient: bool,
 }
 
 impl Columns {
@@ -148,6 +164,8 @@ impl Columns {
         Columns {
             quantities,
             limits: !model.is_planar(),
+            n: model.n(),
+            gradient: false,
         }
     }
 
@@ -156,6 +174,11 @@ impl Columns {
         let mut h: Vec<String> = self.quantities.iter().map(Quantity::name).collect();
         if self.limits {
             h.push("within_limits".into());
+        }
+        if self.gradient {
+            for q in &self.quantities {
+                h.extend((1..=self.n).map(|k| format!("d_{}_d_q{k}", q.name())));
+            }
         }
         h
     }
@@ -268,6 +291,45 @@ fn evaluate(
     }
 }
 
+/// Appends to every row's values the gradient of every index (per degree, or per metre for a
+/// prismatic joint), by dual numbers through the closed form.
+fn gradients(
+    model: &Model,
+    columns: &Columns,
+    table: &ConfigTable,
+    opts: &IndexOptions,
+    dir: &Vector3<f64>,
+    values: &mut [Vec<f64>],
+) -> anyhow::Result<()> {
+    let grad = drmap::track::Gradient::of(model, &columns.quantities, opts, (*dir).into())?;
+    let rows: Vec<Vec<f64>> = table
+        .rows
+        .par_iter()
+        .map(|row| {
+            let q: Vec<f64> = row
+                .q_deg
+                .iter()
+                .zip(&model.joints)
+                .map(|(&v, joint)| joint.from_user(v))
+                .collect();
+            grad.all(&q)
+                .into_iter()
+                .flat_map(|(_, g)| {
+                    g.into_iter()
+                        .zip(&model.joints)
+                        // ∂w/∂q_user = ∂w/∂q · ∂q/∂q_user
+                        .map(|(d, joint)| d * joint.from_user(1.0))
+                        .collect::<Vec<_>>()
+                })
+                .collect()
+        })
+        .collect();
+    for (v, g) in values.iter_mut().zip(rows) {
+        v.extend(g);
+    }
+    Ok(())
+}
+
 /// Writes the header and the rows: the input fields unchanged, then the values (`{}`, which
 /// round-trips every f64).
 fn write_table(
@@ -306,7 +368,11 @@ mod tests {
         }
         .model()
         .unwrap();
-        let columns = Columns::of(&model);
+        let mut columns = Columns::of(&model);
+    columns.gradient = args.gradient;
+    if args.gradient && !matches!(opts.rank, RankRule::Generic) {
+        bail!("--gradient differentiates the generic rank rule's indices (leave out --rank numerical)");
+    }
         assert!(!columns.limits);
         assert_eq!(
             columns.header(),

@@ -16,6 +16,7 @@ mod merge;
 mod paper;
 mod select;
 mod simulate;
+mod track;
 
 /// Dynamic Reconfiguration Manipulability maps of redundant planar arms.
 #[derive(Parser)]
@@ -41,6 +42,9 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Reproduce the seed paper's figures (Figs. 2, 5–8) and its table of peaks.
     Paper(paper::PaperArgs),
+    /// Follow a hand path keeping an index high: pinv, null-space gradient, or the global
+    /// optimum over the path (docs/tracking.md).
+    Track(track::TrackArgs),
 }
 
 /// How much to print.
@@ -239,6 +243,7 @@ pub fn main() -> ExitCode {
         Command::Merge(args) => merge::run(args),
         Command::Paper(args) => paper::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Track(args) => track::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

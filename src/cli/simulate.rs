@@ -5,7 +5,8 @@ use anyhow::bail;
 use drmap::algorithm::Frames;
 use drmap::csv;
 use drmap::model::Model;
-use drmap::simulate::{Policy, Simulation};
+use drmap::simulate::{Policy, Simulation, Tracking};
+use drmap::track::motion::DesiredMotion;
 use nalgebra::{DVector, Vector3};
 use std::io::Write;
 use std::path::PathBuf;
@@ -16,16 +17,28 @@ pub struct SimulateArgs {
     #[command(flatten)]
     robot: RobotArgs,
     /// Initial joint positions q1,…,qn in degrees (metres for prismatic joints), comma-separated,
-    /// q1 first.
+    /// q1 first [track: default the trajectory's first sample].
     #[arg(long, value_name = "DEGS", allow_hyphen_values = true)]
-    q0: String,
-    /// Initial joint rates in degrees (metres) per second [default: at rest].
+    q0: Option<String>,
+    /// Initial joint rates in degrees (metres) per second [default: at rest; track: the
+    /// trajectory's rate at its first sample].
     #[arg(long, value_name = "DEG/S", allow_hyphen_values = true)]
     qd0: Option<String>,
     /// The torque: `free` τ = 0 (the arm falls, with damping); `hold` τ = g(q), gravity
-    /// compensation only (damping is not compensated); `drm-push` the paper's §3.2 experiment.
+    /// compensation only (damping is not compensated); `drm-push` the paper's §3.2 experiment;
+    /// `track` computed-torque control of a trajectory of `drmap track` (--traj).
     #[arg(long, value_enum)]
     policy: PolicyName,
+    /// track: the trajectory to follow (TRAJ.csv of `drmap track`: t, q1…qn), interpolated by
+    /// quintic Hermite polynomials between its samples (docs/tracking.md#simulating-a-tracked-trajectory).
+    #[arg(long, value_name = "TRAJ.csv")]
+    traj: Option<PathBuf>,
+    /// track: the position gain K_p, s⁻² [default: 400, critically damped with --kd at 20 rad/s].
+    #[arg(long, value_name = "KP")]
+    kp: Option<f64>,
+    /// track: the rate gain K_d, s⁻¹ [default: 40].
+    #[arg(long, value_name = "KD")]
+    kd: Option<f64>,
     /// drm-push: the intermediate link (1…n−1) whose point is pushed [default: 2, as in the paper].
     #[arg(long, value_name = "J")]
     link: Option<usize>,
@@ -36,16 +49,17 @@ pub struct SimulateArgs {
     /// Y,Z (planar arm), X,Y,Z in m/s² (`position`), or those and three angular rad/s² (`pose`).
     #[arg(long, value_name = "ACC", allow_hyphen_values = true)]
     hand_acc: Option<String>,
-    /// Simulated time, s (≥ 0).
+    /// Simulated time, s (≥ 0) [track: default the trajectory's span].
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
-    duration: f64,
+    duration: Option<f64>,
     /// RK4 step, s (> 0); the last step is shortened if it does not divide the duration. A step
     /// beyond RK4's stable bound for the arm's damping is refused, with the bound.
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     dt: f64,
     /// Output CSV: t, q1…qn (deg or m), qd1…qdn (deg/s or m/s), then for a planar arm
     /// tip_y_j, tip_z_j and for a URDF arm px_j, py_j, pz_j of every link point j = 1…n (the
-    /// hand last), in m, at full precision. A file is replaced atomically (through a symbolic
+    /// hand last), in m, at full precision; under track also tau1…taun, the torques applied
+    /// (N m, N for prismatic joints). A file is replaced atomically (through a symbolic
     /// link, its target); `-` (standard output), a FIFO or a device is written directly.
     #[arg(long, value_name = "TRAJ.csv")]
     out: PathBuf,
@@ -60,6 +74,8 @@ enum PolicyName {
     Hold,
     /// Hand acceleration held, the hardest unit null-space push of a link's tip.
     DrmPush,
+    /// Computed-torque control of a trajectory of `drmap track`.
+    Track,
 }
 
 /// Runs `drmap simulate`.
@@ -81,20 +97,41 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             .map(|(&x, joint)| joint.from_user(x))
             .collect())
     };
-    let q0 = positions("--q0", &args.q0)?;
-    let qd0 = match &args.qd0 {
-        Some(text) => positions("--qd0", text)?,
-        None => vec![0.0; n],
-    };
     let policy = policy(&args, &model)?;
-    let sim = Simulation::new(&model, &q0, &qd0, policy, args.duration, args.dt)?;
+    let tracking = match &policy {
+        Policy::Track(t) => Some(t.motion.clone()),
+        _ => None,
+    };
+    let q0 = match (&args.q0, &tracking) {
+        (Some(text), _) => positions("--q0", text)?,
+        (None, Some(motion)) => motion.at(motion.t0).q,
+        (None, None) => bail!("--q0 is required (the initial joint positions)"),
+    };
+    let qd0 = match (&args.qd0, &tracking) {
+        (Some(text), _) => positions("--qd0", text)?,
+        (None, Some(motion)) => motion.at(motion.t0).qd,
+        (None, None) => vec![0.0; n],
+    };
+    let duration = match (args.duration, &tracking) {
+        (Some(d), _) => d,
+        (None, Some(motion)) => motion.end() - motion.t0,
+        (None, None) => bail!("--duration is required (the simulated time, s)"),
+    };
+    let torques = tracking.is_some();
+    let sim = Simulation::new(&model, &q0, &qd0, policy, duration, args.dt)?;
     let mut file = csv::create_output(&args.out)?;
     let io = |e: std::io::Error| drmap::Error::io(&args.out, e);
-    writeln!(file, "{}", header(&model).join(",")).map_err(io)?;
-    for sample in sim {
+    writeln!(file, "{}", header(&model, torques).join(",")).map_err(io)?;
+    let mut sim = sim;
+    while let Some(sample) = sim.next() {
         drmap::interrupt::check()?;
         let sample = sample?;
-        write_sample(&mut file, &model, &sample).map_err(io)?;
+        let tau = if torques {
+            Some(sim.torque(&sample)?)
+        } else {
+            None
+        };
+        write_sample(&mut file, &model, &sample, tau.as_ref()).map_err(io)?;
     }
     file.commit()?;
     Ok(())
@@ -111,9 +148,34 @@ fn vector(flag: &str, text: &str, model: &Model, len: usize) -> anyhow::Result<D
     }
 }
 
-/// The policy and its parameters; the drm-push flags are refused with the other policies.
+/// The policy and its parameters; the drm-push and track flags are refused with the other
+/// policies.
 fn policy(args: &SimulateArgs, model: &Model) -> anyhow::Result<Policy> {
+    let push_flags = args.link.is_some() || args.dir.is_some() || args.hand_acc.is_some();
+    let track_flags = args.traj.is_some() || args.kp.is_some() || args.kd.is_some();
+    if track_flags && args.policy != PolicyName::Track {
+        bail!("--traj, --kp and --kd apply to --policy track only");
+    }
     match args.policy {
+        PolicyName::Track => {
+            if push_flags {
+                bail!("--link, --dir and --hand-acc apply to --policy drm-push only");
+            }
+            let Some(file) = &args.traj else {
+                bail!("--policy track follows a trajectory: give --traj TRAJ.csv (from drmap track)");
+            };
+            let samples = drmap::track::trajectory::read(file, model)?;
+            let h = (samples.t[samples.t.len() - 1] - samples.t[0]) / (samples.t.len() - 1) as f64;
+            let motion = DesiredMotion::new(samples.t[0], h, samples.q)?;
+            let mut tracking = Tracking::new(motion);
+            if let Some(kp) = args.kp {
+                tracking.kp = kp;
+            }
+            if let Some(kd) = args.kd {
+                tracking.kd = kd;
+            }
+            Ok(Policy::Track(Box::new(tracking)))
+        }
         PolicyName::Free | PolicyName::Hold => {
             if args.link.is_some() || args.dir.is_some() || args.hand_acc.is_some() {
                 bail!("--link, --dir and --hand-acc apply to --policy drm-push only");
@@ -145,8 +207,8 @@ fn policy(args: &SimulateArgs, model: &Model) -> anyhow::Result<Policy> {
     }
 }
 
-/// The trajectory's columns.
-fn header(model: &Model) -> Vec<String> {
+/// The trajectory's columns (`tau1…taun` last where the torques are written).
+fn header(model: &Model, torques: bool) -> Vec<String> {
     let n = model.n();
     let mut h = vec!["t".to_string()];
     h.extend((1..=n).map(|i| format!("q{i}")));
@@ -158,6 +220,9 @@ fn header(model: &Model) -> Vec<String> {
             h.extend([format!("px_{j}"), format!("py_{j}"), format!("pz_{j}")]);
         }
     }
+    if torques {
+        h.extend((1..=n).map(|i| format!("tau{i}")));
+    }
     h
 }
 
@@ -167,6 +232,7 @@ fn write_sample(
     w: &mut impl Write,
     model: &Model,
     sample: &drmap::simulate::Sample,
+    tau: Option<&DVector<f64>>,
 ) -> std::io::Result<()> {
     let state = &sample.state;
     write!(w, "{}", sample.t)?;
@@ -185,6 +251,9 @@ fn write_sample(
         } else {
             write!(w, ",{},{},{}", p.x, p.y, p.z)?;
         }
+    }
+    for t in tau.into_iter().flatten() {
+        write!(w, ",{t}")?;
     }
     w.write_all(b"\n")
 }

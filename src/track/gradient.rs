@@ -1,50 +1,149 @@
 //! ∇w(q): the exact gradient of an index with respect to the joint positions
-//! (docs/tracking.md#gradients).
-//!
-//! TEMPORARY: until the spatial CPU twin (`engine::chain`) lands on main, this computes central
-//! differences of the reference so that the trackers can be built and tried. It is replaced by
-//! forward-mode dual numbers through the closed form before this branch is handed over.
+//! (docs/tracking.md#gradients), by forward-mode dual numbers ([`Dual`]) through the spatial
+//! closed form of the map engine ([`chain::evaluate`]) — the same code that computes maps, run
+//! on numbers that carry their derivatives. Planar arms go through it as chains too.
 
+use super::dual::Dual;
 use super::objective::Objective;
+use crate::engine::chain::{self, ChainParams, JointValues};
 use crate::error::Result;
-use crate::model::Model;
+use crate::indices::Quantity;
+use crate::model::{JointKind, MAX_JOINTS, Model};
 
-/// The value and gradient of one objective on one arm.
+/// The value and gradient of one or more indices on one arm.
 #[derive(Debug, Clone)]
 pub struct Gradient<'a> {
     model: &'a Model,
-    objective: Objective,
+    quantities: Vec<Quantity>,
+    params: ChainParams<f64>,
+}
+
+/// The joint values of q as K-input duals: input k is joint k (its angle for cos and sin,
+/// its displacement for a prismatic joint).
+fn joint_values<const K: usize>(model: &Model, q: &[f64], seeded: bool) -> JointValues<Dual<K>> {
+    let zero = Dual::<K>::constant(0.0);
+    let mut v = JointValues {
+        cos: [zero; MAX_JOINTS],
+        sin: [zero; MAX_JOINTS],
+        disp: [zero; MAX_JOINTS],
+    };
+    for (k, (joint, &x)) in model.joints.iter().zip(q).enumerate() {
+        match (joint.kind, seeded) {
+            (JointKind::Revolute, true) => (v.cos[k], v.sin[k]) = Dual::cos_sin(x, k),
+            (JointKind::Revolute, false) => {
+                let (s, c) = x.sin_cos();
+                (v.cos[k], v.sin[k]) = (Dual::constant(c), Dual::constant(s));
+            }
+            (JointKind::Prismatic, true) => v.disp[k] = Dual::input(x, k),
+            (JointKind::Prismatic, false) => v.disp[k] = Dual::constant(x),
+        }
+    }
+    v
+}
+
+/// Calls `f::<K>(…)` with K = `n` (2…[`MAX_JOINTS`]) as a constant.
+macro_rules! with_inputs {
+    ($n:expr, $f:ident ($($arg:expr),*)) => {
+        match $n {
+            2 => $f::<2>($($arg),*),
+            3 => $f::<3>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            5 => $f::<5>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            7 => $f::<7>($($arg),*),
+            8 => $f::<8>($($arg),*),
+            9 => $f::<9>($($arg),*),
+            10 => $f::<10>($($arg),*),
+            11 => $f::<11>($($arg),*),
+            _ => $f::<12>($($arg),*),
+        }
+    };
+}
+
+/// Every quantity's value and gradient at q, through the closed form with K-input duals
+/// (K = n: one instance of the closed form per arm size).
+fn differentiate<const K: usize>(g: &Gradient, q: &[f64]) -> Vec<(f64, Vec<f64>)> {
+    let res = chain::evaluate_n::<Dual<K>, K>(&g.params, &joint_values::<K>(g.model, q, true));
+    g.quantities
+        .iter()
+        .map(|&qty| {
+            let d = res.get(qty);
+            (d.re, d.du.to_vec())
+        })
+        .collect()
+}
+
+/// The first quantity's value at q through the closed form, on plain numbers (duals without
+/// inputs) in an N-joint instance.
+fn value_of<const N: usize>(g: &Gradient, q: &[f64]) -> f64 {
+    let res = chain::evaluate_n::<Dual<0>, N>(&g.params, &joint_values::<0>(g.model, q, false));
+    res.get(g.quantities[0]).re
 }
 
 impl<'a> Gradient<'a> {
     /// The evaluator of `objective` on `model`.
     pub fn new(model: &'a Model, objective: &Objective) -> Result<Gradient<'a>> {
+        Gradient::of(model, &[objective.quantity], &objective.opts, [0.0, 0.0, 1.0])
+    }
+
+    /// The evaluator of several quantities (reach along `reach_dir`).
+    pub fn of(
+        model: &'a Model,
+        quantities: &[Quantity],
+        opts: &crate::indices::IndexOptions,
+        reach_dir: [f64; 3],
+    ) -> Result<Gradient<'a>> {
         Ok(Gradient {
             model,
-            objective: objective.clone(),
+            quantities: quantities.to_vec(),
+            params: ChainParams::for_model(model, quantities, opts, reach_dir)?,
         })
     }
 
-    /// w(q) (rad or m); NaN where it is undefined.
+    /// w(q) (rad or m) of the first quantity; NaN where it is undefined.
     pub fn value(&self, q: &[f64]) -> f64 {
-        self.objective
-            .reference(self.model, q)
-            .unwrap_or(f64::NAN)
+        with_inputs!(self.model.n(), value_of(self, q))
     }
 
-    /// w(q) and ∂w/∂qₖ (per rad or per m).
+    /// w(q) and ∂w/∂qₖ (per rad or per m) of the first quantity.
     pub fn value_and_gradient(&self, q: &[f64]) -> (f64, Vec<f64>) {
-        let w = self.value(q);
-        let h = 1e-6;
-        let g = (0..q.len())
-            .map(|k| {
-                let mut a = q.to_vec();
-                let mut b = q.to_vec();
-                a[k] += h;
-                b[k] -= h;
-                (self.value(&a) - self.value(&b)) / (2.0 * h)
-            })
-            .collect();
-        (w, g)
+        self.all(q).swap_remove(0)
+    }
+
+    /// Every quantity's value and gradient at q, in the order given.
+    pub fn all(&self, q: &[f64]) -> Vec<(f64, Vec<f64>)> {
+        assert_eq!(q.len(), self.model.n(), "one value per joint");
+        with_inputs!(self.model.n(), differentiate(self, q))
+    }
+}
+
+/// ∂w/∂qₖ of `objective` at q (rad or m): the gradient alone.
+pub fn gradient(model: &Model, q: &[f64], objective: &Objective) -> Result<Vec<f64>> {
+    Ok(Gradient::new(model, objective)?.value_and_gradient(q).1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::indices::{IndexOptions, Kind};
+
+    #[test]
+    fn values_are_the_references_on_the_paper_arm() {
+        let model = crate::robot::Robot::preset("paper")
+            .unwrap()
+            .model()
+            .unwrap();
+        let q = [-0.26, 0.52, -1.05, 1.75];
+        for text in ["drmm:2", "rmm:1", "drmsi", "manip:4", "manip:1"] {
+            let o = Objective::parse(text, &model, IndexOptions::default()).unwrap();
+            let g = Gradient::new(&model, &o).unwrap();
+            let want = o.reference(&model, &q).unwrap();
+            let (v, grad) = g.value_and_gradient(&q);
+            assert!((v - want).abs() <= 1e-9 * want.abs(), "{text}: {v} {want}");
+            assert_eq!(g.value(&q), v);
+            // planar indices do not depend on q1
+            assert!(grad[0].abs() <= 1e-9 * grad.iter().map(|x| x.abs()).fold(0.0, f64::max));
+            assert_eq!(o.quantity.kind == Kind::Drmsi, o.quantity.link == 0);
+        }
     }
 }

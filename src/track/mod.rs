@@ -12,6 +12,7 @@
 //! - [`motion`]: the desired motion between a trajectory's samples (quintic Hermite);
 //! - [`pictures`]: the objective along the path and the arm drawn along it.
 
+pub mod dual;
 pub mod gradient;
 pub mod global;
 pub mod hand;
