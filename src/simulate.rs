@@ -595,7 +595,8 @@ mod tests {
     #[test]
     fn each_rk4_stage_is_told_its_time() {
         // q̈ = cos t from rest at t0: q(t) = cos t0 − cos t − (t − t0) sin t0, integrated to
-        // RK4's order only if the stages see t, t + h/2, t + h/2, t + h
+        // RK4's order (here 6·10⁻⁹) only if the stages see t, t + h/2, t + h/2, t + h (every
+        // stage at t would be 10⁻² off)
         let (t0, h) = (0.4, 0.05);
         let mut state = State {
             q: vec![0.0],
@@ -608,8 +609,8 @@ mod tests {
         }
         let t = t0 + 20.0 * h;
         let exact = t0.cos() - t.cos() - (t - t0) * t0.sin();
-        assert!((state.q[0] - exact).abs() < 1e-9, "{} {exact}", state.q[0]);
-        assert!((state.qd[0] - (t.sin() - t0.sin())).abs() < 1e-9);
+        assert!((state.q[0] - exact).abs() < 1e-7, "{} {exact}", state.q[0]);
+        assert!((state.qd[0] - (t.sin() - t0.sin())).abs() < 1e-7);
     }
 
     #[test]

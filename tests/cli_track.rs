@@ -71,7 +71,14 @@ fn track_writes_each_methods_trajectory_and_the_pictures() {
         .args(["track", "--preset", "paper", "--objective", "drmm:2"])
         .arg("--path")
         .arg(&path)
-        .args(["--q0", Q0, "--method", "pinv,gradient,global", "--png", "--out"])
+        .args([
+            "--q0",
+            Q0,
+            "--method",
+            "pinv,gradient,global",
+            "--png",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
@@ -79,7 +86,10 @@ fn track_writes_each_methods_trajectory_and_the_pictures() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     // one summary line per method, global's with its grid and its refinement
     assert_eq!(stderr.lines().count(), 3, "{stderr}");
-    assert!(stderr.contains("grid 180 values × 2 redundant joint(s)"), "{stderr}");
+    assert!(
+        stderr.contains("grid 180 values × 2 redundant joint(s)"),
+        "{stderr}"
+    );
     assert!(stderr.contains("refinement raised the mean"), "{stderr}");
     let mut means = Vec::new();
     for m in ["pinv", "gradient", "global"] {
@@ -108,7 +118,14 @@ fn track_writes_each_methods_trajectory_and_the_pictures() {
     }
     // one method to standard output, the summary in JSON refused there
     let output = drmap()
-        .args(["track", "--preset", "paper", "--objective", "rmm:1", "--quiet"])
+        .args([
+            "track",
+            "--preset",
+            "paper",
+            "--objective",
+            "rmm:1",
+            "--quiet",
+        ])
         .arg("--path")
         .arg(&path)
         .args(["--q0", Q0, "--method", "pinv"])
@@ -146,7 +163,11 @@ fn refused(args: &[&str], path_text: &str, expected: &[&str]) {
     for e in expected {
         assert!(stderr.contains(e), "{args:?}: expected {e:?} in {stderr}");
     }
-    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0, "{args:?} wrote files");
+    assert_eq!(
+        std::fs::read_dir(&out).unwrap().count(),
+        0,
+        "{args:?} wrote files"
+    );
 }
 
 /// The text of a path: the paper arm's line, with row `bad` replaced by `row` where given.
@@ -173,20 +194,41 @@ fn bad_input_is_refused_in_one_line_and_nothing_is_written() {
         refused(
             &[&paper[..], &["--method", method]].concat(),
             &path_text(20, Some((6, "0.12,0.1,1.3".into()))),
-            &["sample 7 (line 8, t = 0.12 s)", "the arm reaches from 0.000000 to 1.200000 m"],
+            &[
+                "sample 7 (line 8, t = 0.12 s)",
+                "the arm reaches from 0.000000 to 1.200000 m",
+            ],
         );
     }
     // the first point is not the hand of q0: how far off
     refused(
-        &["--preset", "paper", "--objective", "drmm:2", "--q0", "-15,30,-60,101"],
+        &[
+            "--preset",
+            "paper",
+            "--objective",
+            "drmm:2",
+            "--q0",
+            "-15,30,-60,101",
+        ],
         &path_text(20, None),
-        &["--q0 puts the hand at", "m from the path's first point", "sample 1 (line 2"],
+        &[
+            "--q0 puts the hand at",
+            "m from the path's first point",
+            "sample 1 (line 2",
+        ],
     );
     let (y, z) = hand(&[-15.0, 30.0, -60.0, 101.0]);
     let (y0, z0) = hand(&[-15.0, 30.0, -60.0, 100.0]);
     let off = ((y - y0).powi(2) + (z - z0).powi(2)).sqrt();
     refused(
-        &["--preset", "paper", "--objective", "drmm:2", "--q0", "-15,30,-60,101"],
+        &[
+            "--preset",
+            "paper",
+            "--objective",
+            "drmm:2",
+            "--q0",
+            "-15,30,-60,101",
+        ],
         &path_text(20, None),
         &[&format!("{off:.6e} m")],
     );
@@ -208,13 +250,27 @@ fn bad_input_is_refused_in_one_line_and_nothing_is_written() {
         &["link 5 does not exist: the arm has links 1…4"],
     );
     refused(
-        &["--preset", "panda", "--objective", "drmm:1", "--q0", "0,-45,0,-135,0,90,45"],
+        &[
+            "--preset",
+            "panda",
+            "--objective",
+            "drmm:1",
+            "--q0",
+            "0,-45,0,-135,0,90,45",
+        ],
         "t,x,y,z\n0,0,0,0\n0.1,0,0,0\n",
         &["drmm_1 does not exist", "generic rank of link 1 is 0"],
     );
     // global is for planar arms
     refused(
-        &["--preset", "panda", "--objective", "manip:7", "--method", "global"],
+        &[
+            "--preset",
+            "panda",
+            "--objective",
+            "manip:7",
+            "--method",
+            "global",
+        ],
         "t,x,y,z\n0,0.3,0,0.5\n0.1,0.3,0,0.5\n",
         &["global", "planar"],
     );
@@ -225,7 +281,14 @@ fn bad_input_is_refused_in_one_line_and_nothing_is_written() {
         &["column 'x'"],
     );
     refused(
-        &["--preset", "paper", "--objective", "drmm:2", "--method", "pinv"],
+        &[
+            "--preset",
+            "paper",
+            "--objective",
+            "drmm:2",
+            "--method",
+            "pinv",
+        ],
         &path_text(20, None),
         &["--method pinv starts at --q0"],
     );
@@ -285,7 +348,15 @@ fn simulate_track_follows_the_tracked_path_and_writes_the_torques() {
     let path = line(dir.path(), 101, 0.25, -0.35);
     let traj = dir.path().join("traj.csv");
     let output = drmap()
-        .args(["track", "--preset", "paper", "--objective", "drmm:2", "--q0", Q0])
+        .args([
+            "track",
+            "--preset",
+            "paper",
+            "--objective",
+            "drmm:2",
+            "--q0",
+            Q0,
+        ])
         .arg("--path")
         .arg(&path)
         .arg("--out")
@@ -295,7 +366,9 @@ fn simulate_track_follows_the_tracked_path_and_writes_the_torques() {
     assert!(output.status.success(), "{output:?}");
     let sim = dir.path().join("sim.csv");
     let output = drmap()
-        .args(["simulate", "--preset", "paper", "--policy", "track", "--dt", "0.001"])
+        .args([
+            "simulate", "--preset", "paper", "--policy", "track", "--dt", "0.001",
+        ])
         .arg("--traj")
         .arg(&traj)
         .arg("--out")
@@ -325,10 +398,16 @@ fn simulate_track_follows_the_tracked_path_and_writes_the_torques() {
     assert!(worst < 1e-4, "the hand leaves the path by {worst} m");
     // the torques hold the arm up: near g(q) plus what the motion needs, never zero
     let tau2 = s.col("tau2");
-    assert!(tau2.iter().all(|x| x.is_finite() && x.abs() > 0.1), "{:?}", &tau2[..3]);
+    assert!(
+        tau2.iter().all(|x| x.is_finite() && x.abs() > 0.1),
+        "{:?}",
+        &tau2[..3]
+    );
     // track flags need the track policy, and the policy needs a trajectory
     let output = drmap()
-        .args(["simulate", "--preset", "paper", "--policy", "track", "--dt", "0.001"])
+        .args([
+            "simulate", "--preset", "paper", "--policy", "track", "--dt", "0.001",
+        ])
         .arg("--out")
         .arg(dir.path().join("x.csv"))
         .output()

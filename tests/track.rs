@@ -11,9 +11,7 @@ use drmap::robot::Robot;
 use drmap::simulate::{Policy, Tracking, simulate};
 use drmap::track::global::{self, Grid, Layer};
 use drmap::track::motion::DesiredMotion;
-use drmap::track::{
-    Gradient, Hand, HandPath, Method, Objective, Settings, Tracked, track,
-};
+use drmap::track::{Gradient, Hand, HandPath, Method, Objective, Settings, Tracked, track};
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 
@@ -46,7 +44,13 @@ fn every_quantity(model: &Model) -> Vec<Quantity> {
 }
 
 /// The reference's value of `qty` at q.
-fn reference(model: &Model, q: &[f64], qty: Quantity, opts: &IndexOptions, u: &Vector3<f64>) -> f64 {
+fn reference(
+    model: &Model,
+    q: &[f64],
+    qty: Quantity,
+    opts: &IndexOptions,
+    u: &Vector3<f64>,
+) -> f64 {
     let ws = Workspace::new(model, q).unwrap();
     ws.value(&ws.indices(opts), qty, u)
 }
@@ -82,7 +86,8 @@ fn check_gradients(model: &Model, configs: &[Vec<f64>]) {
                 let (mut a, mut b) = (q.clone(), q.clone());
                 a[k] += h;
                 b[k] -= h;
-                let fd = (reference(model, &a, qty, &opts, &u) - reference(model, &b, qty, &opts, &u))
+                let fd = (reference(model, &a, qty, &opts, &u)
+                    - reference(model, &b, qty, &opts, &u))
                     / (2.0 * h);
                 assert!(
                     (g[k] - fd).abs() <= 1e-6 * scale,
@@ -140,7 +145,9 @@ fn paper_line() -> (Model, Vec<f64>, HandPath) {
     let start = Hand::new(&model).position(&q0);
     let end = start + Vector3::new(0.0, 0.25, -0.35);
     let t: Vec<f64> = (0..101).map(|k| k as f64 * 0.02).collect();
-    let points = (0..101).map(|k| start + (end - start) * (k as f64 / 100.0)).collect();
+    let points = (0..101)
+        .map(|k| start + (end - start) * (k as f64 / 100.0))
+        .collect();
     (model, q0, HandPath::new(t, points, "line").unwrap())
 }
 
@@ -152,7 +159,17 @@ fn paper_runs() -> &'static (Model, HandPath, Vec<Tracked>) {
         let objective = Objective::parse("drmm:2", &model, IndexOptions::default()).unwrap();
         let runs = Method::ALL
             .iter()
-            .map(|&m| track(&model, &path, Some(&q0), &objective, m, &Settings::default()).unwrap())
+            .map(|&m| {
+                track(
+                    &model,
+                    &path,
+                    Some(&q0),
+                    &objective,
+                    m,
+                    &Settings::default(),
+                )
+                .unwrap()
+            })
             .collect();
         (model, path, runs)
     })
@@ -171,8 +188,14 @@ fn hand_errors(model: &Model, path: &HandPath, run: &Tracked) -> Vec<f64> {
 fn every_method_keeps_the_hand_on_the_path_of_the_paper_arm() {
     let (model, path, runs) = paper_runs();
     for run in runs {
-        let worst = hand_errors(model, path, run).into_iter().fold(0.0, f64::max);
-        assert!(worst < 1e-6, "{}: hand {worst} m off the path", run.method.name());
+        let worst = hand_errors(model, path, run)
+            .into_iter()
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 1e-6,
+            "{}: hand {worst} m off the path",
+            run.method.name()
+        );
         // the reported column is the same distance
         for (a, b) in hand_errors(model, path, run).iter().zip(&run.hand_error) {
             assert!((a - b).abs() < 1e-12);
@@ -275,7 +298,8 @@ fn check_sequence(layers: &[Layer], seq: &[usize], total: f64, max_step: f64) {
     let sum: f64 = seq.iter().zip(layers).map(|(&s, l)| l.w[s]).sum();
     assert!((sum - total).abs() < 1e-12 * total.abs().max(1.0));
     for k in 1..seq.len() {
-        let step = global::max_wrapped_change(layers[k].config(seq[k]), layers[k - 1].config(seq[k - 1]));
+        let step =
+            global::max_wrapped_change(layers[k].config(seq[k]), layers[k - 1].config(seq[k - 1]));
         assert!(step <= max_step + 1e-9);
     }
 }
@@ -303,7 +327,10 @@ fn the_dynamic_programme_finds_the_brute_force_optimum_on_a_small_grid() {
         global::evaluate(&job, &mut layers).unwrap();
         let (seq, total) = global::optimum(&grid, &layers, max_step).unwrap();
         let brute = brute_force(&layers, max_step);
-        assert!((total - brute).abs() <= 1e-12 * brute.abs(), "{total} {brute}");
+        assert!(
+            (total - brute).abs() <= 1e-12 * brute.abs(),
+            "{total} {brute}"
+        );
         check_sequence(&layers, &seq, total, max_step);
     }
     // random layers of a 3-joint arm: one redundant joint on a grid of 7 (wrapping), the last
@@ -333,7 +360,10 @@ fn the_dynamic_programme_finds_the_brute_force_optimum_on_a_small_grid() {
         let brute = brute_force(&layers, max_step);
         match global::optimum(&grid, &layers, max_step) {
             Ok((seq, total)) => {
-                assert!((total - brute).abs() <= 1e-12, "trial {trial}: {total} {brute}");
+                assert!(
+                    (total - brute).abs() <= 1e-12,
+                    "trial {trial}: {total} {brute}"
+                );
                 check_sequence(&layers, &seq, total, max_step);
             }
             Err(_) => assert_eq!(brute, f64::NEG_INFINITY, "trial {trial}"),
@@ -357,17 +387,29 @@ fn the_default_gain_raises_the_objective_on_panda_too() {
         })
         .collect();
     let path = HandPath::new(t, points, "circle").unwrap();
-    for text in ["manip:7", "drmm:4"] {
+    for text in ["drmm:4", "drmsi", "manip:4"] {
         let objective = Objective::parse(text, &model, IndexOptions::default()).unwrap();
-        let run = |m| track(&model, &path, Some(&q0), &objective, m, &Settings::default()).unwrap();
+        let run = |m| {
+            track(
+                &model,
+                &path,
+                Some(&q0),
+                &objective,
+                m,
+                &Settings::default(),
+            )
+            .unwrap()
+        };
         let (pinv, gradient) = (run(Method::Pinv), run(Method::Gradient));
         for r in [&pinv, &gradient] {
-            let worst = hand_errors(&model, &path, r).into_iter().fold(0.0, f64::max);
+            let worst = hand_errors(&model, &path, r)
+                .into_iter()
+                .fold(0.0, f64::max);
             assert!(worst < 1e-6, "{text} {}: {worst}", r.method.name());
             assert!(r.largest_step() <= Settings::default().max_step + 0.05);
         }
         assert!(
-            gradient.mean() > 1.05 * pinv.mean(),
+            gradient.mean() > 1.2 * pinv.mean(),
             "{text}: gradient {} pinv {}",
             gradient.mean(),
             pinv.mean()

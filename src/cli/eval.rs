@@ -101,7 +101,9 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let mut columns = Columns::of(&model);
     columns.gradient = args.gradient;
     if args.gradient && !matches!(opts.rank, RankRule::Generic) {
-        bail!("--gradient differentiates the generic rank rule's indices (leave out --rank numerical)");
+        bail!(
+            "--gradient differentiates the generic rank rule's indices (leave out --rank numerical)"
+        );
     }
     if let Some(note) = columns.missing(&model) {
         eprintln!("{note}");
@@ -369,10 +371,12 @@ mod tests {
         .model()
         .unwrap();
         let mut columns = Columns::of(&model);
-    columns.gradient = args.gradient;
-    if args.gradient && !matches!(opts.rank, RankRule::Generic) {
-        bail!("--gradient differentiates the generic rank rule's indices (leave out --rank numerical)");
-    }
+        columns.gradient = args.gradient;
+        if args.gradient && !matches!(opts.rank, RankRule::Generic) {
+            bail!(
+                "--gradient differentiates the generic rank rule's indices (leave out --rank numerical)"
+            );
+        }
         assert!(!columns.limits);
         assert_eq!(
             columns.header(),

@@ -162,7 +162,9 @@ fn policy(args: &SimulateArgs, model: &Model) -> anyhow::Result<Policy> {
                 bail!("--link, --dir and --hand-acc apply to --policy drm-push only");
             }
             let Some(file) = &args.traj else {
-                bail!("--policy track follows a trajectory: give --traj TRAJ.csv (from drmap track)");
+                bail!(
+                    "--policy track follows a trajectory: give --traj TRAJ.csv (from drmap track)"
+                );
             };
             let samples = drmap::track::trajectory::read(file, model)?;
             let h = (samples.t[samples.t.len() - 1] - samples.t[0]) / (samples.t.len() - 1) as f64;

@@ -208,38 +208,54 @@ pub fn run(args: TrackArgs) -> anyhow::Result<()> {
         }
     }
     if args.output.json {
-        println!("{}", serde_json::to_string_pretty(&summary(&objective, &runs))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary(&objective, &runs))?
+        );
     }
     Ok(())
+}
+
+/// A number for the summary: six significant digits, an exponent only where it is needed.
+fn num(v: f64) -> String {
+    if v != 0.0 && (v.abs() < 1e-3 || v.abs() >= 1e5) {
+        format!("{v:.5e}")
+    } else {
+        format!(
+            "{:.1$}",
+            v,
+            (5 - v.abs().log10().floor().max(0.0) as usize).min(5)
+        )
+    }
 }
 
 /// One line per method for stderr.
 fn summary_line(objective: &Objective, run: &Tracked) -> String {
     let mut line = format!(
-        "{}: {} mean {:.6e}, min {:.6e}; hand error ≤ {:.1e} m; largest joint step {:.3}° \
-         between samples; {:.3} s",
+        "{}: {} mean {}, min {}; hand error ≤ {:.1e} m; largest joint step {:.3}° between \
+         samples; {:.3} s",
         run.method.name(),
         objective.name(),
-        run.mean(),
-        run.min(),
+        num(run.mean()),
+        num(run.min()),
         run.max_hand_error(),
         run.largest_step().to_degrees(),
         run.seconds
     );
     if let Some(k) = run.gain {
-        line += &format!("; gain {k:.4e}");
+        line += &format!("; gain {}", num(k));
     }
     if let Some(g) = &run.global {
         line += &format!(
             "; grid {} values × {} redundant joint(s) ({:.4}° apart) × 2 elbow branches, {} \
-             configurations evaluated; refinement raised the mean from {:.6e} to {:.6e}, moving \
-             joints by up to {:.3}°{}",
+             configurations evaluated; refinement raised the mean from {} to {}, moving joints \
+             by up to {:.3}°{}",
             g.grid.steps,
             g.grid.redundant,
             g.grid.spacing.to_degrees(),
             g.evaluated,
-            g.grid_mean,
-            g.refined_mean,
+            num(g.grid_mean),
+            num(g.refined_mean),
             g.largest_change.to_degrees(),
             if g.held_back > 0 {
                 format!(

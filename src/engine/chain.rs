@@ -133,12 +133,7 @@ fn aligning(axis: &Vector3<f64>) -> Rotation3<f64> {
 impl<S: Scalar> ChainParams<S> {
     /// The constants of a job.
     pub fn new(job: &Job) -> Result<ChainParams<S>> {
-        let params = ChainParams::for_model(
-            &job.model,
-            &job.quantities,
-            &job.opts,
-            job.reach_dir,
-        )?;
+        let params = ChainParams::for_model(&job.model, &job.quantities, &job.opts, job.reach_dir)?;
         check(job)?;
         Ok(params)
     }
@@ -838,7 +833,10 @@ fn link_step<L: Real, const N: usize>(
                 let u = p.reach_dir.map(c::<L>);
                 let mut along = [zero::<L>(); N];
                 for i in 0..N {
-                    along[i] = u[2].mul_add(y_link[2][i], u[1].mul_add(y_link[1][i], u[0] * y_link[0][i]));
+                    along[i] = u[2].mul_add(
+                        y_link[2][i],
+                        u[1].mul_add(y_link[1][i], u[0] * y_link[0][i]),
+                    );
                 }
                 res.reach[jj] = dot(&along, &along).sqrt() + s.mask_dyn;
             }

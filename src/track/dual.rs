@@ -163,7 +163,10 @@ mod tests {
         let h = 1e-6;
         let dx = (v(1.3 + h, -0.4) - v(1.3 - h, -0.4)) / (2.0 * h);
         let dy = (v(1.3, -0.4 + h) - v(1.3, -0.4 - h)) / (2.0 * h);
-        assert!((f.du[0] - dx).abs() < 1e-8 && (f.du[1] - dy).abs() < 1e-8, "{f:?}");
+        assert!(
+            (f.du[0] - dx).abs() < 1e-8 && (f.du[1] - dy).abs() < 1e-8,
+            "{f:?}"
+        );
         let (c, s) = Dual::<2>::cos_sin(0.7, 1);
         assert_eq!((c.du[1], s.du[1]), (-(0.7f64).sin(), (0.7f64).cos()));
         // √0 of a constant zero has no slope; the chosen branch keeps its derivatives

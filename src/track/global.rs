@@ -437,8 +437,7 @@ pub fn global(
         .map(|p| states(&robot, &grid, [p.y, p.z]))
         .collect();
     let evaluated = evaluate(&job, &mut layers)?;
-    if let Some(k) = (0..layers.len()).find(|&k| !(0..grid.states()).any(|s| layers[k].valid(s)))
-    {
+    if let Some(k) = (0..layers.len()).find(|&k| !(0..grid.states()).any(|s| layers[k].valid(s))) {
         return Err(Error::Argument(format!(
             "the arm cannot put its hand on {} at ({}, {}) m on any of its {} grid states \
              (out of reach, or reachable only where the index is undefined)",

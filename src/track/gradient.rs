@@ -83,7 +83,12 @@ fn value_of<const N: usize>(g: &Gradient, q: &[f64]) -> f64 {
 impl<'a> Gradient<'a> {
     /// The evaluator of `objective` on `model`.
     pub fn new(model: &'a Model, objective: &Objective) -> Result<Gradient<'a>> {
-        Gradient::of(model, &[objective.quantity], &objective.opts, [0.0, 0.0, 1.0])
+        Gradient::of(
+            model,
+            &[objective.quantity],
+            &objective.opts,
+            [0.0, 0.0, 1.0],
+        )
     }
 
     /// The evaluator of several quantities (reach along `reach_dir`).

@@ -56,7 +56,9 @@ impl<'a> Hand<'a> {
     pub fn jacobian(&self, q: &[f64]) -> (DMatrix<f64>, Vector3<f64>) {
         let frames = Frames::new(self.model, q);
         let full = algorithm::link_jacobian(self.model, &frames, self.model.n());
-        let jac = DMatrix::from_fn(self.rows.len(), self.model.n(), |r, c| full[(self.rows[r], c)]);
+        let jac = DMatrix::from_fn(self.rows.len(), self.model.n(), |r, c| {
+            full[(self.rows[r], c)]
+        });
         (jac, frames.hand.translation.vector)
     }
 
@@ -111,7 +113,10 @@ impl<'a> Hand<'a> {
 
 /// The largest |aᵢ − bᵢ| over the joints.
 pub fn max_change(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 #[cfg(test)]

@@ -13,8 +13,8 @@
 //! - [`pictures`]: the objective along the path and the arm drawn along it.
 
 pub mod dual;
-pub mod gradient;
 pub mod global;
+pub mod gradient;
 pub mod hand;
 pub mod motion;
 pub mod objective;

@@ -22,9 +22,10 @@ impl Objective {
         let bad = |why: String| Error::Argument(format!("--objective '{text}': {why}"));
         let (kind, link) = match text.trim().split_once(':') {
             Some((k, l)) => {
-                let link: usize = l.trim().parse().map_err(|_| {
-                    bad(format!("'{}' is not a link number", l.trim()))
-                })?;
+                let link: usize = l
+                    .trim()
+                    .parse()
+                    .map_err(|_| bad(format!("'{}' is not a link number", l.trim())))?;
                 (k.trim(), Some(link))
             }
             None => (text.trim(), None),
@@ -45,7 +46,9 @@ impl Objective {
         let link = match (kind, link) {
             (Kind::Drmsi, None) => 0,
             (Kind::Drmsi, Some(_)) => {
-                return Err(bad("drmsi is of the whole arm: write it without a link".into()));
+                return Err(bad(
+                    "drmsi is of the whole arm: write it without a link".into()
+                ));
             }
             (_, None) => {
                 return Err(bad(format!(
@@ -121,11 +124,15 @@ mod tests {
         let o = Objective::parse("drmm:2", &model, opts.clone()).unwrap();
         assert_eq!(o.name(), "drmm_2");
         assert_eq!(
-            Objective::parse("drmsi", &model, opts.clone()).unwrap().name(),
+            Objective::parse("drmsi", &model, opts.clone())
+                .unwrap()
+                .name(),
             "drmsi"
         );
         assert_eq!(
-            Objective::parse("manip:4", &model, opts.clone()).unwrap().name(),
+            Objective::parse("manip:4", &model, opts.clone())
+                .unwrap()
+                .name(),
             "manip_4"
         );
         let cases = [

@@ -72,10 +72,7 @@ impl HandPath {
             return Err(self.err("as many times as points are needed".into()));
         }
         if self.len() < 2 {
-            return Err(self.err(format!(
-                "{} sample(s); a path needs at least 2",
-                self.len()
-            )));
+            return Err(self.err(format!("{} sample(s); a path needs at least 2", self.len())));
         }
         if let Some(k) = (0..self.len())
             .find(|&k| !self.t[k].is_finite() || !self.points[k].iter().all(|x| x.is_finite()))
@@ -249,8 +246,12 @@ mod tests {
 
     #[test]
     fn a_planar_path_reads_in_any_column_order() {
-        let p = HandPath::parse("z, t,y,label\n0.5,0,0.1,a\n0.6,0.1,0.2,b\n", "p.csv", &paper())
-            .unwrap();
+        let p = HandPath::parse(
+            "z, t,y,label\n0.5,0,0.1,a\n0.6,0.1,0.2,b\n",
+            "p.csv",
+            &paper(),
+        )
+        .unwrap();
         assert_eq!(p.t, [0.0, 0.1]);
         assert_eq!(p.points[1], Vector3::new(0.0, 0.2, 0.6));
         assert_eq!(p.lines, [2, 3]);
@@ -264,7 +265,10 @@ mod tests {
             ("t,y\n0,1\n", "no column 'z'"),
             ("t,x,y,z\n0,0,0.1,0.2\n1,0,0.1,0.2\n", "column 'x'"),
             ("t,y,z\n0,0.1,0.2\n", "1 sample(s)"),
-            ("t,y,z\n0,0.1,0.2\n0.1,abc,0.3\n", "line 3, column 2 (y): 'abc'"),
+            (
+                "t,y,z\n0,0.1,0.2\n0.1,abc,0.3\n",
+                "line 3, column 2 (y): 'abc'",
+            ),
             ("t,y,z\n0,0.1,0.2\n0.1,0.1,inf\n", "not a finite number"),
             (
                 "t,y,z\n0,0.1,0.2\n0.1,0.1,0.3\n0.25,0.1,0.3\n",
@@ -277,7 +281,10 @@ mod tests {
             let e = HandPath::parse(text, "p.csv", &paper())
                 .unwrap_err()
                 .to_string();
-            assert!(e.starts_with("p.csv: ") && e.contains(expected), "{text:?}: {e}");
+            assert!(
+                e.starts_with("p.csv: ") && e.contains(expected),
+                "{text:?}: {e}"
+            );
         }
         // steps equal to rounding are uniform
         let t: Vec<f64> = (0..100).map(|k| k as f64 * 0.01).collect();
@@ -292,7 +299,10 @@ mod tests {
         let p = HandPath::new(vec![0.0, 1.0], points, "code").unwrap();
         let (k, why) = p.unreachable_planar(&model).unwrap();
         assert_eq!(k, 1);
-        assert!(why.contains("sample 2") && why.contains("1.300000 m"), "{why}");
+        assert!(
+            why.contains("sample 2") && why.contains("1.300000 m"),
+            "{why}"
+        );
         // a 3-link arm with one long link cannot fold its hand onto the base
         let mut robot = crate::robot::Robot::preset("paper").unwrap();
         robot.links.truncate(3);

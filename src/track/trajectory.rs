@@ -1,4 +1,4 @@
-//! TRAJ.csv (docs/tracking.md#traj-csv): what `drmap track` writes and `simulate --policy
+//! TRAJ.csv (docs/tracking.md#trajcsv): what `drmap track` writes and `simulate --policy
 //! track` reads back — t (s), q1…qn (degrees, metres for prismatic joints), `objective` and
 //! `hand_error` (m).
 

@@ -484,4 +484,43 @@ mod tests {
             BLACK
         );
     }
+
+    #[test]
+    fn traces_draw_earlier_poses_and_the_hand_path_inside_the_shared_range() {
+        let model = Robot::preset("paper").unwrap().model().unwrap();
+        let pose = |q: [f64; 4]| -> Vec<Vector2<f64>> {
+            Frames::new(&model, &q)
+                .skeleton(&model)
+                .iter()
+                .map(|p| Plane::YZ.of(p))
+                .collect()
+        };
+        let (early, last) = (pose([0.2, 0.4, -0.5, 0.9]), pose([-0.9, 0.6, -1.2, 1.4]));
+        // the path reaches beyond both arms: the shared range must grow to hold it
+        let path = vec![Vector2::new(-0.8, 0.2), Vector2::new(0.7, 0.9)];
+        let panel = ArmPanel {
+            title: String::new(),
+            joints: last,
+            ellipses: vec![],
+        };
+        let trace = ArmTrace {
+            poses: vec![early.clone()],
+            path: path.clone(),
+            path_color: [214, 39, 40],
+        };
+        let (img, frames) = render(&[panel], &[trace], &ArmOptions::default());
+        let f = &frames[0];
+        let is_red = |p: [u8; 3]| p[0] > 180 && p[1] < 90 && p[2] < 90;
+        let mid = (path[0] + path[1]) / 2.0;
+        let (x, y) = (f.px(mid.x) as i32, f.py(mid.y) as i32);
+        let found = (-2..=2).any(|d| is_red(img.get_pixel(x as u32, (y + d) as u32).0));
+        assert!(found, "no path at its midpoint");
+        for end in &path {
+            assert!(f.px(end.x) > f.x0 as f64 && f.px(end.x) < (f.x0 + f.w) as f64);
+        }
+        // the earlier pose is drawn lighter than the links, darker than the background
+        let j = early[2];
+        let p = img.get_pixel(f.px(j.x) as u32, f.py(j.y) as u32).0;
+        assert!(p[0] > 60 && p[0] < 250 && p[0] == p[1], "{p:?}");
+    }
 }

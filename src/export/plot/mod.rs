@@ -22,7 +22,9 @@ mod heatmap;
 mod lineplot;
 mod ticks;
 
-pub use arm::{ArmOptions, ArmPanel, ArmTrace, PlacedEllipse, render_arms, render_arms_with_traces};
+pub use arm::{
+    ArmOptions, ArmPanel, ArmTrace, PlacedEllipse, render_arms, render_arms_with_traces,
+};
 pub use canvas::Color;
 pub use colormap::{COLORMAPS, Colormap, NAN_COLOR};
 pub use heatmap::{HeatmapOptions, MapAxis, Peak, render_heatmap, resample};
