@@ -261,6 +261,20 @@ fn bad_input_is_refused_in_one_line_and_nothing_is_written() {
         "t,x,y,z\n0,0,0,0\n0.1,0,0,0\n",
         &["drmm_1 does not exist", "generic rank of link 1 is 0"],
     );
+    // a spatial path that leaves the arm's reach: where
+    let panda_hand = "0.30689056659294106,0,0.5902820523028391";
+    refused(
+        &[
+            "--preset",
+            "panda",
+            "--objective",
+            "manip:7",
+            "--q0",
+            "0,-45,0,-135,0,90,45",
+        ],
+        &format!("t,x,y,z\n0,{panda_hand}\n0.1,{panda_hand}\n0.2,3,0,0.59\n"),
+        &["cannot follow the path from sample 2 (line 3, t = 0.1 s) to sample 3 (line 4"],
+    );
     // global is for planar arms
     refused(
         &[
