@@ -371,12 +371,6 @@ mod tests {
         .model()
         .unwrap();
         let mut columns = Columns::of(&model);
-        columns.gradient = args.gradient;
-        if args.gradient && !matches!(opts.rank, RankRule::Generic) {
-            bail!(
-                "--gradient differentiates the generic rank rule's indices (leave out --rank numerical)"
-            );
-        }
         assert!(!columns.limits);
         assert_eq!(
             columns.header(),
@@ -397,5 +391,10 @@ mod tests {
             ]
         );
         assert!(columns.missing(&model).is_none());
+        columns.gradient = true;
+        let h = columns.header();
+        assert_eq!(h.len(), 13 + 13 * 3);
+        assert_eq!(&h[13..16], ["d_drmm_1_d_q1", "d_drmm_1_d_q2", "d_drmm_1_d_q3"]);
+        assert_eq!(h.last().unwrap(), "d_reach_2_d_q3");
     }
 }

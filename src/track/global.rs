@@ -160,7 +160,7 @@ pub fn two_link_ik(robot: &Robot, lead: &[f64], target: [f64; 2]) -> [Option<[f6
     let (a, b) = (robot.links[n - 2].length, robot.links[n - 1].length);
     let (dy, dz) = (target[0] - y, target[1] - z);
     let c = (dy * dy + dz * dz - a * a - b * b) / (2.0 * a * b);
-    if !(c.abs() <= 1.0 + 1e-12) || (dy == 0.0 && dz == 0.0) {
+    if c.is_nan() || c.abs() > 1.0 + 1e-12 || (dy == 0.0 && dz == 0.0) {
         return [None, None];
     }
     let elbow = c.clamp(-1.0, 1.0).acos();

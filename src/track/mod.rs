@@ -248,7 +248,9 @@ pub fn track(
         .zip(&path.points)
         .map(|(x, p)| (hand.position(x) - p).norm())
         .collect();
-    if let Some(k) = (0..q.len()).find(|&k| !(hand_error[k] <= HAND_TOLERANCE)) {
+    if let Some(k) =
+        (0..q.len()).find(|&k| hand_error[k].is_nan() || hand_error[k] > HAND_TOLERANCE)
+    {
         return Err(Error::Argument(format!(
             "--method {}: the hand is {:.3e} m from the path at {}, beyond {HAND_TOLERANCE:e} m",
             method.name(),

@@ -84,7 +84,7 @@ pub fn parse(text: &str, source: &str, model: &Model) -> Result<Samples> {
     let first = t[1] - t[0];
     for (k, row) in table.rows.iter().enumerate().skip(1) {
         let step = t[k] - t[k - 1];
-        if !(first > 0.0) || (step - first).abs() > super::path::UNIFORM_STEP * first {
+        if first <= 0.0 || (step - first).abs() > super::path::UNIFORM_STEP * first {
             return Err(err(format!(
                 "line {}: time step {step} s, the first is {first} s; a trajectory is sampled \
                  at a fixed step",
