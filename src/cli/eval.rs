@@ -394,7 +394,10 @@ mod tests {
         columns.gradient = true;
         let h = columns.header();
         assert_eq!(h.len(), 13 + 13 * 3);
-        assert_eq!(&h[13..16], ["d_drmm_1_d_q1", "d_drmm_1_d_q2", "d_drmm_1_d_q3"]);
+        assert_eq!(
+            &h[13..16],
+            ["d_drmm_1_d_q1", "d_drmm_1_d_q2", "d_drmm_1_d_q3"]
+        );
         assert_eq!(h.last().unwrap(), "d_reach_2_d_q3");
     }
 }
