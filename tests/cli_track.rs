@@ -116,7 +116,30 @@ fn track_writes_each_methods_trajectory_and_the_pictures() {
         let img = image::open(dir.path().join(format!("traj_{tag}.png"))).unwrap();
         assert!(img.width() > 600 && img.height() > 300, "{tag}");
     }
-    // one method to standard output, the summary in JSON refused there
+    // the summary as JSON
+    let output = drmap()
+        .args([
+            "track",
+            "--preset",
+            "paper",
+            "--objective",
+            "drmm:2",
+            "--json",
+            "-q",
+        ])
+        .arg("--path")
+        .arg(&path)
+        .args(["--q0", Q0, "--method", "gradient,pinv", "--out"])
+        .arg(dir.path().join("j.csv"))
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{output:?}");
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(json["objective"], "drmm_2");
+    assert_eq!(json["methods"][0]["method"], "gradient");
+    assert!((json["methods"][1]["mean"].as_f64().unwrap() - means[0]).abs() < 1e-12);
+    assert!(json["methods"][0]["gain"].as_f64().unwrap() > 0.0);
+    // one method to standard output
     let output = drmap()
         .args([
             "track",

@@ -233,14 +233,18 @@ fn num(v: f64) -> String {
 fn summary_line(objective: &Objective, run: &Tracked) -> String {
     let mut line = format!(
         "{}: {} mean {}, min {}; hand error ≤ {:.1e} m; largest joint step {:.3}° between \
-         samples; {:.3} s",
+         samples; {}",
         run.method.name(),
         objective.name(),
         num(run.mean()),
         num(run.min()),
         run.max_hand_error(),
         run.largest_step().to_degrees(),
-        run.seconds
+        if run.seconds < 1.0 {
+            format!("{:.2} ms", 1e3 * run.seconds)
+        } else {
+            format!("{:.2} s", run.seconds)
+        }
     );
     if let Some(k) = run.gain {
         line += &format!("; gain {}", num(k));
