@@ -372,10 +372,13 @@ fn gram_schmidt(columns: Rows, rows: u32, rank: u32) -> GramSchmidt {
     var volume = one;
     for (var k = 0u; k < MAX_ROWS; k++) {
         if k < rows {
+            // Twice, as the twin (see there why).
             var v = columns[k];
-            for (var b = 0u; b < MAX_ROWS; b++) {
-                if b < k {
-                    v = axpy(v, dot(basis[b], v), basis[b]);
+            for (var pass = 0u; pass < 2u; pass++) {
+                for (var b = 0u; b < MAX_ROWS; b++) {
+                    if b < k {
+                        v = axpy(v, dot(basis[b], v), basis[b]);
+                    }
                 }
             }
             let norm = sqrt(dot(v, v));
@@ -411,32 +414,44 @@ fn area2(a: Vector, b: Vector) -> real {
     return aa * dot(perp, perp);
 }
 
-// The product of the `rank` largest singular values of the n×3 matrix with columns y: rank 3 by
-// Gram–Schmidt, rank 2 by Cauchy–Binet over the three column pairs, rank 1 as √trace(YᵀY).
-fn product(y: Jac, rank: u32) -> real {
-    switch rank {
-        case 0u: {
-            return 0.0;
-        }
-        case 1u: {
-            return sqrt(dot(y[0], y[0]) + dot(y[1], y[1]) + dot(y[2], y[2]));
-        }
-        case 2u: {
-            return sqrt(area2(y[0], y[1]) + area2(y[0], y[2]) + area2(y[1], y[2]));
-        }
-        default: {
-            let aa = dot(y[0], y[0]);
-            let b = axpy(y[1], ratio(dot(y[0], y[1]), aa), y[0]);
-            let c1 = axpy(y[2], ratio(dot(y[0], y[2]), aa), y[0]);
-            let bb = dot(b, b);
-            let c2 = axpy(c1, ratio(dot(b, c1), bb), b);
-            return sqrt(aa * bb * dot(c2, c2));
-        }
+// Newton steps of `eigenvalue` (twin of NEWTON_STEPS).
+const NEWTON_STEPS: u32 = 12u;
+
+// A root of λ³ − e₁λ² + e₂λ − e₃ by Newton's method from `start` (twin of `eigenvalue`).
+fn eigenvalue(e1: real, e2: real, e3: real, start: real) -> real {
+    var x = start;
+    for (var step = 0u; step < NEWTON_STEPS; step++) {
+        let f = ((x - e1) * x + e2) * x - e3;
+        let slope = (3.0 * x - 2.0 * e1) * x + e2;
+        x = x - select(0.0, f / slope, slope > 0.0);
     }
+    return x;
 }
 
-// The Jacobian of `point` as three rows over the joints: column k < `upto` is aₖ × (p − oₖ)
-// (revolute) or aₖ (prismatic).
+// The product of the `rank` largest singular values of the n×3 matrix with columns y, from e₁, e₂,
+// e₃ of YᵀY without forming it (twin of `product`): rank 3 √e₃; rank 2 √(e₂ − λ₃(e₁ − λ₃)); rank 1 √λ₁.
+fn product(y: Jac, rank: u32) -> real {
+    if rank == 0u {
+        return 0.0;
+    }
+    let aa = dot(y[0], y[0]);
+    let b = axpy(y[1], ratio(dot(y[0], y[1]), aa), y[0]);
+    let c1 = axpy(y[2], ratio(dot(y[0], y[2]), aa), y[0]);
+    let bb = dot(b, b);
+    let c2 = axpy(c1, ratio(dot(b, c1), bb), b);
+    let e3 = aa * bb * dot(c2, c2);
+    if rank >= 3u {
+        return sqrt(e3);
+    }
+    let e2 = aa * bb + aa * dot(c1, c1) + area2(y[1], y[2]);
+    let e1 = aa + dot(y[1], y[1]) + dot(y[2], y[2]);
+    if rank == 2u {
+        let lowest = eigenvalue(e1, e2, e3, 0.0);
+        return sqrt(fma(lowest, lowest - e1, e2));
+    }
+    return sqrt(eigenvalue(e1, e2, e3, e1));
+}
+
 fn point_jacobian(point: V3, upto: u32) -> Jac {
     var jac: Jac;
     for (var k = 0u; k < N; k++) {

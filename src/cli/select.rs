@@ -178,28 +178,12 @@ pub struct BackendArgs {
 
 impl BackendArgs {
     /// Opens the backend for `job`; `note` receives messages such as why `auto` fell back to
-    /// the CPU. A spatial arm runs on the CPU twin of the spatial closed form under `auto`.
+    /// the CPU. Planar and spatial arms alike: each backend runs the planar or the spatial closed form.
     pub fn open(
         &self,
-        job: &Job,
+        _job: &Job,
         note: &mut dyn FnMut(String),
     ) -> anyhow::Result<Box<dyn Backend>> {
-        if job.planar.is_none() {
-            // The spatial closed form runs on the CPU twin; its shader is not in yet.
-            match self.backend {
-                BackendChoice::Auto | BackendChoice::Cpu => {
-                    return Ok(Box::new(CpuBackend {
-                        precision: Precision::from(self.precision),
-                    }));
-                }
-                BackendChoice::Gpu => anyhow::bail!(
-                    "--backend gpu: '{}' is a spatial arm, which the GPU backend does not \
-                     compute yet (use --backend cpu or auto)",
-                    job.model.name
-                ),
-                BackendChoice::Reference => {}
-            }
-        }
         self.open_planar(note)
     }
 
