@@ -13,8 +13,12 @@ use rayon::prelude::*;
 pub struct Columns {
     /// The index columns.
     pub quantities: Vec<Quantity>,
+    /// Joints of the arm.
+    pub n: usize,
     /// Whether `within_limits` follows them.
     pub limits: bool,
+    /// Whether the gradient columns `d_NAME_d_qK` follow (every index, every joint).
+    pub gradient: bool,
 }
 
 impl Columns {
@@ -37,7 +41,9 @@ impl Columns {
             .collect();
         Columns {
             quantities,
+            n: model.n(),
             limits: !model.is_planar(),
+            gradient: false,
         }
     }
 
@@ -46,6 +52,11 @@ impl Columns {
         let mut h: Vec<String> = self.quantities.iter().map(Quantity::name).collect();
         if self.limits {
             h.push("within_limits".into());
+        }
+        if self.gradient {
+            for q in &self.quantities {
+                h.extend((1..=self.n).map(|k| format!("d_{}_d_q{k}", q.name())));
+            }
         }
         h
     }
@@ -175,6 +186,46 @@ pub fn evaluate(
         .collect()
 }
 
+/// The gradient columns of every row of `rows` (positions in degrees or metres, q1 first):
+/// ∂NAME/∂qK of every index of `columns` and every joint, per degree (per metre for a
+/// prismatic joint), exact, by dual numbers through the closed form (docs/tracking.md#gradients).
+/// The generic rank rule only.
+pub fn gradients(
+    model: &Model,
+    columns: &Columns,
+    rows: &[&[f64]],
+    opts: &IndexOptions,
+    dir: &Vector3<f64>,
+) -> Result<Vec<Vec<f64>>> {
+    if !matches!(opts.rank, RankRule::Generic) {
+        return Err(Error::Argument(
+            "--gradient differentiates the generic rank rule's indices (leave out --rank numerical)"
+                .into(),
+        ));
+    }
+    let grad = crate::track::Gradient::of(model, &columns.quantities, opts, (*dir).into())?;
+    Ok(rows
+        .par_iter()
+        .map(|row| {
+            let q: Vec<f64> = row
+                .iter()
+                .zip(&model.joints)
+                .map(|(&v, joint)| joint.from_user(v))
+                .collect();
+            grad.all(&q)
+                .into_iter()
+                .flat_map(|(_, g)| {
+                    g.into_iter()
+                        .zip(&model.joints)
+                        // ∂w/∂q_user = ∂w/∂q · ∂q/∂q_user
+                        .map(|(d, joint)| d * joint.from_user(1.0))
+                        .collect::<Vec<_>>()
+                })
+                .collect()
+        })
+        .collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -188,7 +239,7 @@ mod tests {
         }
         .model()
         .unwrap();
-        let columns = Columns::of(&model);
+        let mut columns = Columns::of(&model);
         assert!(!columns.limits);
         assert_eq!(
             columns.header(),
@@ -209,6 +260,14 @@ mod tests {
             ]
         );
         assert!(columns.missing(&model).is_none());
+        columns.gradient = true;
+        let h = columns.header();
+        assert_eq!(h.len(), 13 + 13 * 3);
+        assert_eq!(
+            &h[13..16],
+            ["d_drmm_1_d_q1", "d_drmm_1_d_q2", "d_drmm_1_d_q3"]
+        );
+        assert_eq!(h.last().unwrap(), "d_reach_2_d_q3");
     }
 
     #[test]

@@ -2,6 +2,7 @@
 
 pub mod accuracy;
 pub mod algorithm;
+pub mod atlas;
 pub mod bench;
 pub mod csv;
 pub mod engine;
@@ -18,6 +19,7 @@ pub mod select;
 pub mod simulate;
 pub mod slice;
 pub mod testing;
+pub mod track;
 pub mod values;
 
 pub use error::{Error, Result};

@@ -171,20 +171,22 @@ impl Default for JobSpec {
 }
 
 impl JobSpec {
-    /// The slice of an `n`-joint arm.
-    pub fn slice(&self, n: usize) -> Result<Slice> {
+    /// The slice of an arm whose joints are `names` (q1 first): axes, settings and expressions
+    /// name a joint by its own name or as `qK`.
+    pub fn slice(&self, names: &[String]) -> Result<Slice> {
+        let n = names.len();
         match &self.slice {
             Some(name) => {
                 // A built-in name first (a folder called `paper` must not shadow it), else a file.
                 let mut slice = if crate::slice::NAMED.contains(&name.as_str()) {
                     Slice::named(name, n)?
                 } else if Path::new(name).exists() || name.ends_with(".toml") {
-                    Slice::load(Path::new(name), n)?
+                    Slice::load_named(Path::new(name), names)?
                 } else {
                     Slice::named(name, n)?
                 };
                 for a in &self.axes {
-                    slice = slice.with_axis(Axis::parse(a, n)?)?;
+                    slice = slice.with_axis(Axis::parse_named(a, names)?)?;
                 }
                 if !self.set.is_empty() {
                     return Err(Error::Argument(
@@ -201,14 +203,14 @@ impl JobSpec {
                             .into(),
                     ));
                 }
-                Slice::parse(n, &self.axes, &self.set)
+                Slice::parse_named(names, &self.axes, &self.set)
             }
         }
     }
 
     /// Builds and checks the job of `model`.
     pub fn job(&self, model: Model) -> Result<Job> {
-        let slice = self.slice(model.n())?;
+        let slice = self.slice(&model.joint_names())?;
         let kinds = self
             .index
             .iter()
@@ -292,33 +294,9 @@ pub struct BackendSpec {
 
 impl BackendSpec {
     /// Opens the backend for `job`; `note` receives messages such as why `auto` fell back to
-    /// the CPU. A spatial arm runs on the reference under `auto` (the fast paths are planar).
-    pub fn open(&self, job: &Job, note: &mut dyn FnMut(String)) -> Result<Box<dyn Backend>> {
-        if job.planar.is_none() {
-            match self.choice {
-                BackendChoice::Auto => {
-                    note(format!(
-                        "'{}' is a spatial arm: computing it on the f64 reference (the cpu and \
-                         gpu fast paths are planar for now)",
-                        job.model.name
-                    ));
-                    return Ok(Box::new(ReferenceBackend));
-                }
-                BackendChoice::Cpu | BackendChoice::Gpu => {
-                    return Err(Error::Argument(format!(
-                        "--backend {}: '{}' is a spatial arm, which the cpu and gpu fast paths do \
-                         not compute yet (use --backend reference or auto)",
-                        if self.choice == BackendChoice::Cpu {
-                            "cpu"
-                        } else {
-                            "gpu"
-                        },
-                        job.model.name
-                    )));
-                }
-                BackendChoice::Reference => {}
-            }
-        }
+    /// the CPU. Planar and spatial arms alike: each backend runs the planar or the spatial
+    /// closed form.
+    pub fn open(&self, _job: &Job, note: &mut dyn FnMut(String)) -> Result<Box<dyn Backend>> {
         self.open_planar(note)
     }
 

@@ -51,6 +51,11 @@ pub struct EvalArgs {
     /// pseudo-inverse, docs/indices.md) for now.
     #[arg(long, value_name = "B", default_value = "reference")]
     backend: String,
+    /// Also write the exact gradient of every index: a column d_NAME_d_qK per index and joint,
+    /// ∂NAME/∂qK per degree (per metre for a prismatic joint), by dual numbers through the
+    /// closed form (docs/tracking.md#gradients).
+    #[arg(long)]
+    gradient: bool,
 }
 
 /// The rank rule on the command line.
@@ -93,14 +98,27 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     if let Some(out) = &args.out {
         csv::check_output(out)?;
     }
-    let columns = Columns::of(&model);
+    let mut columns = Columns::of(&model);
+    columns.gradient = args.gradient;
+    if args.gradient && !matches!(opts.rank, RankRule::Generic) {
+        bail!(
+            "--gradient differentiates the generic rank rule's indices (leave out --rank numerical)"
+        );
+    }
     if let Some(note) = columns.missing(&model) {
         eprintln!("{note}");
     }
     let table = csv::read_configs(&args.configs, &model.joint_names())?;
     table.refuse_columns(&args.configs.display().to_string(), &columns.header())?;
-    let values = evaluate(backend, &model, &columns, &table, &opts, &dir)
+    let mut values = evaluate(backend, &model, &columns, &table, &opts, &dir)
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.configs.display()))?;
+    if columns.gradient {
+        let rows: Vec<&[f64]> = table.rows.iter().map(|r| r.q_deg.as_slice()).collect();
+        let gradients = drmap::eval::gradients(&model, &columns, &rows, &opts, &dir)?;
+        for (v, g) in values.iter_mut().zip(gradients) {
+            v.extend(g);
+        }
+    }
     match &args.out {
         Some(path) => {
             let mut file = csv::create_output(path)?;
