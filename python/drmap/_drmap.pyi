@@ -118,14 +118,14 @@ class Arm:
     ) -> Map:
         """Maps indices over a slice of configuration space, as ``drmap map`` does, in memory.
 
-        ``axes`` {joint: (from, to, steps)} (or "from:to:steps") sweeps 1 to 3 joints ``qK`` in
-        degrees, sampled like numpy.linspace; ``set`` {joint: expression} fixes the others or
+        ``axes`` {joint: (from, to, steps)} (or "from:to:steps") sweeps 1 to 3 joints, named
+        ``qK`` or by their own (URDF) names, in degrees or metres, sampled like numpy.linspace; ``set`` {joint: expression} fixes the others or
         sets them to linear expressions of the axes ("-q2/2", 30); joints neither swept nor set
         are 0. ``slice`` names a built-in slice ("paper") or a slice file (TOML) instead, whose
         axes ``axes`` may replace. ``index``: drmm, rmm, drmsi, manip, dynmanip, reach (default
         drmm); ``links``: their links (default every link each exists for). ``backend``: "auto"
-        (a GPU if there is a hardware one, else the CPU fast path; the f64 reference for spatial
-        arms), "gpu", "cpu" or "reference"; ``precision`` of gpu and cpu (the reference
+        (a GPU if there is a hardware one, else the CPU fast path), "gpu", "cpu" or
+        "reference" (the literal f64 formulas); ``precision`` of gpu and cpu (the reference
         computes in f64). ``shard`` "K/N" or (K, N): part K of N of the grid's cells, a 1-D
         array. ``progress``: None (the default) or True draws a tqdm bar (where tqdm is
         installed) once a map lasts more than a second; False none; or a callable taking

@@ -488,8 +488,8 @@ impl Arm {
 
     /// Maps indices over a slice of configuration space, as `drmap map` does, in memory.
     ///
-    /// `axes` {joint: (from, to, steps)} (or "from:to:steps") sweeps 1 to 3 joints `qK` in
-    /// degrees (numpy.linspace sampling); `set` {joint: expression} fixes the others or sets
+    /// `axes` {joint: (from, to, steps)} (or "from:to:steps") sweeps 1 to 3 joints, named `qK`
+    /// or by their own (URDF) names, in degrees or metres (numpy.linspace sampling); `set` {joint: expression} fixes the others or sets
     /// them to linear expressions of the axes ("-q2/2", 30); joints neither swept nor set are 0.
     /// `slice` names a built-in slice ("paper") or a slice file (TOML) instead, whose axes
     /// `axes` may replace. `index` the indices (drmm, rmm, drmsi, manip, dynmanip, reach),

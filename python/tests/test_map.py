@@ -99,7 +99,13 @@ def test_a_spatial_map_equals_the_clis(cli, tmp_path):
     got = arm.map({"q2": (-60, 60, 5), "q4": (-150, -30, 4)}, set={"q6": 90}, index=["drmm", "manip"])
     assert_same_map(got, want, meta)
     assert got.meta["robot"]["tip"] == "panda_hand"
-    assert any("spatial arm" in n for n in got.notes)
+    # the joints may be named by their URDF names too, as on the command line
+    named = arm.map(
+        {"panda_joint2": (-60, 60, 5), "panda_joint4": (-150, -30, 4)},
+        set={"panda_joint6": 90}, index=["drmm", "manip"],
+    )
+    for name in want:
+        assert np.array_equal(named[name], got[name], equal_nan=True), name
 
 
 def test_maps_are_numpy_arrays_without_copies_with_their_axes():
