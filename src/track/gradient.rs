@@ -147,7 +147,13 @@ mod tests {
             assert!((v - want).abs() <= 1e-9 * want.abs(), "{text}: {v} {want}");
             assert_eq!(g.value(&q), v);
             // planar indices do not depend on q1
-            assert!(grad[0].abs() <= 1e-9 * grad.iter().map(|x| x.abs()).fold(0.0, f64::max));
+            // (to rounding: a constant index, manip:1, has a gradient of rounding errors only)
+            let largest = grad.iter().map(|x| x.abs()).fold(0.0, f64::max);
+            assert!(
+                grad[0].abs() <= 1e-9 * largest + 1e-12,
+                "{text}: ∂w/∂q1 = {:e} of {largest:e}",
+                grad[0]
+            );
             assert_eq!(o.quantity.kind == Kind::Drmsi, o.quantity.link == 0);
         }
     }
