@@ -1,11 +1,11 @@
-//! An atlas of any arm (`drmap atlas`, docs/atlas.md): for every link that has a DRMM, its map
+//! An atlas of any arm (`drmap atlas`, docs/atlas.md#atlas): for every link that has a DRMM, its map
 //! over the pair of joints it depends on most, the others at a stated home configuration; the
 //! peak of each map; the arm in three orthographic views at home and at each peak with every
 //! link's DRME; and a summary (`summary.md`, `summary.json`) with the peaks and the timings.
 //!
 //! - **Home** ([`home`]): the middle of each joint's range (continuous joints 0°, prismatic
 //!   joints without limits 0 m), or the configuration the user gives.
-//! - **Sensitivity** ([`sensitivities`]): for link j and joint k, the mean over random
+//! - **Sensitivity** ([`sensitivities`], docs/atlas.md#choosing-the-pair): for link j and joint k, the mean over random
 //!   configurations within the limits of |wₖ ∂drmm_j/∂qₖ|, wₖ the width of joint k's range
 //!   (rad or m), the derivative by central differences of the f64 reference
 //!   ([`crate::indices`]). Weighting by the width makes it the change of drmm_j across the
@@ -283,8 +283,7 @@ pub fn sensitivities(model: &Model, samples: usize, seed: u64) -> Result<Sensiti
         .par_iter()
         .map(|q| -> Result<Option<Sample>> {
             crate::interrupt::check()?;
-            let s = singular_values(&task_jacobian(model, &Frames::new(model, q)));
-            if task_rank == 0 || s[task_rank - 1] < WELL_CONDITIONED * s[0] {
+            if task_rank == 0 || hand_condition(model, q) < WELL_CONDITIONED {
                 return Ok(None);
             }
             let value = drmms(model, q)?;
@@ -340,6 +339,15 @@ pub fn sensitivities(model: &Model, samples: usize, seed: u64) -> Result<Sensiti
         seed,
         links,
     })
+}
+
+/// σ_r/σ₁ of the hand's task Jacobian at q (model units), r the task's generic rank.
+fn hand_condition(model: &Model, q: &[f64]) -> f64 {
+    let s = singular_values(&task_jacobian(model, &Frames::new(model, q)));
+    match model.ranks().task {
+        0 => 0.0,
+        r => s[r - 1] / s[0],
+    }
 }
 
 /// The median of `v` (NaN for none).
@@ -440,6 +448,9 @@ pub struct PeakAt {
     pub text: String,
     /// The whole configuration there.
     pub config: Configuration,
+    /// σ_r/σ₁ of the hand's task Jacobian there (r the task's generic rank): near 0 the peak
+    /// lies beside a singularity of the hand, where the DRMM changes fast.
+    pub hand_condition: f64,
 }
 
 /// Where the time went, seconds.
@@ -578,6 +589,7 @@ pub fn atlas(
                     with_unit(model, pair[1], p.at[1])
                 ),
                 config: Configuration::of(model, &q),
+                hand_condition: hand_condition(model, &model_q(model, &q)),
             }
         });
         progress(Step::Mapped {
@@ -970,10 +982,11 @@ impl Summary {
         );
         let _ = writeln!(
             s,
-            "| link | rank | pair | sensitivities (q1…q{}) | peak | at | drmm at home | map |",
+            "| link | rank | pair | sensitivities (q1…q{}) | peak | at | hand σ_r/σ₁ there | drmm at \
+             home | map |",
             self.home.q.len()
         );
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
         for l in &self.links {
             let top = l.sensitivity.iter().copied().fold(0.0, f64::max);
             let sens = l
@@ -994,13 +1007,17 @@ impl Summary {
                 })
                 .collect::<Vec<_>>()
                 .join(" ");
-            let (peak, at) = match &l.peak {
-                Some(p) => (format!("{} {}", sig(p.value, 4), l.unit), p.text.clone()),
-                None => ("—".into(), "no finite cell".into()),
+            let (peak, at, condition) = match &l.peak {
+                Some(p) => (
+                    format!("{} {}", sig(p.value, 4), l.unit),
+                    p.text.clone(),
+                    sig(p.hand_condition, 2),
+                ),
+                None => ("—".into(), "no finite cell".into(), "—".into()),
             };
             let _ = writeln!(
                 s,
-                "| {} | {} | {} × {} | {sens} (÷ {}) | {peak} | {at} | {} | `{}/` |",
+                "| {} | {} | {} × {} | {sens} (÷ {}) | {peak} | {at} | {condition} | {} | `{}/` |",
                 l.link,
                 l.rank,
                 l.pair_names[0],
@@ -1018,7 +1035,9 @@ impl Summary {
             s,
             "\nSensitivities are given relative to the link's largest (÷ that value, in the \
              DRMM's unit); the pair's are bold. Angles in degrees, prismatic \
-             joints in metres.\n"
+             joints in metres. The hand's σ_r/σ₁ at a peak (r the task's rank) near 0 says that \
+             the peak lies beside a singularity of the hand, where the DRMM changes fast and \
+             is undefined on the singularity itself.\n"
         );
         for l in &self.links {
             if let Some(other) = l.same_point_as {

@@ -407,7 +407,7 @@ fn the_readme_atlas_command_runs() {
     let words: Vec<&str> = line.split('#').next().unwrap().split_whitespace().collect();
     let dir = tempfile::tempdir().unwrap();
     let mut args: Vec<String> = Vec::new();
-    let mut k = 1;
+    let mut k = 2; // after `drmap atlas`
     while k < words.len() {
         match words[k] {
             // into the temporary folder, and small: the command as written takes seconds

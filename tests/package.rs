@@ -26,6 +26,7 @@ fn the_package_lists_the_assets_and_nothing_generated() {
         "assets/DejaVuSans.ttf",
         "assets/LICENSE-DejaVu.txt",
         "docs/fig5-drmm.png",
+        "docs/atlas-pa10.png",
         "docs/README.md",
         "docs/indices.md",
         "examples/configs.csv",
@@ -63,7 +64,10 @@ fn the_package_lists_the_assets_and_nothing_generated() {
     }
     for f in &files {
         assert!(!f.starts_with("out/") && !f.starts_with("target/"), "{f}");
-        assert!(!f.ends_with(".png") || *f == "docs/fig5-drmm.png", "{f}");
+        assert!(
+            !f.ends_with(".png") || ["docs/fig5-drmm.png", "docs/atlas-pa10.png"].contains(f),
+            "{f}"
+        );
         assert!(!f.ends_with(".npy") && !f.ends_with(".partial"), "{f}");
     }
 }

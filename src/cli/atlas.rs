@@ -1,5 +1,6 @@
 //! `drmap atlas`: every link's DRMM over the pair of joints it depends on most, the peaks, the
-//! arm in three views with its DRMEs, and a summary ([`drmap::atlas::atlas`], docs/atlas.md).
+//! arm in three views with its DRMEs, and a summary ([`drmap::atlas::atlas`],
+//! docs/atlas.md#atlas).
 
 use super::select::BackendArgs;
 use super::{Output, RobotArgs};
@@ -26,7 +27,8 @@ pub struct AtlasArgs {
     /// f64 reference].
     #[arg(long)]
     pub steps: Option<usize>,
-    /// Random configurations of the sensitivity estimate that picks each link's pair.
+    /// Random configurations of the sensitivity estimate that picks each link's pair
+    /// (docs/atlas.md#choosing-the-pair).
     #[arg(long, default_value_t = 1024)]
     pub samples: usize,
     /// Compute map cells outside the joint limits too (the axes span the limits; this matters
