@@ -17,6 +17,7 @@ mod merge;
 mod paper;
 mod select;
 mod simulate;
+mod track;
 
 /// Dynamic Reconfiguration Manipulability maps of redundant planar arms.
 #[derive(Parser)]
@@ -45,6 +46,9 @@ enum Command {
     /// An atlas of any arm: each link's DRMM over the two joints it depends on most, the peaks,
     /// the arm in three views with its DRMEs, and a summary.
     Atlas(atlas::AtlasArgs),
+    /// Follow a hand path keeping an index high: pinv, null-space gradient, or the global
+    /// optimum over the path (docs/tracking.md).
+    Track(track::TrackArgs),
 }
 
 /// How much to print.
@@ -245,6 +249,7 @@ pub fn main() -> ExitCode {
         Command::Paper(args) => paper::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Atlas(args) => atlas::run(args),
+        Command::Track(args) => track::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
