@@ -138,7 +138,7 @@ fn a_urdf_arm_evaluates_with_joint_names_and_limits() {
 }
 
 #[test]
-fn presets_simulate_and_map_on_the_reference() {
+fn presets_simulate_and_map() {
     let dir = tempfile::tempdir().unwrap();
     let traj = dir.path().join("traj.csv");
     Command::cargo_bin("drmap")
