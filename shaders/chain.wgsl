@@ -374,7 +374,7 @@ fn gram_schmidt(columns: Rows, rows: u32, rank: u32) -> GramSchmidt {
         if k < rows {
             // Twice, as the twin (see there why).
             var v = columns[k];
-            for (var pass = 0u; pass < 2u; pass++) {
+            for (var sweep = 0u; sweep < 2u; sweep++) {
                 for (var b = 0u; b < MAX_ROWS; b++) {
                     if b < k {
                         v = axpy(v, dot(basis[b], v), basis[b]);
