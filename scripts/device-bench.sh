@@ -32,8 +32,23 @@ $bin check --preset paper --slice paper --backend gpu --index drmm,rmm,reach,drm
   | tee "$out/check.txt" || status=1
 $bin check --preset paper --slice paper --backend gpu --precision f64 --index drmm,rmm 2>&1 \
   | tee -a "$out/check.txt" || status=1
+# The spatial shader (shaders/chain.wgsl) on both URDF presets and both tasks, shoulder × elbow
+# across their limits (NaN outside), the wrist bent: a coarse grid, the reference is slow there.
+for arm in pa10 panda; do
+  for task in position pose; do
+    $bin check --preset $arm --task $task --axis q2=-100:100:41 --axis q4=-175:175:41 --set q6=40 \
+      --backend gpu --index drmm,rmm,drmsi 2>&1 | tee -a "$out/check.txt" || status=1
+    $bin check --preset $arm --task $task --axis q2=-100:100:41 --axis q4=-175:175:41 --set q6=40 \
+      --backend gpu --precision f64 --index drmm,rmm 2>&1 | tee -a "$out/check.txt" || status=1
+  done
+done
 # Throughput: the kernel alone (kernel column, the GPU's timestamps), compute with the readback
-# (compute column) and the map end to end with its files, 1024² … 8192² and 256³.
-$bin bench --backend gpu,cpu --size 1024,2048,4096,8192 --cube 256 --json "$out/bench.json" 2>&1 \
-  | tee "$out/bench.txt" || status=1
+# (compute column) and the map end to end with its files, 1024² … 8192² and 256³ of the planar
+# arm, and the spatial shapes: the DRMM of every link of the PA-10 and the Panda over q2 × q4,
+# position and pose tasks, 1024² and 4096² (goal for `panda-position-*`: 2·10⁹ configurations/s
+# in the kernel).
+spatial=pa10-position-1024,pa10-pose-1024,panda-position-1024,panda-pose-1024
+spatial=$spatial,pa10-position-4096,pa10-pose-4096,panda-position-4096,panda-pose-4096
+$bin bench --backend gpu,cpu --size 1024,2048,4096,8192 --cube 256 --spatial $spatial \
+  --json "$out/bench.json" 2>&1 | tee "$out/bench.txt" || status=1
 exit $status
