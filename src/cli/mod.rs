@@ -7,6 +7,7 @@ use drmap::robot::Robot;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+mod atlas;
 mod bench;
 mod check;
 mod eval;
@@ -16,6 +17,7 @@ mod merge;
 mod paper;
 mod select;
 mod simulate;
+mod track;
 
 /// Dynamic Reconfiguration Manipulability maps of redundant planar arms.
 #[derive(Parser)]
@@ -41,6 +43,12 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Reproduce the seed paper's figures (Figs. 2, 5–8) and its table of peaks.
     Paper(paper::PaperArgs),
+    /// An atlas of any arm: each link's DRMM over the two joints it depends on most, the peaks,
+    /// the arm in three views with its DRMEs, and a summary.
+    Atlas(atlas::AtlasArgs),
+    /// Follow a hand path keeping an index high: pinv, null-space gradient, or the global
+    /// optimum over the path (docs/tracking.md).
+    Track(track::TrackArgs),
 }
 
 /// How much to print.
@@ -225,6 +233,7 @@ pub fn main() -> ExitCode {
     | Command::Merge(_)
     | Command::Paper(_)
     | Command::Bench(_)
+    | Command::Atlas(_)
     | Command::Simulate(_) = cli.command
         && let Err(e) = drmap::interrupt::install()
     {
@@ -239,6 +248,8 @@ pub fn main() -> ExitCode {
         Command::Merge(args) => merge::run(args),
         Command::Paper(args) => paper::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Atlas(args) => atlas::run(args),
+        Command::Track(args) => track::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
