@@ -6,9 +6,8 @@
 // so a revolute joint mixes two columns by cos and sin and a prismatic one shifts along z.
 //
 // Where the twin writes `a.mul_add(b, c)`, this writes `fma(a, b, c)`; where it writes
-// `L::select_gt(a, b, yes, no)`, this writes `select(no, yes, a > b)`. Three differences: this
-// calls `link_step` with a literal link where the twin loops (each compiler is fastest so);
-// the twin's `Shared` is a private variable here (`sh`), read by every step; and the joint
+// `L::select_gt(a, b, yes, no)`, this writes `select(no, yes, a > b)`. Two differences: the
+// twin's `Shared` is a private variable here (`sh`), read by every step; and the joint
 // values come from per-axis tables that also carry the joint-limit test (`main` below).
 //
 // One text, every chain length and both precisions: src/engine/gpu/pipeline.rs compiles one
@@ -696,40 +695,11 @@ fn evaluate(q: JointValues) {
         }
     }
 
-    // 5. Each link, one at a time, each jj a literal (links beyond N − 1 are not there).
+    // 5. Each link, one at a time, in a loop that stays rolled: a literal call per link made
+    // the module grow with N², and lavapipe's compile time with it (minutes for 12 joints).
     var drmsi: real = 0.0;
-    if N > 1u {
-        link_step(0u, &drmsi);
-    }
-    if N > 2u {
-        link_step(1u, &drmsi);
-    }
-    if N > 3u {
-        link_step(2u, &drmsi);
-    }
-    if N > 4u {
-        link_step(3u, &drmsi);
-    }
-    if N > 5u {
-        link_step(4u, &drmsi);
-    }
-    if N > 6u {
-        link_step(5u, &drmsi);
-    }
-    if N > 7u {
-        link_step(6u, &drmsi);
-    }
-    if N > 8u {
-        link_step(7u, &drmsi);
-    }
-    if N > 9u {
-        link_step(8u, &drmsi);
-    }
-    if N > 10u {
-        link_step(9u, &drmsi);
-    }
-    if N > 11u {
-        link_step(10u, &drmsi);
+    for (var jj = 0u; jj + 1u < N; jj++) {
+        link_step(jj, &drmsi);
     }
     emit(KIND_DRMSI, 1u, drmsi + sh.mask_dyn);
 }
