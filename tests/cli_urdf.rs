@@ -138,7 +138,7 @@ fn a_urdf_arm_evaluates_with_joint_names_and_limits() {
 }
 
 #[test]
-fn presets_simulate_and_map_on_the_reference() {
+fn presets_simulate_and_map() {
     let dir = tempfile::tempdir().unwrap();
     let traj = dir.path().join("traj.csv");
     Command::cargo_bin("drmap")
@@ -194,7 +194,8 @@ fn presets_simulate_and_map_on_the_reference() {
         .success();
     let meta: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("map.json")).unwrap()).unwrap();
-    assert_eq!(meta["backend"], "reference");
+    // auto: no hardware GPU here, so the CPU twin of the spatial closed form.
+    assert_ne!(meta["backend"], "reference");
     assert_eq!(meta["robot"]["tip"], "panda_hand");
     assert_eq!(meta["maps"][0]["name"], "drmm_3");
     // q2 = −100…100° is inside the Panda's ±101°; q4 = −180° and 0° are outside its
