@@ -10,11 +10,11 @@
 //! `DRMAP_REQUIRE_GPU=1`, where they fail.
 
 use drmap::accuracy::compare;
+use drmap::engine::cpu::CpuBackend;
 use drmap::engine::gpu::{
     self, ChainShape, ChainTables, GpuBackend, GpuChain32, GpuChain64, GpuContext, GpuSelect,
     PipelineShape,
 };
-use drmap::engine::cpu::CpuBackend;
 use drmap::engine::reference::{self, ReferenceBackend};
 use drmap::engine::{Backend, Job, Kind, Precision, Quantity, Tile, collect, tiles};
 use drmap::model::urdf::ChainOptions;

@@ -7,6 +7,7 @@ use drmap::csv;
 use drmap::model::Model;
 use drmap::simulate::{Policy, Simulation, Tracking, from_user};
 use drmap::track::motion::DesiredMotion;
+use nalgebra::DVector;
 use std::io::Write;
 use std::path::PathBuf;
 
