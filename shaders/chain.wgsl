@@ -167,10 +167,12 @@ struct Shared {
     point: array<V3, N>,
     chol: Matrix,
     inv_diag: Vector,
-    basis_dyn: Rows,
     mask_dyn: real,
     basis_kin: Rows,
     mask_kin: real,
+    // Z and R of `null_space` (zero where no dynamic index is requested).
+    null_z: Matrix,
+    null_r: Matrix,
 }
 
 // What `gram_schmidt` returns: the basis, the mask (0, or NaN where the hand is singular) and
@@ -406,6 +408,88 @@ fn project_out(x: Vector, basis: Rows, rows: u32) -> Vector {
     return y;
 }
 
+// The null space's Z (into `sh.null_z`) and R (into `sh.null_r`) from M and the kinematic
+// basis `sh.basis_kin`; returns the product of R's diagonal over the kept slots (`null_space` in
+// chain.rs, see there why).
+fn null_space(m: ptr<function, Matrix>, rows: u32, count: u32) -> real {
+    let one: real = 1.0;
+    // ‖v‖ > 1/(2√n) as ‖v‖² · 4n > 1.
+    let four_n = real(4u * N);
+    let wanted = real(count) - 0.5;
+    var kept: real = 0.0;
+    for (var k = 0u; k < N; k++) {
+        var v = Vector();
+        v[k] = one;
+        for (var sweep = 0u; sweep < 2u; sweep++) {
+            for (var b = 0u; b < MAX_ROWS; b++) {
+                if b < rows {
+                    v = axpy(v, dot(sh.basis_kin[b], v), sh.basis_kin[b]);
+                }
+            }
+            for (var b = 0u; b < N; b++) {
+                if b < k {
+                    v = axpy(v, dot(sh.null_z[b], v), sh.null_z[b]);
+                }
+            }
+        }
+        let norm2 = dot(v, v);
+        let room = select(0.0, one, wanted > kept);
+        let keep = select(0.0, room, norm2 * four_n > one);
+        let scale = select(0.0, one / sqrt(norm2), keep > 0.0);
+        for (var i = 0u; i < N; i++) {
+            sh.null_z[k][i] = v[i] * scale;
+        }
+        kept = kept + keep;
+    }
+    var q = Matrix();
+    var r = Matrix();
+    var volume = one;
+    for (var k = 0u; k < N; k++) {
+        // M is symmetric: (M zₖ)ᵢ = Σₗ Mᵢₗ zₖₗ.
+        var w = Vector();
+        for (var i = 0u; i < N; i++) {
+            var s: real = 0.0;
+            for (var l = 0u; l < N; l++) {
+                s = fma((*m)[i][l], sh.null_z[k][l], s);
+            }
+            w[i] = s;
+        }
+        for (var sweep = 0u; sweep < 2u; sweep++) {
+            for (var b = 0u; b < N; b++) {
+                if b < k {
+                    let d = dot(q[b], w);
+                    r[b][k] = r[b][k] + d;
+                    w = axpy(w, d, q[b]);
+                }
+            }
+        }
+        let norm = sqrt(dot(w, w));
+        r[k][k] = norm;
+        volume = volume * select(one, norm, norm > 0.0);
+        let inv = ratio(one, norm);
+        for (var i = 0u; i < N; i++) {
+            q[k][i] = w[i] * inv;
+        }
+    }
+    sh.null_r = r;
+    return volume;
+}
+
+// Ỹ's column for a column of Jⱼᵀ: R⁻ᵀ Zᵀ col (`null_project` in chain.rs).
+fn null_project(col: Vector) -> Vector {
+    var y = Vector();
+    for (var k = 0u; k < N; k++) {
+        var t = dot(sh.null_z[k], col);
+        for (var b = 0u; b < N; b++) {
+            if b < k {
+                t = fma(-sh.null_r[b][k], y[b], t);
+            }
+        }
+        y[k] = ratio(t, sh.null_r[k][k]);
+    }
+    return y;
+}
+
 // The squared area ‖a‖²‖b − proj_a b‖².
 fn area2(a: Vector, b: Vector) -> real {
     let aa = dot(a, a);
@@ -469,7 +553,26 @@ fn point_jacobian(point: V3, upto: u32) -> Jac {
     return jac;
 }
 
-// Link j = jj + 1: Xⱼ = M⁻¹Jⱼᵀ, Yⱼ = Xⱼ − U UᵀXⱼ, and the indices from them, emitted; its DRMSI
+// Link j = jj + 1's DRMM, its DRMSI term and its reach from Ỹⱼ, emitted
+// (`dynamic_indices` in chain.rs).
+fn dynamic_indices(y_link: Jac, jj: u32, drmsi: ptr<function, real>) {
+    let link = jj + 1u;
+    let drmm = product(y_link, rank_of(RANK_DRMM, jj));
+    emit(KIND_DRMM, link, drmm + sh.mask_dyn);
+    if REQUESTED_DRMSI != 0u {
+        *drmsi = fma(chain.drmsi_coef[jj], drmm, *drmsi);
+    }
+    if (REQUESTED_REACH & (1u << jj)) != 0u {
+        let u = chain.reach_dir;
+        var along: Vector;
+        for (var i = 0u; i < N; i++) {
+            along[i] = fma(u[2], y_link[2][i], fma(u[1], y_link[1][i], u[0] * y_link[0][i]));
+        }
+        emit(KIND_REACH, link, sqrt(dot(along, along)) + sh.mask_dyn);
+    }
+}
+
+// Link j = jj + 1: Jⱼ, Ỹⱼ = R⁻ᵀZᵀJⱼᵀ, Jⱼ − U UᵀJⱼ and M⁻¹Jⱼᵀ, and the indices from them, emitted; its DRMSI
 // term added to `drmsi` (`link_step` in chain.rs, whose `s` is `sh` here).
 fn link_step(jj: u32, drmsi: ptr<function, real>) {
     let bit = 1u << jj;
@@ -486,31 +589,13 @@ fn link_step(jj: u32, drmsi: ptr<function, real>) {
     if manip {
         emit(KIND_MANIP, link, product(jac, rank_of(RANK_MANIP, jj)));
     }
-    if y_dyn || dynmanip {
+    if dynmanip {
         let x_link = Jac(solve(jac[0]), solve(jac[1]), solve(jac[2]));
-        if dynmanip {
-            emit(KIND_DYNMANIP, link, product(x_link, rank_of(RANK_DYNMANIP, jj)));
-        }
-        if y_dyn {
-            let y_link = Jac(
-                project_out(x_link[0], sh.basis_dyn, rows),
-                project_out(x_link[1], sh.basis_dyn, rows),
-                project_out(x_link[2], sh.basis_dyn, rows),
-            );
-            let drmm = product(y_link, rank_of(RANK_DRMM, jj));
-            emit(KIND_DRMM, link, drmm + sh.mask_dyn);
-            if REQUESTED_DRMSI != 0u {
-                *drmsi = fma(chain.drmsi_coef[jj], drmm, *drmsi);
-            }
-            if (REQUESTED_REACH & bit) != 0u {
-                let u = chain.reach_dir;
-                var along: Vector;
-                for (var i = 0u; i < N; i++) {
-                    along[i] = fma(u[2], y_link[2][i], fma(u[1], y_link[1][i], u[0] * y_link[0][i]));
-                }
-                emit(KIND_REACH, link, sqrt(dot(along, along)) + sh.mask_dyn);
-            }
-        }
+        emit(KIND_DYNMANIP, link, product(x_link, rank_of(RANK_DYNMANIP, jj)));
+    }
+    if y_dyn {
+        let y_link = Jac(null_project(jac[0]), null_project(jac[1]), null_project(jac[2]));
+        dynamic_indices(y_link, jj, drmsi);
     }
     if y_kin {
         let y_kin_link = Jac(
@@ -647,8 +732,8 @@ fn evaluate(q: JointValues) {
     // 3. Cholesky M = L Lᵀ.
     cholesky(&m);
 
-    // 4. The hand: Jₙ's rows (linear, then angular for a pose task), Xₙ = M⁻¹Jₙᵀ and the
-    // orthonormal bases of span(Xₙ) and, for the kinematic indices, of span(Jₙᵀ).
+    // 4. The hand: Jₙ's rows (linear, then angular for a pose task), the orthonormal basis of
+    // span(Jₙᵀ) and, for the dynamic indices, Z and R of the null space.
     let lin = point_jacobian(sh.point[N - 1u], N);
     var jac_hand: Rows;
     for (var k = 0u; k < N; k++) {
@@ -662,37 +747,37 @@ fn evaluate(q: JointValues) {
     let rows = ROWS;
     let hand = N - 1u;
     let links = (1u << hand) - 1u;
-    sh.mask_dyn = z;
-    if (NEEDS_Y_DYN & links) != 0u || ((NEEDS_DYNMANIP >> hand) & 1u) == 1u {
-        var x_hand: Rows;
-        for (var k = 0u; k < MAX_ROWS; k++) {
-            if k < rows {
-                x_hand[k] = solve(jac_hand[k]);
-            }
-        }
-        let gs = gram_schmidt(x_hand, rows, TASK_RANK);
-        sh.basis_dyn = gs.basis;
-        sh.mask_dyn = gs.mask;
-        if ((NEEDS_DYNMANIP >> hand) & 1u) == 1u {
-            var v = gs.volume;
-            if rows == 3u {
-                v = product(Jac(x_hand[0], x_hand[1], x_hand[2]), rank_of(RANK_DYNMANIP, hand));
-            }
-            emit(KIND_DYNMANIP, N, v);
-        }
-    }
+    let dyn_links = (NEEDS_Y_DYN & links) != 0u;
+    let hand_dynmanip = ((NEEDS_DYNMANIP >> hand) & 1u) == 1u;
+    let dynamic = dyn_links || hand_dynmanip;
     sh.mask_kin = z;
-    if (NEEDS_Y_KIN & links) != 0u || ((NEEDS_MANIP >> hand) & 1u) == 1u {
+    var volume_kin = z;
+    if (NEEDS_Y_KIN & links) != 0u || ((NEEDS_MANIP >> hand) & 1u) == 1u || dynamic {
         let gs = gram_schmidt(jac_hand, rows, TASK_RANK);
         sh.basis_kin = gs.basis;
         sh.mask_kin = gs.mask;
-        if ((NEEDS_MANIP >> hand) & 1u) == 1u {
-            var v = gs.volume;
-            if rows == 3u {
-                v = product(Jac(jac_hand[0], jac_hand[1], jac_hand[2]), rank_of(RANK_MANIP, hand));
-            }
-            emit(KIND_MANIP, N, v);
+        volume_kin = gs.volume;
+        if rows == 3u {
+            volume_kin = product(Jac(jac_hand[0], jac_hand[1], jac_hand[2]), rank_of(RANK_MANIP, hand));
         }
+        if ((NEEDS_MANIP >> hand) & 1u) == 1u {
+            emit(KIND_MANIP, N, volume_kin);
+        }
+    }
+    sh.mask_dyn = z;
+    var volume_dyn = z;
+    if dynamic {
+        // As the twin: singular where Jₙ is; det(Jₙ M⁻² Jₙᵀ) from manip_n, det(ZᵀM²Z), det(M).
+        let volume_null = null_space(&m, rows, N - TASK_RANK);
+        sh.mask_dyn = sh.mask_kin;
+        var det_inv = one;
+        for (var i = 0u; i < N; i++) {
+            det_inv = det_inv * sh.inv_diag[i] * sh.inv_diag[i];
+        }
+        volume_dyn = volume_kin * volume_null * det_inv;
+    }
+    if hand_dynmanip {
+        emit(KIND_DYNMANIP, N, volume_dyn);
     }
 
     // 5. Each link, one at a time, in a loop that stays rolled: a literal call per link made

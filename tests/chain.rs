@@ -197,13 +197,21 @@ fn the_planar_arm_maps_alike_on_both_closed_forms() {
 }
 
 /// An ill-conditioned arm: the wrist's bodies (the last three) carry 10⁻⁴ of the shoulder's mass
-/// and inertia, so that M spans eight orders of magnitude; f32 still meets the contract.
+/// and inertia, so that M spans seven orders of magnitude; f32 still meets the contract, on arms
+/// of 5, 7 and 9 joints, position and pose tasks (the null-space form where n − r ≤ r, the M⁻¹
+/// form elsewhere: docs/closed-form.md#the-null-space-form).
 #[test]
 fn a_light_wrist_meets_the_contract_in_f32() {
     let mut rng = StdRng::seed_from_u64(99);
-    for task in [Task::Position, Task::Pose] {
-        let mut model = random_chain(&mut rng, 7, task);
-        for b in &mut model.bodies[4..] {
+    for (n, task) in [
+        (5, Task::Position),
+        (7, Task::Position),
+        (7, Task::Pose),
+        (9, Task::Position),
+        (9, Task::Pose),
+    ] {
+        let mut model = random_chain(&mut rng, n, task);
+        for b in &mut model.bodies[n - 3..] {
             b.mass *= 1e-4;
             b.rot *= 1e-4;
         }
@@ -218,6 +226,6 @@ fn a_light_wrist_meets_the_contract_in_f32() {
         )
         .unwrap();
         let slice = random_slice(&mut rng, &model, 2, 13);
-        meets_contract(&job(&model, slice), &format!("light wrist {task:?}"));
+        meets_contract(&job(&model, slice), &format!("light wrist {n} {task:?}"));
     }
 }

@@ -10,7 +10,6 @@
 //! `DRMAP_REQUIRE_GPU=1`, where they fail.
 
 use drmap::accuracy::compare;
-use drmap::engine::cpu::CpuBackend;
 use drmap::engine::gpu::{
     self, ChainShape, ChainTables, GpuBackend, GpuChain32, GpuChain64, GpuContext, GpuSelect,
     PipelineShape,
@@ -555,12 +554,11 @@ fn a_singular_hand_is_nan_on_the_gpu_where_the_reference_says_so() {
 }
 
 /// An ill-conditioned arm: the wrist's bodies carry 10⁻⁴ of the others' mass and inertia, so that
-/// M spans eight orders of magnitude; the f32 shader still meets the contract against the closed
-/// form in f64 (the CPU twin), and in f64 matches it to 1e−9. (Against the reference the closed
-/// form itself differs on this arm, in f64 as in f32, CPU as GPU: drmm_6 by 3.5·10⁻³ and
-/// dynmanip_2…4 by up to 0.39 relative — not rounding; reported to the twin's owner.)
+/// M spans seven orders of magnitude. The shader, like its twin, meets the contract against the
+/// reference on it, position and pose tasks: the pose task takes the null-space form
+/// (docs/closed-form.md#the-null-space-form), in which the M⁻¹ form's f32 NaN cells and its
+/// error of several per cent are gone.
 #[test]
-#[ignore = "fails on lavapipe after the twin's Newton roots and two-pass Gram-Schmidt were ported into the shader at the end of the 2026-12-16 session; not yet diagnosed (the CPU twin passes the same arm in tests/chain.rs)"]
 fn a_light_wrist_meets_the_contract_on_the_gpu() {
     let Some(ctx) = gpu_or_skip() else { return };
     let mut rng = StdRng::seed_from_u64(99);
@@ -581,15 +579,7 @@ fn a_light_wrist_meets_the_contract_on_the_gpu() {
         )
         .unwrap();
         let slice = random_slice(&mut rng, &model, 2, 13, false);
-        let job = job(&model, slice);
-        let twin = collect(
-            &mut CpuBackend {
-                precision: Precision::F64,
-            },
-            &job,
-        )
-        .unwrap();
-        meets_contract_against(&ctx, &job, &twin, &format!("light wrist {task:?}"));
+        meets_contract(&ctx, &job(&model, slice), &format!("light wrist {task:?}"));
     }
 }
 

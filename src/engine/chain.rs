@@ -3,8 +3,8 @@
 //!
 //! [`evaluate_n`] is one pass per configuration, in the steps and with the names the shader
 //! uses: `frames` (forward kinematics in aligned joint frames), `crba` (the composite-rigid-body
-//! M), `cholesky`, `hand` (Xₙ = M⁻¹Jₙᵀ and its orthonormal basis), then `link_step` once per
-//! link. It is generic over [`Real`]: a [`super::lanes::Pack`] of f32 or f64 lanes on the map
+//! M), `cholesky`, `hand` (the orthonormal basis of span(Jₙᵀ), and the null space Z of Jₙ with
+//! the R of M Z = Q R), then `link_step` once per link. It is generic over [`Real`]: a [`super::lanes::Pack`] of f32 or f64 lanes on the map
 //! engine, or a dual number, which carries exact derivatives through the same code.
 //!
 //! Joint frames are *aligned*: each joint's frame is turned so that its axis is +z
@@ -24,7 +24,7 @@ use rayon::prelude::*;
 /// Rows of the largest task Jacobian (`pose`).
 pub const MAX_ROWS: usize = 6;
 
-/// Relative threshold: a column of Xₙ (or Jₙᵀ) that keeps no more than this share of the
+/// Relative threshold: a column of Jₙᵀ that keeps no more than this share of the
 /// largest column's norm after Gram–Schmidt adds no direction to the basis, and where fewer
 /// directions than the task's generic rank remain, the hand is singular: 64 ε of the precision.
 pub fn singular_tol<S: Scalar>() -> S {
@@ -521,6 +521,104 @@ fn project_out<L: Real, const N: usize>(
     y
 }
 
+/// The dynamic problem in the null space (docs/closed-form.md#the-null-space-form). With Z an
+/// orthonormal basis of null(Jₙ), the torques that leave the hand alone are range(M Z), so
+/// Sⱼ = YⱼᵀYⱼ = ỸⱼᵀỸⱼ with Ỹⱼ = R⁻ᵀ ZᵀJⱼᵀ, where M Z = Q R: no M⁻¹, and no span of M⁻¹Jₙᵀ,
+/// whose last directions come out of cancellation where the task leaves few (a pose task on a
+/// 7-joint arm with a light wrist: that form erred by up to 16 % of the largest DRMM in f32).
+///
+/// Z comes from Gram–Schmidt of the unit vectors e₁…eₙ against `basis` (span(Jₙᵀ)), twice, a
+/// vector kept while fewer than `count` = n − r are and it keeps more than 1/(2√n) of its length
+/// (one always does: the squared lengths eᵢ keep sum to the dimensions still missing); slot k
+/// holds eₖ's direction or zero. R is Gram–Schmidt's, twice, of M Z, zero where Z is. Returns
+/// Z, R and the product of R's diagonal over the kept slots (√det(ZᵀM²Z)).
+#[inline(always)]
+fn null_space<L: Real, const N: usize>(
+    m: &[[L; N]; N],
+    basis: &[[L; N]; MAX_ROWS],
+    rows: usize,
+    count: usize,
+) -> ([[L; N]; N], [[L; N]; N], L) {
+    let one = c::<L>(L::Scalar::of(1.0));
+    // ‖v‖ > 1/(2√n) as ‖v‖² · 4n > 1.
+    let four_n = c::<L>(L::Scalar::of(4.0 * N as f64));
+    let wanted = c::<L>(L::Scalar::of(count as f64 - 0.5));
+    let mut z = [[zero::<L>(); N]; N];
+    let mut kept = zero::<L>();
+    for k in 0..N {
+        let mut v = [zero::<L>(); N];
+        v[k] = one;
+        for _pass in 0..2 {
+            for b in 0..MAX_ROWS {
+                if b < rows {
+                    v = axpy(&v, dot(&basis[b], &v), &basis[b]);
+                }
+            }
+            for b in 0..N {
+                if b < k {
+                    v = axpy(&v, dot(&z[b], &v), &z[b]);
+                }
+            }
+        }
+        let norm2 = dot(&v, &v);
+        let room = L::select_gt(wanted, kept, one, zero());
+        let keep = L::select_gt(norm2 * four_n, one, room, zero());
+        let scale = L::select_gt(keep, zero(), one / norm2.sqrt(), zero());
+        for i in 0..N {
+            z[k][i] = v[i] * scale;
+        }
+        kept = kept + keep;
+    }
+    let mut q = [[zero::<L>(); N]; N];
+    let mut r = [[zero::<L>(); N]; N];
+    let mut volume = one;
+    for k in 0..N {
+        // M is symmetric: (M zₖ)ᵢ = Σₗ Mᵢₗ zₖₗ.
+        let mut w = [zero::<L>(); N];
+        for i in 0..N {
+            let mut s = zero::<L>();
+            for l in 0..N {
+                s = m[i][l].mul_add(z[k][l], s);
+            }
+            w[i] = s;
+        }
+        for _pass in 0..2 {
+            for b in 0..N {
+                if b < k {
+                    let d = dot(&q[b], &w);
+                    r[b][k] = r[b][k] + d;
+                    w = axpy(&w, d, &q[b]);
+                }
+            }
+        }
+        let norm = dot(&w, &w).sqrt();
+        r[k][k] = norm;
+        volume = volume * L::select_gt(norm, zero(), norm, one);
+        let inv = ratio(one, norm);
+        for i in 0..N {
+            q[k][i] = w[i] * inv;
+        }
+    }
+    (z, r, volume)
+}
+
+/// Ỹ's column for a column `col` of Jⱼᵀ: R⁻ᵀ Zᵀ col by forward substitution (see
+/// [`null_space`]); slots where Z is zero stay zero.
+#[inline(always)]
+fn null_project<L: Real, const N: usize>(z: &[[L; N]; N], r: &[[L; N]; N], col: &[L; N]) -> [L; N] {
+    let mut y = [zero::<L>(); N];
+    for k in 0..N {
+        let mut t = dot(&z[k], col);
+        for b in 0..N {
+            if b < k {
+                t = (-r[b][k]).mul_add(y[b], t);
+            }
+        }
+        y[k] = ratio(t, r[k][k]);
+    }
+    y
+}
+
 /// The squared area ‖a‖²‖b − proj_a b‖² of the parallelogram a, b.
 #[inline(always)]
 fn area2<L: Real, const N: usize>(a: &[L; N], b: &[L; N]) -> L {
@@ -614,10 +712,12 @@ struct Shared<L, const N: usize> {
     point: [V3<L>; N],
     chol: [[L; N]; N],
     inv_diag: [L; N],
-    basis_dyn: [[L; N]; MAX_ROWS],
     mask_dyn: L,
     basis_kin: [[L; N]; MAX_ROWS],
     mask_kin: L,
+    /// Z and R of [`null_space`] (zero where no dynamic index is requested).
+    null_z: [[L; N]; N],
+    null_r: [[L; N]; N],
 }
 
 /// Every requested index at one pack of configurations of an N-joint chain.
@@ -759,8 +859,8 @@ pub fn evaluate_n<L: Real, const N: usize>(
     // 3. Cholesky M = L Lᵀ.
     let (chol, inv_diag) = cholesky(&m);
 
-    // 4. The hand: Jₙ's rows (linear, then angular for a pose task), Xₙ = M⁻¹Jₙᵀ and the
-    // orthonormal bases of span(Xₙ) and, for the kinematic indices, of span(Jₙᵀ).
+    // 4. The hand: Jₙ's rows (linear, then angular for a pose task), the orthonormal basis of
+    // span(Jₙᵀ) and, for the dynamic indices, Z and R of the null space.
     let lin = point_jacobian(p, &axis, &origin, &point[N - 1], N);
     let mut jac_hand = [[z; N]; MAX_ROWS];
     for k in 0..N {
@@ -783,35 +883,35 @@ pub fn evaluate_n<L: Real, const N: usize>(
         drmsi: z,
     };
     let links = (1u32 << hand) - 1;
-    let (mut basis_dyn, mut mask_dyn) = ([[z; N]; MAX_ROWS], z);
-    if needs.y_dyn & links != 0 || needs.dynmanip >> hand & 1 == 1 {
-        let mut x_hand = [[z; N]; MAX_ROWS];
-        for k in 0..MAX_ROWS {
-            if k < rows {
-                x_hand[k] = solve(&chol, &inv_diag, &jac_hand[k]);
-            }
+    let dyn_links = needs.y_dyn & links != 0;
+    let hand_dynmanip = needs.dynmanip >> hand & 1 == 1;
+    let dynamic = dyn_links || hand_dynmanip;
+    let (mut basis_kin, mut mask_kin) = ([[z; N]; MAX_ROWS], z);
+    let mut volume_kin = z;
+    if needs.y_kin & links != 0 || needs.manip >> hand & 1 == 1 || dynamic {
+        (basis_kin, mask_kin, volume_kin) = gram_schmidt(&jac_hand, rows, p.task_rank);
+        if rows == 3 {
+            volume_kin = product(&[jac_hand[0], jac_hand[1], jac_hand[2]], p.rank_manip[hand]);
         }
-        let volume;
-        (basis_dyn, mask_dyn, volume) = gram_schmidt(&x_hand, rows, p.task_rank);
-        if needs.dynmanip >> hand & 1 == 1 {
-            res.dynmanip[hand] = if rows == 3 {
-                product(&[x_hand[0], x_hand[1], x_hand[2]], p.rank_dynmanip[hand])
-            } else {
-                volume
-            };
+        if needs.manip >> hand & 1 == 1 {
+            res.manip[hand] = volume_kin;
         }
     }
-    let (mut basis_kin, mut mask_kin) = ([[z; N]; MAX_ROWS], z);
-    if needs.y_kin & links != 0 || needs.manip >> hand & 1 == 1 {
-        let volume;
-        (basis_kin, mask_kin, volume) = gram_schmidt(&jac_hand, rows, p.task_rank);
-        if needs.manip >> hand & 1 == 1 {
-            res.manip[hand] = if rows == 3 {
-                product(&[jac_hand[0], jac_hand[1], jac_hand[2]], p.rank_manip[hand])
-            } else {
-                volume
-            };
+    let (mut null_z, mut null_r, mut mask_dyn, mut volume_dyn) = ([[z; N]; N], [[z; N]; N], z, z);
+    if dynamic {
+        // The hand is singular where Jₙ is (M is invertible); det(Jₙ M⁻² Jₙᵀ) factors into
+        // manip_n², det(ZᵀM²Z) and det(M)⁻², none of them from M⁻¹Jₙᵀ.
+        let volume_null;
+        (null_z, null_r, volume_null) = null_space(&m, &basis_kin, rows, N - p.task_rank);
+        mask_dyn = mask_kin;
+        let mut det_inv = one;
+        for i in 0..N {
+            det_inv = det_inv * inv_diag[i] * inv_diag[i];
         }
+        volume_dyn = volume_kin * volume_null * det_inv;
+    }
+    if hand_dynmanip {
+        res.dynmanip[hand] = volume_dyn;
     }
     let shared = Shared {
         axis,
@@ -819,10 +919,11 @@ pub fn evaluate_n<L: Real, const N: usize>(
         point,
         chol,
         inv_diag,
-        basis_dyn,
         mask_dyn,
         basis_kin,
         mask_kin,
+        null_z,
+        null_r,
     };
 
     // 5. Each link, one at a time.
@@ -835,7 +936,8 @@ pub fn evaluate_n<L: Real, const N: usize>(
     res
 }
 
-/// Link j = jj + 1: Xⱼ = M⁻¹Jⱼᵀ, Yⱼ = Xⱼ − U UᵀXⱼ, and the indices from them.
+/// Link j = jj + 1: Jⱼ, Ỹⱼ = R⁻ᵀZᵀJⱼᵀ (dynamic), Jⱼ − U UᵀJⱼ (kinematic), M⁻¹Jⱼᵀ (dynmanip),
+/// and the indices from them.
 #[inline(always)]
 fn link_step<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,
@@ -853,34 +955,45 @@ fn link_step<L: Real, const N: usize>(
     if bit(needs.manip) {
         res.manip[jj] = product(&jac, p.rank_manip[jj]);
     }
-    if bit(needs.y_dyn) || bit(needs.dynmanip) {
+    if bit(needs.dynmanip) {
         let x_link = [0, 1, 2].map(|r| solve(&s.chol, &s.inv_diag, &jac[r]));
-        if bit(needs.dynmanip) {
-            res.dynmanip[jj] = product(&x_link, p.rank_dynmanip[jj]);
-        }
-        if bit(needs.y_dyn) {
-            let y_link = x_link.map(|x| project_out(&x, &s.basis_dyn, rows));
-            let drmm = product(&y_link, p.rank_drmm[jj]);
-            res.drmm[jj] = drmm + s.mask_dyn;
-            if needs.drmsi {
-                res.drmsi = c::<L>(p.drmsi_coef[jj]).mul_add(drmm, res.drmsi);
-            }
-            if bit(needs.reach) {
-                let u = p.reach_dir.map(c::<L>);
-                let mut along = [zero::<L>(); N];
-                for i in 0..N {
-                    along[i] = u[2].mul_add(
-                        y_link[2][i],
-                        u[1].mul_add(y_link[1][i], u[0] * y_link[0][i]),
-                    );
-                }
-                res.reach[jj] = dot(&along, &along).sqrt() + s.mask_dyn;
-            }
-        }
+        res.dynmanip[jj] = product(&x_link, p.rank_dynmanip[jj]);
+    }
+    if bit(needs.y_dyn) {
+        let y_link = jac.map(|col| null_project(&s.null_z, &s.null_r, &col));
+        dynamic_indices(p, &y_link, s.mask_dyn, jj, res);
     }
     if bit(needs.y_kin) {
         let y_kin = jac.map(|x| project_out(&x, &s.basis_kin, rows));
         res.rmm[jj] = product(&y_kin, p.rank_rmm[jj]) + s.mask_kin;
+    }
+}
+
+/// Link j's DRMM, its DRMSI term and its reach from Ỹⱼ (whose ỸⱼᵀỸⱼ is Sⱼ), masked NaN where
+/// the hand is singular.
+#[inline(always)]
+fn dynamic_indices<L: Real, const N: usize>(
+    p: &ChainParams<L::Scalar>,
+    y_link: &[[L; N]; 3],
+    mask: L,
+    jj: usize,
+    res: &mut ChainResults<L>,
+) {
+    let drmm = product(y_link, p.rank_drmm[jj]);
+    res.drmm[jj] = drmm + mask;
+    if p.needs.drmsi {
+        res.drmsi = c::<L>(p.drmsi_coef[jj]).mul_add(drmm, res.drmsi);
+    }
+    if p.needs.reach >> jj & 1 == 1 {
+        let u = p.reach_dir.map(c::<L>);
+        let mut along = [zero::<L>(); N];
+        for i in 0..N {
+            along[i] = u[2].mul_add(
+                y_link[2][i],
+                u[1].mul_add(y_link[1][i], u[0] * y_link[0][i]),
+            );
+        }
+        res.reach[jj] = dot(&along, &along).sqrt() + mask;
     }
 }
 
