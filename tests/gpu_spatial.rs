@@ -439,19 +439,28 @@ fn gpu_meets_the_contract_on_the_presets() {
     }
 }
 
-#[test]
-fn gpu_meets_the_contract_on_random_chains() {
+/// Random chains of 3…12 joints with `task` (one test per task, so that the test threads compile
+/// their pipelines side by side).
+fn random_chains_meet_the_contract(task: Task, seed: u64) {
     let Some(ctx) = gpu_or_skip() else { return };
-    let mut rng = StdRng::seed_from_u64(2026);
+    let mut rng = StdRng::seed_from_u64(seed);
     for n in 3..=MAX_JOINTS {
-        for task in [Task::Position, Task::Pose] {
-            let model = random_chain(&mut rng, n, task);
-            let axes = 1 + n % 3;
-            let steps = [61, 9, 4][axes - 1];
-            let slice = random_slice(&mut rng, &model, axes, steps, true);
-            meets_contract(&ctx, &job(&model, slice), &format!("chain-{n} {task:?}"));
-        }
+        let model = random_chain(&mut rng, n, task);
+        let axes = 1 + n % 3;
+        let steps = [61, 9, 4][axes - 1];
+        let slice = random_slice(&mut rng, &model, axes, steps, true);
+        meets_contract(&ctx, &job(&model, slice), &format!("chain-{n} {task:?}"));
     }
+}
+
+#[test]
+fn gpu_meets_the_contract_on_random_chains_with_a_position_task() {
+    random_chains_meet_the_contract(Task::Position, 2026);
+}
+
+#[test]
+fn gpu_meets_the_contract_on_random_chains_with_a_pose_task() {
+    random_chains_meet_the_contract(Task::Pose, 2027);
 }
 
 /// The paper's planar arm on the spatial shader gives the planar shader's values.
