@@ -1101,6 +1101,7 @@ fn compute_tile_n<T: Wide, const N: usize>(
         .into_par_iter()
         .enumerate()
         .for_each(|(chunk, mut planes)| {
+            let _flush = FlushSubnormals::new();
             let first = chunk * CHUNK;
             let count = planes[0].len();
             let mut idx = slice.unravel(tile.start + first as u64);
@@ -1144,6 +1145,47 @@ fn compute_tile_n<T: Wide, const N: usize>(
                 }
             }
         });
+}
+
+/// Subnormal floats flushed to zero while it lives (x86-64: the MXCSR's FTZ and DAZ bits), then
+/// the thread's mode restored. Near a rank drop the closed form's products of small numbers
+/// (e₃ of a rank-2 link, Newton's iterates from 0) fall below f32's smallest normal number,
+/// where the CPU computes ~100 times slower; the values there are 10⁻³⁸ of the map's, far under
+/// the accuracy contract, and a GPU flushes them too.
+#[allow(unsafe_code)] // the only unsafe in drmap: reading and writing the MXCSR
+struct FlushSubnormals {
+    #[cfg(target_arch = "x86_64")]
+    saved: u32,
+}
+
+#[allow(unsafe_code)]
+impl FlushSubnormals {
+    #[allow(deprecated)] // _mm_getcsr/_mm_setcsr: no other way to set the mode from Rust
+    fn new() -> FlushSubnormals {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_mm_getcsr, _mm_setcsr};
+            // SAFETY: SSE is part of x86-64; FTZ (bit 15) and DAZ (bit 6) change only how
+            // subnormal results and inputs are treated, on this thread, until `drop`.
+            let saved = unsafe { _mm_getcsr() };
+            unsafe { _mm_setcsr(saved | 0x8040) };
+            FlushSubnormals { saved }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        FlushSubnormals {}
+    }
+}
+
+#[allow(unsafe_code)]
+impl Drop for FlushSubnormals {
+    #[allow(deprecated)]
+    fn drop(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: restores the mode `new` read.
+        unsafe {
+            std::arch::x86_64::_mm_setcsr(self.saved)
+        };
+    }
 }
 
 /// Moves a grid index one cell on in C order.
