@@ -13,8 +13,8 @@
 //! joint's a shift along z.
 #![allow(clippy::needless_range_loop)] // index loops keep the code comparable to the shader
 
-use super::Job;
 use super::lanes::{Lanes, Real, Scalar, Wide};
+use super::{GridIndex, Job};
 use crate::error::{Error, Result};
 use crate::indices::{IndexOptions, Kind, Quantity, RankRule};
 use crate::model::{JointKind, MAX_JOINTS, Model, Task};
@@ -1087,7 +1087,6 @@ fn compute_tile_n<T: Wide, const N: usize>(
 ) {
     let slice = &job.slice;
     let n_axes = slice.axes.len();
-    let dims = slice.dims();
     let model = &job.model;
     let check_limits = !job.ignore_limits && model.joints.iter().any(|j| j.limits.is_some());
     let mut per_chunk: Vec<Vec<&mut [T]>> =
@@ -1104,7 +1103,7 @@ fn compute_tile_n<T: Wide, const N: usize>(
             let _flush = FlushSubnormals::new();
             let first = chunk * CHUNK;
             let count = planes[0].len();
-            let mut idx = slice.unravel(tile.start + first as u64);
+            let mut grid = GridIndex::new(slice, tile.start + first as u64);
             let zero = T::Pack::splat(T::default());
             let width = <T::Pack as Lanes>::WIDTH;
             let mut q = JointValues {
@@ -1116,6 +1115,7 @@ fn compute_tile_n<T: Wide, const N: usize>(
                 let valid = width.min(count - base);
                 let mut outside = [false; 64];
                 for lane in 0..valid {
+                    let idx = grid.idx;
                     for i in 0..N {
                         let (mut co, mut si, mut sum) = (1.0, 0.0, 0.0);
                         for a in 0..n_axes {
@@ -1134,7 +1134,7 @@ fn compute_tile_n<T: Wide, const N: usize>(
                         q.sin[i].set_lane(lane, T::of(si));
                         q.disp[i].set_lane(lane, T::of(value));
                     }
-                    advance(&mut idx, &dims, 1);
+                    grid.advance(1);
                 }
                 let res = evaluate_n::<T::Pack, N>(params, &q);
                 for (k, &qty) in job.quantities.iter().enumerate() {
@@ -1185,17 +1185,5 @@ impl Drop for FlushSubnormals {
         unsafe {
             std::arch::x86_64::_mm_setcsr(self.saved)
         };
-    }
-}
-
-/// Moves a grid index one cell on in C order.
-fn advance(idx: &mut [usize; 3], dims: &[usize], by: usize) {
-    let last = dims.len() - 1;
-    idx[last] += by;
-    for a in (1..=last).rev() {
-        while idx[a] >= dims[a] {
-            idx[a] -= dims[a];
-            idx[a - 1] += 1;
-        }
     }
 }
