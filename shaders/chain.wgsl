@@ -167,9 +167,9 @@ struct Shared {
     point: array<V3, N>,
     chol: Matrix,
     inv_diag: Vector,
-    mask_dyn: real,
     basis_kin: Rows,
-    mask_kin: real,
+    // 0, or NaN where the hand is singular: added to every reconfiguration index.
+    mask: real,
     // Z and R of `null_space` (zero where no dynamic index is requested).
     null_z: Matrix,
     null_r: Matrix,
@@ -558,7 +558,7 @@ fn point_jacobian(point: V3, upto: u32) -> Jac {
 fn dynamic_indices(y_link: Jac, jj: u32, drmsi: ptr<function, real>) {
     let link = jj + 1u;
     let drmm = product(y_link, rank_of(RANK_DRMM, jj));
-    emit(KIND_DRMM, link, drmm + sh.mask_dyn);
+    emit(KIND_DRMM, link, drmm + sh.mask);
     if REQUESTED_DRMSI != 0u {
         *drmsi = fma(chain.drmsi_coef[jj], drmm, *drmsi);
     }
@@ -568,12 +568,12 @@ fn dynamic_indices(y_link: Jac, jj: u32, drmsi: ptr<function, real>) {
         for (var i = 0u; i < N; i++) {
             along[i] = fma(u[2], y_link[2][i], fma(u[1], y_link[1][i], u[0] * y_link[0][i]));
         }
-        emit(KIND_REACH, link, sqrt(dot(along, along)) + sh.mask_dyn);
+        emit(KIND_REACH, link, sqrt(dot(along, along)) + sh.mask);
     }
 }
 
-// Link j = jj + 1: Jⱼ, Ỹⱼ = R⁻ᵀZᵀJⱼᵀ, Jⱼ − U UᵀJⱼ and M⁻¹Jⱼᵀ, and the indices from them, emitted; its DRMSI
-// term added to `drmsi` (`link_step` in chain.rs, whose `s` is `sh` here).
+// Link j = jj + 1: Jⱼ, Ỹⱼ = R⁻ᵀZᵀJⱼᵀ, Jⱼ − U UᵀJⱼ and M⁻¹Jⱼᵀ, and the indices from them,
+// emitted; its DRMSI term added to `drmsi` (`link_step` in chain.rs, whose `s` is `sh` here).
 fn link_step(jj: u32, drmsi: ptr<function, real>) {
     let bit = 1u << jj;
     let y_dyn = (NEEDS_Y_DYN & bit) != 0u;
@@ -603,7 +603,7 @@ fn link_step(jj: u32, drmsi: ptr<function, real>) {
             project_out(jac[1], sh.basis_kin, rows),
             project_out(jac[2], sh.basis_kin, rows),
         );
-        emit(KIND_RMM, link, product(y_kin_link, rank_of(RANK_RMM, jj)) + sh.mask_kin);
+        emit(KIND_RMM, link, product(y_kin_link, rank_of(RANK_RMM, jj)) + sh.mask);
     }
 }
 
@@ -750,12 +750,12 @@ fn evaluate(q: JointValues) {
     let dyn_links = (NEEDS_Y_DYN & links) != 0u;
     let hand_dynmanip = ((NEEDS_DYNMANIP >> hand) & 1u) == 1u;
     let dynamic = dyn_links || hand_dynmanip;
-    sh.mask_kin = z;
+    sh.mask = z;
     var volume_kin = z;
     if (NEEDS_Y_KIN & links) != 0u || ((NEEDS_MANIP >> hand) & 1u) == 1u || dynamic {
         let gs = gram_schmidt(jac_hand, rows, TASK_RANK);
         sh.basis_kin = gs.basis;
-        sh.mask_kin = gs.mask;
+        sh.mask = gs.mask;
         volume_kin = gs.volume;
         if rows == 3u {
             volume_kin = product(Jac(jac_hand[0], jac_hand[1], jac_hand[2]), rank_of(RANK_MANIP, hand));
@@ -764,12 +764,10 @@ fn evaluate(q: JointValues) {
             emit(KIND_MANIP, N, volume_kin);
         }
     }
-    sh.mask_dyn = z;
     var volume_dyn = z;
     if dynamic {
         // As the twin: singular where Jₙ is; det(Jₙ M⁻² Jₙᵀ) from manip_n, det(ZᵀM²Z), det(M).
         let volume_null = null_space(&m, rows, N - TASK_RANK);
-        sh.mask_dyn = sh.mask_kin;
         var det_inv = one;
         for (var i = 0u; i < N; i++) {
             det_inv = det_inv * sh.inv_diag[i] * sh.inv_diag[i];
@@ -786,7 +784,7 @@ fn evaluate(q: JointValues) {
     for (var jj = 0u; jj + 1u < N; jj++) {
         link_step(jj, &drmsi);
     }
-    emit(KIND_DRMSI, 1u, drmsi + sh.mask_dyn);
+    emit(KIND_DRMSI, 1u, drmsi + sh.mask);
 }
 
 // Entry (a, b) of (R I) Rᵀ (the `entry` closure in chain.rs).

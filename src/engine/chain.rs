@@ -4,8 +4,9 @@
 //! [`evaluate_n`] is one pass per configuration, in the steps and with the names the shader
 //! uses: `frames` (forward kinematics in aligned joint frames), `crba` (the composite-rigid-body
 //! M), `cholesky`, `hand` (the orthonormal basis of span(Jₙᵀ), and the null space Z of Jₙ with
-//! the R of M Z = Q R), then `link_step` once per link. It is generic over [`Real`]: a [`super::lanes::Pack`] of f32 or f64 lanes on the map
-//! engine, or a dual number, which carries exact derivatives through the same code.
+//! the R of M Z = Q R), then `link_step` once per link. It is generic over [`Real`]: a
+//! [`super::lanes::Pack`] of f32 or f64 lanes on the map engine, or a dual number, which
+//! carries exact derivatives through the same code.
 //!
 //! Joint frames are *aligned*: each joint's frame is turned so that its axis is +z
 //! ([`ChainParams::new`] folds the turn into the constant placements), so that a revolute
@@ -712,9 +713,10 @@ struct Shared<L, const N: usize> {
     point: [V3<L>; N],
     chol: [[L; N]; N],
     inv_diag: [L; N],
-    mask_dyn: L,
     basis_kin: [[L; N]; MAX_ROWS],
-    mask_kin: L,
+    /// 0, or NaN where the hand is singular (Jₙ has lost rank): added to every
+    /// reconfiguration index.
+    mask: L,
     /// Z and R of [`null_space`] (zero where no dynamic index is requested).
     null_z: [[L; N]; N],
     null_r: [[L; N]; N],
@@ -886,10 +888,10 @@ pub fn evaluate_n<L: Real, const N: usize>(
     let dyn_links = needs.y_dyn & links != 0;
     let hand_dynmanip = needs.dynmanip >> hand & 1 == 1;
     let dynamic = dyn_links || hand_dynmanip;
-    let (mut basis_kin, mut mask_kin) = ([[z; N]; MAX_ROWS], z);
+    let (mut basis_kin, mut mask) = ([[z; N]; MAX_ROWS], z);
     let mut volume_kin = z;
     if needs.y_kin & links != 0 || needs.manip >> hand & 1 == 1 || dynamic {
-        (basis_kin, mask_kin, volume_kin) = gram_schmidt(&jac_hand, rows, p.task_rank);
+        (basis_kin, mask, volume_kin) = gram_schmidt(&jac_hand, rows, p.task_rank);
         if rows == 3 {
             volume_kin = product(&[jac_hand[0], jac_hand[1], jac_hand[2]], p.rank_manip[hand]);
         }
@@ -897,13 +899,12 @@ pub fn evaluate_n<L: Real, const N: usize>(
             res.manip[hand] = volume_kin;
         }
     }
-    let (mut null_z, mut null_r, mut mask_dyn, mut volume_dyn) = ([[z; N]; N], [[z; N]; N], z, z);
+    let (mut null_z, mut null_r, mut volume_dyn) = ([[z; N]; N], [[z; N]; N], z);
     if dynamic {
         // The hand is singular where Jₙ is (M is invertible); det(Jₙ M⁻² Jₙᵀ) factors into
         // manip_n², det(ZᵀM²Z) and det(M)⁻², none of them from M⁻¹Jₙᵀ.
         let volume_null;
         (null_z, null_r, volume_null) = null_space(&m, &basis_kin, rows, N - p.task_rank);
-        mask_dyn = mask_kin;
         let mut det_inv = one;
         for i in 0..N {
             det_inv = det_inv * inv_diag[i] * inv_diag[i];
@@ -919,9 +920,8 @@ pub fn evaluate_n<L: Real, const N: usize>(
         point,
         chol,
         inv_diag,
-        mask_dyn,
         basis_kin,
-        mask_kin,
+        mask,
         null_z,
         null_r,
     };
@@ -932,7 +932,7 @@ pub fn evaluate_n<L: Real, const N: usize>(
             link_step(p, &shared, jj, &mut res);
         }
     }
-    res.drmsi = res.drmsi + mask_dyn;
+    res.drmsi = res.drmsi + mask;
     res
 }
 
@@ -961,11 +961,11 @@ fn link_step<L: Real, const N: usize>(
     }
     if bit(needs.y_dyn) {
         let y_link = jac.map(|col| null_project(&s.null_z, &s.null_r, &col));
-        dynamic_indices(p, &y_link, s.mask_dyn, jj, res);
+        dynamic_indices(p, &y_link, s.mask, jj, res);
     }
     if bit(needs.y_kin) {
         let y_kin = jac.map(|x| project_out(&x, &s.basis_kin, rows));
-        res.rmm[jj] = product(&y_kin, p.rank_rmm[jj]) + s.mask_kin;
+        res.rmm[jj] = product(&y_kin, p.rank_rmm[jj]) + s.mask;
     }
 }
 
@@ -1148,11 +1148,12 @@ fn compute_tile_n<T: Wide, const N: usize>(
 }
 
 /// Subnormal floats flushed to zero while it lives (x86-64: the MXCSR's FTZ and DAZ bits), then
-/// the thread's mode restored. Near a rank drop the closed form's products of small numbers
-/// (e₃ of a rank-2 link, Newton's iterates from 0) fall below f32's smallest normal number,
-/// where the CPU computes ~100 times slower; the values there are 10⁻³⁸ of the map's, far under
-/// the accuracy contract, and a GPU flushes them too.
-#[allow(unsafe_code)] // the only unsafe in drmap: reading and writing the MXCSR
+/// the thread's mode restored. The closed form's products of near-zero quantities (e₂ and e₃ of
+/// a link whose rank is below 3, Newton's iterates near 0) fall below f32's smallest normal
+/// number, where x86 cores compute far slower: with them, the f32 twin ran slower than the f64
+/// one. Flushed, they are 0 instead of values under 10⁻³⁸, far under the accuracy contract
+/// (WGSL lets a GPU flush them too).
+#[allow(unsafe_code)] // reading and writing the MXCSR
 struct FlushSubnormals {
     #[cfg(target_arch = "x86_64")]
     saved: u32,
