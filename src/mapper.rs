@@ -11,9 +11,10 @@ use std::path::Path;
 use std::sync::mpsc;
 use std::time::Instant;
 
-/// Tiles a writer thread may hold while the engine computes the next one: two keeps the disk
-/// busy without letting memory grow.
-const TILES_IN_FLIGHT: usize = 2;
+/// Tiles queued for the writer thread while the engine computes the next one: enough to ride
+/// out the disk's slow moments (a sync that waits, pages the kernel must reclaim) without
+/// stalling the engine, few enough that memory stays a few tiles.
+const TILES_IN_FLIGHT: usize = 4;
 
 /// Computes `job` (or one shard of it) with `backend` into `dir`. `progress(done, total)` is
 /// called after every tile.
@@ -35,6 +36,9 @@ pub fn run_map(
     let mut writer = MapWriter::create(dir, &names, &shape, info.precision)?;
     let (computed, written) = std::thread::scope(|scope| {
         let (send, receive) = mpsc::sync_channel::<(u64, OwnedBlock)>(TILES_IN_FLIGHT);
+        // Written blocks come back to be filled again: the same few allocations carry every
+        // tile, rather than fresh pages mapped (and faulted in) for each.
+        let (give_back, recycled) = mpsc::channel::<OwnedBlock>();
         // The writer thread: owns the files until the engine is done; its busy time is write_s.
         let writing = scope.spawn(move || -> Result<(MapWriter, f64)> {
             let mut busy = 0.0;
@@ -42,6 +46,8 @@ pub fn run_map(
                 let t = Instant::now();
                 writer.write(start, block.as_block())?;
                 busy += t.elapsed().as_secs_f64();
+                // The engine may be done and gone: then the block is simply freed.
+                let _ = give_back.send(block);
             }
             Ok((writer, busy))
         });
@@ -54,7 +60,10 @@ pub fn run_map(
             // is the writer, which removes its temporary files.
             crate::interrupt::check()?;
             // A closed channel means the writer failed: its error is reported below.
-            let block = data.to_owned();
+            let mut block = recycled
+                .try_recv()
+                .unwrap_or_else(|_| OwnedBlock::F32(Vec::new()));
+            data.copy_into(&mut block);
             let t = Instant::now();
             send.send((tile.start, block))
                 .map_err(|_| Error::Argument("the map writer stopped".into()))?;
@@ -179,8 +188,8 @@ pub fn compute_map(
         for (q, (map, stats)) in maps.iter_mut().zip(&mut stats).enumerate() {
             let range = q * tile.len..(q + 1) * tile.len;
             match (map, data) {
-                (OwnedBlock::F32(map), Block::F32(v)) => map.extend_from_slice(&v[range]),
-                (OwnedBlock::F64(map), Block::F64(v)) => map.extend_from_slice(&v[range]),
+                (OwnedBlock::F32(map), Block::F32(v)) => map.extend_from_slice(&v[range.clone()]),
+                (OwnedBlock::F64(map), Block::F64(v)) => map.extend_from_slice(&v[range.clone()]),
                 _ => {
                     return Err(Error::Argument(format!(
                         "internal: tile precision differs from the map's {}",
@@ -188,8 +197,9 @@ pub fn compute_map(
                     )));
                 }
             }
-            for c in 0..tile.len {
-                stats.push(tile.start + c as u64, data.get(q, tile.len, c));
+            match data {
+                Block::F32(v) => stats.push_run(tile.start, &v[range]),
+                Block::F64(v) => stats.push_run(tile.start, &v[range]),
             }
         }
         done += tile.len as u64;

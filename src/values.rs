@@ -76,6 +76,23 @@ impl Block<'_> {
     }
 }
 
+impl Block<'_> {
+    /// Copies the values into `into`, reusing its allocation where the precision agrees.
+    pub fn copy_into(&self, into: &mut OwnedBlock) {
+        match (self, into) {
+            (Block::F32(v), OwnedBlock::F32(o)) => {
+                o.clear();
+                o.extend_from_slice(v);
+            }
+            (Block::F64(v), OwnedBlock::F64(o)) => {
+                o.clear();
+                o.extend_from_slice(v);
+            }
+            (_, into) => *into = self.to_owned(),
+        }
+    }
+}
+
 /// An owned [`Block`].
 #[derive(Debug, Clone, PartialEq)]
 pub enum OwnedBlock {

@@ -164,6 +164,19 @@ impl AtomicFile {
         self.writer.as_mut().expect("not yet committed")
     }
 
+    /// Sends what has been written so far to the disk, for a regular file (a pipe or device
+    /// is only flushed). A long writer calls this as it goes, on its own thread, so that the
+    /// sync in [`AtomicFile::commit`] waits only for the last part and not for the whole file.
+    pub fn sync_so_far(&mut self) -> Result<()> {
+        let regular = self.rename.is_some();
+        let writer = self.writer();
+        let result = writer.flush().and_then(|()| match writer.get_ref() {
+            Sink::File(file) if regular => file.sync_data(),
+            _ => Ok(()),
+        });
+        result.map_err(|e| Error::io(&self.target, e))
+    }
+
     /// Flushes; a regular file is then synced and renamed into place (on failure the temporary
     /// file is removed). Errors name the path as given.
     pub fn commit(mut self) -> Result<()> {

@@ -10,6 +10,32 @@ use crate::values::{Block, Precision};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+/// A map's cell value as [`Stats::push_run`] reads it: f32 or f64.
+pub trait Cell: Copy + PartialOrd + Into<f64> {
+    /// +∞.
+    const INFINITY: Self;
+    /// −∞.
+    const NEG_INFINITY: Self;
+    /// Whether the value is NaN (an undefined cell).
+    fn is_nan(self) -> bool;
+}
+
+impl Cell for f32 {
+    const INFINITY: f32 = f32::INFINITY;
+    const NEG_INFINITY: f32 = f32::NEG_INFINITY;
+    fn is_nan(self) -> bool {
+        f32::is_nan(self)
+    }
+}
+
+impl Cell for f64 {
+    const INFINITY: f64 = f64::INFINITY;
+    const NEG_INFINITY: f64 = f64::NEG_INFINITY;
+    fn is_nan(self) -> bool {
+        f64::is_nan(self)
+    }
+}
+
 /// Running statistics of one map, combinable across tiles and shards in flat-index order.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Stats {
@@ -37,6 +63,51 @@ impl Stats {
             self.max = Some(v);
             self.peak_index = Some(i);
         }
+    }
+
+    /// Takes the values of a run of cells from flat index `start` on (the same as `push` for
+    /// each in turn). The fold runs in independent lanes without branches, so that it
+    /// vectorises: the map writer passes every value of a map through here.
+    pub fn push_run<T: Cell>(&mut self, start: u64, values: &[T]) {
+        const LANES: usize = 16;
+        let mut lo = [T::INFINITY; LANES];
+        let mut hi = [T::NEG_INFINITY; LANES];
+        let mut nan = [0u64; LANES];
+        let chunks = values.chunks_exact(LANES);
+        let rest = chunks.remainder();
+        // A NaN fails both comparisons, so it moves neither bound; it is counted instead.
+        let mut take = |k: usize, v: T| {
+            lo[k] = if v < lo[k] { v } else { lo[k] };
+            hi[k] = if v > hi[k] { v } else { hi[k] };
+            nan[k] += u64::from(v.is_nan());
+        };
+        for chunk in chunks {
+            for (k, &v) in chunk.iter().enumerate() {
+                take(k, v);
+            }
+        }
+        for (k, &v) in rest.iter().enumerate() {
+            take(k, v);
+        }
+        let nan_count: u64 = nan.iter().sum();
+        let mut run = Stats {
+            nan_count,
+            ..Stats::default()
+        };
+        if nan_count < values.len() as u64 {
+            let fold = |a: T, b: T| if b < a { b } else { a };
+            let min = lo.into_iter().fold(T::INFINITY, fold);
+            let max = hi
+                .into_iter()
+                .fold(T::NEG_INFINITY, |a, b| if b > a { b } else { a });
+            run.min = Some(min.into());
+            run.max = Some(max.into());
+            run.peak_index = values
+                .iter()
+                .position(|&v| v == max)
+                .map(|c| start + c as u64);
+        }
+        *self = self.then(run);
     }
 
     /// Combines with the statistics of the cells that follow.
@@ -284,18 +355,12 @@ impl MapWriter {
             let stats = &mut self.stats[q];
             match (data, self.precision) {
                 (Block::F32(v), Precision::F32) => {
-                    let part = &v[range];
-                    for (c, x) in part.iter().enumerate() {
-                        stats.push(start + c as u64, *x as f64);
-                    }
-                    stream.append_f32(part)?;
+                    stats.push_run(start, &v[range.clone()]);
+                    stream.append_f32(&v[range])?;
                 }
                 (Block::F64(v), Precision::F64) => {
-                    let part = &v[range];
-                    for (c, x) in part.iter().enumerate() {
-                        stats.push(start + c as u64, *x);
-                    }
-                    stream.append_f64(part)?;
+                    stats.push_run(start, &v[range.clone()]);
+                    stream.append_f64(&v[range])?;
                 }
                 _ => {
                     return Err(Error::Argument(format!(
@@ -304,6 +369,8 @@ impl MapWriter {
                     )));
                 }
             }
+            // While the engine computes the next tile: `finish` then syncs only the last one.
+            stream.sync_so_far()?;
         }
         Ok(())
     }
@@ -379,6 +446,45 @@ mod tests {
             }
             assert_eq!(a.then(b), whole, "cut at {cut}");
         }
+    }
+
+    #[test]
+    fn a_run_folds_like_its_cells_one_by_one() {
+        // Values on both sides of a 16-lane chunk, with NaN, ties of the maximum in different
+        // lanes, infinities, and runs that are all NaN or empty.
+        let mut values: Vec<f64> = (0..53).map(|i| ((i * 37) % 23) as f64 - 11.0).collect();
+        values[5] = f64::NAN;
+        values[40] = f64::NAN;
+        values[17] = 30.0;
+        values[50] = 30.0;
+        values[3] = f64::NEG_INFINITY;
+        let cases: Vec<Vec<f64>> = vec![
+            values.clone(),
+            values[..16].to_vec(),
+            values[18..].to_vec(),
+            vec![f64::NAN; 20],
+            vec![],
+            vec![f64::NEG_INFINITY; 3],
+            vec![f64::INFINITY, 1.0, f64::INFINITY],
+        ];
+        for (n, case) in cases.iter().enumerate() {
+            let (mut one, mut run, mut run32, mut one32) = Default::default();
+            let start = 1000 * n as u64;
+            for (i, v) in case.iter().enumerate() {
+                Stats::push(&mut one, start + i as u64, *v);
+                Stats::push(&mut one32, start + i as u64, *v as f32 as f64);
+            }
+            Stats::push_run(&mut run, start, case);
+            let narrow: Vec<f32> = case.iter().map(|&v| v as f32).collect();
+            Stats::push_run(&mut run32, start, &narrow);
+            assert_eq!(run, one, "case {n}");
+            assert_eq!(run32, one32, "case {n} in f32");
+        }
+        // After earlier cells, a run's equal maximum does not take the peak.
+        let mut s = Stats::default();
+        s.push_run(0, &[1.0f32, 30.0]);
+        s.push_run(2, &values);
+        assert_eq!(s.peak_index, Some(1));
     }
 
     #[test]

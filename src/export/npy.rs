@@ -73,6 +73,11 @@ impl NpyStream {
             .map_err(|e| Error::io(&self.path, e))
     }
 
+    /// Sends the values appended so far to the disk ([`AtomicFile::sync_so_far`]).
+    pub fn sync_so_far(&mut self) -> Result<()> {
+        self.file.sync_so_far()
+    }
+
     /// Checks the count and renames the file into place.
     pub fn commit(self) -> Result<()> {
         if self.written != self.expected {
