@@ -408,84 +408,110 @@ fn project_out(x: Vector, basis: Rows, rows: u32) -> Vector {
     return y;
 }
 
-// The null space's Z (into `sh.null_z`) and R (into `sh.null_r`) from M and the kinematic
-// basis `sh.basis_kin`; returns the product of R's diagonal over the kept slots (`null_space` in
-// chain.rs, see there why).
+// y − τ (vᵀy) v: the Householder reflection I − τ v vᵀ applied to y.
+fn reflect(y: Vector, v: Vector, tau: real) -> Vector {
+    return axpy(y, tau * dot(v, y), v);
+}
+
+// The null space's Z (into `sh.null_z`, `count` slots) by Householder reflections of the
+// kinematic basis `sh.basis_kin`, and R (into `sh.null_r`) by Gram–Schmidt of M Z; returns
+// the product of R's diagonal (`null_space` in chain.rs, see there why).
 fn null_space(m: ptr<function, Matrix>, rows: u32, count: u32) -> real {
     let one: real = 1.0;
-    // ‖v‖ > 1/(2√n) as ‖v‖² · 4n > 1.
-    let four_n = real(4u * N);
-    let wanted = real(count) - 0.5;
-    var kept: real = 0.0;
-    for (var k = 0u; k < N; k++) {
-        var v = Vector();
-        v[k] = one;
-        for (var sweep = 0u; sweep < 2u; sweep++) {
-            for (var b = 0u; b < MAX_ROWS; b++) {
+    var reflector: Rows;
+    var tau: array<real, MAX_ROWS>;
+    // Vectors kept so far: the row each reflection targets.
+    var t: real = 0.0;
+    for (var b = 0u; b < MAX_ROWS; b++) {
+        if b < rows {
+            var x = sh.basis_kin[b];
+            for (var a = 0u; a < MAX_ROWS; a++) {
+                if a < b {
+                    x = reflect(x, reflector[a], tau[a]);
+                }
+            }
+            var onto = Vector();
+            var head: real = 0.0;
+            for (var i = 0u; i < N; i++) {
+                let from_t = select(0.0, one, real(i) + 0.5 > t);
+                let past_t = select(0.0, one, real(i) - 0.5 > t);
+                onto[i] = from_t - past_t;
+                x[i] = x[i] * from_t;
+                head = fma(onto[i], x[i], head);
+            }
+            let norm = sqrt(dot(x, x));
+            let alpha = select(norm, -norm, 0.0 > head);
+            for (var i = 0u; i < N; i++) {
+                x[i] = fma(alpha, onto[i], x[i]);
+            }
+            tau[b] = ratio(2.0, dot(x, x));
+            reflector[b] = x;
+            t = t + select(0.0, one, norm > 0.5);
+        }
+    }
+    for (var s = 0u; s < N; s++) {
+        var y = Vector();
+        if s < count {
+            y[N - count + s] = one;
+            for (var k = 0u; k < MAX_ROWS; k++) {
+                let b = MAX_ROWS - 1u - k;
                 if b < rows {
-                    v = axpy(v, dot(sh.basis_kin[b], v), sh.basis_kin[b]);
-                }
-            }
-            for (var b = 0u; b < N; b++) {
-                if b < k {
-                    v = axpy(v, dot(sh.null_z[b], v), sh.null_z[b]);
+                    y = reflect(y, reflector[b], tau[b]);
                 }
             }
         }
-        let norm2 = dot(v, v);
-        let room = select(0.0, one, wanted > kept);
-        let keep = select(0.0, room, norm2 * four_n > one);
-        let scale = select(0.0, one / sqrt(norm2), keep > 0.0);
-        for (var i = 0u; i < N; i++) {
-            sh.null_z[k][i] = v[i] * scale;
-        }
-        kept = kept + keep;
+        sh.null_z[s] = y;
     }
     var q = Matrix();
     var r = Matrix();
     var volume = one;
     for (var k = 0u; k < N; k++) {
-        // M is symmetric: (M zₖ)ᵢ = Σₗ Mᵢₗ zₖₗ.
-        var w = Vector();
-        for (var i = 0u; i < N; i++) {
-            var s: real = 0.0;
-            for (var l = 0u; l < N; l++) {
-                s = fma((*m)[i][l], sh.null_z[k][l], s);
+        if k < count {
+            // M is symmetric: (M zₖ)ᵢ = Σₗ Mᵢₗ zₖₗ.
+            var w = Vector();
+            for (var i = 0u; i < N; i++) {
+                var s: real = 0.0;
+                for (var l = 0u; l < N; l++) {
+                    s = fma((*m)[i][l], sh.null_z[k][l], s);
+                }
+                w[i] = s;
             }
-            w[i] = s;
-        }
-        for (var sweep = 0u; sweep < 2u; sweep++) {
-            for (var b = 0u; b < N; b++) {
-                if b < k {
-                    let d = dot(q[b], w);
-                    r[b][k] = r[b][k] + d;
-                    w = axpy(w, d, q[b]);
+            for (var sweep = 0u; sweep < 2u; sweep++) {
+                for (var b = 0u; b < N; b++) {
+                    if b < k {
+                        let d = dot(q[b], w);
+                        r[b][k] = r[b][k] + d;
+                        w = axpy(w, d, q[b]);
+                    }
                 }
             }
-        }
-        let norm = sqrt(dot(w, w));
-        r[k][k] = norm;
-        volume = volume * select(one, norm, norm > 0.0);
-        let inv = ratio(one, norm);
-        for (var i = 0u; i < N; i++) {
-            q[k][i] = w[i] * inv;
+            let norm = sqrt(dot(w, w));
+            r[k][k] = norm;
+            volume = volume * select(one, norm, norm > 0.0);
+            let inv = ratio(one, norm);
+            for (var i = 0u; i < N; i++) {
+                q[k][i] = w[i] * inv;
+            }
         }
     }
     sh.null_r = r;
     return volume;
 }
 
-// Ỹ's column for a column of Jⱼᵀ: R⁻ᵀ Zᵀ col (`null_project` in chain.rs).
-fn null_project(col: Vector) -> Vector {
+// Ỹ's column for a column of Jⱼᵀ: R⁻ᵀ Zᵀ col over the `count` slots (`null_project` in
+// chain.rs).
+fn null_project(col: Vector, count: u32) -> Vector {
     var y = Vector();
     for (var k = 0u; k < N; k++) {
-        var t = dot(sh.null_z[k], col);
-        for (var b = 0u; b < N; b++) {
-            if b < k {
-                t = fma(-sh.null_r[b][k], y[b], t);
+        if k < count {
+            var t = dot(sh.null_z[k], col);
+            for (var b = 0u; b < N; b++) {
+                if b < k {
+                    t = fma(-sh.null_r[b][k], y[b], t);
+                }
             }
+            y[k] = ratio(t, sh.null_r[k][k]);
         }
-        y[k] = ratio(t, sh.null_r[k][k]);
     }
     return y;
 }
@@ -594,7 +620,8 @@ fn link_step(jj: u32, drmsi: ptr<function, real>) {
         emit(KIND_DYNMANIP, link, product(x_link, rank_of(RANK_DYNMANIP, jj)));
     }
     if y_dyn {
-        let y_link = Jac(null_project(jac[0]), null_project(jac[1]), null_project(jac[2]));
+        let count = N - TASK_RANK;
+        let y_link = Jac(null_project(jac[0], count), null_project(jac[1], count), null_project(jac[2], count));
         dynamic_indices(y_link, jj, drmsi);
     }
     if y_kin {

@@ -101,6 +101,9 @@ impl Scalar for Counted {
 /// Arithmetic operations the CPU twin does per configuration for `job` (trigonometry excluded:
 /// it comes from tables), counted by running the kernel on [`Counted`] numbers.
 pub fn operations_per_configuration(job: &Job) -> crate::error::Result<f64> {
+    if job.planar.is_none() {
+        return chain_operations(job);
+    }
     let params = Params::<Counted>::new(job)?;
     let q = job.slice.config(job.len() / 2);
     let zero = Pack::splat(Counted(0.0));
@@ -128,6 +131,29 @@ pub fn operations_per_configuration(job: &Job) -> crate::error::Result<f64> {
         7 => run!(7),
         _ => run!(8),
     }
+    Ok(OPERATIONS.with(|c| c.get()) as f64 / LANES as f64)
+}
+
+/// [`operations_per_configuration`] for the spatial kernel (`engine::chain`), at the middle
+/// cell of the slice.
+fn chain_operations(job: &Job) -> crate::error::Result<f64> {
+    use crate::engine::chain::{ChainParams, JointValues, evaluate};
+    let params = ChainParams::<Counted>::new(job)?;
+    let user = job.slice.user_config(job.len() / 2);
+    let zero: Pack<Counted> = Pack::splat(Counted(0.0));
+    let mut q = JointValues {
+        cos: [zero; crate::model::MAX_JOINTS],
+        sin: [zero; crate::model::MAX_JOINTS],
+        disp: [zero; crate::model::MAX_JOINTS],
+    };
+    for (i, joint) in job.model.joints.iter().enumerate() {
+        let value = joint.from_user(user[i]);
+        q.cos[i] = Pack::splat(Counted(value.cos()));
+        q.sin[i] = Pack::splat(Counted(value.sin()));
+        q.disp[i] = Pack::splat(Counted(value));
+    }
+    OPERATIONS.with(|c| c.set(0));
+    std::hint::black_box(evaluate(&params, &q));
     Ok(OPERATIONS.with(|c| c.get()) as f64 / LANES as f64)
 }
 

@@ -81,6 +81,8 @@ struct Row {
     rate_per_thread: f64,
     peak_rss_mib: Option<f64>,
     threads: usize,
+    /// The CPU twin's arithmetic per configuration of this shape (counted, one FMA as two).
+    operations: f64,
 }
 
 /// The paper arm's DRMMs over the paper slice at `steps`².
@@ -224,6 +226,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             let _ = std::fs::remove_dir_all(&dir);
             let meta = meta?;
             let t = meta.timings;
+            let operations = operations_per_configuration(job)?;
             let row = Row {
                 backend: info.backend.clone(),
                 adapter: info.adapter.clone(),
@@ -243,6 +246,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
                 rate_per_thread: job.len() as f64 / compute_s / threads as f64,
                 peak_rss_mib: peak_rss().map(|b| b as f64 / (1 << 20) as f64),
                 threads,
+                operations,
             };
             let kernel = row
                 .kernel_rate
@@ -264,8 +268,20 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         fma,
         fma / threads as f64
     );
+    let mut counted: Vec<(&str, f64)> = Vec::new();
+    for r in &rows {
+        if !counted.iter().any(|(slice, _)| *slice == r.slice) {
+            counted.push((&r.slice, r.operations));
+        }
+    }
+    let counted: Vec<String> = counted
+        .iter()
+        .map(|(slice, ops)| format!("{ops:.0} ({slice})"))
+        .collect();
     println!(
-        "CPU twin: {ops:.0} arithmetic operations per configuration (paper arm, drmm_1..3, counted)"
+        "CPU twin: arithmetic operations per configuration, counted (an FMA as 2; `of peak` is \
+         the rate times these over twice the FMA peak): {}",
+        counted.join(", ")
     );
     if let Some((name, bw)) = &bandwidth {
         println!(
@@ -295,9 +311,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         // The CPU's limit is its arithmetic; a GPU's is copying the results back.
         let bytes_per_config = 3.0 * if r.precision == "f64" { 8.0 } else { 4.0 };
         let of_peak = match (r.backend.as_str(), &bandwidth) {
-            // (the operation count is the planar twin's)
-            _ if r.spatial => "-".into(),
-            ("cpu", _) => format!("{:.1}%", 100.0 * r.rate * ops / (2.0 * fma)),
+            ("cpu", _) => format!("{:.1}%", 100.0 * r.rate * r.operations / (2.0 * fma)),
             ("gpu", Some((_, bw))) => {
                 format!("{:.1}%", 100.0 * r.rate * bytes_per_config / bw.readback)
             }

@@ -522,17 +522,25 @@ fn project_out<L: Real, const N: usize>(
     y
 }
 
+/// y − τ (vᵀy) v: the Householder reflection I − τ v vᵀ applied to y.
+#[inline(always)]
+fn reflect<L: Real, const N: usize>(y: &[L; N], v: &[L; N], tau: L) -> [L; N] {
+    axpy(y, tau * dot(v, y), v)
+}
+
 /// The dynamic problem in the null space (docs/closed-form.md#the-null-space-form). With Z an
 /// orthonormal basis of null(Jₙ), the torques that leave the hand alone are range(M Z), so
 /// Sⱼ = YⱼᵀYⱼ = ỸⱼᵀỸⱼ with Ỹⱼ = R⁻ᵀ ZᵀJⱼᵀ, where M Z = Q R: no M⁻¹, and no span of M⁻¹Jₙᵀ,
 /// whose last directions come out of cancellation where the task leaves few (a pose task on a
 /// 7-joint arm with a light wrist: that form erred by up to 16 % of the largest DRMM in f32).
 ///
-/// Z comes from Gram–Schmidt of the unit vectors e₁…eₙ against `basis` (span(Jₙᵀ)), twice, a
-/// vector kept while fewer than `count` = n − r are and it keeps more than 1/(2√n) of its length
-/// (one always does: the squared lengths eᵢ keep sum to the dimensions still missing); slot k
-/// holds eₖ's direction or zero. R is Gram–Schmidt's, twice, of M Z, zero where Z is. Returns
-/// Z, R and the product of R's diagonal over the kept slots (√det(ZᵀM²Z)).
+/// Z comes from Householder reflections of `basis` (span(Jₙᵀ), orthonormal, with zero vectors
+/// where Gram–Schmidt dropped a column): reflection b takes basis vector b onto ±e_t, t the
+/// number of vectors kept before it (a zero vector leaves no reflection and t as it was), so
+/// that Q = H₀H₁… has span(Jₙᵀ) in its first r columns and null(Jₙ) in the other `count` =
+/// n − r: zₛ = Q e_{r+s}, slots s < `count` (LAPACK's orgqr, column by column). R is
+/// Gram–Schmidt's, twice, of M Z. Returns Z, R and the product of R's diagonal
+/// (√det(ZᵀM²Z)). Slots from `count` on stay zero.
 #[inline(always)]
 fn null_space<L: Real, const N: usize>(
     m: &[[L; N]; N],
@@ -541,81 +549,113 @@ fn null_space<L: Real, const N: usize>(
     count: usize,
 ) -> ([[L; N]; N], [[L; N]; N], L) {
     let one = c::<L>(L::Scalar::of(1.0));
-    // ‖v‖ > 1/(2√n) as ‖v‖² · 4n > 1.
-    let four_n = c::<L>(L::Scalar::of(4.0 * N as f64));
-    let wanted = c::<L>(L::Scalar::of(count as f64 - 0.5));
+    let two = c::<L>(L::Scalar::of(2.0));
+    let half = c::<L>(L::Scalar::of(0.5));
+    let mut reflector = [[zero::<L>(); N]; MAX_ROWS];
+    let mut tau = [zero::<L>(); MAX_ROWS];
+    // Vectors kept so far: the row each reflection targets (the same in every lane unless the
+    // hand is singular there, or the task's rank is below its rows).
+    let mut t = zero::<L>();
+    for b in 0..MAX_ROWS {
+        if b < rows {
+            let mut x = basis[b];
+            for a in 0..MAX_ROWS {
+                if a < b {
+                    x = reflect(&x, &reflector[a], tau[a]);
+                }
+            }
+            // Rows below t hold x's components along the earlier vectors (rounding: the basis
+            // is orthonormal) and are left out; e_t is where x is reflected to.
+            let mut onto = [zero::<L>(); N];
+            let mut head = zero::<L>();
+            for i in 0..N {
+                let from_t = L::select_gt(c(L::Scalar::of(i as f64 + 0.5)), t, one, zero());
+                let past_t = L::select_gt(c(L::Scalar::of(i as f64 - 0.5)), t, one, zero());
+                onto[i] = from_t - past_t;
+                x[i] = x[i] * from_t;
+                head = onto[i].mul_add(x[i], head);
+            }
+            // v = x + sign(x_t)‖x‖ e_t: no cancellation in v_t.
+            let norm = dot(&x, &x).sqrt();
+            let alpha = L::select_gt(zero(), head, -norm, norm);
+            for i in 0..N {
+                x[i] = alpha.mul_add(onto[i], x[i]);
+            }
+            tau[b] = ratio(two, dot(&x, &x));
+            reflector[b] = x;
+            // A kept basis vector has unit length, a dropped one zero.
+            t = t + L::select_gt(norm, half, one, zero());
+        }
+    }
     let mut z = [[zero::<L>(); N]; N];
-    let mut kept = zero::<L>();
-    for k in 0..N {
-        let mut v = [zero::<L>(); N];
-        v[k] = one;
-        for _pass in 0..2 {
-            for b in 0..MAX_ROWS {
+    for s in 0..N {
+        if s < count {
+            let mut y = [zero::<L>(); N];
+            y[N - count + s] = one;
+            for k in 0..MAX_ROWS {
+                let b = MAX_ROWS - 1 - k;
                 if b < rows {
-                    v = axpy(&v, dot(&basis[b], &v), &basis[b]);
+                    y = reflect(&y, &reflector[b], tau[b]);
                 }
             }
-            for b in 0..N {
-                if b < k {
-                    v = axpy(&v, dot(&z[b], &v), &z[b]);
-                }
-            }
+            z[s] = y;
         }
-        let norm2 = dot(&v, &v);
-        let room = L::select_gt(wanted, kept, one, zero());
-        let keep = L::select_gt(norm2 * four_n, one, room, zero());
-        let scale = L::select_gt(keep, zero(), one / norm2.sqrt(), zero());
-        for i in 0..N {
-            z[k][i] = v[i] * scale;
-        }
-        kept = kept + keep;
     }
     let mut q = [[zero::<L>(); N]; N];
     let mut r = [[zero::<L>(); N]; N];
     let mut volume = one;
     for k in 0..N {
-        // M is symmetric: (M zₖ)ᵢ = Σₗ Mᵢₗ zₖₗ.
-        let mut w = [zero::<L>(); N];
-        for i in 0..N {
-            let mut s = zero::<L>();
-            for l in 0..N {
-                s = m[i][l].mul_add(z[k][l], s);
+        if k < count {
+            // M is symmetric: (M zₖ)ᵢ = Σₗ Mᵢₗ zₖₗ.
+            let mut w = [zero::<L>(); N];
+            for i in 0..N {
+                let mut s = zero::<L>();
+                for l in 0..N {
+                    s = m[i][l].mul_add(z[k][l], s);
+                }
+                w[i] = s;
             }
-            w[i] = s;
-        }
-        for _pass in 0..2 {
-            for b in 0..N {
-                if b < k {
-                    let d = dot(&q[b], &w);
-                    r[b][k] = r[b][k] + d;
-                    w = axpy(&w, d, &q[b]);
+            for _pass in 0..2 {
+                for b in 0..N {
+                    if b < k {
+                        let d = dot(&q[b], &w);
+                        r[b][k] = r[b][k] + d;
+                        w = axpy(&w, d, &q[b]);
+                    }
                 }
             }
-        }
-        let norm = dot(&w, &w).sqrt();
-        r[k][k] = norm;
-        volume = volume * L::select_gt(norm, zero(), norm, one);
-        let inv = ratio(one, norm);
-        for i in 0..N {
-            q[k][i] = w[i] * inv;
+            let norm = dot(&w, &w).sqrt();
+            r[k][k] = norm;
+            volume = volume * L::select_gt(norm, zero(), norm, one);
+            let inv = ratio(one, norm);
+            for i in 0..N {
+                q[k][i] = w[i] * inv;
+            }
         }
     }
     (z, r, volume)
 }
 
-/// Ỹ's column for a column `col` of Jⱼᵀ: R⁻ᵀ Zᵀ col by forward substitution (see
-/// [`null_space`]); slots where Z is zero stay zero.
+/// Ỹ's column for a column `col` of Jⱼᵀ: R⁻ᵀ Zᵀ col by forward substitution over the `count`
+/// slots of Z (see [`null_space`]); the others stay zero.
 #[inline(always)]
-fn null_project<L: Real, const N: usize>(z: &[[L; N]; N], r: &[[L; N]; N], col: &[L; N]) -> [L; N] {
+fn null_project<L: Real, const N: usize>(
+    z: &[[L; N]; N],
+    r: &[[L; N]; N],
+    count: usize,
+    col: &[L; N],
+) -> [L; N] {
     let mut y = [zero::<L>(); N];
     for k in 0..N {
-        let mut t = dot(&z[k], col);
-        for b in 0..N {
-            if b < k {
-                t = (-r[b][k]).mul_add(y[b], t);
+        if k < count {
+            let mut t = dot(&z[k], col);
+            for b in 0..N {
+                if b < k {
+                    t = (-r[b][k]).mul_add(y[b], t);
+                }
             }
+            y[k] = ratio(t, r[k][k]);
         }
-        y[k] = ratio(t, r[k][k]);
     }
     y
 }
@@ -960,7 +1000,11 @@ fn link_step<L: Real, const N: usize>(
         res.dynmanip[jj] = product(&x_link, p.rank_dynmanip[jj]);
     }
     if bit(needs.y_dyn) {
-        let y_link = jac.map(|col| null_project(&s.null_z, &s.null_r, &col));
+        let count = N - p.task_rank;
+        let mut y_link = [[zero::<L>(); N]; 3];
+        for (y, col) in y_link.iter_mut().zip(&jac) {
+            *y = null_project(&s.null_z, &s.null_r, count, col);
+        }
         dynamic_indices(p, &y_link, s.mask, jj, res);
     }
     if bit(needs.y_kin) {
