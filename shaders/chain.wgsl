@@ -280,18 +280,32 @@ fn affine(a: V3, r: M3, x: array<real, 3>) -> V3 {
 }
 
 fn dot(a: Vector, b: Vector) -> real {
+    return dot_to(a, b, N);
+}
+
+// a · b over the first `len` ≥ 1 entries (twin of `dot_to`).
+fn dot_to(a: Vector, b: Vector, len: u32) -> real {
     var s = a[0] * b[0];
     for (var i = 1u; i < N; i++) {
-        s = fma(a[i], b[i], s);
+        if i < len {
+            s = fma(a[i], b[i], s);
+        }
     }
     return s;
 }
 
 // y − α x.
 fn axpy(y: Vector, alpha: real, x: Vector) -> Vector {
+    return axpy_to(y, alpha, x, N);
+}
+
+// y − α x over the first `len` entries, y beyond them (twin of `axpy_to`).
+fn axpy_to(y: Vector, alpha: real, x: Vector, len: u32) -> Vector {
     var out = y;
     for (var i = 0u; i < N; i++) {
-        out[i] = fma(-alpha, x[i], y[i]);
+        if i < len {
+            out[i] = fma(-alpha, x[i], y[i]);
+        }
     }
     return out;
 }
@@ -517,10 +531,10 @@ fn null_project(col: Vector, count: u32) -> Vector {
 }
 
 // The squared area ‖a‖²‖b − proj_a b‖².
-fn area2(a: Vector, b: Vector) -> real {
-    let aa = dot(a, a);
-    let perp = axpy(b, ratio(dot(a, b), aa), a);
-    return aa * dot(perp, perp);
+fn area2(a: Vector, b: Vector, len: u32) -> real {
+    let aa = dot_to(a, a, len);
+    let perp = axpy_to(b, ratio(dot_to(a, b, len), aa), a, len);
+    return aa * dot_to(perp, perp, len);
 }
 
 // Newton steps of `eigenvalue` (twin of NEWTON_STEPS).
@@ -539,21 +553,21 @@ fn eigenvalue(e1: real, e2: real, e3: real, start: real) -> real {
 
 // The product of the `rank` largest singular values of the n×3 matrix with columns y, from e₁, e₂,
 // e₃ of YᵀY without forming it (twin of `product`): rank 3 √e₃; rank 2 √(e₂ − λ₃(e₁ − λ₃)); rank 1 √λ₁.
-fn product(y: Jac, rank: u32) -> real {
+fn product(y: Jac, rank: u32, len: u32) -> real {
     if rank == 0u {
         return 0.0;
     }
-    let aa = dot(y[0], y[0]);
-    let b = axpy(y[1], ratio(dot(y[0], y[1]), aa), y[0]);
-    let c1 = axpy(y[2], ratio(dot(y[0], y[2]), aa), y[0]);
-    let bb = dot(b, b);
-    let c2 = axpy(c1, ratio(dot(b, c1), bb), b);
-    let e3 = aa * bb * dot(c2, c2);
+    let aa = dot_to(y[0], y[0], len);
+    let b = axpy_to(y[1], ratio(dot_to(y[0], y[1], len), aa), y[0], len);
+    let c1 = axpy_to(y[2], ratio(dot_to(y[0], y[2], len), aa), y[0], len);
+    let bb = dot_to(b, b, len);
+    let c2 = axpy_to(c1, ratio(dot_to(b, c1, len), bb), b, len);
+    let e3 = aa * bb * dot_to(c2, c2, len);
     if rank >= 3u {
         return sqrt(e3);
     }
-    let e2 = aa * bb + aa * dot(c1, c1) + area2(y[1], y[2]);
-    let e1 = aa + dot(y[1], y[1]) + dot(y[2], y[2]);
+    let e2 = aa * bb + aa * dot_to(c1, c1, len) + area2(y[1], y[2], len);
+    let e1 = aa + dot_to(y[1], y[1], len) + dot_to(y[2], y[2], len);
     if rank == 2u {
         let lowest = eigenvalue(e1, e2, e3, 0.0);
         return sqrt(fma(lowest, lowest - e1, e2));
@@ -583,7 +597,9 @@ fn point_jacobian(point: V3, upto: u32) -> Jac {
 // (`dynamic_indices` in chain.rs).
 fn dynamic_indices(y_link: Jac, jj: u32, drmsi: ptr<function, real>) {
     let link = jj + 1u;
-    let drmm = product(y_link, rank_of(RANK_DRMM, jj));
+    // Ỹⱼ's columns have N − r entries, the null space's dimensions.
+    let len = N - TASK_RANK;
+    let drmm = product(y_link, rank_of(RANK_DRMM, jj), len);
     emit(KIND_DRMM, link, drmm + sh.mask);
     if REQUESTED_DRMSI != 0u {
         *drmsi = fma(chain.drmsi_coef[jj], drmm, *drmsi);
@@ -592,9 +608,11 @@ fn dynamic_indices(y_link: Jac, jj: u32, drmsi: ptr<function, real>) {
         let u = chain.reach_dir;
         var along: Vector;
         for (var i = 0u; i < N; i++) {
-            along[i] = fma(u[2], y_link[2][i], fma(u[1], y_link[1][i], u[0] * y_link[0][i]));
+            if i < len {
+                along[i] = fma(u[2], y_link[2][i], fma(u[1], y_link[1][i], u[0] * y_link[0][i]));
+            }
         }
-        emit(KIND_REACH, link, sqrt(dot(along, along)) + sh.mask);
+        emit(KIND_REACH, link, sqrt(dot_to(along, along, len)) + sh.mask);
     }
 }
 
@@ -613,11 +631,11 @@ fn link_step(jj: u32, drmsi: ptr<function, real>) {
     let link = jj + 1u;
     let jac = point_jacobian(sh.point[jj], jj + 1u);
     if manip {
-        emit(KIND_MANIP, link, product(jac, rank_of(RANK_MANIP, jj)));
+        emit(KIND_MANIP, link, product(jac, rank_of(RANK_MANIP, jj), N));
     }
     if dynmanip {
         let x_link = Jac(solve(jac[0]), solve(jac[1]), solve(jac[2]));
-        emit(KIND_DYNMANIP, link, product(x_link, rank_of(RANK_DYNMANIP, jj)));
+        emit(KIND_DYNMANIP, link, product(x_link, rank_of(RANK_DYNMANIP, jj), N));
     }
     if y_dyn {
         let count = N - TASK_RANK;
@@ -630,7 +648,7 @@ fn link_step(jj: u32, drmsi: ptr<function, real>) {
             project_out(jac[1], sh.basis_kin, rows),
             project_out(jac[2], sh.basis_kin, rows),
         );
-        emit(KIND_RMM, link, product(y_kin_link, rank_of(RANK_RMM, jj)) + sh.mask);
+        emit(KIND_RMM, link, product(y_kin_link, rank_of(RANK_RMM, jj), N) + sh.mask);
     }
 }
 
@@ -785,7 +803,7 @@ fn evaluate(q: JointValues) {
         sh.mask = gs.mask;
         volume_kin = gs.volume;
         if rows == 3u {
-            volume_kin = product(Jac(jac_hand[0], jac_hand[1], jac_hand[2]), rank_of(RANK_MANIP, hand));
+            volume_kin = product(Jac(jac_hand[0], jac_hand[1], jac_hand[2]), rank_of(RANK_MANIP, hand), N);
         }
         if ((NEEDS_MANIP >> hand) & 1u) == 1u {
             emit(KIND_MANIP, N, volume_kin);

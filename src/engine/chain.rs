@@ -373,9 +373,17 @@ fn affine<L: Real>(a: &V3<L>, r: &[[L; 3]; 3], x: &[L::Scalar; 3]) -> V3<L> {
 /// a · b over N entries.
 #[inline(always)]
 fn dot<L: Real, const N: usize>(a: &[L; N], b: &[L; N]) -> L {
+    dot_to(a, b, N)
+}
+
+/// a · b over the first `len` ≥ 1 entries (vectors that are zero past them: Ỹⱼ's columns).
+#[inline(always)]
+fn dot_to<L: Real, const N: usize>(a: &[L; N], b: &[L; N], len: usize) -> L {
     let mut s = a[0] * b[0];
     for i in 1..N {
-        s = a[i].mul_add(b[i], s);
+        if i < len {
+            s = a[i].mul_add(b[i], s);
+        }
     }
     s
 }
@@ -383,9 +391,17 @@ fn dot<L: Real, const N: usize>(a: &[L; N], b: &[L; N]) -> L {
 /// y − α x.
 #[inline(always)]
 fn axpy<L: Real, const N: usize>(y: &[L; N], alpha: L, x: &[L; N]) -> [L; N] {
+    axpy_to(y, alpha, x, N)
+}
+
+/// y − α x over the first `len` entries, y beyond them.
+#[inline(always)]
+fn axpy_to<L: Real, const N: usize>(y: &[L; N], alpha: L, x: &[L; N], len: usize) -> [L; N] {
     let mut out = *y;
     for i in 0..N {
-        out[i] = (-alpha).mul_add(x[i], y[i]);
+        if i < len {
+            out[i] = (-alpha).mul_add(x[i], y[i]);
+        }
     }
     out
 }
@@ -662,10 +678,10 @@ fn null_project<L: Real, const N: usize>(
 
 /// The squared area ‖a‖²‖b − proj_a b‖² of the parallelogram a, b.
 #[inline(always)]
-fn area2<L: Real, const N: usize>(a: &[L; N], b: &[L; N]) -> L {
-    let aa = dot(a, a);
-    let perp = axpy(b, ratio(dot(a, b), aa), a);
-    aa * dot(&perp, &perp)
+fn area2<L: Real, const N: usize>(a: &[L; N], b: &[L; N], len: usize) -> L {
+    let aa = dot_to(a, a, len);
+    let perp = axpy_to(b, ratio(dot_to(a, b, len), aa), a, len);
+    aa * dot_to(&perp, &perp, len)
 }
 
 /// Newton steps on the characteristic polynomial in [`product`]: quadratic convergence where
@@ -698,21 +714,21 @@ fn eigenvalue<L: Real>(e1: L, e2: L, e3: L, start: L) -> L {
 /// than the matrix has (an arm whose wrist weighs 10⁻⁴ of its shoulder: σ₂ falls under the
 /// rule's 10⁻⁴ cut but is not zero), the roots keep the product the r largest singular values'.
 #[inline(always)]
-fn product<L: Real, const N: usize>(y: &[[L; N]; 3], rank: u32) -> L {
+fn product<L: Real, const N: usize>(y: &[[L; N]; 3], rank: u32, len: usize) -> L {
     if rank == 0 {
         return zero();
     }
-    let aa = dot(&y[0], &y[0]);
-    let b = axpy(&y[1], ratio(dot(&y[0], &y[1]), aa), &y[0]);
-    let c1 = axpy(&y[2], ratio(dot(&y[0], &y[2]), aa), &y[0]);
-    let bb = dot(&b, &b);
-    let c2 = axpy(&c1, ratio(dot(&b, &c1), bb), &b);
-    let e3 = aa * bb * dot(&c2, &c2);
+    let aa = dot_to(&y[0], &y[0], len);
+    let b = axpy_to(&y[1], ratio(dot_to(&y[0], &y[1], len), aa), &y[0], len);
+    let c1 = axpy_to(&y[2], ratio(dot_to(&y[0], &y[2], len), aa), &y[0], len);
+    let bb = dot_to(&b, &b, len);
+    let c2 = axpy_to(&c1, ratio(dot_to(&b, &c1, len), bb), &b, len);
+    let e3 = aa * bb * dot_to(&c2, &c2, len);
     if rank >= 3 {
         return e3.sqrt();
     }
-    let e2 = aa * bb + aa * dot(&c1, &c1) + area2(&y[1], &y[2]);
-    let e1 = aa + dot(&y[1], &y[1]) + dot(&y[2], &y[2]);
+    let e2 = aa * bb + aa * dot_to(&c1, &c1, len) + area2(&y[1], &y[2], len);
+    let e1 = aa + dot_to(&y[1], &y[1], len) + dot_to(&y[2], &y[2], len);
     if rank == 2 {
         let lowest = eigenvalue(e1, e2, e3, zero());
         return lowest.mul_add(lowest - e1, e2).sqrt();
@@ -933,7 +949,11 @@ pub fn evaluate_n<L: Real, const N: usize>(
     if needs.y_kin & links != 0 || needs.manip >> hand & 1 == 1 || dynamic {
         (basis_kin, mask, volume_kin) = gram_schmidt(&jac_hand, rows, p.task_rank);
         if rows == 3 {
-            volume_kin = product(&[jac_hand[0], jac_hand[1], jac_hand[2]], p.rank_manip[hand]);
+            volume_kin = product(
+                &[jac_hand[0], jac_hand[1], jac_hand[2]],
+                p.rank_manip[hand],
+                N,
+            );
         }
         if needs.manip >> hand & 1 == 1 {
             res.manip[hand] = volume_kin;
@@ -993,11 +1013,11 @@ fn link_step<L: Real, const N: usize>(
     let rows = p.rows;
     let jac = point_jacobian(p, &s.axis, &s.origin, &s.point[jj], jj + 1);
     if bit(needs.manip) {
-        res.manip[jj] = product(&jac, p.rank_manip[jj]);
+        res.manip[jj] = product(&jac, p.rank_manip[jj], N);
     }
     if bit(needs.dynmanip) {
         let x_link = [0, 1, 2].map(|r| solve(&s.chol, &s.inv_diag, &jac[r]));
-        res.dynmanip[jj] = product(&x_link, p.rank_dynmanip[jj]);
+        res.dynmanip[jj] = product(&x_link, p.rank_dynmanip[jj], N);
     }
     if bit(needs.y_dyn) {
         let count = N - p.task_rank;
@@ -1009,7 +1029,7 @@ fn link_step<L: Real, const N: usize>(
     }
     if bit(needs.y_kin) {
         let y_kin = jac.map(|x| project_out(&x, &s.basis_kin, rows));
-        res.rmm[jj] = product(&y_kin, p.rank_rmm[jj]) + s.mask;
+        res.rmm[jj] = product(&y_kin, p.rank_rmm[jj], N) + s.mask;
     }
 }
 
@@ -1023,7 +1043,9 @@ fn dynamic_indices<L: Real, const N: usize>(
     jj: usize,
     res: &mut ChainResults<L>,
 ) {
-    let drmm = product(y_link, p.rank_drmm[jj]);
+    // Ỹⱼ's columns have N − r entries, the null space's dimensions.
+    let len = N - p.task_rank;
+    let drmm = product(y_link, p.rank_drmm[jj], len);
     res.drmm[jj] = drmm + mask;
     if p.needs.drmsi {
         res.drmsi = c::<L>(p.drmsi_coef[jj]).mul_add(drmm, res.drmsi);
@@ -1032,12 +1054,14 @@ fn dynamic_indices<L: Real, const N: usize>(
         let u = p.reach_dir.map(c::<L>);
         let mut along = [zero::<L>(); N];
         for i in 0..N {
-            along[i] = u[2].mul_add(
-                y_link[2][i],
-                u[1].mul_add(y_link[1][i], u[0] * y_link[0][i]),
-            );
+            if i < len {
+                along[i] = u[2].mul_add(
+                    y_link[2][i],
+                    u[1].mul_add(y_link[1][i], u[0] * y_link[0][i]),
+                );
+            }
         }
-        res.reach[jj] = dot(&along, &along).sqrt() + mask;
+        res.reach[jj] = dot_to(&along, &along, len).sqrt() + mask;
     }
 }
 

@@ -220,7 +220,10 @@ impl<T: Scalar, const W: usize> Lanes for Pack<T, W> {
     }
 }
 
-/// The pack the spatial kernel runs on for a precision: 512 bits, 16 f32 or 8 f64 lanes.
+/// The pack the spatial kernel runs on for a precision: 16 lanes in both (64 bytes of f32, 128
+/// of f64). `drmap bench`'s spatial shapes chose the width: 8 and 32 lanes of f32 ran slower
+/// than 16, and 8 lanes of f64 slower than 16 (the kernel's long dependency chains, Newton's
+/// iterations among them, need independent lanes in flight more than registers).
 pub trait Wide: Scalar {
     /// The pack.
     type Pack: Lanes<Scalar = Self>;
@@ -231,7 +234,7 @@ impl Wide for f32 {
 }
 
 impl Wide for f64 {
-    type Pack = Pack<f64, 8>;
+    type Pack = Pack<f64, 16>;
 }
 
 macro_rules! real_scalar {
