@@ -412,13 +412,13 @@ fn ratio<L: Real>(a: L, b: L) -> L {
     L::select_gt(b, zero(), a / b, zero())
 }
 
-/// The Cholesky factor L (lower) of M and the inverses of its diagonal. The loops run over all
-/// N entries with a test rather than over shorter ranges, so that they unroll fully.
+/// The Cholesky factor L (lower) of M into `l`, the inverses of its diagonal into `inv_diag`
+/// (both zero on entry: the shader writes `sh` the same way, and neither is copied). The loops
+/// run over all N entries with a test rather than over shorter ranges, so that they unroll
+/// fully.
 #[inline(always)]
-fn cholesky<L: Real, const N: usize>(m: &[[L; N]; N]) -> ([[L; N]; N], [L; N]) {
+fn cholesky<L: Real, const N: usize>(m: &[[L; N]; N], l: &mut [[L; N]; N], inv_diag: &mut [L; N]) {
     let one = c::<L>(L::Scalar::of(1.0));
-    let mut l = [[zero::<L>(); N]; N];
-    let mut inv_diag = [zero(); N];
     for j in 0..N {
         let mut d = m[j][j];
         for p in 0..N {
@@ -441,7 +441,6 @@ fn cholesky<L: Real, const N: usize>(m: &[[L; N]; N]) -> ([[L; N]; N], [L; N]) {
             }
         }
     }
-    (l, inv_diag)
 }
 
 /// Solves M x = v with M's Cholesky factor: two triangular solves, M never inverted.
@@ -472,15 +471,17 @@ fn solve<L: Real, const N: usize>(l: &[[L; N]; N], inv_diag: &[L; N], v: &[L; N]
 
 /// An orthonormal basis of the span of `rows` columns by Gram–Schmidt: a column adds its
 /// direction while fewer than `rank` are kept and it keeps more than the tolerance of the
-/// largest column's norm; the others leave a zero vector. Returns the basis, the mask (0, or
-/// NaN where fewer than `rank` directions were found: the hand is singular) and the Gram volume
-/// (the product of every column's norm after the earlier directions are removed).
+/// largest column's norm; the others leave a zero vector. Writes the basis into `basis` (zero
+/// on entry); returns the mask (0, or NaN where fewer than `rank` directions were found: the
+/// hand is singular) and the Gram volume (the product of every column's norm after the earlier
+/// directions are removed).
 #[inline(always)]
 fn gram_schmidt<L: Real, const N: usize>(
     columns: &[[L; N]; MAX_ROWS],
     rows: usize,
     rank: usize,
-) -> ([[L; N]; MAX_ROWS], L, L) {
+    basis: &mut [[L; N]; MAX_ROWS],
+) -> (L, L) {
     let one = c::<L>(L::Scalar::of(1.0));
     let mut largest = zero::<L>();
     for k in 0..MAX_ROWS {
@@ -491,7 +492,6 @@ fn gram_schmidt<L: Real, const N: usize>(
     }
     let floor = c::<L>(singular_tol::<L::Scalar>()) * largest;
     let wanted = c::<L>(L::Scalar::of(rank as f64 - 0.5));
-    let mut basis = [[zero(); N]; MAX_ROWS];
     let mut kept = zero::<L>();
     let mut volume = one;
     for k in 0..MAX_ROWS {
@@ -519,7 +519,7 @@ fn gram_schmidt<L: Real, const N: usize>(
     }
     let nan = c::<L>(L::Scalar::NAN);
     let mask = L::select_gt(wanted, kept, nan, zero());
-    (basis, mask, volume)
+    (mask, volume)
 }
 
 /// x − U Uᵀ x for the basis of [`gram_schmidt`] (its zero vectors remove nothing).
@@ -555,15 +555,17 @@ fn reflect<L: Real, const N: usize>(y: &[L; N], v: &[L; N], tau: L) -> [L; N] {
 /// number of vectors kept before it (a zero vector leaves no reflection and t as it was), so
 /// that Q = H₀H₁… has span(Jₙᵀ) in its first r columns and null(Jₙ) in the other `count` =
 /// n − r: zₛ = Q e_{r+s}, slots s < `count` (LAPACK's orgqr, column by column). R is
-/// Gram–Schmidt's, twice, of M Z. Returns Z, R and the product of R's diagonal
-/// (√det(ZᵀM²Z)). Slots from `count` on stay zero.
+/// Gram–Schmidt's, twice, of M Z. Writes Z into `z` and R into `r` (zero on entry; slots from
+/// `count` on stay zero) and returns the product of R's diagonal (√det(ZᵀM²Z)).
 #[inline(always)]
 fn null_space<L: Real, const N: usize>(
     m: &[[L; N]; N],
     basis: &[[L; N]; MAX_ROWS],
     rows: usize,
     count: usize,
-) -> ([[L; N]; N], [[L; N]; N], L) {
+    z: &mut [[L; N]; N],
+    r: &mut [[L; N]; N],
+) -> L {
     let one = c::<L>(L::Scalar::of(1.0));
     let two = c::<L>(L::Scalar::of(2.0));
     let half = c::<L>(L::Scalar::of(0.5));
@@ -603,7 +605,6 @@ fn null_space<L: Real, const N: usize>(
             t = t + L::select_gt(norm, half, one, zero());
         }
     }
-    let mut z = [[zero::<L>(); N]; N];
     for s in 0..N {
         if s < count {
             let mut y = [zero::<L>(); N];
@@ -618,7 +619,6 @@ fn null_space<L: Real, const N: usize>(
         }
     }
     let mut q = [[zero::<L>(); N]; N];
-    let mut r = [[zero::<L>(); N]; N];
     let mut volume = one;
     for k in 0..N {
         if k < count {
@@ -649,7 +649,7 @@ fn null_space<L: Real, const N: usize>(
             }
         }
     }
-    (z, r, volume)
+    volume
 }
 
 /// Ỹ's column for a column `col` of Jⱼᵀ: R⁻ᵀ Zᵀ col by forward substitution over the `count`
@@ -796,9 +796,18 @@ pub fn evaluate_n<L: Real, const N: usize>(
         r[k][k] = one;
     }
     let mut o = [z; 3];
-    let mut axis = [[z; 3]; N];
-    let mut origin = [[z; 3]; N];
-    let mut point = [[z; 3]; N];
+    // Everything the links share is written where they read it.
+    let mut sh = Shared {
+        axis: [[z; 3]; N],
+        origin: [[z; 3]; N],
+        point: [[z; 3]; N],
+        chol: [[z; N]; N],
+        inv_diag: [z; N],
+        basis_kin: [[z; N]; MAX_ROWS],
+        mask: z,
+        null_z: [[z; N]; N],
+        null_r: [[z; N]; N],
+    };
     let mut com = [[z; 3]; N];
     let mut inertia = [[z; 6]; N];
     for i in 0..N {
@@ -811,15 +820,15 @@ pub fn evaluate_n<L: Real, const N: usize>(
                 fixed[row][col] = r[row][2].mul_add(c(p.rot[i][6 + col]), s);
             }
         }
-        axis[i] = [fixed[0][2], fixed[1][2], fixed[2][2]];
+        sh.axis[i] = [fixed[0][2], fixed[1][2], fixed[2][2]];
         if i > 0 {
-            point[i - 1] = at;
+            sh.point[i - 1] = at;
         }
         if p.is_prismatic(i) {
             o = [
-                q.disp[i].mul_add(axis[i][0], at[0]),
-                q.disp[i].mul_add(axis[i][1], at[1]),
-                q.disp[i].mul_add(axis[i][2], at[2]),
+                q.disp[i].mul_add(sh.axis[i][0], at[0]),
+                q.disp[i].mul_add(sh.axis[i][1], at[1]),
+                q.disp[i].mul_add(sh.axis[i][2], at[2]),
             ];
             r = fixed;
         } else {
@@ -831,7 +840,7 @@ pub fn evaluate_n<L: Real, const N: usize>(
                 r[row][2] = fixed[row][2];
             }
         }
-        origin[i] = o;
+        sh.origin[i] = o;
         com[i] = affine(&o, &r, &p.com[i]);
         // R I Rᵀ, I symmetric.
         let [ixx, iyy, izz, ixy, ixz, iyz] = p.inertia[i].map(c::<L>);
@@ -858,7 +867,7 @@ pub fn evaluate_n<L: Real, const N: usize>(
             entry(1, 2),
         ];
     }
-    point[N - 1] = affine(&o, &r, &p.tip);
+    sh.point[N - 1] = affine(&o, &r, &p.tip);
 
     // 2. M by the composite-rigid-body algorithm, as src/algorithm/crba.rs: from the hand down,
     // the composite of bodies l…n−1 (centre cc, inertia about it kk) moved by a unit rate of
@@ -887,11 +896,11 @@ pub fn evaluate_n<L: Real, const N: usize>(
             kk[5] + inertia[l][5] - mu * (d[1] * d[2]),
         ];
         let total = c::<L>(p.total[l]);
-        let a = axis[l];
+        let a = sh.axis[l];
         let (lin, ang) = if p.is_prismatic(l) {
             ([total * a[0], total * a[1], total * a[2]], [z; 3])
         } else {
-            let arm = cross(&a, &sub3(&cc, &origin[l]));
+            let arm = cross(&a, &sub3(&cc, &sh.origin[l]));
             let ang = [
                 kk[4].mul_add(a[2], kk[3].mul_add(a[1], kk[0] * a[0])),
                 kk[5].mul_add(a[2], kk[1].mul_add(a[1], kk[3] * a[0])),
@@ -902,11 +911,11 @@ pub fn evaluate_n<L: Real, const N: usize>(
         for k in 0..N {
             if k <= l {
                 let f = if p.is_prismatic(k) {
-                    dot3(&axis[k], &lin)
+                    dot3(&sh.axis[k], &lin)
                 } else {
-                    let moment = cross(&sub3(&cc, &origin[k]), &lin);
+                    let moment = cross(&sub3(&cc, &sh.origin[k]), &lin);
                     let total_moment = [ang[0] + moment[0], ang[1] + moment[1], ang[2] + moment[2]];
-                    dot3(&axis[k], &total_moment)
+                    dot3(&sh.axis[k], &total_moment)
                 };
                 m[k][l] = f;
                 m[l][k] = f;
@@ -915,17 +924,17 @@ pub fn evaluate_n<L: Real, const N: usize>(
     }
 
     // 3. Cholesky M = L Lᵀ.
-    let (chol, inv_diag) = cholesky(&m);
+    cholesky(&m, &mut sh.chol, &mut sh.inv_diag);
 
     // 4. The hand: Jₙ's rows (linear, then angular for a pose task), the orthonormal basis of
     // span(Jₙᵀ) and, for the dynamic indices, Z and R of the null space.
-    let lin = point_jacobian(p, &axis, &origin, &point[N - 1], N);
+    let lin = point_jacobian(p, &sh.axis, &sh.origin, &sh.point[N - 1], N);
     let mut jac_hand = [[z; N]; MAX_ROWS];
     for k in 0..N {
         for row in 0..3 {
             jac_hand[row][k] = lin[row][k];
             if !p.is_prismatic(k) {
-                jac_hand[3 + row][k] = axis[k][row];
+                jac_hand[3 + row][k] = sh.axis[k][row];
             }
         }
     }
@@ -944,10 +953,10 @@ pub fn evaluate_n<L: Real, const N: usize>(
     let dyn_links = needs.y_dyn & links != 0;
     let hand_dynmanip = needs.dynmanip >> hand & 1 == 1;
     let dynamic = dyn_links || hand_dynmanip;
-    let (mut basis_kin, mut mask) = ([[z; N]; MAX_ROWS], z);
+
     let mut volume_kin = z;
     if needs.y_kin & links != 0 || needs.manip >> hand & 1 == 1 || dynamic {
-        (basis_kin, mask, volume_kin) = gram_schmidt(&jac_hand, rows, p.task_rank);
+        (sh.mask, volume_kin) = gram_schmidt(&jac_hand, rows, p.task_rank, &mut sh.basis_kin);
         if rows == 3 {
             volume_kin = product(
                 &[jac_hand[0], jac_hand[1], jac_hand[2]],
@@ -959,40 +968,35 @@ pub fn evaluate_n<L: Real, const N: usize>(
             res.manip[hand] = volume_kin;
         }
     }
-    let (mut null_z, mut null_r, mut volume_dyn) = ([[z; N]; N], [[z; N]; N], z);
+    let mut volume_dyn = z;
     if dynamic {
         // The hand is singular where Jₙ is (M is invertible); det(Jₙ M⁻² Jₙᵀ) factors into
         // manip_n², det(ZᵀM²Z) and det(M)⁻², none of them from M⁻¹Jₙᵀ.
-        let volume_null;
-        (null_z, null_r, volume_null) = null_space(&m, &basis_kin, rows, N - p.task_rank);
+        let volume_null = null_space(
+            &m,
+            &sh.basis_kin,
+            rows,
+            N - p.task_rank,
+            &mut sh.null_z,
+            &mut sh.null_r,
+        );
         let mut det_inv = one;
         for i in 0..N {
-            det_inv = det_inv * inv_diag[i] * inv_diag[i];
+            det_inv = det_inv * sh.inv_diag[i] * sh.inv_diag[i];
         }
         volume_dyn = volume_kin * volume_null * det_inv;
     }
     if hand_dynmanip {
         res.dynmanip[hand] = volume_dyn;
     }
-    let shared = Shared {
-        axis,
-        origin,
-        point,
-        chol,
-        inv_diag,
-        basis_kin,
-        mask,
-        null_z,
-        null_r,
-    };
 
     // 5. Each link, one at a time.
     for jj in 0..N {
         if jj < hand {
-            link_step(p, &shared, jj, &mut res);
+            link_step(p, &sh, jj, &mut res);
         }
     }
-    res.drmsi = res.drmsi + mask;
+    res.drmsi = res.drmsi + sh.mask;
     res
 }
 
