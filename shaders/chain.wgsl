@@ -593,12 +593,10 @@ fn point_jacobian(point: V3, upto: u32) -> Jac {
     return jac;
 }
 
-// Link j = jj + 1's DRMM, its DRMSI term and its reach from Ỹⱼ, emitted
-// (`dynamic_indices` in chain.rs).
-fn dynamic_indices(y_link: Jac, jj: u32, drmsi: ptr<function, real>) {
+// Link j = jj + 1's DRMM, its DRMSI term and its reach from Ỹⱼ, whose columns have `len` =
+// N − r entries, emitted (`dynamic_indices` in chain.rs).
+fn dynamic_indices(y_link: Jac, len: u32, jj: u32, drmsi: ptr<function, real>) {
     let link = jj + 1u;
-    // Ỹⱼ's columns have N − r entries, the null space's dimensions.
-    let len = N - TASK_RANK;
     let drmm = product(y_link, rank_of(RANK_DRMM, jj), len);
     emit(KIND_DRMM, link, drmm + sh.mask);
     if REQUESTED_DRMSI != 0u {
@@ -640,7 +638,7 @@ fn link_step(jj: u32, drmsi: ptr<function, real>) {
     if y_dyn {
         let count = N - TASK_RANK;
         let y_link = Jac(null_project(jac[0], count), null_project(jac[1], count), null_project(jac[2], count));
-        dynamic_indices(y_link, jj, drmsi);
+        dynamic_indices(y_link, count, jj, drmsi);
     }
     if y_kin {
         let y_kin_link = Jac(

@@ -60,10 +60,13 @@ pub fn run_map(
             // is the writer, which removes its temporary files.
             crate::interrupt::check()?;
             // A closed channel means the writer failed: its error is reported below.
-            let mut block = recycled
-                .try_recv()
-                .unwrap_or_else(|_| OwnedBlock::F32(Vec::new()));
-            data.copy_into(&mut block);
+            let block = match recycled.try_recv() {
+                Ok(mut block) => {
+                    data.copy_into(&mut block);
+                    block
+                }
+                Err(_) => data.to_owned(),
+            };
             let t = Instant::now();
             send.send((tile.start, block))
                 .map_err(|_| Error::Argument("the map writer stopped".into()))?;
@@ -188,18 +191,20 @@ pub fn compute_map(
         for (q, (map, stats)) in maps.iter_mut().zip(&mut stats).enumerate() {
             let range = q * tile.len..(q + 1) * tile.len;
             match (map, data) {
-                (OwnedBlock::F32(map), Block::F32(v)) => map.extend_from_slice(&v[range.clone()]),
-                (OwnedBlock::F64(map), Block::F64(v)) => map.extend_from_slice(&v[range.clone()]),
+                (OwnedBlock::F32(map), Block::F32(v)) => {
+                    map.extend_from_slice(&v[range.clone()]);
+                    stats.push_run(tile.start, &v[range]);
+                }
+                (OwnedBlock::F64(map), Block::F64(v)) => {
+                    map.extend_from_slice(&v[range.clone()]);
+                    stats.push_run(tile.start, &v[range]);
+                }
                 _ => {
                     return Err(Error::Argument(format!(
                         "internal: tile precision differs from the map's {}",
                         info.precision.name()
                     )));
                 }
-            }
-            match data {
-                Block::F32(v) => stats.push_run(tile.start, &v[range]),
-                Block::F64(v) => stats.push_run(tile.start, &v[range]),
             }
         }
         done += tile.len as u64;

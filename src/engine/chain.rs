@@ -953,7 +953,6 @@ pub fn evaluate_n<L: Real, const N: usize>(
     let dyn_links = needs.y_dyn & links != 0;
     let hand_dynmanip = needs.dynmanip >> hand & 1 == 1;
     let dynamic = dyn_links || hand_dynmanip;
-
     let mut volume_kin = z;
     if needs.y_kin & links != 0 || needs.manip >> hand & 1 == 1 || dynamic {
         (sh.mask, volume_kin) = gram_schmidt(&jac_hand, rows, p.task_rank, &mut sh.basis_kin);
@@ -1029,7 +1028,7 @@ fn link_step<L: Real, const N: usize>(
         for (y, col) in y_link.iter_mut().zip(&jac) {
             *y = null_project(&s.null_z, &s.null_r, count, col);
         }
-        dynamic_indices(p, &y_link, s.mask, jj, res);
+        dynamic_indices(p, &y_link, count, s.mask, jj, res);
     }
     if bit(needs.y_kin) {
         let y_kin = jac.map(|x| project_out(&x, &s.basis_kin, rows));
@@ -1037,18 +1036,17 @@ fn link_step<L: Real, const N: usize>(
     }
 }
 
-/// Link j's DRMM, its DRMSI term and its reach from Ỹⱼ (whose ỸⱼᵀỸⱼ is Sⱼ), masked NaN where
-/// the hand is singular.
+/// Link j's DRMM, its DRMSI term and its reach from Ỹⱼ (whose ỸⱼᵀỸⱼ is Sⱼ; its columns have
+/// `len` = N − r entries, the null space's dimensions), masked NaN where the hand is singular.
 #[inline(always)]
 fn dynamic_indices<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,
     y_link: &[[L; N]; 3],
+    len: usize,
     mask: L,
     jj: usize,
     res: &mut ChainResults<L>,
 ) {
-    // Ỹⱼ's columns have N − r entries, the null space's dimensions.
-    let len = N - p.task_rank;
     let drmm = product(y_link, p.rank_drmm[jj], len);
     res.drmm[jj] = drmm + mask;
     if p.needs.drmsi {
