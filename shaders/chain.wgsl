@@ -19,6 +19,13 @@
 // constant trip count, every branch but the stores is decided when the pipeline is compiled and
 // what is not requested is not computed.
 //
+// Every loop `for (var i = A; i < B; i++)` whose bound is a literal or a `const` of this text
+// is unrolled before a driver sees it (src/engine/gpu/unroll.rs), so that every array index in
+// it is a constant: a SIMD driver (lavapipe) keeps an array indexed by a register in memory and
+// reads and writes it lane by lane. So an index must be valid in every unrolled copy, also in
+// one whose branch is dead (`i − 1u` where i = 0 is not). The link loop alone has another form
+// and stays rolled (see there).
+//
 // Control flow is uniform: values are masked with `select`, an invocation past the tile's end
 // computes its neighbour's configuration without storing it, nothing returns early.
 
@@ -663,6 +670,8 @@ fn evaluate(q: JointValues) {
     var o = V3(z, z, z);
     var com: array<V3, N>;
     var inertia: array<array<real, 6>, N>;
+    // Joint i's placed origin, before its motion.
+    var placed: array<V3, N>;
     for (var i = 0u; i < N; i++) {
         let at = affine(o, r, chain.shift[i]);
         var fixed: M3;
@@ -674,9 +683,7 @@ fn evaluate(q: JointValues) {
             }
         }
         sh.axis[i] = V3(fixed[0][2], fixed[1][2], fixed[2][2]);
-        if i > 0u {
-            sh.point[i - 1u] = at;
-        }
+        placed[i] = at;
         if is_prismatic(i) {
             o = V3(
                 fma(q.disp[i], sh.axis[i][0], at[0]),
@@ -715,6 +722,11 @@ fn evaluate(q: JointValues) {
             entry(ri, r, 0u, 2u),
             entry(ri, r, 1u, 2u),
         );
+    }
+    // Link i's point: joint i's placed origin (the twin stores it in the loop, under `i > 0`:
+    // here each loop is unrolled, and `i − 1` must be a valid index for i = 0 too).
+    for (var i = 1u; i < N; i++) {
+        sh.point[i - 1u] = placed[i];
     }
     sh.point[N - 1u] = affine(o, r, chain.tip);
 
@@ -821,8 +833,10 @@ fn evaluate(q: JointValues) {
         emit(KIND_DYNMANIP, N, volume_dyn);
     }
 
-    // 5. Each link, one at a time, in a loop that stays rolled: a literal call per link made
-    // the module grow with N², and lavapipe's compile time with it (minutes for 12 joints).
+    // 5. Each link, one at a time, in a loop that stays rolled (its form is not one that
+    // unroll.rs unrolls): a literal call per link made the module grow with N², and lavapipe's
+    // compile time with it (minutes for 12 joints). Within it `sh.point[jj]` is the one array
+    // read by a register.
     var drmsi: real = 0.0;
     for (var jj = 0u; jj + 1u < N; jj++) {
         link_step(jj, &drmsi);

@@ -11,10 +11,11 @@
 // number of links by swapping the `const N` line below, and builds the f64 variant by swapping
 // the `alias real` line (the only line that names the float type). The rest of a job's shape
 // (the number of axes, which links need what, what is requested, which angles vary along which
-// axis) comes in as pipeline-overridable constants (`override` below), one pipeline per shape. With N and AXES constants every loop has a fixed
-// trip count and every array index is a constant once the loops are unrolled, so that drivers
-// keep the whole evaluation in registers. Loops run over all N entries with a test (`if p < i`)
-// rather than over a shorter range, for the same reason.
+// // axis) comes in as pipeline-overridable constants (`override` below), one pipeline per shape.
+// With N and AXES constants every loop has a fixed trip count; src/engine/gpu/unroll.rs unrolls
+// each loop bounded by a literal or a `const` of this text before a driver sees it, so that every
+// array index is a constant and drivers keep the whole evaluation in registers. Loops run over
+// all N entries with a test (`if p < i`) rather than over a shorter range, for the same reason.
 //
 // Control flow is kept uniform: every branch but the stores depends on constants only, values
 // are masked with `select`, and an invocation past the tile's end computes its neighbour's

@@ -265,14 +265,24 @@ pub fn describe(job: &Job, info: &BackendInfo, shard: Option<Shard>) -> MapMeta 
         })
         .collect();
     let limited = job.model.joints.iter().any(|j| j.limits.is_some());
+    // Each cell's configuration as `reference::config` makes it (the engines mark the same
+    // cells NaN), into one buffer per thread: a map has millions of cells.
     let outside_limits = limited.then(|| {
         use rayon::prelude::*;
+        let joints = &job.model.joints;
         (0..job.len())
             .into_par_iter()
-            .filter(|&c| {
-                !job.model
-                    .within_limits(&crate::engine::reference::config(job, c))
-            })
+            .map_init(
+                || vec![0.0; joints.len()],
+                |q, c| {
+                    job.slice.user_config_into(c, q);
+                    for (v, joint) in q.iter_mut().zip(joints) {
+                        *v = joint.from_user(*v);
+                    }
+                    !job.model.within_limits(q)
+                },
+            )
+            .filter(|&outside| outside)
             .count() as u64
     });
     MapMeta {

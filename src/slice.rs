@@ -325,11 +325,22 @@ impl Slice {
     /// Joint positions as the user gives them (degrees, or metres for prismatic joints) at a
     /// flat index.
     pub fn user_config(&self, flat: u64) -> Vec<f64> {
-        let u = self.coords(flat);
-        self.joints
-            .iter()
-            .map(|j| j.constant + u.iter().zip(&j.gain).map(|(x, k)| x * k).sum::<f64>())
-            .collect()
+        let mut q = vec![0.0; self.joints.len()];
+        self.user_config_into(flat, &mut q);
+        q
+    }
+
+    /// [`Slice::user_config`] into `q` (one entry per joint), allocating nothing.
+    pub fn user_config_into(&self, flat: u64, q: &mut [f64]) {
+        let idx = self.unravel(flat);
+        let mut u = [0.0; MAX_AXES];
+        for (a, axis) in self.axes.iter().enumerate() {
+            u[a] = axis.value(idx[a]);
+        }
+        let u = &u[..self.axes.len()];
+        for (value, j) in q.iter_mut().zip(&self.joints) {
+            *value = j.constant + u.iter().zip(&j.gain).map(|(x, k)| x * k).sum::<f64>();
+        }
     }
 
     /// Joint angles (radians) at a flat index, for arms of revolute joints.

@@ -15,6 +15,7 @@
 #![allow(clippy::needless_range_loop)] // index loops keep the code comparable to the shader
 
 use super::lanes::{Lanes, Real, Scalar, Wide};
+use super::subnormal::FlushSubnormals;
 use super::{GridIndex, Job};
 use crate::error::{Error, Result};
 use crate::indices::{IndexOptions, Kind, Quantity, RankRule};
@@ -1170,7 +1171,7 @@ fn compute_tile_n<T: Wide, const N: usize>(
         .into_par_iter()
         .enumerate()
         .for_each(|(chunk, mut planes)| {
-            let _flush = FlushSubnormals::new();
+            let _flush = FlushSubnormals::on_this_thread();
             let first = chunk * CHUNK;
             let count = planes[0].len();
             let mut grid = GridIndex::new(slice, tile.start + first as u64);
@@ -1215,46 +1216,4 @@ fn compute_tile_n<T: Wide, const N: usize>(
                 }
             }
         });
-}
-
-/// Subnormal floats flushed to zero while it lives (x86-64: the MXCSR's FTZ and DAZ bits), then
-/// the thread's mode restored. The closed form's products of near-zero quantities (e₂ and e₃ of
-/// a link whose rank is below 3, Newton's iterates near 0) fall below f32's smallest normal
-/// number, where x86 cores compute far slower: with them, the f32 twin ran slower than the f64
-/// one. Flushed, they are 0 instead of values under 10⁻³⁸, far under the accuracy contract
-/// (WGSL lets a GPU flush them too).
-#[allow(unsafe_code)] // reading and writing the MXCSR
-struct FlushSubnormals {
-    #[cfg(target_arch = "x86_64")]
-    saved: u32,
-}
-
-#[allow(unsafe_code)]
-impl FlushSubnormals {
-    #[allow(deprecated)] // _mm_getcsr/_mm_setcsr: no other way to set the mode from Rust
-    fn new() -> FlushSubnormals {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::{_mm_getcsr, _mm_setcsr};
-            // SAFETY: SSE is part of x86-64; FTZ (bit 15) and DAZ (bit 6) change only how
-            // subnormal results and inputs are treated, on this thread, until `drop`.
-            let saved = unsafe { _mm_getcsr() };
-            unsafe { _mm_setcsr(saved | 0x8040) };
-            FlushSubnormals { saved }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        FlushSubnormals {}
-    }
-}
-
-#[allow(unsafe_code)]
-impl Drop for FlushSubnormals {
-    #[allow(deprecated)]
-    fn drop(&mut self) {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: restores the mode `new` read.
-        unsafe {
-            std::arch::x86_64::_mm_setcsr(self.saved)
-        };
-    }
 }

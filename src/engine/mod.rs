@@ -8,6 +8,7 @@ pub mod fallback;
 pub mod gpu;
 pub mod lanes;
 pub mod reference;
+pub mod subnormal;
 
 use crate::error::{Error, Result};
 use crate::indices::{IndexOptions, RankRule, Ranks};

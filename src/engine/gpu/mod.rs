@@ -15,6 +15,7 @@ pub mod context;
 pub mod layout;
 pub mod pipeline;
 pub mod run;
+pub mod unroll;
 
 pub use context::{Bandwidth, GpuContext, GpuSelect};
 pub use layout::{

@@ -46,16 +46,17 @@ pub const PLANAR: ShaderText = ShaderText {
 };
 
 impl ShaderText {
-    /// The text for `n` links in a precision: the links line says `n`, and for f64 the
-    /// `alias real` line is swapped; nothing else changes.
+    /// The text for `n` links in a precision: the links line says `n`, for f64 the `alias real`
+    /// line is swapped, and every loop with a constant bound is unrolled ([`super::unroll`]).
     pub fn source(&self, precision: Precision, n: usize) -> String {
         let source = self
             .text
             .replacen(self.links_line, &format!("const N: u32 = {n}u;"), 1);
-        match precision {
+        let source = match precision {
             Precision::F32 => source,
             Precision::F64 => source.replacen(REAL_ALIAS_F32, REAL_ALIAS_F64, 1),
-        }
+        };
+        super::unroll::unroll(&source)
     }
 }
 
