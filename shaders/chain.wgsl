@@ -177,9 +177,8 @@ struct Shared {
     basis_kin: Rows,
     // 0, or NaN where the hand is singular: added to every reconfiguration index.
     mask: real,
-    // Z and R of `null_space` (zero where no dynamic index is requested).
-    null_z: Matrix,
-    null_r: Matrix,
+    // W = Z R⁻¹ of `null_space` (zero where no dynamic index is requested).
+    null_w: Matrix,
 }
 
 // What `gram_schmidt` returns: the basis, the mask (0, or NaN where the hand is singular) and
@@ -434,9 +433,9 @@ fn reflect(y: Vector, v: Vector, tau: real) -> Vector {
     return axpy(y, tau * dot(v, y), v);
 }
 
-// The null space's Z (into `sh.null_z`, `count` slots) by Householder reflections of the
-// kinematic basis `sh.basis_kin`, and R (into `sh.null_r`) by Gram–Schmidt of M Z; returns
-// the product of R's diagonal (`null_space` in chain.rs, see there why).
+// The null space's Z (`count` slots) by Householder reflections of the kinematic basis
+// `sh.basis_kin`, R by Gram–Schmidt of M Z, and W = Z R⁻¹ into `sh.null_w`; returns the
+// product of R's diagonal (`null_space` in chain.rs, see there why).
 fn null_space(m: ptr<function, Matrix>, rows: u32, count: u32) -> real {
     let one: real = 1.0;
     var reflector: Rows;
@@ -470,9 +469,10 @@ fn null_space(m: ptr<function, Matrix>, rows: u32, count: u32) -> real {
             t = t + select(0.0, one, norm > 0.5);
         }
     }
+    var z = Matrix();
     for (var s = 0u; s < N; s++) {
-        var y = Vector();
         if s < count {
+            var y = Vector();
             y[N - count + s] = one;
             for (var k = 0u; k < MAX_ROWS; k++) {
                 let b = MAX_ROWS - 1u - k;
@@ -480,8 +480,8 @@ fn null_space(m: ptr<function, Matrix>, rows: u32, count: u32) -> real {
                     y = reflect(y, reflector[b], tau[b]);
                 }
             }
+            z[s] = y;
         }
-        sh.null_z[s] = y;
     }
     var q = Matrix();
     var r = Matrix();
@@ -493,7 +493,7 @@ fn null_space(m: ptr<function, Matrix>, rows: u32, count: u32) -> real {
             for (var i = 0u; i < N; i++) {
                 var s: real = 0.0;
                 for (var l = 0u; l < N; l++) {
-                    s = fma((*m)[i][l], sh.null_z[k][l], s);
+                    s = fma((*m)[i][l], z[k][l], s);
                 }
                 w[i] = s;
             }
@@ -507,31 +507,33 @@ fn null_space(m: ptr<function, Matrix>, rows: u32, count: u32) -> real {
                 }
             }
             let norm = sqrt(dot(w, w));
-            r[k][k] = norm;
             volume = volume * select(one, norm, norm > 0.0);
             let inv = ratio(one, norm);
             for (var i = 0u; i < N; i++) {
                 q[k][i] = w[i] * inv;
             }
+            // W R = Z, column k: wₖ = (zₖ − Σ_{b<k} w_b R_bk) / R_kk (0 where R_kk is).
+            var col = z[k];
+            for (var b = 0u; b < N; b++) {
+                if b < k {
+                    col = axpy(col, r[b][k], sh.null_w[b]);
+                }
+            }
+            for (var i = 0u; i < N; i++) {
+                sh.null_w[k][i] = col[i] * inv;
+            }
         }
     }
-    sh.null_r = r;
     return volume;
 }
 
-// Ỹ's column for a column of Jⱼᵀ: R⁻ᵀ Zᵀ col over the `count` slots (`null_project` in
-// chain.rs).
-fn null_project(col: Vector, count: u32) -> Vector {
+// Ỹ's column for a column of Jⱼᵀ that is zero from `len` on: Wᵀ col over the `count` slots
+// (`null_project` in chain.rs).
+fn null_project(col: Vector, count: u32, len: u32) -> Vector {
     var y = Vector();
     for (var k = 0u; k < N; k++) {
         if k < count {
-            var t = dot(sh.null_z[k], col);
-            for (var b = 0u; b < N; b++) {
-                if b < k {
-                    t = fma(-sh.null_r[b][k], y[b], t);
-                }
-            }
-            y[k] = ratio(t, sh.null_r[k][k]);
+            y[k] = dot_to(sh.null_w[k], col, len);
         }
     }
     return y;
@@ -644,7 +646,8 @@ fn link_step(jj: u32, drmsi: ptr<function, real>) {
     }
     if y_dyn {
         let count = N - TASK_RANK;
-        let y_link = Jac(null_project(jac[0], count), null_project(jac[1], count), null_project(jac[2], count));
+        let len = jj + 1u;
+        let y_link = Jac(null_project(jac[0], count, len), null_project(jac[1], count, len), null_project(jac[2], count, len));
         dynamic_indices(y_link, count, jj, drmsi);
     }
     if y_kin {
@@ -812,7 +815,9 @@ fn evaluate(q: JointValues) {
         sh.basis_kin = gs.basis;
         sh.mask = gs.mask;
         volume_kin = gs.volume;
-        if rows == 3u {
+        // manip_n, alone or as a factor of dynmanip_n.
+        let hand_volume = ((NEEDS_MANIP >> hand) & 1u) == 1u || hand_dynmanip;
+        if rows == 3u && hand_volume {
             volume_kin = product(Jac(jac_hand[0], jac_hand[1], jac_hand[2]), rank_of(RANK_MANIP, hand), N);
         }
         if ((NEEDS_MANIP >> hand) & 1u) == 1u {

@@ -556,16 +556,16 @@ fn reflect<L: Real, const N: usize>(y: &[L; N], v: &[L; N], tau: L) -> [L; N] {
 /// number of vectors kept before it (a zero vector leaves no reflection and t as it was), so
 /// that Q = H₀H₁… has span(Jₙᵀ) in its first r columns and null(Jₙ) in the other `count` =
 /// n − r: zₛ = Q e_{r+s}, slots s < `count` (LAPACK's orgqr, column by column). R is
-/// Gram–Schmidt's, twice, of M Z. Writes Z into `z` and R into `r` (zero on entry; slots from
-/// `count` on stay zero) and returns the product of R's diagonal (√det(ZᵀM²Z)).
+/// Gram–Schmidt's, twice, of M Z. Writes W = Z R⁻¹ into `w_out` (zero on entry; slots from
+/// `count` on stay zero), so that every link's Ỹⱼ is Wᵀ Jⱼᵀ (see [`null_project`]), and
+/// returns the product of R's diagonal (√det(ZᵀM²Z)).
 #[inline(always)]
 fn null_space<L: Real, const N: usize>(
     m: &[[L; N]; N],
     basis: &[[L; N]; MAX_ROWS],
     rows: usize,
     count: usize,
-    z: &mut [[L; N]; N],
-    r: &mut [[L; N]; N],
+    w_out: &mut [[L; N]; N],
 ) -> L {
     let one = c::<L>(L::Scalar::of(1.0));
     let two = c::<L>(L::Scalar::of(2.0));
@@ -606,6 +606,7 @@ fn null_space<L: Real, const N: usize>(
             t = t + L::select_gt(norm, half, one, zero());
         }
     }
+    let mut z = [[zero::<L>(); N]; N];
     for s in 0..N {
         if s < count {
             let mut y = [zero::<L>(); N];
@@ -620,6 +621,7 @@ fn null_space<L: Real, const N: usize>(
         }
     }
     let mut q = [[zero::<L>(); N]; N];
+    let mut r = [[zero::<L>(); N]; N];
     let mut volume = one;
     for k in 0..N {
         if k < count {
@@ -642,36 +644,42 @@ fn null_space<L: Real, const N: usize>(
                 }
             }
             let norm = dot(&w, &w).sqrt();
-            r[k][k] = norm;
             volume = volume * L::select_gt(norm, zero(), norm, one);
             let inv = ratio(one, norm);
             for i in 0..N {
                 q[k][i] = w[i] * inv;
+            }
+            // W R = Z, column k: wₖ = (zₖ − Σ_{b<k} w_b R_bk) / R_kk (0 where R_kk is).
+            let mut col = z[k];
+            for b in 0..N {
+                if b < k {
+                    col = axpy(&col, r[b][k], &w_out[b]);
+                }
+            }
+            for i in 0..N {
+                w_out[k][i] = col[i] * inv;
             }
         }
     }
     volume
 }
 
-/// Ỹ's column for a column `col` of Jⱼᵀ: R⁻ᵀ Zᵀ col by forward substitution over the `count`
-/// slots of Z (see [`null_space`]); the others stay zero.
+/// Ỹ's column for a column `col` of Jⱼᵀ, whose entries from `len` on are zero (the joints
+/// past link j): R⁻ᵀ Zᵀ col = Wᵀ col over the `count` slots of W = Z R⁻¹ (see
+/// [`null_space`]); the others stay zero. One dot product of `len` entries per slot: forward
+/// substitution on Zᵀ col would cost `count` dots of all n entries, a triangle and `count`
+/// divisions for each of the three columns of each link.
 #[inline(always)]
 fn null_project<L: Real, const N: usize>(
-    z: &[[L; N]; N],
-    r: &[[L; N]; N],
+    w: &[[L; N]; N],
     count: usize,
     col: &[L; N],
+    len: usize,
 ) -> [L; N] {
     let mut y = [zero::<L>(); N];
     for k in 0..N {
         if k < count {
-            let mut t = dot(&z[k], col);
-            for b in 0..N {
-                if b < k {
-                    t = (-r[b][k]).mul_add(y[b], t);
-                }
-            }
-            y[k] = ratio(t, r[k][k]);
+            y[k] = dot_to(&w[k], col, len);
         }
     }
     y
@@ -774,9 +782,8 @@ struct Shared<L, const N: usize> {
     /// 0, or NaN where the hand is singular (Jₙ has lost rank): added to every
     /// reconfiguration index.
     mask: L,
-    /// Z and R of [`null_space`] (zero where no dynamic index is requested).
-    null_z: [[L; N]; N],
-    null_r: [[L; N]; N],
+    /// W = Z R⁻¹ of [`null_space`] (zero where no dynamic index is requested).
+    null_w: [[L; N]; N],
 }
 
 /// Every requested index at one pack of configurations of an N-joint chain.
@@ -806,8 +813,7 @@ pub fn evaluate_n<L: Real, const N: usize>(
         inv_diag: [z; N],
         basis_kin: [[z; N]; MAX_ROWS],
         mask: z,
-        null_z: [[z; N]; N],
-        null_r: [[z; N]; N],
+        null_w: [[z; N]; N],
     };
     let mut com = [[z; 3]; N];
     let mut inertia = [[z; 6]; N];
@@ -957,7 +963,9 @@ pub fn evaluate_n<L: Real, const N: usize>(
     let mut volume_kin = z;
     if needs.y_kin & links != 0 || needs.manip >> hand & 1 == 1 || dynamic {
         (sh.mask, volume_kin) = gram_schmidt(&jac_hand, rows, p.task_rank, &mut sh.basis_kin);
-        if rows == 3 {
+        // manip_n, alone or as a factor of dynmanip_n.
+        let hand_volume = needs.manip >> hand & 1 == 1 || hand_dynmanip;
+        if rows == 3 && hand_volume {
             volume_kin = product(
                 &[jac_hand[0], jac_hand[1], jac_hand[2]],
                 p.rank_manip[hand],
@@ -972,14 +980,7 @@ pub fn evaluate_n<L: Real, const N: usize>(
     if dynamic {
         // The hand is singular where Jₙ is (M is invertible); det(Jₙ M⁻² Jₙᵀ) factors into
         // manip_n², det(ZᵀM²Z) and det(M)⁻², none of them from M⁻¹Jₙᵀ.
-        let volume_null = null_space(
-            &m,
-            &sh.basis_kin,
-            rows,
-            N - p.task_rank,
-            &mut sh.null_z,
-            &mut sh.null_r,
-        );
+        let volume_null = null_space(&m, &sh.basis_kin, rows, N - p.task_rank, &mut sh.null_w);
         let mut det_inv = one;
         for i in 0..N {
             det_inv = det_inv * sh.inv_diag[i] * sh.inv_diag[i];
@@ -1027,7 +1028,7 @@ fn link_step<L: Real, const N: usize>(
         let count = N - p.task_rank;
         let mut y_link = [[zero::<L>(); N]; 3];
         for (y, col) in y_link.iter_mut().zip(&jac) {
-            *y = null_project(&s.null_z, &s.null_r, count, col);
+            *y = null_project(&s.null_w, count, col, jj + 1);
         }
         dynamic_indices(p, &y_link, count, s.mask, jj, res);
     }
