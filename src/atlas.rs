@@ -823,7 +823,8 @@ fn pictures(
             y: pk.at[1],
             label: Some(format!(
                 "peak {} at ({}, {})",
-                sig(pk.value, 3),
+                // The summary's digits: with 3, a peak of 1.999 read "peak 2", like a count.
+                sig(pk.value, 4),
                 with_unit(model, p.pair[0], pk.at[0]),
                 with_unit(model, p.pair[1], pk.at[1])
             )),
