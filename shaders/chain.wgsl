@@ -806,21 +806,21 @@ fn evaluate(q: JointValues) {
     let hand = N - 1u;
     let links = (1u << hand) - 1u;
     let dyn_links = (NEEDS_Y_DYN & links) != 0u;
+    let hand_manip = ((NEEDS_MANIP >> hand) & 1u) == 1u;
     let hand_dynmanip = ((NEEDS_DYNMANIP >> hand) & 1u) == 1u;
     let dynamic = dyn_links || hand_dynmanip;
     sh.mask = z;
     var volume_kin = z;
-    if (NEEDS_Y_KIN & links) != 0u || ((NEEDS_MANIP >> hand) & 1u) == 1u || dynamic {
+    if (NEEDS_Y_KIN & links) != 0u || hand_manip || dynamic {
         let gs = gram_schmidt(jac_hand, rows, TASK_RANK);
         sh.basis_kin = gs.basis;
         sh.mask = gs.mask;
         volume_kin = gs.volume;
         // manip_n, alone or as a factor of dynmanip_n.
-        let hand_volume = ((NEEDS_MANIP >> hand) & 1u) == 1u || hand_dynmanip;
-        if rows == 3u && hand_volume {
+        if rows == 3u && (hand_manip || hand_dynmanip) {
             volume_kin = product(Jac(jac_hand[0], jac_hand[1], jac_hand[2]), rank_of(RANK_MANIP, hand), N);
         }
-        if ((NEEDS_MANIP >> hand) & 1u) == 1u {
+        if hand_manip {
             emit(KIND_MANIP, N, volume_kin);
         }
     }

@@ -958,21 +958,21 @@ pub fn evaluate_n<L: Real, const N: usize>(
     };
     let links = (1u32 << hand) - 1;
     let dyn_links = needs.y_dyn & links != 0;
+    let hand_manip = needs.manip >> hand & 1 == 1;
     let hand_dynmanip = needs.dynmanip >> hand & 1 == 1;
     let dynamic = dyn_links || hand_dynmanip;
     let mut volume_kin = z;
-    if needs.y_kin & links != 0 || needs.manip >> hand & 1 == 1 || dynamic {
+    if needs.y_kin & links != 0 || hand_manip || dynamic {
         (sh.mask, volume_kin) = gram_schmidt(&jac_hand, rows, p.task_rank, &mut sh.basis_kin);
         // manip_n, alone or as a factor of dynmanip_n.
-        let hand_volume = needs.manip >> hand & 1 == 1 || hand_dynmanip;
-        if rows == 3 && hand_volume {
+        if rows == 3 && (hand_manip || hand_dynmanip) {
             volume_kin = product(
                 &[jac_hand[0], jac_hand[1], jac_hand[2]],
                 p.rank_manip[hand],
                 N,
             );
         }
-        if needs.manip >> hand & 1 == 1 {
+        if hand_manip {
             res.manip[hand] = volume_kin;
         }
     }
