@@ -11,6 +11,7 @@
 //! - `-` is standard output, written directly as well. Folders of files (a map, `drmap paper`)
 //!   cannot go there: [`create_folder`] refuses `-`.
 
+use super::direct::DirectFile;
 use crate::error::{Error, Result};
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -94,6 +95,8 @@ pub fn refuse_stdout_folder(dir: &Path) -> Result<()> {
 /// The stream under the buffer.
 enum Sink {
     File(File),
+    /// A large regular file's temporary file, written past the page cache where it can be.
+    Large(DirectFile),
     Stdout(std::io::Stdout),
 }
 
@@ -101,12 +104,14 @@ impl Write for Sink {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         match self {
             Sink::File(f) => f.write(buf),
+            Sink::Large(f) => f.write(buf),
             Sink::Stdout(s) => s.write(buf),
         }
     }
     fn flush(&mut self) -> std::io::Result<()> {
         match self {
             Sink::File(f) => f.flush(),
+            Sink::Large(f) => f.flush(),
             Sink::Stdout(s) => s.flush(),
         }
     }
@@ -127,6 +132,17 @@ impl AtomicFile {
     /// Starts writing `target` (its folder must exist). A FIFO is opened here, which waits for
     /// its reader.
     pub fn create(target: &Path) -> Result<AtomicFile> {
+        AtomicFile::open(target, false)
+    }
+
+    /// [`AtomicFile::create`] for a file of many megabytes (a map's NPY): where it is a regular
+    /// file, its bytes go to the disk past the page cache where the file system allows it (see
+    /// [`super::direct`]).
+    pub fn create_large(target: &Path) -> Result<AtomicFile> {
+        AtomicFile::open(target, true)
+    }
+
+    fn open(target: &Path, large: bool) -> Result<AtomicFile> {
         let (sink, rename) = match resolve(target)? {
             Destination::Stdout => (Sink::Stdout(std::io::stdout()), None),
             Destination::Direct(path) => {
@@ -145,12 +161,16 @@ impl AtomicFile {
                     name.to_string_lossy(),
                     std::process::id()
                 ));
-                let file = File::create(&temp).map_err(|e| Error::io(target, e))?;
+                let sink = if large {
+                    Sink::Large(DirectFile::create(&temp).map_err(|e| Error::io(target, e))?)
+                } else {
+                    Sink::File(File::create(&temp).map_err(|e| Error::io(target, e))?)
+                };
                 if let Ok(meta) = std::fs::metadata(&path) {
                     // Best effort: a file we may write but not chmod keeps the default mode.
-                    let _ = file.set_permissions(meta.permissions());
+                    let _ = std::fs::set_permissions(&temp, meta.permissions());
                 }
-                (Sink::File(file), Some((temp, path)))
+                (sink, Some((temp, path)))
             }
         };
         Ok(AtomicFile {
@@ -172,6 +192,7 @@ impl AtomicFile {
         let writer = self.writer();
         let result = writer.flush().and_then(|()| match writer.get_ref() {
             Sink::File(file) if regular => file.sync_data(),
+            Sink::Large(large) => large.file().sync_data(),
             _ => Ok(()),
         });
         result.map_err(|e| Error::io(&self.target, e))
@@ -187,6 +208,10 @@ impl AtomicFile {
             (Some((temp, path)), Ok(Sink::File(file))) => {
                 file.sync_all().and_then(|()| std::fs::rename(temp, path))
             }
+            (Some((temp, path)), Ok(Sink::Large(large))) => large
+                .finish()
+                .and_then(|file| file.sync_all())
+                .and_then(|()| std::fs::rename(temp, path)),
             (_, Ok(_)) => Ok(()),
         };
         if result.is_err()
@@ -232,20 +257,32 @@ mod tests {
 
     #[test]
     fn nothing_appears_until_commit_and_nothing_stays_on_drop() {
-        let dir = tempfile::tempdir().unwrap();
-        let target = dir.path().join("a.txt");
-        let mut f = AtomicFile::create(&target).unwrap();
-        f.write_all(b"hello").unwrap();
-        assert!(!target.exists());
-        f.commit().unwrap();
-        assert_eq!(std::fs::read(&target).unwrap(), b"hello");
-        let other = dir.path().join("b.txt");
-        {
-            let mut g = AtomicFile::create(&other).unwrap();
-            g.write_all(b"half").unwrap();
+        // Large files take another path to the disk: the same promises hold on it.
+        let large = vec![7u8; 9 << 20];
+        for (create, bytes) in [
+            (
+                AtomicFile::create as fn(&Path) -> Result<AtomicFile>,
+                &b"hello"[..],
+            ),
+            (AtomicFile::create_large, &large[..]),
+        ] {
+            let dir = tempfile::tempdir().unwrap();
+            let target = dir.path().join("a.txt");
+            let mut f = create(&target).unwrap();
+            f.write_all(bytes).unwrap();
+            assert!(!target.exists());
+            f.commit().unwrap();
+            assert!(std::fs::read(&target).unwrap() == bytes);
+            let other = dir.path().join("b.txt");
+            {
+                let mut g = create(&other).unwrap();
+                g.write_all(bytes).unwrap();
+                g.sync_so_far().unwrap();
+            }
+            assert!(!other.exists());
+            assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
         }
-        assert!(!other.exists());
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        let dir = tempfile::tempdir().unwrap();
         assert!(write_bytes(&dir.path().join("no/such/dir.txt"), b"x").is_err());
         // a folder is refused before anything is created
         std::fs::create_dir(dir.path().join("c")).unwrap();
@@ -254,7 +291,7 @@ mod tests {
             e.to_string()
                 .ends_with("c: is a folder, expected a file name")
         );
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 
     #[test]

@@ -35,6 +35,11 @@ const _: () = assert!(
     "drmap writes NPY on little-endian machines"
 );
 
+/// Arrays of this many bytes or more are written past the page cache
+/// ([`AtomicFile::create_large`]); smaller ones, written in milliseconds either way, take the
+/// ordinary path.
+const LARGE: u64 = 8 << 20;
+
 /// An NPY file being written atomically, values appended in C order.
 pub struct NpyStream {
     file: AtomicFile,
@@ -46,13 +51,18 @@ pub struct NpyStream {
 impl NpyStream {
     /// Starts `path` for an array of `shape`.
     pub fn create(path: &Path, precision: Precision, shape: &[u64]) -> Result<NpyStream> {
-        let mut file = AtomicFile::create(path)?;
+        let expected: u64 = shape.iter().product();
+        let mut file = if expected * precision.bytes() as u64 >= LARGE {
+            AtomicFile::create_large(path)?
+        } else {
+            AtomicFile::create(path)?
+        };
         file.write_all(&header(precision, shape))
             .map_err(|e| Error::io(path, e))?;
         Ok(NpyStream {
             file,
             path: path.to_path_buf(),
-            expected: shape.iter().product(),
+            expected,
             written: 0,
         })
     }
@@ -132,6 +142,20 @@ mod tests {
             };
             assert_eq!(got, values);
         }
+        // Past LARGE bytes the file goes to the disk another way: read back all the same.
+        let path = dir.path().join("large.npy");
+        let len = (LARGE / 4 + 3) as usize;
+        let values: Vec<f32> = (0..len).map(|i| i as f32 * 0.25).collect();
+        let mut s = NpyStream::create(&path, Precision::F32, &[len as u64]).unwrap();
+        for part in values.chunks(1 << 19) {
+            s.append_f32(part).unwrap();
+            s.sync_so_far().unwrap();
+        }
+        s.commit().unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let npy = npyz::NpyFile::new(&bytes[..]).unwrap();
+        assert_eq!(npy.shape(), &[len as u64]);
+        assert!(npy.into_vec::<f32>().unwrap() == values);
         let path = dir.path().join("short.npy");
         let mut s = NpyStream::create(&path, Precision::F64, &[5]).unwrap();
         s.append_f64(&[1.0]).unwrap();
