@@ -59,14 +59,9 @@ pub fn run_map(
             // Here every backend stops on an interrupt: the tiles in flight are dropped, and so
             // is the writer, which removes its temporary files.
             crate::interrupt::check()?;
-            // A closed channel means the writer failed: its error is reported below.
-            let block = match recycled.try_recv() {
-                Ok(mut block) => {
-                    data.copy_into(&mut block);
-                    block
-                }
-                Err(_) => data.to_owned(),
-            };
+            // The CPU lends its buffer, which goes to the writer as it is (a written one comes
+            // back in its place); a GPU's mapped results are copied.
+            let block = data.into_owned(recycled.try_recv().ok());
             let t = Instant::now();
             send.send((tile.start, block))
                 .map_err(|_| Error::Argument("the map writer stopped".into()))?;
@@ -190,7 +185,7 @@ pub fn compute_map(
         crate::interrupt::check()?;
         for (q, (map, stats)) in maps.iter_mut().zip(&mut stats).enumerate() {
             let range = q * tile.len..(q + 1) * tile.len;
-            match (map, data) {
+            match (map, data.block()) {
                 (OwnedBlock::F32(map), Block::F32(v)) => {
                     map.extend_from_slice(&v[range.clone()]);
                     stats.push_run(tile.start, &v[range]);
@@ -338,6 +333,27 @@ mod tests {
             .unwrap()
     }
 
+    /// The CPU twin in tiles of 37 configurations: many tiles, the last one shorter, so that
+    /// the buffers the writer gives back are filled again.
+    struct SmallTiles(CpuBackend);
+
+    impl Backend for SmallTiles {
+        fn info(&self) -> BackendInfo {
+            self.0.info()
+        }
+        fn tile_len(&self, _: &Job) -> usize {
+            37
+        }
+        fn run(
+            &mut self,
+            job: &Job,
+            tiles: &[Tile],
+            sink: &mut dyn FnMut(Tile, crate::engine::TileData<'_>) -> Result<()>,
+        ) -> Result<()> {
+            self.0.run(job, tiles, sink)
+        }
+    }
+
     /// The values of a map on disk, as f64.
     fn npy(path: &Path) -> Vec<f64> {
         let npy = npyz::NpyFile::new(std::fs::File::open(path).unwrap()).unwrap();
@@ -356,17 +372,18 @@ mod tests {
     fn a_map_in_memory_is_the_map_on_disk() {
         let job = job(13, 11);
         let dir = tempfile::tempdir().unwrap();
-        for (k, shard) in [None, Some(Shard::new(2, 3, job.len()).unwrap())]
-            .into_iter()
-            .enumerate()
-        {
+        let cpu = CpuBackend {
+            precision: Precision::F32,
+        };
+        let shards = [None, Some(Shard::new(2, 3, job.len()).unwrap())];
+        for k in 0..4 {
+            let (mut one, mut small) = (cpu.clone(), SmallTiles(cpu.clone()));
+            let backend: &mut dyn Backend = if k < 2 { &mut one } else { &mut small };
+            let shard = shards[k % 2];
             let out = dir.path().join(k.to_string());
-            let mut backend = CpuBackend {
-                precision: Precision::F32,
-            };
-            let on_disk = run_map(&mut backend, &job, &out, shard, &mut |_, _| {}).unwrap();
+            let on_disk = run_map(backend, &job, &out, shard, &mut |_, _| {}).unwrap();
             let mut calls = Vec::new();
-            let in_memory = compute_map(&mut backend, &job, shard, &mut |done, total| {
+            let in_memory = compute_map(backend, &job, shard, &mut |done, total| {
                 calls.push((done, total));
                 Ok(())
             })

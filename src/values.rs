@@ -110,4 +110,56 @@ impl OwnedBlock {
             OwnedBlock::F64(v) => Block::F64(v),
         }
     }
+
+    /// An empty block of the same precision.
+    fn empty_like(&self) -> OwnedBlock {
+        match self {
+            OwnedBlock::F32(_) => OwnedBlock::F32(Vec::new()),
+            OwnedBlock::F64(_) => OwnedBlock::F64(Vec::new()),
+        }
+    }
+}
+
+/// The values of one tile as a backend hands them to its sink: borrowed where they lie (a GPU's
+/// mapped results, unmapped after the sink returns), or in the backend's own buffer, which a
+/// sink that sends the values elsewhere may keep instead of copying them.
+#[derive(Debug)]
+pub enum TileData<'a> {
+    /// Values the sink may only read.
+    Borrowed(Block<'a>),
+    /// The backend's buffer: the sink may take it, leaving another in its place, which the
+    /// backend fills next (any precision, any length: the backend sizes it).
+    Lent(&'a mut OwnedBlock),
+}
+
+impl TileData<'_> {
+    /// The values.
+    pub fn block(&self) -> Block<'_> {
+        match self {
+            TileData::Borrowed(block) => *block,
+            TileData::Lent(owned) => owned.as_block(),
+        }
+    }
+
+    /// Value `c` of quantity `q` as f64, for a tile of `len` configurations.
+    pub fn get(&self, q: usize, len: usize, c: usize) -> f64 {
+        self.block().get(q, len, c)
+    }
+
+    /// The values as a block of their own: the backend's buffer itself where it was lent
+    /// (`spare`, or an empty block, goes back in its place), else a copy, into `spare`'s
+    /// allocation where there is one.
+    pub fn into_owned(self, spare: Option<OwnedBlock>) -> OwnedBlock {
+        match (self, spare) {
+            (TileData::Lent(owned), spare) => {
+                let spare = spare.unwrap_or_else(|| owned.empty_like());
+                std::mem::replace(owned, spare)
+            }
+            (TileData::Borrowed(block), Some(mut spare)) => {
+                block.copy_into(&mut spare);
+                spare
+            }
+            (TileData::Borrowed(block), None) => block.to_owned(),
+        }
+    }
 }

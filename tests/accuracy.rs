@@ -173,7 +173,7 @@ fn stretched_arm_is_nan_in_every_backend() {
 
 #[test]
 fn cpu_maps_cut_into_odd_tiles_equal_one_tile_bit_for_bit() {
-    use drmap::engine::{Backend, TileData, tiles};
+    use drmap::engine::{Backend, Block, tiles};
     let robot = Robot::preset("paper").unwrap();
     let slice = Slice::parse(
         4,
@@ -194,9 +194,9 @@ fn cpu_maps_cut_into_odd_tiles_equal_one_tile_bit_for_bit() {
                 .run(&job, &tiles(job.len(), tile_len), &mut |tile, data| {
                     for (q, v) in values.iter_mut().enumerate() {
                         for c in 0..tile.len {
-                            v.push(match data {
-                                TileData::F32(d) => d[q * tile.len + c].to_bits() as u64,
-                                TileData::F64(d) => d[q * tile.len + c].to_bits(),
+                            v.push(match data.block() {
+                                Block::F32(d) => d[q * tile.len + c].to_bits() as u64,
+                                Block::F64(d) => d[q * tile.len + c].to_bits(),
                             });
                         }
                     }

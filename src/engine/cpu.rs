@@ -9,8 +9,8 @@
 
 use super::lanes::{LANES, Pack, Scalar};
 use super::{
-    Backend, BackendInfo, GridIndex, Job, Kind, Needs, Precision, Tile, TileData, TrigTables,
-    check_closed_form, ranks,
+    Backend, BackendInfo, Block, GridIndex, Job, Kind, Needs, OwnedBlock, Precision, Tile,
+    TileData, TrigTables, check_closed_form, ranks,
 };
 use crate::error::Result;
 use crate::robot::MAX_LINKS;
@@ -698,22 +698,57 @@ fn evaluate_configs_n<T: Scalar, const N: usize>(
     out
 }
 
-/// Scalars whose slices are [`TileData`].
+/// f32 or f64 as the values of a [`Block`].
 pub trait TileScalar: Sized {
     /// Wraps computed values.
-    fn tile_data(values: &[Self]) -> TileData<'_>;
+    fn block(values: &[Self]) -> Block<'_>;
+    /// Wraps a buffer of them.
+    fn owned(values: Vec<Self>) -> OwnedBlock;
+    /// The buffer of `owned` where it holds this precision (an empty one where not).
+    fn reclaim(owned: OwnedBlock) -> Vec<Self>;
 }
 
 impl TileScalar for f32 {
-    fn tile_data(values: &[f32]) -> TileData<'_> {
-        TileData::F32(values)
+    fn block(values: &[f32]) -> Block<'_> {
+        Block::F32(values)
+    }
+    fn owned(values: Vec<f32>) -> OwnedBlock {
+        OwnedBlock::F32(values)
+    }
+    fn reclaim(owned: OwnedBlock) -> Vec<f32> {
+        match owned {
+            OwnedBlock::F32(v) => v,
+            OwnedBlock::F64(_) => Vec::new(),
+        }
     }
 }
 
 impl TileScalar for f64 {
-    fn tile_data(values: &[f64]) -> TileData<'_> {
-        TileData::F64(values)
+    fn block(values: &[f64]) -> Block<'_> {
+        Block::F64(values)
     }
+    fn owned(values: Vec<f64>) -> OwnedBlock {
+        OwnedBlock::F64(values)
+    }
+    fn reclaim(owned: OwnedBlock) -> Vec<f64> {
+        match owned {
+            OwnedBlock::F64(v) => v,
+            OwnedBlock::F32(_) => Vec::new(),
+        }
+    }
+}
+
+/// Hands `buf` to `sink` as the values of `tile`, lent: a sink may keep it and leave another
+/// buffer, which becomes `buf` for the next tile.
+fn lend<T: TileScalar>(
+    sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
+    tile: Tile,
+    buf: &mut Vec<T>,
+) -> Result<()> {
+    let mut lent = T::owned(std::mem::take(buf));
+    let result = sink(tile, TileData::Lent(&mut lent));
+    *buf = T::reclaim(lent);
+    result
 }
 
 /// The CPU fast path as a [`Backend`].
@@ -736,7 +771,7 @@ impl CpuBackend {
         for &tile in tiles {
             buf.resize(job.quantities.len() * tile.len, T::default());
             super::chain::compute_tile(job, &params, &tables, tile, &mut buf);
-            sink(tile, T::tile_data(&buf))?;
+            lend(sink, tile, &mut buf)?;
         }
         Ok(())
     }
@@ -753,7 +788,7 @@ impl CpuBackend {
             // Every value is overwritten: only grow, never re-zero.
             buf.resize(job.quantities.len() * tile.len, T::default());
             compute_tile(job, &params, &tables, tile, &mut buf);
-            sink(tile, T::tile_data(&buf))?;
+            lend(sink, tile, &mut buf)?;
         }
         Ok(())
     }

@@ -16,7 +16,7 @@ pub use crate::indices::{Kind, Quantity};
 use crate::model::Model;
 use crate::robot::{MAX_LINKS, Robot};
 use crate::slice::{MAX_AXES, Slice};
-pub use crate::values::{Block, Precision};
+pub use crate::values::{Block, OwnedBlock, Precision, TileData};
 
 /// Everything a backend needs to compute a map. Built by [`Job::builder`].
 #[derive(Debug, Clone)]
@@ -264,9 +264,6 @@ impl GridIndex {
         }
     }
 }
-
-/// The values of one tile, quantity-major ([`Block`]).
-pub type TileData<'a> = Block<'a>;
 
 /// What a backend is, for metadata and messages.
 #[derive(Debug, Clone, serde::Serialize)]

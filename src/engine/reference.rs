@@ -1,7 +1,7 @@
 //! The reference backend: the literal f64 formulas of [`crate::indices`] at every configuration,
 //! in parallel. Slow by design; the yardstick of `drmap check`.
 
-use super::{Backend, BackendInfo, Job, Precision, Tile, TileData};
+use super::{Backend, BackendInfo, Block, Job, Precision, Tile, TileData};
 use crate::error::Result;
 use crate::indices::Workspace;
 use nalgebra::Vector3;
@@ -68,7 +68,7 @@ impl Backend for ReferenceBackend {
                     by_quantity[q * tile.len + c] = *v;
                 }
             }
-            sink(tile, TileData::F64(&by_quantity))?;
+            sink(tile, TileData::Borrowed(Block::F64(&by_quantity)))?;
         }
         Ok(())
     }

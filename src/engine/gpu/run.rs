@@ -293,7 +293,7 @@ impl GpuBackend {
             };
             let ready = Instant::now();
             self.timings.readback += ready - started;
-            let result = sink(tile, T::tile_data(values));
+            let result = sink(tile, TileData::Borrowed(T::block(values)));
             self.timings.sink += ready.elapsed();
             result
         };
