@@ -1098,12 +1098,15 @@ pub fn evaluate<L: Real>(p: &ChainParams<L::Scalar>, q: &JointValues<L>) -> Chai
 /// revolute joints. Joint i's position is the sum over axes, its cos and sin the complex
 /// product (the constant folded into axis 0).
 pub struct JointTables {
-    /// `[offset[a] + k · n + i]`.
+    /// `[offset[a] + k · joints + i]`: cos and sin of joint i's share of sample k of axis a (in
+    /// radians, the constant in axis 0's), and the share gain · value in user units.
     table: Vec<[f64; 3]>,
     offset: [usize; 3],
-    /// The axes' sample values.
-    values: Vec<Vec<f64>>,
+    joints: usize,
 }
+
+/// Joint i's position so far: cos, sin, and its user-unit sum without the constant.
+type Share = (f64, f64, f64);
 
 impl JointTables {
     /// The tables of a job's slice.
@@ -1111,25 +1114,31 @@ impl JointTables {
         let slice = &job.slice;
         let mut table = Vec::new();
         let mut offset = [0; 3];
-        let mut values = Vec::new();
         for (a, axis) in slice.axes.iter().enumerate() {
             offset[a] = table.len();
-            let samples: Vec<f64> = (0..axis.steps).map(|k| axis.value(k)).collect();
-            for &u in &samples {
+            for k in 0..axis.steps {
+                let u = axis.value(k);
                 for (i, joint) in slice.joints.iter().enumerate() {
+                    let term = u * joint.gain[a];
                     let part = joint.gain[a] * u + if a == 0 { joint.constant } else { 0.0 };
-                    let rad = job.model.joints[i].from_user(part);
-                    let (s, c) = rad.sin_cos();
-                    table.push([c, s, part]);
+                    let (s, c) = job.model.joints[i].from_user(part).sin_cos();
+                    table.push([c, s, term]);
                 }
             }
-            values.push(samples);
         }
         JointTables {
             table,
             offset,
-            values,
+            joints: slice.joints.len(),
         }
+    }
+
+    /// `share` with joint i's share of sample k of axis a added: turned by its angle, and its
+    /// term added to the sum in axis order, as [`crate::slice::Slice::user_config`] sums it.
+    #[inline(always)]
+    fn add(&self, (co, si, sum): Share, a: usize, k: usize, i: usize) -> Share {
+        let [tc, ts, term] = self.table[self.offset[a] + k * self.joints + i];
+        (co * tc - si * ts, si * tc + co * ts, sum + term)
     }
 }
 
@@ -1158,7 +1167,11 @@ fn compute_tile_n<T: Wide, const N: usize>(
     out: &mut [T],
 ) {
     let slice = &job.slice;
-    let n_axes = slice.axes.len();
+    let last = slice.axes.len() - 1;
+    // Axis 0's table holds the joints' constants, so where it is the only axis every joint
+    // takes its entry.
+    let moved_by_last: [bool; N] =
+        std::array::from_fn(|i| last == 0 || slice.joints[i].gain[last] != 0.0);
     let model = &job.model;
     let check_limits = !job.ignore_limits && model.joints.iter().any(|j| j.limits.is_some());
     let mut per_chunk: Vec<Vec<&mut [T]>> =
@@ -1183,19 +1196,32 @@ fn compute_tile_n<T: Wide, const N: usize>(
                 sin: [zero; MAX_JOINTS],
                 disp: [zero; MAX_JOINTS],
             };
+            // Each joint's share of the axes before the last (cos, sin, user-unit sum), for the
+            // row of the grid `row_of` names: computed again only where a lane starts a row.
+            let mut row: [Share; N] = [(1.0, 0.0, 0.0); N];
+            let mut row_of = None;
             for base in (0..count).step_by(width) {
                 let valid = width.min(count - base);
                 let mut outside = [false; 64];
                 for lane in 0..valid {
                     let idx = grid.idx;
-                    for i in 0..N {
-                        let (mut co, mut si, mut sum) = (1.0, 0.0, 0.0);
-                        for a in 0..n_axes {
-                            let [tc, ts, _] = tables.table[tables.offset[a] + idx[a] * N + i];
-                            (co, si) = (co * tc - si * ts, si * tc + co * ts);
-                            // The user-unit position exactly as Slice::user_config sums it.
-                            sum += tables.values[a][idx[a]] * slice.joints[i].gain[a];
+                    let this_row: [usize; crate::slice::MAX_AXES] =
+                        std::array::from_fn(|a| if a < last { idx[a] } else { 0 });
+                    if row_of != Some(this_row) {
+                        row_of = Some(this_row);
+                        for (i, share) in row.iter_mut().enumerate() {
+                            *share =
+                                (0..last).fold((1.0, 0.0, 0.0), |s, a| tables.add(s, a, idx[a], i));
                         }
+                    }
+                    for i in 0..N {
+                        // A joint the last axis does not move keeps its row's share (its entry
+                        // there is cos 0 = 1, sin 0 = 0 and 0, unless the constant is in it).
+                        let (co, si, sum) = if moved_by_last[i] {
+                            tables.add(row[i], last, idx[last], i)
+                        } else {
+                            row[i]
+                        };
                         let joint = &model.joints[i];
                         let value = joint.from_user(slice.joints[i].constant + sum);
                         if check_limits {
