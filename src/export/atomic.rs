@@ -258,7 +258,9 @@ mod tests {
     #[test]
     fn nothing_appears_until_commit_and_nothing_stays_on_drop() {
         // Large files take another path to the disk: the same promises hold on it.
-        let large = vec![7u8; 9 << 20];
+        let large: Vec<u8> = (0..(9 << 20) + 77u32)
+            .map(|i| ((i * 31) >> 7) as u8)
+            .collect();
         for (create, bytes) in [
             (
                 AtomicFile::create as fn(&Path) -> Result<AtomicFile>,
@@ -348,6 +350,22 @@ mod tests {
             .collect();
         names.sort();
         assert_eq!(names, ["new.csv", "real.csv"]);
+    }
+
+    #[test]
+    fn a_large_file_replaces_a_read_only_one_and_keeps_its_mode() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("map.npy");
+        std::fs::write(&target, "old").unwrap();
+        std::fs::set_permissions(&target, std::fs::Permissions::from_mode(0o444)).unwrap();
+        let bytes: Vec<u8> = (0..(5 << 20) + 1u32).map(|i| (i >> 3) as u8).collect();
+        let mut f = AtomicFile::create_large(&target).unwrap();
+        f.write_all(&bytes).unwrap();
+        f.commit().unwrap();
+        assert!(std::fs::read(&target).unwrap() == bytes);
+        let mode = std::fs::metadata(&target).unwrap().permissions().mode();
+        assert_eq!(mode & 0o777, 0o444);
     }
 
     #[test]

@@ -9,7 +9,7 @@
 
 use std::fs::File;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The alignment of buffer addresses, lengths and file offsets in direct writes: a page, which
 /// is at least the logical block size of the disks Linux runs on.
@@ -23,8 +23,7 @@ const STAGE: usize = 4 << 20;
 /// writes the last bytes; dropping it without finishing discards what is staged.
 pub struct DirectFile {
     file: File,
-    path: PathBuf,
-    /// Whether `file` was opened with `O_DIRECT` (else writes go through the page cache).
+    /// Whether `file` has `O_DIRECT` set (else writes go through the page cache).
     direct: bool,
     /// STAGE + BLOCK bytes, of which the STAGE from `start` on are block-aligned.
     buffer: Vec<u8>,
@@ -43,10 +42,9 @@ impl DirectFile {
             Err(e) => return Err(e),
         };
         let buffer = vec![0u8; STAGE + BLOCK];
-        let start = buffer.as_ptr().align_offset(BLOCK);
+        let start = (BLOCK - buffer.as_ptr().addr() % BLOCK) % BLOCK;
         Ok(DirectFile {
             file,
-            path: path.to_path_buf(),
             direct,
             buffer,
             start,
@@ -65,7 +63,8 @@ impl DirectFile {
     }
 
     /// Writes the staged bytes that fill whole blocks (all of them where the file is not
-    /// direct) and keeps the rest staged.
+    /// direct) and keeps the rest staged. On an error the bytes that did go out are no longer
+    /// staged, so that nothing is written twice.
     fn write_staged(&mut self, all: bool) -> std::io::Result<()> {
         let upto = if all || !self.direct {
             self.staged
@@ -73,29 +72,34 @@ impl DirectFile {
             self.staged / BLOCK * BLOCK
         };
         let mut done = 0;
+        let mut result = Ok(());
         while done < upto {
             let bytes = &self.buffer[self.start + done..self.start + upto];
             match self.file.write(bytes) {
-                Ok(0) => return Err(std::io::ErrorKind::WriteZero.into()),
+                Ok(0) => result = Err(std::io::ErrorKind::WriteZero.into()),
                 Ok(k) => done += k,
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
                 // The file system took the open but not the write: the rest goes through the
-                // cache, appended after the blocks already written.
+                // cache, after the blocks already written.
                 Err(e) if self.direct && e.raw_os_error() == Some(EINVAL) => {
-                    self.through_cache()?
+                    result = self.through_cache()
                 }
-                Err(e) => return Err(e),
+                Err(e) => result = Err(e),
+            }
+            if result.is_err() {
+                break;
             }
         }
         let at = self.start;
-        self.buffer.copy_within(at + upto..at + self.staged, at);
-        self.staged -= upto;
-        Ok(())
+        self.buffer.copy_within(at + done..at + self.staged, at);
+        self.staged -= done;
+        result
     }
 
-    /// From here on, writes go through the page cache, after what the file holds.
+    /// From here on, writes go through the page cache (`O_DIRECT` cleared on the same
+    /// descriptor, which stays where the written bytes end).
     fn through_cache(&mut self) -> std::io::Result<()> {
-        self.file = std::fs::OpenOptions::new().append(true).open(&self.path)?;
+        set_direct(&self.file, false)?;
         self.direct = false;
         Ok(())
     }
@@ -114,13 +118,14 @@ impl DirectFile {
 
 impl Write for DirectFile {
     fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        // A full stage goes out before any byte is taken: an error then took none.
+        if self.staged == STAGE {
+            self.write_staged(false)?;
+        }
         let n = bytes.len().min(STAGE - self.staged);
         let at = self.start + self.staged;
         self.buffer[at..at + n].copy_from_slice(&bytes[..n]);
         self.staged += n;
-        if self.staged == STAGE {
-            self.write_staged(false)?;
-        }
         Ok(n)
     }
 
@@ -132,7 +137,7 @@ impl Write for DirectFile {
 }
 
 #[cfg(target_os = "linux")]
-const EINVAL: i32 = libc::EINVAL;
+const EINVAL: i32 = rustix::io::Errno::INVAL.raw_os_error();
 #[cfg(not(target_os = "linux"))]
 const EINVAL: i32 = 22;
 
@@ -143,14 +148,28 @@ fn open_direct(path: &Path) -> std::io::Result<File> {
         .write(true)
         .create(true)
         .truncate(true)
-        .custom_flags(libc::O_DIRECT)
+        .custom_flags(rustix::fs::OFlags::DIRECT.bits() as i32)
         .open(path)
+}
+
+/// Sets or clears `O_DIRECT` on an open file.
+#[cfg(target_os = "linux")]
+fn set_direct(file: &File, on: bool) -> std::io::Result<()> {
+    use rustix::fs::{OFlags, fcntl_getfl, fcntl_setfl};
+    let mut flags = fcntl_getfl(file)?;
+    flags.set(OFlags::DIRECT, on);
+    Ok(fcntl_setfl(file, flags)?)
 }
 
 /// Elsewhere the file is written through the cache.
 #[cfg(not(target_os = "linux"))]
 fn open_direct(_: &Path) -> std::io::Result<File> {
     Err(std::io::Error::from_raw_os_error(EINVAL))
+}
+
+#[cfg(not(target_os = "linux"))]
+fn set_direct(_: &File, _: bool) -> std::io::Result<()> {
+    Ok(())
 }
 
 #[cfg(test)]
@@ -207,14 +226,18 @@ mod tests {
         let bytes = pattern(3 * STAGE + 11);
         let mut file = DirectFile::create(&path).unwrap();
         let direct = file.is_direct();
-        // A stage one byte off the alignment: the kernel refuses a direct write from it (EINVAL),
-        // as a file system does that takes O_DIRECT at open but not at write.
+        // One stage written as it should be, then a stage one byte off the alignment: the
+        // kernel refuses a direct write from it (EINVAL), as a file system does that takes
+        // O_DIRECT at open but not at write.
+        write_in_pieces(&mut file, &bytes[..STAGE], &[STAGE / 3]);
+        file.flush().unwrap();
+        assert_eq!(file.staged, 0);
         file.start = if file.start > 0 { file.start - 1 } else { 1 };
-        write_in_pieces(&mut file, &bytes, &[STAGE / 3, 333_333]);
+        write_in_pieces(&mut file, &bytes[STAGE..], &[STAGE / 3, 333_333]);
         // tmpfs takes misaligned direct writes; ext4 and XFS refuse them.
         let refused = open_direct(&dir.path().join("probe")).is_ok_and(|mut probe| {
             let zeros = vec![0u8; 2 * BLOCK];
-            let at = zeros.as_ptr().align_offset(BLOCK) + 1;
+            let at = (BLOCK - zeros.as_ptr().addr() % BLOCK) % BLOCK + 1;
             let e = probe.write(&zeros[at..at + BLOCK]).err();
             e.and_then(|e| e.raw_os_error()) == Some(EINVAL)
         });
