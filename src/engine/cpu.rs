@@ -708,35 +708,27 @@ pub trait TileScalar: Sized {
     fn reclaim(owned: OwnedBlock) -> Vec<Self>;
 }
 
-impl TileScalar for f32 {
-    fn block(values: &[f32]) -> Block<'_> {
-        Block::F32(values)
-    }
-    fn owned(values: Vec<f32>) -> OwnedBlock {
-        OwnedBlock::F32(values)
-    }
-    fn reclaim(owned: OwnedBlock) -> Vec<f32> {
-        match owned {
-            OwnedBlock::F32(v) => v,
-            OwnedBlock::F64(_) => Vec::new(),
+macro_rules! tile_scalar {
+    ($t:ty, $variant:ident, $other:ident) => {
+        impl TileScalar for $t {
+            fn block(values: &[$t]) -> Block<'_> {
+                Block::$variant(values)
+            }
+            fn owned(values: Vec<$t>) -> OwnedBlock {
+                OwnedBlock::$variant(values)
+            }
+            fn reclaim(owned: OwnedBlock) -> Vec<$t> {
+                match owned {
+                    OwnedBlock::$variant(v) => v,
+                    OwnedBlock::$other(_) => Vec::new(),
+                }
+            }
         }
-    }
+    };
 }
 
-impl TileScalar for f64 {
-    fn block(values: &[f64]) -> Block<'_> {
-        Block::F64(values)
-    }
-    fn owned(values: Vec<f64>) -> OwnedBlock {
-        OwnedBlock::F64(values)
-    }
-    fn reclaim(owned: OwnedBlock) -> Vec<f64> {
-        match owned {
-            OwnedBlock::F64(v) => v,
-            OwnedBlock::F32(_) => Vec::new(),
-        }
-    }
-}
+tile_scalar!(f32, F32, F64);
+tile_scalar!(f64, F64, F32);
 
 /// Hands `buf` to `sink` as the values of `tile`, lent: a sink may keep it and leave another
 /// buffer, which becomes `buf` for the next tile.
