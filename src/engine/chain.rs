@@ -1196,19 +1196,18 @@ fn compute_tile_n<T: Wide, const N: usize>(
                 sin: [zero; MAX_JOINTS],
                 disp: [zero; MAX_JOINTS],
             };
-            // Each joint's share of the axes before the last (cos, sin, user-unit sum), for the
-            // row of the grid `row_of` names: computed again only where a lane starts a row.
+            // Each joint's share of the axes before the last (cos, sin, user-unit sum) in the
+            // grid row of the current lane: computed at the chunk's first lane and wherever a
+            // lane starts a row (the grid moves on in C order).
             let mut row: [Share; N] = [(1.0, 0.0, 0.0); N];
-            let mut row_of = None;
+            let mut first_lane = true;
             for base in (0..count).step_by(width) {
                 let valid = width.min(count - base);
                 let mut outside = [false; 64];
                 for lane in 0..valid {
                     let idx = grid.idx;
-                    let this_row: [usize; crate::slice::MAX_AXES] =
-                        std::array::from_fn(|a| if a < last { idx[a] } else { 0 });
-                    if row_of != Some(this_row) {
-                        row_of = Some(this_row);
+                    if first_lane || idx[last] == 0 {
+                        first_lane = false;
                         for (i, share) in row.iter_mut().enumerate() {
                             *share =
                                 (0..last).fold((1.0, 0.0, 0.0), |s, a| tables.add(s, a, idx[a], i));

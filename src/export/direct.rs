@@ -4,7 +4,7 @@
 //! CPU would otherwise do beside the engine (fresh pages zeroed, the bytes copied into them,
 //! dirty pages written back at the next sync).
 //!
-//! Where a file system refuses `O_DIRECT`, at open or at the first write, the same bytes go
+//! Where a file system refuses `O_DIRECT`, at open or at a write, the same bytes go
 //! through the cache instead, so the file is the same either way.
 
 use std::fs::File;
@@ -65,8 +65,8 @@ impl DirectFile {
     /// Writes the staged bytes that fill whole blocks (all of them where the file is not
     /// direct) and keeps the rest staged. On an error the bytes that did go out are no longer
     /// staged, so that nothing is written twice.
-    fn write_staged(&mut self, all: bool) -> std::io::Result<()> {
-        let upto = if all || !self.direct {
+    fn write_staged(&mut self) -> std::io::Result<()> {
+        let upto = if !self.direct {
             self.staged
         } else {
             self.staged / BLOCK * BLOCK
@@ -107,10 +107,10 @@ impl DirectFile {
     /// Writes the staged bytes (the last, partial block through the page cache) and returns the
     /// file, holding everything written, for the caller to sync.
     pub fn finish(mut self) -> std::io::Result<File> {
-        self.write_staged(false)?;
+        self.write_staged()?;
         if self.staged > 0 {
             self.through_cache()?;
-            self.write_staged(true)?;
+            self.write_staged()?;
         }
         Ok(self.file)
     }
@@ -120,7 +120,7 @@ impl Write for DirectFile {
     fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
         // A full stage goes out before any byte is taken: an error then took none.
         if self.staged == STAGE {
-            self.write_staged(false)?;
+            self.write_staged()?;
         }
         let n = bytes.len().min(STAGE - self.staged);
         let at = self.start + self.staged;
@@ -132,7 +132,7 @@ impl Write for DirectFile {
     /// Writes the whole blocks staged; a partial last block waits for more bytes or for
     /// [`DirectFile::finish`].
     fn flush(&mut self) -> std::io::Result<()> {
-        self.write_staged(false)
+        self.write_staged()
     }
 }
 
@@ -206,7 +206,9 @@ mod tests {
             BLOCK - 1,
             BLOCK,
             STAGE - 128,
+            STAGE,
             STAGE + 1,
+            2 * STAGE,
             2 * STAGE + 3 * BLOCK + 77,
         ] {
             let path = dir.path().join(format!("f{len}"));
