@@ -3,10 +3,10 @@
 #![allow(missing_docs)] // criterion_group! generates undocumented functions
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use drmap::engine::cpu::{CpuBackend, evaluate_configs};
+use drmap::engine::cpu::{CpuBackend, planar::evaluate_configs};
 use drmap::engine::reference::{ReferenceBackend, evaluate};
 use drmap::engine::{Job, Kind, Precision, Quantity, collect};
-use drmap::robot::Robot;
+use drmap::model::planar::Robot;
 use drmap::slice::Slice;
 use std::hint::black_box;
 

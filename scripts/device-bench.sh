@@ -32,7 +32,7 @@ $bin check --preset paper --slice paper --backend gpu --index drmm,rmm,reach,drm
   | tee "$out/check.txt" || status=1
 $bin check --preset paper --slice paper --backend gpu --precision f64 --index drmm,rmm 2>&1 \
   | tee -a "$out/check.txt" || status=1
-# The spatial shader (shaders/chain.wgsl) on both URDF presets and both tasks, shoulder × elbow
+# The spatial shader (shaders/spatial.wgsl) on both URDF presets and both tasks, shoulder × elbow
 # across their limits (NaN outside), the wrist bent: a coarse grid, the reference is slow there.
 for arm in pa10 panda; do
   for task in position pose; do

@@ -533,7 +533,7 @@ mod tests {
 
     #[test]
     fn paper_slice_keeps_tips_of_links_2_and_4_on_the_z_axis() {
-        let model = crate::robot::Robot::preset("paper")
+        let model = crate::model::planar::Robot::preset("paper")
             .unwrap()
             .model()
             .unwrap();

@@ -2,8 +2,8 @@
 
 use crate::engine::{Job, Kind, Quantity};
 use crate::indices::IndexOptions;
+use crate::model::planar::{Link, Robot};
 use crate::model::{Inertia, Joint, JointKind, Model, Source, Task};
-use crate::robot::{Link, Robot};
 use crate::slice::Slice;
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 use rand::Rng;
@@ -139,6 +139,7 @@ pub fn random_chain(rng: &mut impl Rng, n: usize, task: Task) -> Model {
             tip: "tip".into(),
         },
     )
+    .and_then(crate::load::check)
     .expect("a random chain with mass everywhere is valid")
 }
 

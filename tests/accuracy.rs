@@ -4,7 +4,7 @@
 use drmap::engine::cpu::CpuBackend;
 use drmap::engine::reference::ReferenceBackend;
 use drmap::engine::{Job, Kind, Precision, collect};
-use drmap::robot::Robot;
+use drmap::model::planar::Robot;
 use drmap::slice::Slice;
 use drmap::testing::{job, random_robot};
 use rand::SeedableRng;

@@ -2,12 +2,12 @@
 //! random chains of 3…12 joints, position and pose tasks, every index, 1–3-axis slices crossing
 //! the joint limits, tiles that do not divide the slice.
 
-use drmap::accuracy::compare;
 use drmap::engine::cpu::CpuBackend;
 use drmap::engine::reference::ReferenceBackend;
 use drmap::engine::{Backend, Job, Kind, Precision, Quantity, Tile, collect, tiles};
-use drmap::model::urdf::ChainOptions;
+use drmap::load::urdf::ChainOptions;
 use drmap::model::{Model, Task};
+use drmap::run::check::compare;
 use drmap::slice::Slice;
 use drmap::testing::random_chain;
 use rand::{Rng, SeedableRng, rngs::StdRng};
@@ -215,16 +215,8 @@ fn a_light_wrist_meets_the_contract_in_f32() {
             b.mass *= 1e-4;
             b.rot *= 1e-4;
         }
-        let model = Model::new(
-            model.name.clone(),
-            model.joints.clone(),
-            model.bodies.clone(),
-            model.tip,
-            model.gravity,
-            model.task,
-            model.source.clone(),
-        )
-        .unwrap();
+        // The lighter bodies get their own check and generic ranks.
+        let model = drmap::load::check(model).unwrap();
         let slice = random_slice(&mut rng, &model, 2, 13);
         meets_contract(&job(&model, slice), &format!("light wrist {n} {task:?}"));
     }

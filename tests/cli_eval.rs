@@ -3,7 +3,7 @@
 
 use assert_cmd::Command;
 use drmap::indices::{self, IndexOptions, RankRule};
-use drmap::robot::Robot;
+use drmap::model::planar::Robot;
 use nalgebra::Vector2;
 use rand::{Rng, SeedableRng};
 use std::path::Path;

@@ -3,7 +3,7 @@
 
 use assert_cmd::Command;
 use drmap::algorithm::{Frames, energy};
-use drmap::robot::Robot;
+use drmap::model::planar::Robot;
 use std::path::Path;
 
 fn drmap() -> Command {

@@ -4,7 +4,7 @@
 
 use assert_cmd::Command;
 use drmap::algorithm::Frames;
-use drmap::robot::Robot;
+use drmap::model::planar::Robot;
 use std::path::{Path, PathBuf};
 
 fn drmap() -> Command {

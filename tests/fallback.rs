@@ -8,8 +8,8 @@ use drmap::engine::gpu::{GpuBackend, GpuContext, GpuSelect};
 use drmap::engine::{Backend, Kind, Precision};
 use drmap::export::map::MapMeta;
 use drmap::export::pictures::read_map;
-use drmap::mapper::run_map;
-use drmap::robot::Robot;
+use drmap::model::planar::Robot;
+use drmap::run::map::run_map;
 use drmap::slice::Slice;
 use drmap::testing::job;
 

@@ -1,4 +1,4 @@
-//! The GPU backend (`shaders/drm.wgsl` through wgpu): the shader validates and its structs match
+//! The GPU backend (`shaders/planar.wgsl` through wgpu): the shader validates and its structs match
 //! their Rust twins on any machine; on a GPU (lavapipe in CI) its maps meet docs/accuracy.md against the
 //! reference, agree with the CPU twin, do not depend on tiling and are NaN where the hand is
 //! singular.
@@ -15,7 +15,7 @@ use drmap::engine::gpu::{
 use drmap::engine::reference::ReferenceBackend;
 use drmap::engine::{Backend, Job, Kind, Needs, Precision, collect};
 use drmap::indices::singular_values;
-use drmap::robot::{MAX_LINKS, Robot};
+use drmap::model::planar::{MAX_LINKS, Robot};
 use drmap::slice::{MAX_AXES, Slice};
 use drmap::testing::{job, random_robot};
 use drmap::{Error, Result};
@@ -183,7 +183,7 @@ fn a_folded_dispatch_covers_every_workgroup_and_wastes_less_than_a_row() {
     }
 }
 
-/// The shader's reading of the paired trig tables (`main` in shaders/drm.wgsl, step by step) gives
+/// The shader's reading of the paired trig tables (`main` in shaders/planar.wgsl, step by step) gives
 /// every link angle of every configuration, for odd and even arms, 1 to 3 axes, and slices where
 /// low links do not depend on axis 0.
 #[test]

@@ -1,4 +1,4 @@
-//! The spatial shader (`shaders/chain.wgsl`, the twin of `engine::chain`): it validates for every
+//! The spatial shader (`shaders/spatial.wgsl`, the twin of `engine::chain`): it validates for every
 //! chain length in both precisions and its structs match their Rust twins on any machine; its
 //! joint tables give every joint's position and the reference's limit test; on a GPU (lavapipe
 //! in CI) its maps meet docs/accuracy.md against the f64 reference on the presets and on random
@@ -9,15 +9,15 @@
 //! Without an adapter the GPU tests print `SKIP: no GPU adapter: …` and pass, unless
 //! `DRMAP_REQUIRE_GPU=1`, where they fail.
 
-use drmap::accuracy::compare;
 use drmap::engine::gpu::{
     self, ChainShape, ChainTables, GpuBackend, GpuChain32, GpuChain64, GpuContext, GpuSelect,
     PipelineShape,
 };
 use drmap::engine::reference::{self, ReferenceBackend};
 use drmap::engine::{Backend, Job, Kind, Precision, Quantity, Tile, collect, tiles};
-use drmap::model::urdf::ChainOptions;
+use drmap::load::urdf::ChainOptions;
 use drmap::model::{MAX_JOINTS, Model, Task};
+use drmap::run::check::compare;
 use drmap::slice::Slice;
 use drmap::testing::random_chain;
 use drmap::{Error, Result};
@@ -168,7 +168,7 @@ fn chain_layouts_match_naga_and_the_planar_shader() {
     assert_eq!(wgsl_u32(&m32, "MAX_JOINTS") as usize, MAX_JOINTS);
     assert_eq!(
         wgsl_u32(&m32, "MAX_ROWS") as usize,
-        drmap::engine::chain::MAX_ROWS
+        drmap::engine::cpu::spatial::MAX_ROWS
     );
     for kind in Kind::ALL {
         let name = format!("KIND_{}", kind.name().to_uppercase());
@@ -260,7 +260,7 @@ fn job(model: &Model, slice: Slice) -> Job {
         .unwrap()
 }
 
-/// The shader's reading of the joint tables (`main` in shaders/chain.wgsl, step by step): every
+/// The shader's reading of the joint tables (`main` in shaders/spatial.wgsl, step by step): every
 /// joint's cos, sin and position as the reference's configuration, and outside the limits
 /// exactly where the reference says so.
 #[test]
@@ -482,7 +482,7 @@ fn the_planar_arm_maps_alike_on_both_shaders() {
     if ctx.has_f64() {
         precisions.push((Precision::F64, 1e-11));
     }
-    let mask = drmap::accuracy::well_conditioned(&planar);
+    let mask = drmap::run::check::well_conditioned(&planar);
     for (precision, tol) in precisions {
         let mut gpu = GpuBackend::new(&ctx, precision).unwrap();
         let a = collect(&mut gpu, &planar).unwrap();
@@ -577,16 +577,8 @@ fn a_light_wrist_meets_the_contract_on_the_gpu() {
             b.mass *= 1e-4;
             b.rot *= 1e-4;
         }
-        let model = Model::new(
-            model.name.clone(),
-            model.joints.clone(),
-            model.bodies.clone(),
-            model.tip,
-            model.gravity,
-            model.task,
-            model.source.clone(),
-        )
-        .unwrap();
+        // The lighter bodies get their own check and generic ranks.
+        let model = drmap::load::check(model).unwrap();
         let slice = random_slice(&mut rng, &model, 2, 13, false);
         meets_contract(&ctx, &job(&model, slice), &format!("light wrist {task:?}"));
     }

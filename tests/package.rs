@@ -22,7 +22,7 @@ fn the_package_lists_the_assets_and_nothing_generated() {
         "CHANGELOG.md",
         "LICENSE-MIT",
         "LICENSE-APACHE",
-        "shaders/drm.wgsl",
+        "shaders/planar.wgsl",
         "assets/DejaVuSans.ttf",
         "assets/LICENSE-DejaVu.txt",
         "docs/fig5-drmm.png",

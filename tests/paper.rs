@@ -3,13 +3,13 @@
 //! size, and the real binary prints the table.
 
 use assert_cmd::Command;
+use drmap::analysis::paper::{
+    PAPER_DRMM_PEAK, PAPER_RMM_PEAK, PaperOptions, Summary, paper_config, pearson, reproduce,
+};
 use drmap::engine::Precision;
 use drmap::engine::cpu::CpuBackend;
 use drmap::export::map::MapMeta;
-use drmap::paper::{
-    PAPER_DRMM_PEAK, PAPER_RMM_PEAK, PaperOptions, Summary, paper_config, pearson, reproduce,
-};
-use drmap::robot::Robot;
+use drmap::model::planar::Robot;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -37,7 +37,7 @@ fn run() -> &'static (PathBuf, Summary) {
     })
 }
 
-fn peak<'a>(s: &'a Summary, preset: &str, map: &str) -> &'a drmap::paper::PeakRow {
+fn peak<'a>(s: &'a Summary, preset: &str, map: &str) -> &'a drmap::analysis::paper::PeakRow {
     s.peaks
         .iter()
         .find(|p| p.preset == preset && p.map == map)

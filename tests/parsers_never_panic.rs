@@ -1,6 +1,6 @@
 //! Property tests: no input makes the robot, slice or CSV parsers panic; valid inputs round-trip.
 
-use drmap::robot::Robot;
+use drmap::model::planar::Robot;
 use drmap::slice::Slice;
 use proptest::prelude::*;
 
@@ -53,8 +53,8 @@ proptest! {
 
     #[test]
     fn csv_never_panics(text in "\\PC{0,200}") {
-        let _ = drmap::csv::parse_configs(&text, "fuzz.csv", &joints());
-        let _ = drmap::csv::parse_records(&text);
+        let _ = drmap::export::csv::parse_configs(&text, "fuzz.csv", &joints());
+        let _ = drmap::export::csv::parse_records(&text);
     }
 
     #[test]
@@ -64,6 +64,6 @@ proptest! {
             text += &r.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",");
             text += "\n";
         }
-        prop_assert!(drmap::csv::parse_configs(&text, "ok.csv", &joints()).is_ok());
+        prop_assert!(drmap::export::csv::parse_configs(&text, "ok.csv", &joints()).is_ok());
     }
 }

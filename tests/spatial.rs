@@ -3,11 +3,11 @@
 //! and of the example arm, the projector of a pose task, and the DRM push in 3-D.
 
 use drmap::algorithm::{self, Frames};
+use drmap::analysis::simulate::{Policy, simulate};
 use drmap::indices::{IndexOptions, Kind, reference};
-use drmap::model::urdf::{self, ChainOptions};
+use drmap::load::urdf::{self, ChainOptions};
+use drmap::model::planar::Robot;
 use drmap::model::{Model, Task};
-use drmap::robot::Robot;
-use drmap::simulate::{Policy, simulate};
 use nalgebra::{DVector, Vector3};
 use rand::{Rng, SeedableRng};
 
@@ -305,7 +305,7 @@ fn a_pose_task_leaves_one_direction_to_a_seven_joint_arm() {
             ranks.drmm.iter().chain(&ranks.rmm).all(|&r| r <= 1),
             "{ranks:?}"
         );
-        for q in model.rank_samples() {
+        for q in drmap::algorithm::sample_configs(&model) {
             let ws = drmap::indices::Workspace::new(&model, &q).unwrap();
             let p = ws.null_projector();
             let s = drmap::indices::singular_values(p);

@@ -4,14 +4,16 @@
 //! force, and computed-torque control of a tracked trajectory.
 
 use drmap::algorithm::Frames;
+use drmap::analysis::simulate::motion::DesiredMotion;
+use drmap::analysis::simulate::{Policy, Tracking, simulate};
+use drmap::analysis::track::global::{self, Grid, Layer};
+use drmap::analysis::track::{
+    Gradient, Hand, HandPath, Method, Objective, Settings, Tracked, track,
+};
 use drmap::indices::{IndexOptions, Kind, Quantity, Workspace};
-use drmap::model::urdf::ChainOptions;
+use drmap::load::urdf::ChainOptions;
+use drmap::model::planar::Robot;
 use drmap::model::{Model, Task};
-use drmap::robot::Robot;
-use drmap::simulate::{Policy, Tracking, simulate};
-use drmap::track::global::{self, Grid, Layer};
-use drmap::track::motion::DesiredMotion;
-use drmap::track::{Gradient, Hand, HandPath, Method, Objective, Settings, Tracked, track};
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 

@@ -1,18 +1,18 @@
 //! The compiled half of the Python package `drmap` (README.md#python): the crate's arms, indices,
 //! maps and simulations, numpy in and out. Every check and computation is the crate's own
-//! (`drmap::select`, `drmap::eval`, `drmap::mapper`, `drmap::simulate`); this file only turns
+//! (`drmap::run::select`, `drmap::run::eval`, `drmap::run::map`, `drmap::analysis::simulate`); this file only turns
 //! Python's arguments into the crate's descriptions and its results into numpy arrays. The
 //! interpreter is released while the crate computes; it is taken back, at most every 0.1 s, to
 //! report progress and to notice Ctrl-C.
 
+use drmap::analysis::simulate::{Policy, Simulation, from_user};
 use drmap::engine::{Job, Precision};
-use drmap::eval::Columns;
 use drmap::export::map::Shard;
 use drmap::indices::RankRule;
-use drmap::mapper::{MapValues, compute_map};
 use drmap::model::Model;
-use drmap::select::{ArmSource, ArmSpec, BackendChoice, BackendSpec, JobSpec};
-use drmap::simulate::{Policy, Simulation, from_user};
+use drmap::run::eval::Columns;
+use drmap::run::map::{MapValues, compute_map};
+use drmap::run::select::{ArmSource, ArmSpec, BackendChoice, BackendSpec, JobSpec};
 use drmap::values::OwnedBlock;
 use numpy::ndarray::{Array, IxDyn};
 use numpy::{PyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
@@ -240,7 +240,7 @@ fn precision(name: &str) -> PyResult<Precision> {
 /// Numbers from a sequence (or a comma-separated string, as on the command line).
 fn numbers(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
     if let Ok(s) = value.cast::<PyString>() {
-        return drmap::csv::parse_numbers(&s.to_cow()?)
+        return drmap::export::csv::parse_numbers(&s.to_cow()?)
             .map_err(|e| value_error(format!("{what}: {e}")));
     }
     value
@@ -280,7 +280,7 @@ fn load(
         None => Vec::new(),
         Some(l) => assignments(l, "lock", "{joint: position}")?
             .into_iter()
-            .map(|(name, value)| drmap::select::parse_lock(&format!("{name}={value}")))
+            .map(|(name, value)| drmap::run::select::parse_lock(&format!("{name}={value}")))
             .collect::<drmap::Result<_>>()
             .map_err(py_err)?,
     };
@@ -438,10 +438,10 @@ impl Arm {
             )));
         }
         let weights = weights.map(|w| numbers(w, "--weights")).transpose()?;
-        let opts = drmap::eval::index_options(scale, weights, rank_rule(rank, rank_tol)?, n)
+        let opts = drmap::run::eval::index_options(scale, weights, rank_rule(rank, rank_tol)?, n)
             .map_err(py_err)?;
         let dir = match reach_dir {
-            Some(d) => drmap::eval::direction(&numbers(d, "--reach-dir")?, model)
+            Some(d) => drmap::run::eval::direction(&numbers(d, "--reach-dir")?, model)
                 .map_err(|e| value_error(format!("--reach-dir: {e}")))?,
             None => nalgebra::Vector3::z(),
         };
@@ -459,7 +459,7 @@ impl Arm {
             let mut values = Vec::with_capacity(rows.len());
             for (c, chunk) in rows.chunks(EVAL_CHUNK).enumerate() {
                 let first = c * EVAL_CHUNK;
-                for (i, v) in drmap::eval::evaluate(model, &columns, chunk, &opts, &dir)
+                for (i, v) in drmap::run::eval::evaluate(model, &columns, chunk, &opts, &dir)
                     .into_iter()
                     .enumerate()
                 {
@@ -880,6 +880,6 @@ mod _drmap {
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         // The built-in arms `Arm.preset` knows.
-        m.add("PRESETS", drmap::model::preset_names())
+        m.add("PRESETS", drmap::load::preset_names())
     }
 }

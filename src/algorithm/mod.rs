@@ -10,19 +10,26 @@
 //!
 //! Everything is expressed in the world (base) frame.
 
+pub mod checks;
 pub mod crba;
 pub mod forward;
 pub mod jacobian;
 pub mod kinematics;
+pub mod ranks;
 pub mod rnea;
+pub mod svd;
+pub mod workspace;
 
+pub use checks::{check_mass_matrix, sample_configs};
 pub use crba::crba;
 pub use forward::{State, energy, forward_dynamics, rk4_step};
 pub use jacobian::{
     angular_jacobian, link_jacobian, point_bias, point_jacobian, task_bias, task_jacobian,
 };
 pub use kinematics::{Frames, Motion};
+pub use ranks::generic_ranks;
 pub use rnea::{coriolis, damping, gravity, rnea};
+pub use workspace::Workspace;
 
 #[cfg(test)]
 mod tests;

@@ -20,7 +20,7 @@ fn models() -> Vec<Model> {
             random_chain(&mut rng, n, task)
         })
         .collect();
-    let opts = crate::model::urdf::ChainOptions::default();
+    let opts = crate::load::urdf::ChainOptions::default();
     out.push(Model::preset("panda", &opts).unwrap());
     out.push(Model::preset("pa10", &opts).unwrap());
     out.push(Model::preset("paper", &opts).unwrap());
@@ -195,7 +195,7 @@ fn gravity_is_the_gradient_of_potential_energy() {
 #[test]
 fn energy_is_conserved_without_torque_or_damping() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(16);
-    let opts = crate::model::urdf::ChainOptions::default();
+    let opts = crate::load::urdf::ChainOptions::default();
     let chains = [
         Model::preset("panda", &opts).unwrap(),
         Model::preset("paper", &opts).unwrap(),

@@ -1,11 +1,11 @@
 //! `drmap atlas`: every link's DRMM over the pair of joints it depends on most, the peaks, the
-//! arm in three views with its DRMEs, and a summary ([`drmap::atlas::atlas`],
+//! arm in three views with its DRMEs, and a summary ([`drmap::analysis::atlas::atlas`],
 //! docs/atlas.md#atlas).
 
 use super::select::BackendArgs;
 use super::{Output, RobotArgs};
 use anyhow::Context;
-use drmap::atlas::{AtlasOptions, Step, atlas};
+use drmap::analysis::atlas::{AtlasOptions, Step, atlas};
 use drmap::engine::{Job, Kind, Quantity};
 use drmap::export::plot::{COLORMAPS, Colormap};
 use drmap::slice::Slice;
@@ -65,7 +65,7 @@ pub fn run(args: AtlasArgs) -> anyhow::Result<()> {
     let at = args
         .at
         .as_deref()
-        .map(|text| drmap::csv::parse_numbers(text).map_err(anyhow::Error::msg))
+        .map(|text| drmap::export::csv::parse_numbers(text).map_err(anyhow::Error::msg))
         .transpose()
         .context("--at")?;
     let colormap = match &args.colormap {
@@ -86,7 +86,7 @@ pub fn run(args: AtlasArgs) -> anyhow::Result<()> {
     };
     // The backend is chosen for a map of this arm, as `drmap map` would choose it: here for
     // the one cell at home.
-    let home = drmap::atlas::home(&model, opts.at.as_deref(), opts.ignore_limits)?;
+    let home = drmap::analysis::atlas::home(&model, opts.at.as_deref(), opts.ignore_limits)?;
     let link = model
         .ranks()
         .links(Kind::Drmm)

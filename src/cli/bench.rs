@@ -1,15 +1,15 @@
 //! `drmap bench`: throughput of every backend over growing maps, against the machine's limits.
 
 use super::select::PrecisionChoice;
-use drmap::bench::{
+use drmap::analysis::bench::{
     SPATIAL_SHAPES, SpatialShape, fma_peak_f32, linear_fit, operations_per_configuration, peak_rss,
     reset_peak_rss,
 };
 use drmap::engine::cpu::CpuBackend;
 use drmap::engine::reference::ReferenceBackend;
 use drmap::engine::{Backend, Job, Precision};
-use drmap::mapper::run_map;
-use drmap::robot::Robot;
+use drmap::model::planar::Robot;
+use drmap::run::map::run_map;
 use drmap::slice::Slice;
 use std::path::PathBuf;
 
@@ -127,7 +127,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     for p in &args.precision {
         let precision = Precision::from(*p);
         if wanted("gpu") {
-            match drmap::select::open_gpu(args.adapter.as_deref(), precision) {
+            match drmap::run::select::open_gpu(args.adapter.as_deref(), precision) {
                 Ok(b) => backends.push((b, false)),
                 Err(e) => eprintln!("gpu {}: skipped ({e:#})", precision.name()),
             }

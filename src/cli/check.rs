@@ -2,9 +2,9 @@
 
 use super::Output;
 use super::select::{BackendArgs, JobArgs};
-use drmap::accuracy::{coarsen, compare};
 use drmap::engine::collect;
 use drmap::engine::reference::ReferenceBackend;
+use drmap::run::check::{coarsen, compare};
 
 /// Arguments of `drmap check`.
 #[derive(clap::Args, Debug)]

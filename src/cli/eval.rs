@@ -2,10 +2,10 @@
 
 use super::RobotArgs;
 use anyhow::{Context, bail};
-use drmap::csv::{self, ConfigTable};
-use drmap::eval::{Columns, parse_dir};
+use drmap::export::csv::{self, ConfigTable};
 use drmap::indices::{IndexOptions, RankRule};
 use drmap::model::Model;
+use drmap::run::eval::{Columns, parse_dir};
 use nalgebra::Vector3;
 use std::io::Write;
 use std::path::PathBuf;
@@ -114,7 +114,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.configs.display()))?;
     if columns.gradient {
         let rows: Vec<&[f64]> = table.rows.iter().map(|r| r.q_deg.as_slice()).collect();
-        let gradients = drmap::eval::gradients(&model, &columns, &rows, &opts, &dir)?;
+        let gradients = drmap::run::eval::gradients(&model, &columns, &rows, &opts, &dir)?;
         for (v, g) in values.iter_mut().zip(gradients) {
             v.extend(g);
         }
@@ -148,7 +148,9 @@ fn index_options(args: &EvalArgs, n: usize) -> anyhow::Result<IndexOptions> {
         Rank::Generic => RankRule::Generic,
         Rank::Numerical => RankRule::Numerical { tol: args.rank_tol },
     };
-    Ok(drmap::eval::index_options(args.scale, weights, rank, n)?)
+    Ok(drmap::run::eval::index_options(
+        args.scale, weights, rank, n,
+    )?)
 }
 
 /// The values of every row (the [`Columns`]), in row order.
@@ -163,7 +165,7 @@ fn evaluate(
     match backend {
         Backend::Reference => {
             let rows: Vec<&[f64]> = table.rows.iter().map(|r| r.q_deg.as_slice()).collect();
-            drmap::eval::evaluate(model, columns, &rows, opts, dir)
+            drmap::run::eval::evaluate(model, columns, &rows, opts, dir)
                 .into_iter()
                 .zip(&table.rows)
                 .map(|(values, row)| values.map_err(|e| anyhow::anyhow!("line {}: {e}", row.line)))

@@ -2,10 +2,10 @@
 
 use super::Output;
 use super::select::{BackendArgs, JobArgs};
+use drmap::analysis::paper::{MapPictureOptions, map_pictures};
 use drmap::export::map::{MapMeta, Shard};
 use drmap::export::plot::{COLORMAPS, Colormap};
-use drmap::mapper::run_map;
-use drmap::paper::{MapPictureOptions, map_pictures};
+use drmap::run::map::run_map;
 use std::path::PathBuf;
 
 /// Arguments of `drmap map`.

@@ -2,7 +2,7 @@
 
 use clap::{Args, Parser, Subcommand};
 use drmap::model::Model;
-use drmap::select::{ArmSource, ArmSpec, parse_lock};
+use drmap::run::select::{ArmSource, ArmSpec, parse_lock};
 use std::path::PathBuf;
 use std::process::ExitCode;
 

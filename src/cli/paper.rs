@@ -1,9 +1,9 @@
 //! `drmap paper`: reproduces the seed paper's figures and its table of peaks
-//! ([`drmap::paper::reproduce`]).
+//! ([`drmap::analysis::paper::reproduce`]).
 
 use super::Output;
 use super::select::BackendArgs;
-use drmap::paper::{PaperOptions, Stage, reproduce};
+use drmap::analysis::paper::{PaperOptions, Stage, reproduce};
 use std::path::PathBuf;
 
 /// Arguments of `drmap paper`.

@@ -3,7 +3,7 @@
 use super::RobotArgs;
 use drmap::engine::{Backend, Job, Precision};
 use drmap::indices::RankRule;
-use drmap::select::{BackendChoice as Choice, BackendSpec, JobSpec};
+use drmap::run::select::{BackendChoice as Choice, BackendSpec, JobSpec};
 
 /// Which backend computes.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]

@@ -3,10 +3,10 @@
 use super::RobotArgs;
 use anyhow::bail;
 use drmap::algorithm::Frames;
-use drmap::csv;
+use drmap::analysis::simulate::motion::DesiredMotion;
+use drmap::analysis::simulate::{Policy, Simulation, Tracking, from_user};
+use drmap::export::csv;
 use drmap::model::Model;
-use drmap::simulate::{Policy, Simulation, Tracking, from_user};
-use drmap::track::motion::DesiredMotion;
 use nalgebra::DVector;
 use std::io::Write;
 use std::path::PathBuf;
@@ -144,7 +144,7 @@ fn policy(args: &SimulateArgs, model: &Model) -> anyhow::Result<Policy> {
                     "--policy track follows a trajectory: give --traj TRAJ.csv (from drmap track)"
                 );
             };
-            let samples = drmap::track::trajectory::read(file, model)?;
+            let samples = drmap::analysis::track::trajectory::read(file, model)?;
             let h = (samples.t[samples.t.len() - 1] - samples.t[0]) / (samples.t.len() - 1) as f64;
             let motion = DesiredMotion::new(samples.t[0], h, samples.q)?;
             let mut tracking = Tracking::new(motion);
@@ -205,7 +205,7 @@ fn header(model: &Model, torques: bool) -> Vec<String> {
 fn write_sample(
     w: &mut impl Write,
     model: &Model,
-    sample: &drmap::simulate::Sample,
+    sample: &drmap::analysis::simulate::Sample,
     tau: Option<&DVector<f64>>,
 ) -> std::io::Result<()> {
     let state = &sample.state;

@@ -2,11 +2,13 @@
 
 use super::{Output, RobotArgs};
 use anyhow::{Context, bail};
-use drmap::csv;
+use drmap::analysis::track::{
+    self, HandPath, Method, Objective, Settings, Tracked, pictures, trajectory,
+};
+use drmap::export::csv;
 use drmap::export::plot::save_png;
 use drmap::indices::IndexOptions;
 use drmap::model::{Model, Task};
-use drmap::track::{self, HandPath, Method, Objective, Settings, Tracked, pictures, trajectory};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `drmap track`.

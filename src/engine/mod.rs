@@ -2,19 +2,16 @@
 //! backends that compute it — the WGSL shader ([`gpu`]), its CPU twin ([`cpu`]) and the
 //! literal f64 reference ([`mod@reference`]).
 
-pub mod chain;
 pub mod cpu;
 pub mod fallback;
 pub mod gpu;
-pub mod lanes;
 pub mod reference;
-pub mod subnormal;
 
 use crate::error::{Error, Result};
 use crate::indices::{IndexOptions, RankRule, Ranks};
 pub use crate::indices::{Kind, Quantity};
 use crate::model::Model;
-use crate::robot::{MAX_LINKS, Robot};
+use crate::model::planar::{MAX_LINKS, Robot};
 use crate::slice::{MAX_AXES, Slice};
 pub use crate::values::{Block, OwnedBlock, Precision, TileData};
 

@@ -2,7 +2,7 @@
 //! generic rank of each ([`Ranks`]) — how many singular values its product takes on a given arm.
 
 use crate::error::{Error, Result};
-use crate::model::Model;
+use crate::model::Ranks;
 
 /// How many singular values enter the products `drmm_j` and `rmm_j`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -175,108 +175,9 @@ impl Quantity {
     }
 }
 
-/// Relative cut of the generic rank rule: singular values above this fraction of the largest
-/// singular value of the unprojected matrix count.
-pub const RANK_CUT: f64 = 1e-4;
-
-/// The generic rank of every index of an arm: the largest numerical rank over the
-/// configurations [`Model::rank_samples`] draws. Vectors are indexed by link − 1.
-#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub struct Ranks {
-    /// Number of joints.
-    pub n: usize,
-    /// Rank of the hand's task Jacobian Jₙ (and of Jₙ M⁻¹).
-    pub task: usize,
-    /// Rank of Λⱼ, links 1…n−1.
-    pub drmm: Vec<usize>,
-    /// Rank of Λᵏⱼ, links 1…n−1.
-    pub rmm: Vec<usize>,
-    /// Rank of Jⱼ, links 1…n (n: the task Jacobian).
-    pub manip: Vec<usize>,
-    /// Rank of Jⱼ M⁻¹, links 1…n (n: the task Jacobian).
-    pub dynmanip: Vec<usize>,
-}
-
-/// Singular values above `cut` of `scale`.
-fn numerical_rank(s: &[f64], scale: f64) -> usize {
-    s.iter().filter(|&&x| x > RANK_CUT * scale).count()
-}
+pub use crate::algorithm::ranks::RANK_CUT;
 
 impl Ranks {
-    /// The closed form for a planar arm of n links: min(2, j, n − j) for Λⱼ and Λᵏⱼ (0 for a
-    /// 2-link arm, which has no redundancy), min(2, j) for Jⱼ, 2 for the task.
-    pub fn planar(n: usize) -> Ranks {
-        let reconf: Vec<usize> = (1..n).map(|j| 2.min(j).min(n - j).min(n - 2)).collect();
-        let manip: Vec<usize> = (1..=n).map(|j| 2.min(j)).collect();
-        Ranks {
-            n,
-            task: 2,
-            drmm: reconf.clone(),
-            rmm: reconf,
-            manip: manip.clone(),
-            dynmanip: manip,
-        }
-    }
-
-    /// The generic ranks of `model` by the rule: at each sampled configuration, the count of
-    /// singular values above [`RANK_CUT`] of the largest singular value of the unprojected
-    /// matrix (Jⱼ M⁻¹ for Λⱼ, Jⱼ for Λᵏⱼ; for Jⱼ and Jⱼ M⁻¹, the largest over every link of the
-    /// arm), maximised over the samples. Samples where the task itself is below its generic rank
-    /// are left out (the null space grows there).
-    pub fn sample(model: &Model) -> Ranks {
-        let n = model.n();
-        let configs = model.rank_samples();
-        let task_s: Vec<Vec<f64>> = configs
-            .iter()
-            .map(|q| {
-                let frames = crate::algorithm::Frames::new(model, q);
-                super::singular_values(&crate::algorithm::task_jacobian(model, &frames))
-            })
-            .collect();
-        let task = task_s
-            .iter()
-            .map(|s| numerical_rank(s, s[0]))
-            .max()
-            .unwrap_or(0);
-        let samples: Vec<(super::Workspace, &Vec<f64>)> = configs
-            .iter()
-            .zip(&task_s)
-            .filter_map(|(q, s)| Some((super::Workspace::with_task_rank(model, q, task).ok()?, s)))
-            .collect();
-        let mut r = Ranks {
-            n,
-            task,
-            drmm: vec![0; n - 1],
-            rmm: vec![0; n - 1],
-            manip: vec![0; n],
-            dynmanip: vec![0; n],
-        };
-        for (w, ts) in &samples {
-            if task == 0 || numerical_rank(ts, ts[0]) < task {
-                continue;
-            }
-            let jac: Vec<_> = (1..n).map(|j| w.jacobian(j)).collect();
-            let dynj: Vec<_> = jac.iter().map(|jj| jj * &w.m_inv).collect();
-            let s_jac: Vec<Vec<f64>> = jac.iter().map(super::singular_values).collect();
-            let s_dyn: Vec<Vec<f64>> = dynj.iter().map(super::singular_values).collect();
-            let top = |s: &[Vec<f64>], extra: f64| s.iter().map(|v| v[0]).fold(extra, f64::max);
-            let s_hand = super::singular_values(&w.jacobian(n));
-            let s_hand_dyn = super::singular_values(&(w.jacobian(n) * &w.m_inv));
-            let (jac_top, dyn_top) = (top(&s_jac, s_hand[0]), top(&s_dyn, s_hand_dyn[0]));
-            for j in 1..n {
-                let sl = super::singular_values(&w.lambda(j));
-                r.drmm[j - 1] = r.drmm[j - 1].max(numerical_rank(&sl, s_dyn[j - 1][0]));
-                let sk = super::singular_values(&w.lambda_kinematic(j));
-                r.rmm[j - 1] = r.rmm[j - 1].max(numerical_rank(&sk, s_jac[j - 1][0]));
-                r.manip[j - 1] = r.manip[j - 1].max(numerical_rank(&s_jac[j - 1], jac_top));
-                r.dynmanip[j - 1] = r.dynmanip[j - 1].max(numerical_rank(&s_dyn[j - 1], dyn_top));
-            }
-        }
-        r.manip[n - 1] = task;
-        r.dynmanip[n - 1] = task;
-        r
-    }
-
     /// The rank of `kind` for `link` (for `drmsi`, whether any link has a DRMM: 1 or 0).
     pub fn of(&self, kind: Kind, link: usize) -> usize {
         let at = |v: &[usize]| v.get(link.wrapping_sub(1)).copied().unwrap_or(0);

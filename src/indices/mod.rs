@@ -4,17 +4,15 @@
 
 pub mod catalogue;
 
-pub use catalogue::{IndexOptions, Kind, Quantity, RankRule, Ranks};
+pub use crate::algorithm::svd::{pinv_of_rank, singular_values};
+pub use crate::algorithm::workspace::{HAND_SINGULAR_F64, Workspace};
+pub use crate::model::Ranks;
+pub use catalogue::{IndexOptions, Kind, Quantity, RankRule};
 
-use crate::algorithm::{self, Frames};
+use crate::algorithm;
 use crate::error::{Error, Result};
 use crate::model::Model;
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector2, Vector3};
-use std::cell::OnceCell;
-
-/// Relative threshold on σ_r/σ₁ of Jₙ M⁻¹ (r: the task's generic rank) under which the hand
-/// counts as singular and the reconfiguration indices as undefined (NaN) in f64.
-pub const HAND_SINGULAR_F64: f64 = 64.0 * f64::EPSILON;
 
 /// Every index at one configuration (vectors indexed by link − 1). An index whose generic rank
 /// is 0 has no value: NaN here, and no column or map downstream.
@@ -32,91 +30,6 @@ pub struct Indices {
     pub dynmanip: Vec<f64>,
 }
 
-/// The thin SVD of `a` by one-sided Jacobi rotations (Hestenes): the columns of a (or of aᵀ,
-/// whichever is taller) are rotated in pairs until every pair is orthogonal to ε; their norms
-/// are the singular values, the rotations V. It is accurate to rounding, which nalgebra's
-/// `svd` (0.34) is not on the matrices of a pose task: on 3 of the 64 rank samples of
-/// `examples/my_arm.urdf`, its factors of Jₙ M⁻¹ (6×7, singular values 2·10³ … 0.2) rebuilt
-/// the matrix only to 6·10⁻⁴ of its norm, I − (Jₙ M⁻¹)⁺ Jₙ M⁻¹ gained a second direction of
-/// 10⁻², and the sampled generic ranks came out 2 where the null space is a line; scaling
-/// the matrix or tightening its threshold moved the failures elsewhere (`tests/spatial.rs`).
-/// The singular values are not sorted; `u` and `v_t` are always computed.
-fn svd(a: &DMatrix<f64>) -> nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn> {
-    let tall = a.nrows() >= a.ncols();
-    let mut g = if tall { a.clone() } else { a.transpose() };
-    let q = g.ncols();
-    let mut v = DMatrix::<f64>::identity(q, q);
-    for _sweep in 0..80 {
-        let mut rotated = false;
-        for i in 0..q {
-            for j in i + 1..q {
-                let alpha = g.column(i).norm_squared();
-                let beta = g.column(j).norm_squared();
-                let gamma = g.column(i).dot(&g.column(j));
-                if gamma == 0.0 || gamma.abs() <= f64::EPSILON * (alpha * beta).sqrt() {
-                    continue;
-                }
-                rotated = true;
-                let zeta = (beta - alpha) / (2.0 * gamma);
-                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
-                let c = 1.0 / (1.0 + t * t).sqrt();
-                let s = c * t;
-                for m in [&mut g, &mut v] {
-                    for r in 0..m.nrows() {
-                        let (x, y) = (m[(r, i)], m[(r, j)]);
-                        m[(r, i)] = c * x - s * y;
-                        m[(r, j)] = s * x + c * y;
-                    }
-                }
-            }
-        }
-        if !rotated {
-            break;
-        }
-    }
-    let sigma = nalgebra::DVector::from_iterator(q, (0..q).map(|k| g.column(k).norm()));
-    for k in 0..q {
-        if sigma[k] > 0.0 {
-            let inv = 1.0 / sigma[k];
-            g.column_mut(k).scale_mut(inv);
-        }
-    }
-    let (u, v_t) = if tall {
-        (g, v.transpose())
-    } else {
-        (v, g.transpose())
-    };
-    nalgebra::SVD {
-        u: Some(u),
-        v_t: Some(v_t),
-        singular_values: sigma,
-    }
-}
-
-/// The pseudo-inverse by SVD, keeping the `rank` largest singular values (those above 1e−300,
-/// so that a zero matrix has a zero pseudo-inverse).
-pub fn pinv_of_rank(a: &DMatrix<f64>, rank: usize) -> DMatrix<f64> {
-    let svd = svd(a);
-    let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
-    order.sort_by(|&x, &y| svd.singular_values[y].total_cmp(&svd.singular_values[x]));
-    let (u, v_t) = (svd.u.expect("asked for U"), svd.v_t.expect("asked for V"));
-    let mut out = DMatrix::zeros(a.ncols(), a.nrows());
-    for &k in order.iter().take(rank) {
-        let s = svd.singular_values[k];
-        if s > 1e-300 {
-            out += v_t.row(k).transpose() * u.column(k).transpose() / s;
-        }
-    }
-    out
-}
-
-/// Singular values, largest first.
-pub fn singular_values(a: &DMatrix<f64>) -> Vec<f64> {
-    let mut s: Vec<f64> = svd(a).singular_values.iter().copied().collect();
-    s.sort_by(|a, b| b.total_cmp(a));
-    s
-}
-
 /// Product of the first `r` singular values; NaN for rank 0 (there is no such index, and an
 /// empty product is never reported as 1).
 fn product(s: &[f64], r: usize) -> f64 {
@@ -124,104 +37,6 @@ fn product(s: &[f64], r: usize) -> f64 {
         f64::NAN
     } else {
         s.iter().take(r).product()
-    }
-}
-
-/// The quantities of one configuration that every index shares: the workspace of the reference.
-pub struct Workspace<'a> {
-    /// The arm.
-    pub model: &'a Model,
-    /// The frames at q.
-    pub frames: Frames,
-    /// M(q).
-    pub m: DMatrix<f64>,
-    /// M⁻¹, literally.
-    pub m_inv: DMatrix<f64>,
-    task: DMatrix<f64>,
-    /// The task's generic rank: how many singular values its pseudo-inverses keep.
-    task_rank: usize,
-    /// The two null-space projectors, made on first use and shared by every link.
-    null_dynamic: OnceCell<DMatrix<f64>>,
-    null_kinematic: OnceCell<DMatrix<f64>>,
-}
-
-impl<'a> Workspace<'a> {
-    /// Kinematics and the inertia matrix at q (rad or m); an error where M is singular.
-    pub fn new(model: &'a Model, q: &[f64]) -> Result<Workspace<'a>> {
-        Workspace::with_task_rank(model, q, model.ranks().task)
-    }
-
-    /// [`Workspace::new`] with the task's rank given (what the rank rule itself needs, before
-    /// the model's ranks exist).
-    pub fn with_task_rank(model: &'a Model, q: &[f64], task_rank: usize) -> Result<Workspace<'a>> {
-        let frames = Frames::new(model, q);
-        let m = algorithm::crba(model, &frames);
-        let m_inv = m.clone().cholesky().map(|c| c.inverse()).ok_or_else(|| {
-            Error::Model(format!(
-                "{}: the inertia matrix is singular at this configuration",
-                model.name
-            ))
-        })?;
-        let task = algorithm::task_jacobian(model, &frames);
-        Ok(Workspace {
-            model,
-            frames,
-            m,
-            m_inv,
-            task,
-            task_rank,
-            null_dynamic: OnceCell::new(),
-            null_kinematic: OnceCell::new(),
-        })
-    }
-
-    /// Jⱼ (3×n): the Jacobian of link j's point; j = n is the hand's position.
-    pub fn jacobian(&self, j: usize) -> DMatrix<f64> {
-        algorithm::link_jacobian(self.model, &self.frames, j)
-    }
-
-    /// Jₙ, the hand's task Jacobian (3 or 6 rows).
-    pub fn task(&self) -> &DMatrix<f64> {
-        &self.task
-    }
-
-    /// (Jₙ M⁻¹)⁺ with the task's generic rank.
-    fn dynamic_task_pinv(&self) -> (DMatrix<f64>, DMatrix<f64>) {
-        let a = &self.task * &self.m_inv;
-        let p = pinv_of_rank(&a, self.task_rank);
-        (a, p)
-    }
-
-    /// I − (Jₙ M⁻¹)⁺ (Jₙ M⁻¹): the projector onto the torques that leave the hand's task
-    /// acceleration alone.
-    pub fn null_projector(&self) -> &DMatrix<f64> {
-        self.null_dynamic.get_or_init(|| {
-            let (a, p) = self.dynamic_task_pinv();
-            let n = self.model.n();
-            DMatrix::identity(n, n) - p * a
-        })
-    }
-
-    /// Λⱼ = Jⱼ M⁻¹ [I − (Jₙ M⁻¹)⁺ Jₙ M⁻¹]  (paper Eq. 15).
-    pub fn lambda(&self, j: usize) -> DMatrix<f64> {
-        self.jacobian(j) * &self.m_inv * self.null_projector()
-    }
-
-    /// Λᵏⱼ = Jⱼ [I − Jₙ⁺ Jₙ]: the kinematic reconfiguration matrix (M = I).
-    pub fn lambda_kinematic(&self, j: usize) -> DMatrix<f64> {
-        let projector = self.null_kinematic.get_or_init(|| {
-            let n = self.model.n();
-            let p = pinv_of_rank(&self.task, self.task_rank);
-            DMatrix::identity(n, n) - p * &self.task
-        });
-        self.jacobian(j) * projector
-    }
-
-    /// Whether Jₙ M⁻¹ has lost rank (the stretched arm): the reconfiguration indices are NaN there.
-    pub fn hand_singular(&self) -> bool {
-        let r = self.task_rank;
-        let s = singular_values(&(&self.task * &self.m_inv));
-        r == 0 || s.get(r - 1).is_none_or(|&x| x <= HAND_SINGULAR_F64 * s[0])
     }
 }
 
@@ -508,53 +323,16 @@ mod tests {
     use rand::{Rng, SeedableRng};
 
     #[test]
-    fn the_jacobi_svd_rebuilds_every_shape_to_rounding() {
-        let mut rng = rand::rngs::StdRng::seed_from_u64(4);
-        for (rows, cols) in [(3, 7), (6, 7), (7, 6), (2, 4), (3, 3), (1, 5), (6, 12)] {
-            for _ in 0..20 {
-                // rows of very different scales, like a pose task's linear and angular rows
-                // through M⁻¹, and a rank-deficient row now and then
-                let mut a = DMatrix::from_fn(rows, cols, |_, _| rng.random_range(-1.0..1.0));
-                for r in 0..rows {
-                    let scale = 10f64.powf(rng.random_range(-4.0..4.0));
-                    a.row_mut(r).scale_mut(scale);
-                }
-                if rows > 1 && rng.random_bool(0.3) {
-                    let first = a.row(0).into_owned();
-                    a.set_row(rows - 1, &(first * 0.5));
-                }
-                let d = svd(&a);
-                let (u, v_t) = (d.u.clone().unwrap(), d.v_t.clone().unwrap());
-                let k = rows.min(cols);
-                assert_eq!((u.shape(), v_t.shape()), ((rows, k), (k, cols)));
-                let rebuilt = &u * DMatrix::from_diagonal(&d.singular_values) * &v_t;
-                assert!((&rebuilt - &a).norm() <= 1e-14 * a.norm(), "{rows}x{cols}");
-                // the singular vectors of the non-zero singular values are orthonormal (those of
-                // a zero one, rank deficiency's rounding, are whatever direction it left)
-                let top = d.singular_values.max();
-                let kept: Vec<usize> = (0..k)
-                    .filter(|&c| d.singular_values[c] > 1e-10 * top)
-                    .collect();
-                assert!(kept.len() + 1 >= k, "{rows}x{cols}: {}", d.singular_values);
-                for &x in &kept {
-                    for &y in &kept {
-                        let want = if x == y { 1.0 } else { 0.0 };
-                        assert!((u.column(x).dot(&u.column(y)) - want).abs() < 1e-12);
-                        assert!((v_t.row(x).dot(&v_t.row(y)) - want).abs() < 1e-12);
-                    }
-                }
-                assert!(d.singular_values.iter().all(|&x| x >= 0.0));
-            }
-        }
-    }
-
-    #[test]
     fn sampled_ranks_reproduce_the_planar_rule() {
         let mut rng = rand::rngs::StdRng::seed_from_u64(5);
         for n in 2..=8 {
             for _ in 0..3 {
-                let model = Model::planar(&random_robot(&mut rng, n)).unwrap();
-                assert_eq!(Ranks::sample(&model), Ranks::planar(n), "n = {n}");
+                let model = random_robot(&mut rng, n).model().unwrap();
+                assert_eq!(
+                    crate::algorithm::generic_ranks(&model),
+                    Ranks::planar(n),
+                    "n = {n}"
+                );
             }
         }
     }
@@ -567,7 +345,7 @@ mod tests {
             ..Default::default()
         };
         for n in [3, 4, 7] {
-            let model = Model::planar(&random_robot(&mut rng, n)).unwrap();
+            let model = random_robot(&mut rng, n).model().unwrap();
             let mut q = random_config(&mut rng, n);
             let a = reference(&model, &q, &opts).unwrap();
             q[0] += 1.234;
@@ -591,7 +369,7 @@ mod tests {
     fn control_law_keeps_the_hand_and_stays_inside_the_drme() {
         let mut rng = rand::rngs::StdRng::seed_from_u64(7);
         for n in 3..=7 {
-            let model = Model::planar(&random_robot(&mut rng, n)).unwrap();
+            let model = random_robot(&mut rng, n).model().unwrap();
             for _ in 0..5 {
                 let q = random_config(&mut rng, n);
                 let qd: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
@@ -610,7 +388,7 @@ mod tests {
         let mut rng = rand::rngs::StdRng::seed_from_u64(8);
         let mut models = vec![];
         for task in [crate::model::Task::Position, crate::model::Task::Pose] {
-            let opts = crate::model::urdf::ChainOptions {
+            let opts = crate::load::urdf::ChainOptions {
                 task,
                 ..Default::default()
             };
@@ -647,7 +425,7 @@ mod tests {
         let mut l = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
         l *= rng.random_range(0.0..1.0) / l.norm();
         let tau_tilde = null_space_torque(model, q, qd, hand_acc, &l).unwrap();
-        let frames = Frames::new(model, q);
+        let frames = crate::algorithm::Frames::new(model, q);
         let tau = &tau_tilde
             + coriolis(model, &frames, qd)
             + gravity(model, &frames)
@@ -685,7 +463,7 @@ mod tests {
 
     #[test]
     fn hardest_push_reaches_the_reach() {
-        let model = Model::planar(&crate::robot::Robot::preset("paper").unwrap()).unwrap();
+        let model = Model::planar(&crate::model::planar::Robot::preset("paper").unwrap()).unwrap();
         let q = [-1.0, 2.0, -2.1, 2.2];
         let z = Vector3::z();
         let l = hardest_push(&model, &q, 2, z).unwrap();
@@ -697,7 +475,7 @@ mod tests {
 
     #[test]
     fn stretched_arm_is_undefined() {
-        let model = Model::planar(&crate::robot::Robot::preset("paper").unwrap()).unwrap();
+        let model = Model::planar(&crate::model::planar::Robot::preset("paper").unwrap()).unwrap();
         let i = reference(&model, &[0.2, 0.0, 0.0, 0.0], &IndexOptions::default()).unwrap();
         assert!(i.drmm.iter().all(|x| x.is_nan()) && i.drmsi.is_nan());
         assert!(i.manip[0] > 0.0 && i.manip[3].abs() < 1e-12);

@@ -7,13 +7,14 @@
 
 pub mod inertia;
 pub mod planar;
-pub mod urdf;
+pub mod ranks;
 
 pub use inertia::Inertia;
+pub use planar::Robot;
+pub use ranks::Ranks;
 
 use crate::error::{Error, Result};
 use nalgebra::{Isometry3, Unit, Vector3};
-use std::sync::OnceLock;
 
 /// The fewest movable joints an arm may have (one for the hand's task, one of redundancy).
 pub const MIN_JOINTS: usize = 2;
@@ -120,7 +121,7 @@ impl Task {
 #[serde(tag = "format", rename_all = "lowercase")]
 pub enum Source {
     /// A planar arm (TOML file or planar preset), kept as written.
-    Planar(crate::robot::Robot),
+    Planar(Robot),
     /// A URDF file (or a spatial preset): the file, the base and tip links of the chain.
     Urdf {
         /// The file, or `preset NAME`.
@@ -150,7 +151,9 @@ pub struct Model {
     pub task: Task,
     /// Where it came from.
     pub source: Source,
-    ranks: OnceLock<crate::indices::Ranks>,
+    /// The generic rank of every index, which the loader samples (`crate::load::check`); empty
+    /// (every rank 0) until it has.
+    pub ranks: Ranks,
 }
 
 impl Model {
@@ -207,9 +210,8 @@ impl Model {
             gravity,
             task,
             source,
-            ranks: OnceLock::new(),
+            ranks: Ranks::default(),
         };
-        model.check_inertia()?;
         Ok(model)
     }
 
@@ -246,108 +248,8 @@ impl Model {
         })
     }
 
-    /// The generic ranks of every index (sampled once, then kept).
-    pub fn ranks(&self) -> &crate::indices::Ranks {
-        self.ranks
-            .get_or_init(|| crate::indices::Ranks::sample(self))
-    }
-
-    /// The configurations the generic rank rule samples: 64 uniform draws within the limits,
-    /// from a fixed seed.
-    pub fn rank_samples(&self) -> Vec<Vec<f64>> {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand::rngs::StdRng::seed_from_u64(0x5eed_d2a0);
-        (0..64)
-            .map(|_| {
-                self.joints
-                    .iter()
-                    .map(|j| {
-                        let [lo, hi] = j.sample_range();
-                        if hi > lo {
-                            rng.random_range(lo..=hi)
-                        } else {
-                            lo
-                        }
-                    })
-                    .collect()
-            })
-            .collect()
-    }
-
-    /// Refuses a chain whose inertia matrix is singular, naming a joint that moves no mass.
-    fn check_inertia(&self) -> Result<()> {
-        let n = self.n();
-        for q in self.rank_samples() {
-            let frames = crate::algorithm::Frames::new(self, &q);
-            let m = crate::algorithm::crba(self, &frames);
-            let scale = (0..n).map(|k| m[(k, k)]).fold(0.0, f64::max);
-            if let Some(k) = (0..n).find(|&k| m[(k, k)].is_nan() || m[(k, k)] <= 1e-12 * scale) {
-                return Err(Error::Model(format!(
-                    "{}: joint '{}' moves no mass or inertia (its diagonal entry of M is {:e}): \
-                     M is singular",
-                    self.name,
-                    self.joints[k].name,
-                    m[(k, k)]
-                )));
-            }
-            let eig = m.symmetric_eigen().eigenvalues;
-            if eig.min().is_nan() || eig.min() <= 1e-12 * eig.max() {
-                return Err(Error::Model(format!(
-                    "{}: the inertia matrix is singular at q = {:?} (two joints move the same \
-                     mass the same way?)",
-                    self.name, q
-                )));
-            }
-        }
-        Ok(())
-    }
-}
-
-/// The spatial presets: name, URDF text (shipped in `assets/robots/`), the hand's link.
-const SPATIAL_PRESETS: [(&str, &str, &str); 2] = [
-    (
-        "pa10",
-        include_str!("../../assets/robots/pa10.urdf"),
-        "pa10_flange",
-    ),
-    (
-        "panda",
-        include_str!("../../assets/robots/panda.urdf"),
-        "panda_hand",
-    ),
-];
-
-/// Every preset's name, planar and spatial.
-pub fn preset_names() -> Vec<&'static str> {
-    crate::robot::PRESETS
-        .iter()
-        .copied()
-        .chain(SPATIAL_PRESETS.iter().map(|p| p.0))
-        .collect()
-}
-
-/// The URDF text of a spatial preset.
-pub fn preset_urdf(name: &str) -> Option<&'static str> {
-    SPATIAL_PRESETS.iter().find(|p| p.0 == name).map(|p| p.1)
-}
-
-impl Model {
-    /// A preset by name: the planar arms of the paper, or a spatial arm from the URDF the project
-    /// ships (its default tip unless `opts.tip` names another link).
-    pub fn preset(name: &str, opts: &urdf::ChainOptions) -> Result<Model> {
-        if let Some((_, text, tip)) = SPATIAL_PRESETS.iter().find(|p| p.0 == name) {
-            let mut opts = opts.clone();
-            opts.tip.get_or_insert_with(|| tip.to_string());
-            let mut model = urdf::parse(text, &format!("preset {name}"), &opts)?;
-            model.name = name.to_string();
-            return Ok(model);
-        }
-        match crate::robot::Robot::preset(name) {
-            Ok(robot) => Model::planar(&robot),
-            Err(_) => Err(Error::UnknownPreset {
-                name: name.to_string(),
-                known: preset_names().join(", "),
-            }),
-        }
+    /// The generic ranks of every index (as the loader sampled them).
+    pub fn ranks(&self) -> &Ranks {
+        &self.ranks
     }
 }

@@ -1,19 +1,58 @@
-//! The planar arm as a chain: every joint turns about +x, every link points along +z at q = 0,
+//! The planar arm: its description ([`Robot`], as the TOML file gives it; read by
+//! `crate::load::toml`) and the chain it is: every joint turns about +x, every link points along +z at q = 0,
 //! gravity along −z. [`Model::planar`] builds it from the TOML description; [`Model::as_planar`]
 //! recognises it in any model (a URDF written that way too), which is what the planar fast path
 //! (closed form in the shader and its twin) needs.
 
 use super::{Inertia, Joint, JointKind, Model, Source, Task};
-use crate::robot::{Link, Robot};
 use nalgebra::{Isometry3, Matrix3, Translation3, Vector3};
 
 /// How far from the planar form a number may be and still count as planar.
 const PLANAR_TOL: f64 = 1e-12;
 
+/// The smallest and largest number of links drmap handles.
+pub const MIN_LINKS: usize = 2;
+/// The largest number of links (the shader's fixed array size).
+pub const MAX_LINKS: usize = 8;
+
+/// One rigid link, turning about +x at its own joint.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Link {
+    /// Length lᵢ from its joint to its tip, m.
+    pub length: f64,
+    /// Mass mᵢ, kg.
+    pub mass: f64,
+    /// Distance of the centre of mass from the link's joint along the link, m.
+    pub com: f64,
+    /// Moment of inertia about the centre of mass, normal to the plane, kg·m².
+    pub inertia: f64,
+    /// Viscous joint friction dᵢ, N·m·s/rad.
+    pub friction: f64,
+}
+
+/// A planar serial arm of 2…8 revolute joints in the y–z plane.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Robot {
+    /// A name for titles and metadata.
+    pub name: String,
+    /// Gravity along −z, m/s².
+    pub gravity: f64,
+    /// The links, base to hand.
+    pub links: Vec<Link>,
+}
+
+impl Robot {
+    /// Number of links n.
+    pub fn n(&self) -> usize {
+        self.links.len()
+    }
+}
+
 impl Model {
     /// The chain of a planar arm: joint i at the tip of link i − 1, axis +x, link i along +z with
     /// its centre of mass at `com` and the moment of inertia `inertia` about +x (a thin rod:
     /// diag(I, I, 0), which satisfies the triangle inequality; only Ixx enters planar motion).
+    /// The mass-matrix check and the generic ranks are the loader's (`crate::load::check`).
     pub fn planar(robot: &Robot) -> crate::error::Result<Model> {
         let mut joints = Vec::with_capacity(robot.n());
         let mut bodies = Vec::with_capacity(robot.n());

@@ -83,7 +83,7 @@ impl GpuContext {
         // starts with its creator's floating-point environment: with subnormals flushed, as the
         // CPU twin runs and as WGSL lets a GPU run (unflushed, lavapipe's f32 ran at half its
         // f64 speed on pose tasks). The mode of this thread is restored on return.
-        let _flush = crate::engine::subnormal::FlushSubnormals::on_this_thread();
+        let _flush = crate::engine::cpu::subnormal::FlushSubnormals::on_this_thread();
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         if let Some(backends) = select.backend {
             desc.backends = backends;

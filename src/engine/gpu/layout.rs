@@ -3,13 +3,14 @@
 //! of the shader in `tests/gpu.rs`), the integer division they do by multiplication, and the
 //! packing of the trig tables.
 
-use super::super::chain::{self, ChainParams};
-use super::super::cpu::{Params, TileScalar, singular_tol};
-use super::super::lanes::Scalar;
+use super::super::cpu::TileScalar;
+use super::super::cpu::lanes::Scalar;
+use super::super::cpu::planar::{Params, singular_tol};
+use super::super::cpu::spatial::{self, ChainParams};
 use super::super::{GridIndex, Job, Kind, Tile, TrigTables, kind_index};
 use crate::error::{Error, Result};
 use crate::model::MAX_JOINTS;
-use crate::robot::MAX_LINKS;
+use crate::model::planar::MAX_LINKS;
 use crate::slice::MAX_AXES;
 
 /// The kind code of the shader's output slots (`KIND_DRMM` …): the position in [`Kind::ALL`].
@@ -20,7 +21,7 @@ pub fn kind_code(kind: Kind) -> u32 {
 /// The integer constants of a job, the same for both shaders: their `Params`, a read-only storage buffer (not a
 /// uniform: lavapipe recompiles a shader on every new content of a uniform buffer it can inline).
 ///
-/// WGSL twin: `struct Params` in `shaders/drm.wgsl` and `shaders/chain.wgsl` — keep in sync (the layout is tested
+/// WGSL twin: `struct Params` in `shaders/planar.wgsl` and `shaders/spatial.wgsl` — keep in sync (the layout is tested
 /// against naga's reflection of the shader in `tests/gpu.rs`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -51,7 +52,7 @@ pub fn reciprocal(d: u32) -> u32 {
     u32::MAX / d.max(1)
 }
 
-/// The shader's `divide` (twin of `mul_hi` and `divide` in shaders/drm.wgsl, step by step):
+/// The shader's `divide` (twin of `mul_hi` and `divide` in shaders/planar.wgsl, step by step):
 /// ⌊c / d⌋ and c mod d from m = [`reciprocal`]`(d)`. With m·d > 2³² − 1 − d, the estimate
 /// ⌊c·m / 2³²⌋ is ⌊c / d⌋ or one less, which the remainder shows.
 pub fn divide(c: u32, d: u32, m: u32) -> (u32, u32) {
@@ -158,7 +159,7 @@ impl PairedTrig {
 
 /// Where a tile lies: the shader's per-tile storage buffer, rewritten before each dispatch.
 ///
-/// WGSL twin: `struct Tile` in `shaders/drm.wgsl` — keep in sync (layout tested in `tests/gpu.rs`).
+/// WGSL twin: `struct Tile` in `shaders/planar.wgsl` — keep in sync (layout tested in `tests/gpu.rs`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct GpuTile {
@@ -196,7 +197,7 @@ macro_rules! gpu_reals {
     ($name:ident, $t:ty, $doc:literal) => {
         #[doc = $doc]
         ///
-        /// WGSL twin: `struct Reals` in `shaders/drm.wgsl` — keep in sync (the layout is tested
+        /// WGSL twin: `struct Reals` in `shaders/planar.wgsl` — keep in sync (the layout is tested
         /// against naga's reflection of both shader variants in `tests/gpu.rs`).
         #[repr(C)]
         #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -249,7 +250,7 @@ macro_rules! gpu_chain {
     ($name:ident, $t:ty, $doc:literal) => {
         #[doc = $doc]
         ///
-        /// WGSL twin: `struct Chain` in `shaders/chain.wgsl` — keep in sync (the layout is
+        /// WGSL twin: `struct Chain` in `shaders/spatial.wgsl` — keep in sync (the layout is
         /// tested against naga's reflection of both shader variants in `tests/gpu_spatial.rs`).
         #[repr(C)]
         #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -278,7 +279,7 @@ macro_rules! gpu_chain {
             pub tip: [$t; 3],
             /// [`ChainParams::reach_dir`].
             pub reach_dir: [$t; 3],
-            /// 64 ε: [`chain::singular_tol`].
+            /// 64 ε: [`spatial::singular_tol`].
             pub tol: $t,
         }
 
@@ -307,7 +308,7 @@ macro_rules! gpu_chain {
                     upper: limit(1),
                     tip: p.tip,
                     reach_dir: p.reach_dir,
-                    tol: chain::singular_tol::<$t>(),
+                    tol: spatial::singular_tol::<$t>(),
                 }
             }
         }
@@ -317,7 +318,7 @@ macro_rules! gpu_chain {
 gpu_chain!(
     GpuChain32,
     f32,
-    "The real constants of a spatial job in f32: the `Chain` storage buffer of `shaders/chain.wgsl`."
+    "The real constants of a spatial job in f32: the `Chain` storage buffer of `shaders/spatial.wgsl`."
 );
 gpu_chain!(
     GpuChain64,
@@ -325,7 +326,7 @@ gpu_chain!(
     "The real constants of a spatial job in f64: the `Chain` buffer of the f64 variant."
 );
 
-/// The joint tables of a spatial job as `shaders/chain.wgsl` reads them: per axis a, sample k
+/// The joint tables of a spatial job as `shaders/spatial.wgsl` reads them: per axis a, sample k
 /// and joint i, at `[offset[a] + k · n + i]`, (cos, sin, value, outside) of joint i's share
 /// of its position along that axis — cos and sin of a revolute joint's share, the share in model
 /// units (rad or m; the constant folded into axis 0), and 1 where the joint is outside its

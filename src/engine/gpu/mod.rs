@@ -4,7 +4,7 @@
 //! [`context`] chooses the adapter and creates the device ([`GpuContext::new`]); [`layout`]
 //! holds the Pod twins of the shaders' buffers and packs the tables they read; [`pipeline`]
 //! templates a shader's text and compiles it once per job shape ([`Shape`] for the planar
-//! `shaders/drm.wgsl`, [`ChainShape`] for the spatial `shaders/chain.wgsl`) on first use; [`run`]
+//! `shaders/planar.wgsl`, [`ChainShape`] for the spatial `shaders/spatial.wgsl`) on first use; [`run`]
 //! dispatches the tiles, double-buffered, times them and reads them back.
 //! [`GpuBackend::new`] sets up a precision on a context, [`Backend::run`] computes tiles.
 //!
@@ -30,8 +30,8 @@ pub use run::{
     GpuTimings, MAX_TILE_BYTES, MAX_WORKGROUPS_PER_DIMENSION, SOFTWARE_TILE_BYTES, fold_dispatch,
 };
 
-use super::chain::ChainParams;
-use super::cpu::Params;
+use super::cpu::planar::Params;
+use super::cpu::spatial::ChainParams;
 use super::{Backend, BackendInfo, Job, Precision, Tile, TileData, TrigTables, check_closed_form};
 use crate::error::{Error, Result};
 use context::ErrorLog;
@@ -164,7 +164,7 @@ impl GpuBackend {
     }
 
     /// A spatial job (or a limited one): the joint tables, the chain's constants and the
-    /// spatial pipeline (`shaders/chain.wgsl`, the twin of [`super::chain`]).
+    /// spatial pipeline (`shaders/spatial.wgsl`, the twin of [`super::cpu::spatial`]).
     fn run_chain<T: GpuScalar>(
         &mut self,
         job: &Job,

@@ -8,12 +8,12 @@ use super::context::scoped;
 use super::layout::{ChainTables, joint_axes};
 use crate::error::Result;
 use crate::model::JointKind;
-use crate::robot::MAX_LINKS;
+use crate::model::planar::MAX_LINKS;
 use crate::slice::MAX_AXES;
 
 /// The planar shader's text, f32 variant (`alias real = f32;`) for arms of 4 links
 /// (`const N: u32 = 4u;`).
-pub const SHADER: &str = include_str!("../../../shaders/drm.wgsl");
+pub const SHADER: &str = include_str!("../../../shaders/planar.wgsl");
 
 /// The one line of [`SHADER`] that sets the number of links.
 pub const LINKS_LINE: &str = "const N: u32 = 4u;";
@@ -30,7 +30,7 @@ pub const REAL_ALIAS_F64: &str = "alias real = f64;";
 /// (what [`Pipelines`] relies on to compile it without wgpu's loop bounding).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ShaderText {
-    /// Where it lives, for messages (`shaders/drm.wgsl`).
+    /// Where it lives, for messages (`shaders/planar.wgsl`).
     pub label: &'static str,
     /// The text.
     pub text: &'static str,
@@ -38,9 +38,9 @@ pub struct ShaderText {
     pub links_line: &'static str,
 }
 
-/// The planar shader, `shaders/drm.wgsl`.
+/// The planar shader, `shaders/planar.wgsl`.
 pub const PLANAR: ShaderText = ShaderText {
-    label: "shaders/drm.wgsl",
+    label: "shaders/planar.wgsl",
     text: SHADER,
     links_line: LINKS_LINE,
 };
@@ -61,14 +61,14 @@ impl ShaderText {
 }
 
 /// The spatial shader's text, f32 variant for chains of 7 joints (`const N: u32 = 7u;`).
-pub const CHAIN_SHADER: &str = include_str!("../../../shaders/chain.wgsl");
+pub const CHAIN_SHADER: &str = include_str!("../../../shaders/spatial.wgsl");
 
 /// The one line of [`CHAIN_SHADER`] that sets the number of joints.
 pub const CHAIN_JOINTS_LINE: &str = "const N: u32 = 7u;";
 
-/// The spatial shader, `shaders/chain.wgsl`.
+/// The spatial shader, `shaders/spatial.wgsl`.
 pub const CHAIN: ShaderText = ShaderText {
-    label: "shaders/chain.wgsl",
+    label: "shaders/spatial.wgsl",
     text: CHAIN_SHADER,
     links_line: CHAIN_JOINTS_LINE,
 };
@@ -162,7 +162,7 @@ impl PipelineShape for Shape {
     }
 }
 
-/// A spatial job's [`PipelineShape`] (`shaders/chain.wgsl`): the chain's number of joints and,
+/// A spatial job's [`PipelineShape`] (`shaders/spatial.wgsl`): the chain's number of joints and,
 /// as the shader's `override` constants, the task, the joint kinds, the generic ranks, the
 /// job's [`Needs`], which joint varies along which axis and which limits the shader tests.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -216,7 +216,10 @@ fn f(x: array<f32, N>) -> f32 {
 
     #[test]
     fn both_shaders_unroll_to_valid_modules_without_their_constant_loops() {
-        let planar = (super::super::pipeline::PLANAR, crate::robot::MAX_LINKS);
+        let planar = (
+            super::super::pipeline::PLANAR,
+            crate::model::planar::MAX_LINKS,
+        );
         let chain = (super::super::pipeline::CHAIN, crate::model::MAX_JOINTS);
         for (text, most) in [planar, chain] {
             for n in [3, 7, most] {

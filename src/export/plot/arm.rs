@@ -414,7 +414,7 @@ mod tests {
     use super::*;
     use crate::algorithm::Frames;
     use crate::indices::Plane;
-    use crate::robot::Robot;
+    use crate::model::planar::Robot;
 
     #[test]
     fn the_arm_is_drawn_at_equal_scale_where_its_joints_are() {

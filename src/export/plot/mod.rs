@@ -63,7 +63,7 @@ mod tests {
     use crate::algorithm::Frames;
     use crate::indices;
     use crate::indices::Plane;
-    use crate::robot::Robot;
+    use crate::model::planar::Robot;
     use nalgebra::Vector2;
 
     #[test]

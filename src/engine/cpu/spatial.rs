@@ -1,5 +1,5 @@
 //! The spatial fast path: the closed form of docs/closed-form.md#spatial-arms for any serial chain
-//! of revolute and prismatic joints, the CPU twin of `shaders/chain.wgsl`.
+//! of revolute and prismatic joints, the CPU twin of `shaders/spatial.wgsl`.
 //!
 //! [`evaluate_n`] is one pass per configuration, in the steps and with the names the shader
 //! uses: `frames` (forward kinematics in aligned joint frames), `crba` (the composite-rigid-body
@@ -14,9 +14,10 @@
 //! joint's a shift along z.
 #![allow(clippy::needless_range_loop)] // index loops keep the code comparable to the shader
 
+use super::CHUNK;
 use super::lanes::{Lanes, Real, Scalar, Wide};
 use super::subnormal::FlushSubnormals;
-use super::{GridIndex, Job};
+use crate::engine::{GridIndex, Job};
 use crate::error::{Error, Result};
 use crate::indices::{IndexOptions, Kind, Quantity, RankRule};
 use crate::model::{JointKind, MAX_JOINTS, Model, Task};
@@ -1143,7 +1144,6 @@ impl JointTables {
 }
 
 /// Configurations per parallel work item.
-const CHUNK: usize = 1024;
 
 /// Computes the configurations of `tile` into `out` (quantity after quantity), in parallel.
 pub fn compute_tile<T: Wide>(

@@ -1,9 +1,9 @@
 //! Forward-mode dual numbers (docs/tracking.md#gradients): a value and its derivatives with
 //! respect to K inputs, carried through every operation by the chain rule. As a [`Real`] they
-//! run through the spatial closed form of the map engine ([`crate::engine::chain`]) unchanged,
+//! run through the spatial closed form of the map engine ([`crate::engine::cpu::spatial`]) unchanged,
 //! which then returns every index together with its exact gradient.
 
-use crate::engine::lanes::Real;
+use crate::engine::cpu::lanes::Real;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A value x and its partial derivatives ∂x/∂uₖ with respect to K inputs u.

@@ -11,9 +11,9 @@ use crate::engine::reference::ReferenceBackend;
 use crate::engine::{Backend, Job, Kind, Precision, Quantity};
 use crate::error::{Error, Result};
 use crate::indices::{IndexOptions, RankRule};
-use crate::model::urdf::ChainOptions;
+use crate::load::urdf::ChainOptions;
+use crate::model::planar::Robot;
 use crate::model::{Model, Task};
-use crate::robot::Robot;
 use crate::slice::{Axis, Slice};
 use std::path::{Path, PathBuf};
 
@@ -91,7 +91,7 @@ impl ArmSpec {
                 Err(_) => Model::preset(name, &opts),
             },
             ArmSource::Toml(path) => planar(Robot::load(path)?),
-            ArmSource::Urdf(path) => crate::model::urdf::load(path, &opts),
+            ArmSource::Urdf(path) => crate::load::urdf::load(path, &opts),
         }
     }
 
@@ -236,7 +236,7 @@ impl JobSpec {
             weights: self.weights.clone(),
         };
         let reach_dir = match &self.reach_dir {
-            Some(text) => crate::eval::parse_dir(text, &model)
+            Some(text) => crate::run::eval::parse_dir(text, &model)
                 .map_err(|e| Error::Argument(format!("--reach-dir: {e}")))?,
             None => nalgebra::Vector3::z(),
         };

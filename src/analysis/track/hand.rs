@@ -125,7 +125,7 @@ mod tests {
 
     #[test]
     fn newton_puts_the_hand_on_a_point_and_the_projector_holds_it() {
-        let model = crate::robot::Robot::preset("paper")
+        let model = crate::model::planar::Robot::preset("paper")
             .unwrap()
             .model()
             .unwrap();

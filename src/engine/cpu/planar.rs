@@ -1,4 +1,4 @@
-//! The CPU fast path: the closed form of docs/closed-form.md, the twin of `shaders/drm.wgsl`.
+//! The CPU fast path: the closed form of docs/closed-form.md, the twin of `shaders/planar.wgsl`.
 //!
 //! [`eval_pack`] reads line by line like the shader's `evaluate`, and its per-link step
 //! `link_step` like the shader's `link_step`, with the same names (`x_hand`, `x_link`,
@@ -7,18 +7,13 @@
 //! split across cores with rayon.
 #![allow(clippy::needless_range_loop)] // index loops keep the code comparable to the shader
 
+use super::CHUNK;
 use super::lanes::{LANES, Pack, Scalar};
-use super::{
-    Backend, BackendInfo, Block, GridIndex, Job, Kind, Needs, OwnedBlock, Precision, Tile,
-    TileData, TrigTables, check_closed_form, ranks,
-};
+use crate::engine::{GridIndex, Job, Kind, Needs, Tile, TrigTables, ranks};
 use crate::error::Result;
-use crate::robot::MAX_LINKS;
+use crate::model::planar::MAX_LINKS;
 use crate::slice::MAX_AXES;
 use rayon::prelude::*;
-
-/// Configurations per parallel work item.
-const CHUNK: usize = 1024;
 
 /// Relative threshold ‖x̂₂‖/‖x₂‖ of the Gram–Schmidt step under which the hand is singular and
 /// the reconfiguration indices are NaN: 64 ε of the precision (the shader uses the same).
@@ -56,7 +51,7 @@ impl<T: Scalar> Params<T> {
     pub fn new(job: &Job) -> Result<Params<T>> {
         let robot = job.planar()?;
         let n = robot.n();
-        let per_link = |f: &dyn Fn(&crate::robot::Link) -> f64| {
+        let per_link = |f: &dyn Fn(&crate::model::planar::Link) -> f64| {
             let mut a = [T::default(); MAX_LINKS];
             for (i, l) in robot.links.iter().enumerate() {
                 a[i] = T::of(f(l));
@@ -292,7 +287,7 @@ struct Shared<T, const N: usize> {
 }
 
 /// Every requested index of link j (1 ≤ j ≤ N) into `out`, its DRMSI term added to
-/// `out.drmsi`: the twin of `link_step` in `shaders/drm.wgsl`, step for step.
+/// `out.drmsi`: the twin of `link_step` in `shaders/planar.wgsl`, step for step.
 #[inline(always)]
 fn link_step<T: Scalar, const N: usize>(
     p: &Params<T>,
@@ -389,7 +384,7 @@ fn link_step<T: Scalar, const N: usize>(
 }
 
 /// Every requested index at one pack of configurations, from the cos and sin of the absolute
-/// link angles θᵢ. The twin of `evaluate` in `shaders/drm.wgsl`.
+/// link angles θᵢ. The twin of `evaluate` in `shaders/planar.wgsl`.
 #[inline(always)]
 pub fn eval_pack<T: Scalar, const N: usize>(
     p: &Params<T>,
@@ -517,7 +512,7 @@ pub fn eval_pack<T: Scalar, const N: usize>(
 }
 
 /// The trig tables in the kernel's precision.
-struct Tables<T> {
+pub struct Tables<T> {
     table: Vec<[T; 2]>,
     offset: [usize; MAX_AXES],
     /// The last axis' cos and sin, link-major (`[i · steps + k]`), so that the lanes of a pack
@@ -527,7 +522,8 @@ struct Tables<T> {
 }
 
 impl<T: Scalar> Tables<T> {
-    fn new(slice: &crate::slice::Slice) -> Tables<T> {
+    /// The tables of `slice`.
+    pub fn new(slice: &crate::slice::Slice) -> Tables<T> {
         let trig = TrigTables::new(slice);
         let n = slice.n;
         let last = slice.axes.len() - 1;
@@ -564,7 +560,7 @@ macro_rules! with_links {
 
 /// Computes the configurations of `tile` into `out` (quantity-major: quantity after quantity),
 /// in parallel.
-fn compute_tile<T: Scalar>(
+pub fn compute_tile<T: Scalar>(
     job: &Job,
     params: &Params<T>,
     tables: &Tables<T>,
@@ -696,130 +692,4 @@ fn evaluate_configs_n<T: Scalar, const N: usize>(
         }
     }
     out
-}
-
-/// f32 or f64 as the values of a [`Block`].
-pub trait TileScalar: Sized {
-    /// Wraps computed values.
-    fn block(values: &[Self]) -> Block<'_>;
-    /// Wraps a buffer of them.
-    fn owned(values: Vec<Self>) -> OwnedBlock;
-    /// The buffer of `owned` where it holds this precision (an empty one where not).
-    fn reclaim(owned: OwnedBlock) -> Vec<Self>;
-}
-
-macro_rules! tile_scalar {
-    ($t:ty, $variant:ident, $other:ident) => {
-        impl TileScalar for $t {
-            fn block(values: &[$t]) -> Block<'_> {
-                Block::$variant(values)
-            }
-            fn owned(values: Vec<$t>) -> OwnedBlock {
-                OwnedBlock::$variant(values)
-            }
-            fn reclaim(owned: OwnedBlock) -> Vec<$t> {
-                match owned {
-                    OwnedBlock::$variant(v) => v,
-                    OwnedBlock::$other(_) => Vec::new(),
-                }
-            }
-        }
-    };
-}
-
-tile_scalar!(f32, F32, F64);
-tile_scalar!(f64, F64, F32);
-
-/// Hands `buf` to `sink` as the values of `tile`, lent: a sink may keep it and leave another
-/// buffer, which becomes `buf` for the next tile.
-fn lend<T: TileScalar>(
-    sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
-    tile: Tile,
-    buf: &mut Vec<T>,
-) -> Result<()> {
-    let mut lent = T::owned(std::mem::take(buf));
-    let result = sink(tile, TileData::Lent(&mut lent));
-    *buf = T::reclaim(lent);
-    result
-}
-
-/// The CPU fast path as a [`Backend`].
-#[derive(Debug, Clone)]
-pub struct CpuBackend {
-    /// f32 or f64.
-    pub precision: Precision,
-}
-
-impl CpuBackend {
-    /// A spatial chain (or a limited arm) on the spatial closed form ([`super::chain`]).
-    fn run_chain<T: super::lanes::Wide + TileScalar>(
-        job: &Job,
-        tiles: &[Tile],
-        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
-    ) -> Result<()> {
-        let params = super::chain::ChainParams::<T>::new(job)?;
-        let tables = super::chain::JointTables::new(job);
-        let mut buf = Vec::new();
-        for &tile in tiles {
-            buf.resize(job.quantities.len() * tile.len, T::default());
-            super::chain::compute_tile(job, &params, &tables, tile, &mut buf);
-            lend(sink, tile, &mut buf)?;
-        }
-        Ok(())
-    }
-
-    fn run_typed<T: Scalar + TileScalar>(
-        job: &Job,
-        tiles: &[Tile],
-        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
-    ) -> Result<()> {
-        let params = Params::<T>::new(job)?;
-        let tables = Tables::<T>::new(&job.slice);
-        let mut buf = Vec::new();
-        for &tile in tiles {
-            // Every value is overwritten: only grow, never re-zero.
-            buf.resize(job.quantities.len() * tile.len, T::default());
-            compute_tile(job, &params, &tables, tile, &mut buf);
-            lend(sink, tile, &mut buf)?;
-        }
-        Ok(())
-    }
-}
-
-impl Backend for CpuBackend {
-    fn info(&self) -> BackendInfo {
-        BackendInfo {
-            backend: "cpu".into(),
-            adapter: format!(
-                "CPU, {} threads, {LANES}-lane packs",
-                rayon::current_num_threads()
-            ),
-            precision: self.precision,
-        }
-    }
-
-    fn tile_len(&self, job: &Job) -> usize {
-        // About 8 MiB of results per tile: small enough that the map writer's thread, which
-        // writes one tile while the next is computed, overlaps all but a tile's worth of work.
-        ((8 << 20) / (job.quantities.len() * self.precision.bytes())).max(CHUNK)
-    }
-
-    fn run(
-        &mut self,
-        job: &Job,
-        tiles: &[Tile],
-        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
-    ) -> Result<()> {
-        if job.planar.is_none() {
-            return match self.precision {
-                Precision::F32 => Self::run_chain::<f32>(job, tiles, sink),
-                Precision::F64 => Self::run_chain::<f64>(job, tiles, sink),
-            };
-        }
-        check_closed_form(job)?;
-        match self.precision {
-            Precision::F32 => Self::run_typed::<f32>(job, tiles, sink),
-            Precision::F64 => Self::run_typed::<f64>(job, tiles, sink),
-        }
-    }
 }

@@ -16,7 +16,6 @@ pub mod dual;
 pub mod global;
 pub mod gradient;
 pub mod hand;
-pub mod motion;
 pub mod objective;
 pub mod path;
 pub mod pictures;

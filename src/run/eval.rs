@@ -115,7 +115,7 @@ pub fn index_options(
 
 /// A non-zero direction "X,Y,Z" (or "Y,Z" in the plane of a planar arm), normalised.
 pub fn parse_dir(text: &str, model: &Model) -> Result<Vector3<f64>> {
-    let v = crate::csv::parse_numbers(text).map_err(Error::Argument)?;
+    let v = crate::export::csv::parse_numbers(text).map_err(Error::Argument)?;
     normalised(&v, model, text)
 }
 
@@ -203,7 +203,8 @@ pub fn gradients(
                 .into(),
         ));
     }
-    let grad = crate::track::Gradient::of(model, &columns.quantities, opts, (*dir).into())?;
+    let grad =
+        crate::analysis::track::Gradient::of(model, &columns.quantities, opts, (*dir).into())?;
     Ok(rows
         .par_iter()
         .map(|row| {
@@ -232,10 +233,10 @@ mod tests {
 
     #[test]
     fn a_planar_arm_gets_every_index_of_every_link_in_order() {
-        let model = crate::robot::Robot {
+        let model = crate::model::planar::Robot {
             name: "three".into(),
             gravity: 9.81,
-            links: crate::robot::Robot::preset("paper").unwrap().links[..3].to_vec(),
+            links: crate::model::planar::Robot::preset("paper").unwrap().links[..3].to_vec(),
         }
         .model()
         .unwrap();
@@ -272,7 +273,7 @@ mod tests {
 
     #[test]
     fn directions_are_normalised_and_zero_is_refused() {
-        let model = crate::robot::Robot::preset("paper")
+        let model = crate::model::planar::Robot::preset("paper")
             .unwrap()
             .model()
             .unwrap();

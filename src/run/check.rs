@@ -191,7 +191,7 @@ mod tests {
 
     #[test]
     fn a_wrong_value_or_a_moved_peak_fails() {
-        let model = crate::robot::Robot::preset("paper")
+        let model = crate::model::planar::Robot::preset("paper")
             .unwrap()
             .model()
             .unwrap();

@@ -4,11 +4,13 @@
 //! The policy is a feedback of the time and the state: its torque is evaluated at every RK4
 //! stage, from the stage's (t, q, q̇), and turned into q̈ by [`dynamics::forward_dynamics`].
 
+pub mod motion;
+
 use crate::algorithm::{self, Frames, State};
+use crate::analysis::simulate::motion::DesiredMotion;
 use crate::error::{Error, Result};
 use crate::indices::{self, Kind};
 use crate::model::Model;
-use crate::track::motion::DesiredMotion;
 use nalgebra::{DVector, Vector3};
 
 /// The most integration steps one simulation may take (duration / dt).
@@ -520,7 +522,7 @@ mod tests {
     use super::*;
 
     fn paper() -> Model {
-        crate::robot::Robot::preset("paper")
+        crate::model::planar::Robot::preset("paper")
             .unwrap()
             .model()
             .unwrap()

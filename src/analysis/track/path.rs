@@ -107,7 +107,7 @@ impl HandPath {
             path: source.to_string(),
             message,
         };
-        let records = crate::csv::parse_records(text).map_err(err)?;
+        let records = crate::export::csv::parse_records(text).map_err(err)?;
         let Some((head, body)) = records.split_first() else {
             return Err(err("empty file (expected a header t,y,z or t,x,y,z)".into()));
         };
@@ -238,7 +238,7 @@ mod tests {
     use super::*;
 
     fn paper() -> Model {
-        crate::robot::Robot::preset("paper")
+        crate::model::planar::Robot::preset("paper")
             .unwrap()
             .model()
             .unwrap()
@@ -304,7 +304,7 @@ mod tests {
             "{why}"
         );
         // a 3-link arm with one long link cannot fold its hand onto the base
-        let mut robot = crate::robot::Robot::preset("paper").unwrap();
+        let mut robot = crate::model::planar::Robot::preset("paper").unwrap();
         robot.links.truncate(3);
         robot.links[0].length = 1.0;
         let model = robot.model().unwrap();

@@ -5,7 +5,7 @@
 
 use super::dual::Dual;
 use super::objective::Objective;
-use crate::engine::chain::{self, ChainParams, JointValues};
+use crate::engine::cpu::spatial::{self, ChainParams, JointValues};
 use crate::error::Result;
 use crate::indices::Quantity;
 use crate::model::{JointKind, MAX_JOINTS, Model};
@@ -63,7 +63,7 @@ macro_rules! with_inputs {
 /// Every quantity's value and gradient at q, through the closed form with K-input duals
 /// (K = n: one instance of the closed form per arm size).
 fn differentiate<const K: usize>(g: &Gradient, q: &[f64]) -> Vec<(f64, Vec<f64>)> {
-    let res = chain::evaluate_n::<Dual<K>, K>(&g.params, &joint_values::<K>(g.model, q, true));
+    let res = spatial::evaluate_n::<Dual<K>, K>(&g.params, &joint_values::<K>(g.model, q, true));
     g.quantities
         .iter()
         .map(|&qty| {
@@ -76,7 +76,7 @@ fn differentiate<const K: usize>(g: &Gradient, q: &[f64]) -> Vec<(f64, Vec<f64>)
 /// The first quantity's value at q through the closed form, on plain numbers (duals without
 /// inputs) in an N-joint instance.
 fn value_of<const N: usize>(g: &Gradient, q: &[f64]) -> f64 {
-    let res = chain::evaluate_n::<Dual<0>, N>(&g.params, &joint_values::<0>(g.model, q, false));
+    let res = spatial::evaluate_n::<Dual<0>, N>(&g.params, &joint_values::<0>(g.model, q, false));
     res.get(g.quantities[0]).re
 }
 
@@ -134,7 +134,7 @@ mod tests {
 
     #[test]
     fn values_are_the_references_on_the_paper_arm() {
-        let model = crate::robot::Robot::preset("paper")
+        let model = crate::model::planar::Robot::preset("paper")
             .unwrap()
             .model()
             .unwrap();

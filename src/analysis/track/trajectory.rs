@@ -52,7 +52,7 @@ pub fn parse(text: &str, source: &str, model: &Model) -> Result<Samples> {
         path: source.to_string(),
         message,
     };
-    let table = crate::csv::parse_configs(text, source, &model.joint_names())?;
+    let table = crate::export::csv::parse_configs(text, source, &model.joint_names())?;
     let Some(tc) = table.names.iter().position(|n| n == "t") else {
         return Err(err(format!(
             "line {}: no column 't' (a trajectory of drmap track: t, q1…qn, …)",

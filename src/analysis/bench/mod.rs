@@ -3,9 +3,9 @@
 //! time against size, and the spatial shapes of `drmap bench` ([`SpatialShape`]).
 
 use crate::engine::Job;
-use crate::engine::cpu::{Params, eval_pack};
-use crate::engine::lanes::{LANES, Pack, Scalar};
-use crate::robot::MAX_LINKS;
+use crate::engine::cpu::lanes::{LANES, Pack, Scalar};
+use crate::engine::cpu::planar::{Params, eval_pack};
+use crate::model::planar::MAX_LINKS;
 use rayon::prelude::*;
 use std::cell::Cell;
 use std::ops::{Add, Div, Mul, Neg, Sub};
@@ -137,7 +137,7 @@ pub fn operations_per_configuration(job: &Job) -> crate::error::Result<f64> {
 /// [`operations_per_configuration`] for the spatial kernel (`engine::chain`), at the middle
 /// cell of the slice.
 fn chain_operations(job: &Job) -> crate::error::Result<f64> {
-    use crate::engine::chain::{ChainParams, JointValues, evaluate};
+    use crate::engine::cpu::spatial::{ChainParams, JointValues, evaluate};
     let params = ChainParams::<Counted>::new(job)?;
     let user = job.slice.user_config(job.len() / 2);
     let zero: Pack<Counted> = Pack::splat(Counted(0.0));
@@ -198,7 +198,7 @@ impl SpatialShape {
         else {
             return Err(bad("not three parts".into()));
         };
-        if crate::model::preset_urdf(arm).is_none() {
+        if crate::load::preset_urdf(arm).is_none() {
             return Err(bad(format!("'{arm}' is not a spatial preset")));
         }
         let task = crate::model::Task::parse(task).map_err(|e| bad(e.to_string()))?;
@@ -226,13 +226,13 @@ impl SpatialShape {
     /// The job it measures, at `steps` samples per axis (the shape's own, or fewer for a warm-up
     /// or the slow reference).
     pub fn job(&self, steps: usize) -> crate::error::Result<Job> {
-        let opts = crate::model::urdf::ChainOptions {
+        let opts = crate::load::urdf::ChainOptions {
             task: self.task,
             ..Default::default()
         };
         let model = crate::model::Model::preset(&self.arm, &opts)?;
-        let home = crate::atlas::middle(&model);
-        let slice = crate::atlas::pair_slice(&model, [1, 3], &home, steps)?;
+        let home = crate::analysis::atlas::middle(&model);
+        let slice = crate::analysis::atlas::pair_slice(&model, [1, 3], &home, steps)?;
         let quantities =
             crate::engine::Quantity::select(model.ranks(), &[crate::engine::Kind::Drmm], &[])?;
         Job::builder(model, slice).quantities(quantities).build()
@@ -276,7 +276,7 @@ mod tests {
 
     #[test]
     fn counting_sees_more_work_for_more_indices_and_links() {
-        let model = crate::robot::Robot::preset("paper")
+        let model = crate::model::planar::Robot::preset("paper")
             .unwrap()
             .model()
             .unwrap();

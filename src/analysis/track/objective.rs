@@ -111,7 +111,7 @@ mod tests {
     use super::*;
 
     fn paper() -> Model {
-        crate::robot::Robot::preset("paper")
+        crate::model::planar::Robot::preset("paper")
             .unwrap()
             .model()
             .unwrap()

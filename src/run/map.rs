@@ -309,7 +309,7 @@ mod tests {
     use crate::engine::cpu::CpuBackend;
     use crate::engine::reference::ReferenceBackend;
     use crate::export::map::Shard;
-    use crate::robot::Robot;
+    use crate::model::planar::Robot;
     use crate::slice::Slice;
 
     /// A map of drmm and rmm over `a` × `b` cells of the paper's slice.

@@ -30,6 +30,7 @@
 //! are reported ([`PushSummary::pearson`], [`PushSummary::horizons`]).
 
 use crate::algorithm::Frames;
+use crate::analysis::simulate::{Policy, simulate};
 use crate::engine::{Backend, BackendInfo, Job, Kind, Quantity};
 use crate::error::{Error, Result};
 use crate::export::atomic::write_bytes;
@@ -42,10 +43,9 @@ use crate::export::plot::{
 };
 use crate::indices;
 use crate::indices::{Plane, Ranks};
-use crate::mapper::run_map;
 use crate::model::Model;
-use crate::robot::Robot;
-use crate::simulate::{Policy, simulate};
+use crate::model::planar::Robot;
+use crate::run::map::run_map;
 use crate::slice::{Axis, Slice};
 use image::RgbImage;
 use nalgebra::{DVector, Vector2, Vector3};

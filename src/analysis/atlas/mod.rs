@@ -32,8 +32,8 @@ use crate::export::plot::{
     render_views, save_png,
 };
 use crate::indices::{self, Workspace, singular_values};
-use crate::mapper::{describe_model, run_map};
 use crate::model::{JointKind, Model};
+use crate::run::map::{describe_model, run_map};
 use crate::slice::Slice;
 use nalgebra::{DVector, Vector3};
 use rand::{Rng, SeedableRng};
@@ -1160,7 +1160,7 @@ mod tests {
         for name in ["panda", "pa10", "paper"] {
             let model = Model::preset(name, &Default::default()).unwrap();
             assert!(model.ranks().drmm.iter().any(|&r| r > 0));
-            for q in model.rank_samples().iter().take(8) {
+            for q in crate::algorithm::sample_configs(&model).iter().take(8) {
                 let want = indices::reference(&model, q, &IndexOptions::default())
                     .unwrap()
                     .drmm;

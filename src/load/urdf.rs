@@ -9,8 +9,8 @@
 //! link. Meshes, `package://` paths, `<transmission>`, `<gazebo>` and `<ros2_control>` are never
 //! opened or interpreted.
 
-use super::{Inertia, Joint, JointKind, Model, Source, Task};
 use crate::error::{Error, Result};
+use crate::model::{Inertia, Joint, JointKind, Model, Source, Task};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
@@ -294,7 +294,7 @@ impl Tree {
                 Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
             }
         };
-        check_inertia(mass, &rot).map_err(fail)?;
+        check_inertia_tensor(mass, &rot).map_err(fail)?;
         Ok(Inertia {
             mass,
             com: Vector3::zeros(),
@@ -599,6 +599,7 @@ impl Tree {
             opts.task,
             source,
         )
+        .and_then(super::check)
         .map_err(|e| match e {
             Error::Model(m) => self.fail(None, &format!("chain '{base}' → '{tip}'"), m),
             other => other,
@@ -656,7 +657,7 @@ impl Tree {
 
 /// A body's inertia must be physical: finite, symmetric positive semi-definite with principal
 /// moments that satisfy the triangle inequality, and zero for a body without mass.
-fn check_inertia(mass: f64, rot: &Matrix3<f64>) -> std::result::Result<(), String> {
+fn check_inertia_tensor(mass: f64, rot: &Matrix3<f64>) -> std::result::Result<(), String> {
     if !rot.iter().all(|x| x.is_finite()) {
         return Err("the inertia has a non-finite entry".into());
     }

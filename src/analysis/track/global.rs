@@ -7,7 +7,7 @@
 //!    A grid cell and a branch is a *state*; where the sample is out of the last two links'
 //!    reach, the state is invalid.
 //! 2. **One dense batch.** Every valid state of every sample is evaluated by the planar CPU twin
-//!    of the map engine ([`crate::engine::cpu::evaluate_configs`], f64, all cores). The GPU
+//!    of the map engine ([`crate::engine::cpu::planar::evaluate_configs`], f64, all cores). The GPU
 //!    engine samples affine slices of configuration space, and inverse kinematics is not
 //!    affine, so it cannot take this batch.
 //! 3. **Dynamic programming.** [`optimum`] maximises Σ w over the samples among the sequences
@@ -26,7 +26,7 @@ use super::path::HandPath;
 use crate::engine::{Job, cpu};
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::robot::Robot;
+use crate::model::planar::Robot;
 use crate::slice::Slice;
 use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};
@@ -237,7 +237,7 @@ pub fn evaluate(job: &Job, layers: &mut [Layer]) -> Result<usize> {
                 .iter()
                 .map(|&(k, s)| layers[k].config(s).to_vec())
                 .collect();
-            cpu::evaluate_configs::<f64>(job, &qs)
+            cpu::planar::evaluate_configs::<f64>(job, &qs)
         })
         .collect::<Result<Vec<Vec<f64>>>>()?
         .concat();

@@ -1,77 +1,12 @@
-//! The arm: links, their inertial parameters, the TOML description (docs/conventions.md#planar-toml-format) and the presets.
+//! The planar arm's TOML description (docs/conventions.md#planar-toml-format): read, checked
+//! field by field, written back.
 
 use crate::error::{Error, Result};
 use crate::model::Model;
+use crate::model::planar::{Link, MAX_LINKS, MIN_LINKS, Robot};
 use std::path::Path;
 
-/// The smallest and largest number of links drmap handles.
-pub const MIN_LINKS: usize = 2;
-/// The largest number of links (the shader's fixed array size).
-pub const MAX_LINKS: usize = 8;
-
-/// One rigid link, turning about +x at its own joint.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Link {
-    /// Length lᵢ from its joint to its tip, m.
-    pub length: f64,
-    /// Mass mᵢ, kg.
-    pub mass: f64,
-    /// Distance of the centre of mass from the link's joint along the link, m.
-    pub com: f64,
-    /// Moment of inertia about the centre of mass, normal to the plane, kg·m².
-    pub inertia: f64,
-    /// Viscous joint friction dᵢ, N·m·s/rad.
-    pub friction: f64,
-}
-
-/// A planar serial arm of 2…8 revolute joints in the y–z plane.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Robot {
-    /// A name for titles and metadata.
-    pub name: String,
-    /// Gravity along −z, m/s².
-    pub gravity: f64,
-    /// The links, base to hand.
-    pub links: Vec<Link>,
-}
-
-/// The names of the built-in presets.
-pub const PRESETS: [&str; 2] = ["paper", "paper-rod"];
-
 impl Robot {
-    /// Number of links n.
-    pub fn n(&self) -> usize {
-        self.links.len()
-    }
-
-    /// A built-in robot by name (`paper`, `paper-rod`).
-    pub fn preset(name: &str) -> Result<Robot> {
-        let inertia = match name {
-            // m l² / 3: the only value that reproduces the paper's Fig. 5 peaks.
-            "paper" => 1.0 * 0.3 * 0.3 / 3.0,
-            // The uniform rod about its centre, m l² / 12.
-            "paper-rod" => 1.0 * 0.3 * 0.3 / 12.0,
-            _ => {
-                return Err(Error::UnknownPreset {
-                    name: name.to_string(),
-                    known: PRESETS.join(", "),
-                });
-            }
-        };
-        let link = Link {
-            length: 0.3,
-            mass: 1.0,
-            com: 0.15,
-            inertia,
-            friction: 2.0,
-        };
-        Ok(Robot {
-            name: name.to_string(),
-            gravity: 9.81,
-            links: vec![link; 4],
-        })
-    }
-
     /// Reads and validates a robot description file.
     pub fn load(path: &Path) -> Result<Robot> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
@@ -213,7 +148,7 @@ impl Robot {
 
     /// The arm as the one chain model ([`Model::planar`]).
     pub fn model(&self) -> Result<Model> {
-        Model::planar(self)
+        super::check(Model::planar(self)?)
     }
 
     /// The description as TOML, which [`Robot::from_toml`] reads back.

@@ -1,0 +1,8 @@
+//! A job end to end: the arm, slice and backend chosen from a spec ([`select`]), maps in memory
+//! and on disk ([`map`]), exact values at configurations ([`eval`]) and the accuracy check
+//! against the reference ([`check`]).
+
+pub mod check;
+pub mod eval;
+pub mod map;
+pub mod select;
