@@ -163,3 +163,16 @@ impl TileData<'_> {
         }
     }
 }
+
+/// Which backend computed a run of flat indices `[from, to)`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TileSource {
+    /// `gpu`, `cpu`, ….
+    pub backend: String,
+    /// The adapter or CPU.
+    pub adapter: String,
+    /// First flat index.
+    pub from: u64,
+    /// One past the last.
+    pub to: u64,
+}

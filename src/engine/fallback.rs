@@ -5,18 +5,7 @@
 use super::{Backend, BackendInfo, Job, Tile, TileData};
 use crate::error::{Error, Result};
 
-/// Which backend computed a run of flat indices `[from, to)`.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct TileSource {
-    /// `gpu`, `cpu`, ….
-    pub backend: String,
-    /// The adapter or CPU.
-    pub adapter: String,
-    /// First flat index.
-    pub from: u64,
-    /// One past the last.
-    pub to: u64,
-}
+pub use crate::values::TileSource;
 
 /// A backend with a second to finish on when the first loses its device.
 pub struct Fallback {

@@ -241,11 +241,11 @@ pub struct MapMeta {
     pub robot: serde_json::Value,
     /// The generic rank of every index (absent in files of drmap 0.1, which were planar).
     #[serde(default)]
-    pub ranks: Option<crate::indices::Ranks>,
+    pub ranks: Option<crate::ranks::Ranks>,
     /// Which backend computed which flat indices, where more than one did (a GPU lost mid-map
     /// under `--backend auto`, the rest on the CPU); absent otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sources: Option<Vec<crate::engine::fallback::TileSource>>,
+    pub sources: Option<Vec<crate::values::TileSource>>,
     /// Cells of the whole grid outside the joint limits (NaN in every map unless the limits
     /// were ignored); absent for arms without limits.
     #[serde(default)]

@@ -7,7 +7,7 @@ use crate::export::plot::{
     Colormap, HeatmapOptions, LegendPosition, LinePlotOptions, MapAxis, Peak, Series, palette,
     render_heatmap, render_lines, save_png,
 };
-use crate::indices::{Kind, Ranks};
+use crate::ranks::Ranks;
 use crate::values::Precision;
 use serde::Serialize;
 use std::path::Path;
@@ -41,12 +41,13 @@ pub fn unit_of(name: &str, ranks: &Ranks) -> String {
         2 => format!("({base})²"),
         r => format!("({base})^{r}"),
     };
-    let rank = |kind: Kind| ranks.of(kind, link);
+    // The rank of this link's index (0 where there is none).
+    let rank = |of: &[usize]| of.get(link.wrapping_sub(1)).copied().unwrap_or(0);
     match kind {
-        "drmm" => power(acc, rank(Kind::Drmm)),
-        "rmm" => power("m", rank(Kind::Rmm)),
-        "manip" => power("m", rank(Kind::Manip)),
-        "dynmanip" => power(acc, rank(Kind::Dynmanip)),
+        "drmm" => power(acc, rank(&ranks.drmm)),
+        "rmm" => power("m", rank(&ranks.rmm)),
+        "manip" => power("m", rank(&ranks.manip)),
+        "dynmanip" => power(acc, rank(&ranks.dynmanip)),
         "reach" => acc.to_string(),
         _ => String::new(),
     }

@@ -7,11 +7,10 @@
 
 pub mod inertia;
 pub mod planar;
-pub mod ranks;
 
+pub use crate::ranks::Ranks;
 pub use inertia::Inertia;
 pub use planar::Robot;
-pub use ranks::Ranks;
 
 use crate::error::{Error, Result};
 use nalgebra::{Isometry3, Unit, Vector3};

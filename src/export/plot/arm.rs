@@ -5,7 +5,7 @@
 use super::axes::{Axis, Frame, Style};
 use super::canvas::{BLACK, Canvas, Color, WHITE};
 use super::font::{self, HAlign, VAlign};
-use crate::indices::Ellipse;
+use crate::geometry::Ellipse;
 use image::RgbImage;
 use nalgebra::Vector2;
 

@@ -1,14 +1,14 @@
 //! A spatial arm in three orthographic views side by side — y–z seen from +x, x–z seen from −y,
 //! x–y seen from +z (above) — at one scale (a metre is as long in every view and along every
 //! axis), with ellipsoids (DRMEs) drawn as their shadows on each plane
-//! ([`crate::indices::Ellipsoid::project`]) at the points they belong to. Each view is an arm
+//! ([`crate::geometry::Ellipsoid::project`]) at the points they belong to. Each view is an arm
 //! panel of [`super::render_arms`]; the title and one legend for all three are drawn here.
 
 use super::arm::{ArmOptions, ArmPanel, PlacedEllipse, render_arms};
 use super::axes::Style;
 use super::canvas::{BLACK, Canvas, Color, WHITE};
 use super::font::{self, HAlign, VAlign};
-use crate::indices::{Ellipsoid, Plane};
+use crate::geometry::{Ellipsoid, Plane};
 use image::RgbImage;
 use nalgebra::Vector3;
 

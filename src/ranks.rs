@@ -1,10 +1,11 @@
-//! The generic rank of every index on an arm: how many singular values its product takes. The
-//! planar arms have a closed form; any other arm's ranks are sampled by the loader
-//! (`crate::algorithm::ranks`). What the ranks mean for each index (`of`, `links`, `why_not`) is
-//! the catalogue's (`crate::indices::catalogue`).
+//! The generic rank of every index on an arm: how many singular values its product takes. A word
+//! of the ground: the model keeps its ranks, map.json records them, the pictures derive units from
+//! them. The planar arms have a closed form; any other arm's ranks are sampled by the loader
+//! (`algorithm::ranks`). What the ranks mean for each index (`of`, `links`, `why_not`) is the
+//! catalogue's (`indices::catalogue`).
 
 /// The generic rank of every index of an arm: the largest numerical rank over the
-/// configurations [`Model::rank_samples`] draws. Vectors are indexed by link − 1.
+/// configurations `algorithm::sample_configs` draws. Vectors are indexed by link − 1.
 #[derive(Default, Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Ranks {
     /// Number of joints.
