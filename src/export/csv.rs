@@ -211,9 +211,43 @@ pub fn parse_configs(text: &str, source_name: &str, joints: &[String]) -> Result
         .iter()
         .map(|f| f.value.trim().to_string())
         .collect();
+    let q_col = joint_columns(&names, head.line, joints, &err)?
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            c.ok_or_else(|| {
+                err(format!(
+                    "line {}: no column {} ({expected})",
+                    head.line,
+                    either(k)
+                ))
+            })
+        })
+        .collect::<Result<Vec<usize>>>()?;
+    let rows = body
+        .iter()
+        .map(|record| config_row(record, &names, &q_col, &err))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(ConfigTable {
+        header: head.fields.iter().map(|f| f.raw.clone()).collect(),
+        names,
+        header_line: head.line,
+        rows,
+    })
+}
+
+/// The column of each joint (`qK` or its name) in the header `names` on line `line`; a column
+/// that names a joint twice or a `qK` past the last joint is refused.
+fn joint_columns(
+    names: &[String],
+    line: usize,
+    joints: &[String],
+    err: &dyn Fn(String) -> Error,
+) -> Result<Vec<Option<usize>>> {
+    let n = joints.len();
     let mut q_col: Vec<Option<usize>> = vec![None; n];
     for (c, name) in names.iter().enumerate() {
-        let at = format!("line {}, column {}", head.line, c + 1);
+        let at = format!("line {line}, column {}", c + 1);
         let by_number = joint_number(name)
             .filter(|&k| (1..=n).contains(&k))
             .map(|k| k - 1);
@@ -255,56 +289,44 @@ pub fn parse_configs(text: &str, source_name: &str, joints: &[String]) -> Result
         }
         q_col[k] = Some(c);
     }
-    let q_col: Vec<usize> = q_col
-        .iter()
-        .enumerate()
-        .map(|(k, c)| {
-            c.ok_or_else(|| {
-                err(format!(
-                    "line {}: no column {} ({expected})",
-                    head.line,
-                    either(k)
-                ))
-            })
-        })
-        .collect::<Result<_>>()?;
-    let mut rows = Vec::with_capacity(body.len());
-    for record in body {
-        if record.fields.len() != names.len() {
-            return Err(err(format!(
-                "line {}: {} fields, but the header has {}",
-                record.line,
-                record.fields.len(),
-                names.len()
-            )));
-        }
-        let mut q_deg = Vec::with_capacity(n);
-        for &c in &q_col {
-            let at = format!("line {}, column {} ({})", record.line, c + 1, names[c]);
-            let text = record.fields[c].value.trim();
-            let x: f64 = text.parse().map_err(|_| {
-                if text.is_empty() {
-                    err(format!("{at}: empty, expected an angle in degrees"))
-                } else {
-                    err(format!("{at}: '{text}' is not a number"))
-                }
-            })?;
-            if !x.is_finite() {
-                return Err(err(format!("{at}: '{text}' is not a finite number")));
-            }
-            q_deg.push(x);
-        }
-        rows.push(ConfigRow {
-            line: record.line,
-            raw: record.fields.iter().map(|f| f.raw.clone()).collect(),
-            q_deg,
-        });
+    Ok(q_col)
+}
+
+/// One row of the body: as many fields as the header, a finite number in each joint's column.
+fn config_row(
+    record: &Record,
+    names: &[String],
+    q_col: &[usize],
+    err: &dyn Fn(String) -> Error,
+) -> Result<ConfigRow> {
+    if record.fields.len() != names.len() {
+        return Err(err(format!(
+            "line {}: {} fields, but the header has {}",
+            record.line,
+            record.fields.len(),
+            names.len()
+        )));
     }
-    Ok(ConfigTable {
-        header: head.fields.iter().map(|f| f.raw.clone()).collect(),
-        names,
-        header_line: head.line,
-        rows,
+    let mut q_deg = Vec::with_capacity(q_col.len());
+    for &c in q_col {
+        let at = format!("line {}, column {} ({})", record.line, c + 1, names[c]);
+        let text = record.fields[c].value.trim();
+        let x: f64 = text.parse().map_err(|_| {
+            if text.is_empty() {
+                err(format!("{at}: empty, expected an angle in degrees"))
+            } else {
+                err(format!("{at}: '{text}' is not a number"))
+            }
+        })?;
+        if !x.is_finite() {
+            return Err(err(format!("{at}: '{text}' is not a finite number")));
+        }
+        q_deg.push(x);
+    }
+    Ok(ConfigRow {
+        line: record.line,
+        raw: record.fields.iter().map(|f| f.raw.clone()).collect(),
+        q_deg,
     })
 }
 

@@ -1,6 +1,6 @@
 //! Joining the shards of a map (`drmap map --shard K/N`) into the files one run writes.
 
-use super::map::{MapMeta, Stats, Timings, entry_at};
+use super::map::{MapEntry, MapMeta, Stats, Timings, entry_at};
 use super::npy::NpyStream;
 use crate::error::{Error, Result};
 use crate::values::Precision;
@@ -19,6 +19,35 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<MapMeta> {
         .iter()
         .map(|p| MapMeta::load(p))
         .collect::<Result<_>>()?;
+    let order = shard_order(parts, &metas)?;
+    let first = &metas[0];
+    let slice = &first.slice;
+    crate::export::atomic::create_folder(out)?;
+    let mut maps = Vec::new();
+    for (q, name) in first.maps.iter().map(|e| &e.name).enumerate() {
+        let target = out.join(format!("{name}.npy"));
+        let mut stream = NpyStream::create(&target, first.precision, &first.shape)?;
+        let mut stats = Stats::default();
+        for &p in &order {
+            copy_part(
+                &parts[p].join(format!("{name}.npy")),
+                metas[p].shard.expect("checked").len,
+                first.precision,
+                &mut stream,
+            )?;
+            stats = stats.then(metas[p].maps[q].stats);
+        }
+        stream.commit()?;
+        maps.push(entry_at(slice, name, stats));
+    }
+    let meta = merged_meta(&metas, maps);
+    meta.save(out)?;
+    Ok(meta)
+}
+
+/// The parts in shard order, checked: every one a shard of the same map, each shard once, none
+/// missing.
+fn shard_order(parts: &[PathBuf], metas: &[MapMeta]) -> Result<Vec<usize>> {
     let first = &metas[0];
     let count = first
         .shard
@@ -70,34 +99,21 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<MapMeta> {
             missing.join(", ")
         )));
     }
-    let order: Vec<usize> = by_index.into_iter().map(|p| p.expect("checked")).collect();
-    let slice = &first.slice;
-    crate::export::atomic::create_folder(out)?;
-    let mut maps = Vec::new();
-    for (q, name) in first.maps.iter().map(|e| &e.name).enumerate() {
-        let target = out.join(format!("{name}.npy"));
-        let mut stream = NpyStream::create(&target, first.precision, &first.shape)?;
-        let mut stats = Stats::default();
-        for &p in &order {
-            copy_part(
-                &parts[p].join(format!("{name}.npy")),
-                metas[p].shard.expect("checked").len,
-                first.precision,
-                &mut stream,
-            )?;
-            stats = stats.then(metas[p].maps[q].stats);
-        }
-        stream.commit()?;
-        maps.push(entry_at(slice, name, stats));
-    }
+    Ok(by_index.into_iter().map(|p| p.expect("checked")).collect())
+}
+
+/// The whole map's `map.json` from its parts': their timings summed, their backends and tile
+/// sources joined.
+fn merged_meta(metas: &[MapMeta], maps: Vec<MapEntry>) -> MapMeta {
+    let first = &metas[0];
     let mut timings = Timings::default();
-    for m in &metas {
+    for m in metas {
         timings.compute_s += m.timings.compute_s;
         timings.write_s += m.timings.write_s;
         timings.total_s += m.timings.total_s;
     }
     let mut backends: Vec<String> = Vec::new();
-    for m in &metas {
+    for m in metas {
         if !backends.contains(&m.backend) {
             backends.push(m.backend.clone());
         }
@@ -109,16 +125,14 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<MapMeta> {
             .flat_map(|m| m.sources.clone().unwrap_or_default())
             .collect()
     });
-    let meta = MapMeta {
+    MapMeta {
         sources,
         shard: None,
         maps,
         timings,
         backend: backends.join(","),
         ..first.clone()
-    };
-    meta.save(out)?;
-    Ok(meta)
+    }
 }
 
 /// Appends the values of one part's NPY file, checking its type and length.

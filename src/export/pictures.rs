@@ -9,6 +9,7 @@ use crate::export::plot::{
 };
 use crate::ranks::Ranks;
 use crate::values::Precision;
+use image::RgbImage;
 use serde::Serialize;
 use std::path::Path;
 
@@ -117,90 +118,10 @@ pub fn map_pictures(dir: &Path, meta: &MapMeta, opts: &MapPictureOptions) -> Res
             "a shard holds part of a map: draw the merged map (drmap merge) instead".into(),
         ));
     }
-    let robot = meta
-        .robot
-        .get("name")
-        .and_then(|v| v.as_str())
-        .unwrap_or("robot")
-        .to_string();
-    let ranks = meta.ranks.clone().unwrap_or_else(|| {
-        Ranks::planar(
-            meta.robot
-                .get("links")
-                .and_then(|v| v.as_array())
-                .map_or(4, |a| a.len()),
-        )
-    });
-    let fixed = if meta.slice.set.is_empty() {
-        String::new()
-    } else {
-        format!("; {}", meta.slice.set.join(", "))
-    };
-    let scale = meta
-        .options
-        .pointer("/index/scale")
-        .and_then(|v| v.as_f64())
-        .unwrap_or(1.0);
     let mut figures = Vec::new();
     for (k, entry) in meta.maps.iter().enumerate() {
         let values = read_map(dir, meta, k)?;
-        let unit = unit_of(&entry.name, &ranks);
-        let value_label = if entry.name == "drmsi" {
-            format!("drmsi (s = {})", sig(scale, 6))
-        } else if unit.is_empty() {
-            entry.name.clone()
-        } else {
-            format!("{} [{unit}]", entry.name)
-        };
-        let title = format!("{}, {robot} arm{fixed}", entry.name);
-        let img = match meta.axes.as_slice() {
-            [a] => {
-                let x: Vec<f64> = meta.slice.axes[0..1]
-                    .iter()
-                    .flat_map(|ax| (0..ax.steps).map(|i| ax.value(i)))
-                    .collect();
-                render_lines(
-                    &[Series::new(entry.name.clone(), x, values).with_color(palette(0))],
-                    &LinePlotOptions {
-                        title,
-                        x_label: format!("{} [deg]", a.name),
-                        y_label: value_label,
-                        x_degrees: true,
-                        legend: LegendPosition::Hidden,
-                        plot_size: opts.plot_size.unwrap_or([640, 400]),
-                        ..LinePlotOptions::default()
-                    },
-                )
-            }
-            [a, b] => {
-                let x = MapAxis::degrees(format!("{} [deg]", a.name), a.from, a.to);
-                let y = MapAxis::degrees(format!("{} [deg]", b.name), b.from, b.to);
-                let dims = [a.steps, b.steps];
-                let peak = Peak::of_map(&values, dims, &x, &y);
-                render_heatmap(
-                    &values,
-                    dims,
-                    &HeatmapOptions {
-                        x,
-                        y,
-                        title,
-                        colorbar_label: value_label,
-                        colormap: opts.colormap,
-                        log: opts.log,
-                        clip_percentiles: opts.clip_percentiles,
-                        peak,
-                        plot_size: opts.plot_size,
-                        ..HeatmapOptions::default()
-                    },
-                )
-            }
-            axes => {
-                return Err(Error::Argument(format!(
-                    "a map of {} axes cannot be drawn as one picture (1 or 2 axes)",
-                    axes.len()
-                )));
-            }
-        };
+        let img = map_picture(meta, k, &values, opts)?;
         let file = format!("{}.png", entry.name);
         save_png(&img, &dir.join(&file))?;
         figures.push(Figure {
@@ -219,6 +140,102 @@ pub fn map_pictures(dir: &Path, meta: &MapMeta, opts: &MapPictureOptions) -> Res
         });
     }
     Ok(figures)
+}
+
+/// The picture of map `k` of `meta`, whose values are `values`: a line plot over one axis, a
+/// heatmap with its peak marked over two; refused for more.
+pub fn map_picture(
+    meta: &MapMeta,
+    k: usize,
+    values: &[f64],
+    opts: &MapPictureOptions,
+) -> Result<RgbImage> {
+    let entry = &meta.maps[k];
+    let (title, value_label) = labels(meta, &entry.name);
+    Ok(match meta.axes.as_slice() {
+        [a] => {
+            let x: Vec<f64> = meta.slice.axes[0..1]
+                .iter()
+                .flat_map(|ax| (0..ax.steps).map(|i| ax.value(i)))
+                .collect();
+            render_lines(
+                &[Series::new(entry.name.clone(), x, values.to_vec()).with_color(palette(0))],
+                &LinePlotOptions {
+                    title,
+                    x_label: format!("{} [deg]", a.name),
+                    y_label: value_label,
+                    x_degrees: true,
+                    legend: LegendPosition::Hidden,
+                    plot_size: opts.plot_size.unwrap_or([640, 400]),
+                    ..LinePlotOptions::default()
+                },
+            )
+        }
+        [a, b] => {
+            let x = MapAxis::degrees(format!("{} [deg]", a.name), a.from, a.to);
+            let y = MapAxis::degrees(format!("{} [deg]", b.name), b.from, b.to);
+            let dims = [a.steps, b.steps];
+            let peak = Peak::of_map(values, dims, &x, &y);
+            render_heatmap(
+                values,
+                dims,
+                &HeatmapOptions {
+                    x,
+                    y,
+                    title,
+                    colorbar_label: value_label,
+                    colormap: opts.colormap,
+                    log: opts.log,
+                    clip_percentiles: opts.clip_percentiles,
+                    peak,
+                    plot_size: opts.plot_size,
+                    ..HeatmapOptions::default()
+                },
+            )
+        }
+        axes => {
+            return Err(Error::Argument(format!(
+                "a map of {} axes cannot be drawn as one picture (1 or 2 axes)",
+                axes.len()
+            )));
+        }
+    })
+}
+
+/// The title of map `name` of `meta` and the label of its values (with the index's unit).
+fn labels(meta: &MapMeta, name: &str) -> (String, String) {
+    let robot = meta
+        .robot
+        .get("name")
+        .and_then(|v| v.as_str())
+        .unwrap_or("robot");
+    let ranks = meta.ranks.clone().unwrap_or_else(|| {
+        Ranks::planar(
+            meta.robot
+                .get("links")
+                .and_then(|v| v.as_array())
+                .map_or(4, |a| a.len()),
+        )
+    });
+    let fixed = if meta.slice.set.is_empty() {
+        String::new()
+    } else {
+        format!("; {}", meta.slice.set.join(", "))
+    };
+    let scale = meta
+        .options
+        .pointer("/index/scale")
+        .and_then(|v| v.as_f64())
+        .unwrap_or(1.0);
+    let unit = unit_of(name, &ranks);
+    let value_label = if name == "drmsi" {
+        format!("drmsi (s = {})", sig(scale, 6))
+    } else if unit.is_empty() {
+        name.to_string()
+    } else {
+        format!("{name} [{unit}]")
+    };
+    (format!("{name}, {robot} arm{fixed}"), value_label)
 }
 
 /// `v` with `digits` significant digits, without trailing zeros.

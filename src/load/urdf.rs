@@ -12,7 +12,7 @@
 use crate::error::{Error, Result};
 use crate::model::{Inertia, Joint, JointKind, Model, Source, Task};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::Path;
 
 /// How the chain is cut out of the URDF tree.
@@ -217,6 +217,17 @@ impl Tree {
                 _ => {} // materials, transmissions, gazebo, ros2_control: not ours to read
             }
         }
+        let tree = Tree::connect(file, links, joints)?;
+        tree.check_acyclic()?;
+        Ok(tree)
+    }
+
+    /// The tree of `links` and `joints`: every joint's links defined, every link one parent.
+    fn connect(
+        file: &str,
+        links: BTreeMap<String, UrdfLink>,
+        joints: Vec<UrdfJoint>,
+    ) -> Result<Tree> {
         let mut parent_of = HashMap::new();
         let mut children_of: HashMap<String, Vec<usize>> = HashMap::new();
         for (k, j) in joints.iter().enumerate() {
@@ -246,24 +257,27 @@ impl Tree {
             parent_of.insert(j.child.clone(), k);
             children_of.entry(j.parent.clone()).or_default().push(k);
         }
-        let tree = Tree {
+        Ok(Tree {
             file: file.to_string(),
             links,
             joints,
             parent_of,
             children_of,
-        };
-        // A cycle: walking up from some link comes back to it.
-        for start in tree.links.keys() {
+        })
+    }
+
+    /// Refuses a cycle: walking up from some link comes back to it.
+    fn check_acyclic(&self) -> Result<()> {
+        for start in self.links.keys() {
             let mut at = start.as_str();
-            for _ in 0..=tree.joints.len() {
-                match tree.parent_of.get(at) {
-                    Some(&k) => at = &tree.joints[k].parent,
+            for _ in 0..=self.joints.len() {
+                match self.parent_of.get(at) {
+                    Some(&k) => at = &self.joints[k].parent,
                     None => break,
                 }
                 if at == start {
                     return Err(err(
-                        file,
+                        &self.file,
                         None,
                         &format!("link '{start}'"),
                         "the joints form a cycle through this link",
@@ -271,7 +285,7 @@ impl Tree {
                 }
             }
         }
-        Ok(tree)
+        Ok(())
     }
 
     fn inertial(node: roxmltree::Node, fail: &dyn Fn(String) -> Error) -> Result<Inertia> {
@@ -396,92 +410,95 @@ impl Tree {
         out
     }
 
-    fn chain(&self, opts: &ChainOptions) -> Result<Model> {
+    /// The chain's base link: `--base`, or the one root of the tree.
+    fn base_link(&self, opts: &ChainOptions) -> Result<String> {
+        if let Some(b) = &opts.base {
+            if !self.links.contains_key(b) {
+                return Err(self.fail(None, "--base", format!("no link named '{b}'")));
+            }
+            return Ok(b.clone());
+        }
         let roots: Vec<&String> = self
             .links
             .keys()
             .filter(|l| !self.parent_of.contains_key(*l))
             .collect();
-        let base =
-            match &opts.base {
-                Some(b) => {
-                    if !self.links.contains_key(b) {
-                        return Err(self.fail(None, "--base", format!("no link named '{b}'")));
-                    }
-                    b.clone()
-                }
-                None => match roots[..] {
-                    [root] => root.clone(),
-                    [] => return Err(self.fail(None, "document", "no links")),
-                    _ => {
-                        return Err(self.fail(
-                        None,
-                        "document",
-                        format!(
-                            "the links form {} separate trees (roots {}); choose one with --base",
-                            roots.len(),
-                            roots.iter().map(|r| format!("'{r}'")).collect::<Vec<_>>().join(", ")
-                        ),
-                    ));
-                    }
-                },
-            };
-        let tip = match &opts.tip {
-            Some(t) => {
-                if !self.links.contains_key(t) {
-                    return Err(self.fail(None, "--tip", format!("no link named '{t}'")));
-                }
-                t.clone()
+        match roots[..] {
+            [root] => Ok(root.clone()),
+            [] => Err(self.fail(None, "document", "no links")),
+            _ => Err(self.fail(
+                None,
+                "document",
+                format!(
+                    "the links form {} separate trees (roots {}); choose one with --base",
+                    roots.len(),
+                    roots
+                        .iter()
+                        .map(|r| format!("'{r}'"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )),
+        }
+    }
+
+    /// The hand's link: `--tip`, or the one leaf below `base`.
+    fn tip_link(&self, base: &str, opts: &ChainOptions) -> Result<String> {
+        if let Some(t) = &opts.tip {
+            if !self.links.contains_key(t) {
+                return Err(self.fail(None, "--tip", format!("no link named '{t}'")));
             }
-            None => {
-                let leaves = self.leaves(&base);
-                match &leaves[..] {
-                    [leaf] => leaf.clone(),
-                    _ => {
-                        return Err(self.fail(
-                            None,
-                            "--tip",
-                            format!(
-                                "the tree below '{base}' branches; choose the hand's link with \
-                                 --tip, one of: {}",
-                                leaves.join(", ")
-                            ),
-                        ));
-                    }
-                }
-            }
-        };
-        // The path tip → base, then reversed.
+            return Ok(t.clone());
+        }
+        let leaves = self.leaves(base);
+        match &leaves[..] {
+            [leaf] => Ok(leaf.clone()),
+            _ => Err(self.fail(
+                None,
+                "--tip",
+                format!(
+                    "the tree below '{base}' branches; choose the hand's link with --tip, one \
+                     of: {}",
+                    leaves.join(", ")
+                ),
+            )),
+        }
+    }
+
+    /// The joints from `base` to `tip`, base first.
+    fn path(&self, base: &str, tip: &str) -> Result<Vec<usize>> {
         let mut path = Vec::new();
-        let mut at = tip.clone();
+        let mut at = tip.to_string();
         while at != base {
-            match self.parent_of.get(&at) {
-                Some(&k) => {
-                    path.push(k);
-                    at = self.joints[k].parent.clone();
-                }
-                None => {
-                    return Err(self.fail(
-                        None,
-                        "--tip",
-                        format!("link '{tip}' is not below the base link '{base}'"),
-                    ));
-                }
-            }
+            let Some(&k) = self.parent_of.get(&at) else {
+                return Err(self.fail(
+                    None,
+                    "--tip",
+                    format!("link '{tip}' is not below the base link '{base}'"),
+                ));
+            };
+            path.push(k);
+            at = self.joints[k].parent.clone();
         }
         path.reverse();
-        let on_chain: std::collections::HashSet<usize> = path.iter().copied().collect();
-        // Lock values, by joint name, checked.
-        let mut lock: HashMap<&str, f64> = HashMap::new();
+        Ok(path)
+    }
+
+    /// The `--lock` values by joint name, each checked: a joint off the chain that moves.
+    fn locks<'o>(
+        &self,
+        opts: &'o ChainOptions,
+        on_chain: &HashSet<usize>,
+    ) -> Result<HashMap<&'o str, f64>> {
+        let mut lock = HashMap::new();
         for (name, value) in &opts.lock {
             let Some(j) = self.joints.iter().position(|j| &j.name == name) else {
                 return Err(self.fail(None, "--lock", format!("no joint named '{name}'")));
             };
             let joint = &self.joints[j];
+            let refuse = |why: &str| self.fail(Some(joint.line), &format!("--lock {name}"), why);
             if on_chain.contains(&j) {
-                return Err(self.fail(
-                    Some(joint.line),
-                    &format!("--lock {name}"),
+                return Err(refuse(
                     "this joint is on the chain (a coordinate, not locked)",
                 ));
             }
@@ -489,9 +506,7 @@ impl Tree {
                 joint.kind,
                 UrdfType::Revolute | UrdfType::Continuous | UrdfType::Prismatic
             ) {
-                return Err(self.fail(
-                    Some(joint.line),
-                    &format!("--lock {name}"),
+                return Err(refuse(
                     "only revolute, continuous and prismatic joints can be locked",
                 ));
             }
@@ -500,6 +515,58 @@ impl Tree {
             }
             lock.insert(name.as_str(), *value);
         }
+        Ok(lock)
+    }
+
+    /// How joint `j` of the chain moves: `None` for a fixed joint; refused where it is not a
+    /// coordinate drmap can use (floating, planar, mimic, a zero axis).
+    fn chain_joint(&self, j: &UrdfJoint) -> Result<Option<JointKind>> {
+        let what = format!("joint '{}'", j.name);
+        let kind = match j.kind {
+            UrdfType::Fixed => return Ok(None),
+            UrdfType::Revolute | UrdfType::Continuous => JointKind::Revolute,
+            UrdfType::Prismatic => JointKind::Prismatic,
+            UrdfType::Floating | UrdfType::Planar => {
+                return Err(self.fail(
+                    Some(j.line),
+                    &what,
+                    format!(
+                        "a {} joint on the chain: drmap handles serial chains of revolute and \
+                         prismatic joints",
+                        if j.kind == UrdfType::Floating {
+                            "floating"
+                        } else {
+                            "planar"
+                        }
+                    ),
+                ));
+            }
+        };
+        if j.mimic {
+            return Err(self.fail(
+                Some(j.line),
+                &what,
+                "a mimic joint on the chain is not an independent coordinate; choose a chain \
+                 without it",
+            ));
+        }
+        let norm = j.axis.norm();
+        if !(norm.is_finite() && norm > 0.0) {
+            return Err(self.fail(
+                Some(j.line),
+                &what,
+                format!("axis ({}, {}, {}) is zero", j.axis.x, j.axis.y, j.axis.z),
+            ));
+        }
+        Ok(Some(kind))
+    }
+
+    fn chain(&self, opts: &ChainOptions) -> Result<Model> {
+        let base = self.base_link(opts)?;
+        let tip = self.tip_link(&base, opts)?;
+        let path = self.path(&base, &tip)?;
+        let on_chain: HashSet<usize> = path.iter().copied().collect();
+        let lock = self.locks(opts, &on_chain)?;
 
         let mut joints: Vec<Joint> = Vec::new();
         let mut bodies: Vec<Inertia> = Vec::new();
@@ -524,46 +591,9 @@ impl Tree {
         attach(&mut bodies, &base, &acc, path.first().copied())?;
         for (step, &k) in path.iter().enumerate() {
             let j = &self.joints[k];
-            let what = format!("joint '{}'", j.name);
-            let kind = match j.kind {
-                UrdfType::Fixed => None,
-                UrdfType::Revolute | UrdfType::Continuous => Some(JointKind::Revolute),
-                UrdfType::Prismatic => Some(JointKind::Prismatic),
-                UrdfType::Floating | UrdfType::Planar => {
-                    return Err(self.fail(
-                        Some(j.line),
-                        &what,
-                        format!(
-                            "a {} joint on the chain: drmap handles serial chains of revolute \
-                             and prismatic joints",
-                            if j.kind == UrdfType::Floating {
-                                "floating"
-                            } else {
-                                "planar"
-                            }
-                        ),
-                    ));
-                }
-            };
-            match kind {
+            match self.chain_joint(j)? {
                 None => acc *= j.origin,
                 Some(kind) => {
-                    if j.mimic {
-                        return Err(self.fail(
-                            Some(j.line),
-                            &what,
-                            "a mimic joint on the chain is not an independent coordinate; \
-                             choose a chain without it",
-                        ));
-                    }
-                    let norm = j.axis.norm();
-                    if !(norm.is_finite() && norm > 0.0) {
-                        return Err(self.fail(
-                            Some(j.line),
-                            &what,
-                            format!("axis ({}, {}, {}) is zero", j.axis.x, j.axis.y, j.axis.z),
-                        ));
-                    }
                     joints.push(Joint {
                         name: j.name.clone(),
                         kind,
@@ -578,11 +608,6 @@ impl Tree {
             }
             attach(&mut bodies, &j.child, &acc, path.get(step + 1).copied())?;
         }
-        let source = Source::Urdf {
-            file: self.file.clone(),
-            base: base.clone(),
-            tip: tip.clone(),
-        };
         if joints.is_empty() {
             return Err(self.fail(
                 None,
@@ -590,6 +615,11 @@ impl Tree {
                 format!("no movable joint between '{base}' and '{tip}'"),
             ));
         }
+        let source = Source::Urdf {
+            file: self.file.clone(),
+            base: base.clone(),
+            tip: tip.clone(),
+        };
         Model::new(
             self.robot_name(),
             joints,
