@@ -59,11 +59,11 @@ exact zero (the Jacobian of a point on the first joint's axis) is compared absol
 
 Tolerances and where they come from:
 
-- 1e−10 for points, Jacobian-derived matrices, M, h, g and forward dynamics: issue 24, and a
-  margin over what two correct f64 implementations of the same kinematics differ by (κ(M)·ε on
-  these arms is below 1e−12; the worst measured is printed, ``pytest -s``).
-- 1e−9 for the indices: issue 24 and SPEC §8's f64 contract, over the cells that are well
-  conditioned (below); at least 90 % of all cells must be compared.
+- 1e−10 for points, M, h, g, the inverse and forward dynamics: issue 24, and a margin over
+  what two correct f64 implementations of the same mechanics may differ by (κ(M) ≤ 1e5 on
+  these arms, κ(M)·ε ≈ 2e−11; the worst measured is below 1e−12, printed by ``pytest -s``).
+- 1e−9 for the indices and for Λⱼ Λⱼᵀ: issue 24 and SPEC §8's f64 contract, over the cells
+  that are well conditioned (below); at least 90 % of all cells must be compared.
 - Maps: SPEC §8 — f64 backends 1e−9 relative where the value exceeds 1e−6 of the map's max;
   f32 max|Δ| ≤ 1e−3 · max|reference| where σ_r(Jₙ)/σ₁(Jₙ) ≥ 1e−3.
 
