@@ -4,5 +4,6 @@
 
 pub mod check;
 pub mod eval;
+pub mod inspect;
 pub mod map;
 pub mod select;
