@@ -159,6 +159,25 @@ class Arm:
         arm). ``progress`` as for ``map`` (by default a bar only for 10 000 samples or more).
         Raises ValueError for bad arguments, RuntimeError if the state diverges."""
 
+    def kinematics(self, q: _Numbers) -> dict[str, npt.NDArray[np.float64]]:
+        """The kinematics at ``q`` (degrees or metres, q1 first), in SI units (rad, m):
+        ``skeleton`` (n+1, 3), joint 1's origin then every link's point, the hand last;
+        ``link_jacobians`` (n, 3, n), the Jacobian of each link's point; ``task_jacobian``
+        (3 or 6, n), the hand's task ([linear; angular] for a pose task). Raises ValueError
+        for a q of the wrong length."""
+    def dynamics(
+        self,
+        q: _Numbers,
+        *,
+        qd: Optional[_Numbers] = None,
+        tau: Optional[_Numbers] = None,
+    ) -> dict[str, npt.NDArray[np.float64]]:
+        """The dynamics at ``q`` (degrees or metres) moving at ``qd`` (per second, default at
+        rest), in SI units: ``M`` (n, n), ``h`` (Coriolis and centrifugal torques), ``g``
+        (gravity torques), ``damping`` (D q̇) and ``qdd``, the acceleration under the joint
+        torques ``tau`` (N m or N, default 0): M q̈ + h + g + D q̇ = τ. Raises ValueError for
+        arguments of the wrong length, or where M is singular."""
+
 class Map(Mapping[str, npt.NDArray[Any]]):
     """The maps of one ``Arm.map`` call: a read-only mapping from each map's name (``drmm_2``,
     …) to its numpy array (the grid's shape, axes in the order given; float32 or float64; NaN

@@ -276,4 +276,32 @@ impl Arm {
         };
         crate::simulate::simulate(py, &self.model, q0, args)
     }
+
+    /// The kinematics at `q` (degrees or metres, q1 first), in SI units (rad, m): `skeleton`
+    /// (n+1, 3), joint 1's origin then every link's point, the hand last; `link_jacobians`
+    /// (n, 3, n), the Jacobian Jⱼ of each link's point; `task_jacobian` (3 or 6, n), the hand's
+    /// task ([linear; angular] for a pose task). The numbers drmap's indices are made of, for
+    /// comparison with other libraries (the tests compare them with Pinocchio's).
+    fn kinematics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        crate::inspect::kinematics(py, &self.model, q)
+    }
+
+    /// The dynamics at `q` (degrees or metres) moving at `qd` (per second, default at rest),
+    /// in SI units: `M` (n, n), `h` (Coriolis and centrifugal torques), `g` (gravity torques),
+    /// `damping` (D q̇) and `qdd`, the acceleration (rad/s² or m/s²) under the joint torques
+    /// `tau` (N m or N, default 0): M q̈ + h + g + D q̇ = τ.
+    #[pyo3(signature = (q, *, qd=None, tau=None))]
+    fn dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: Option<&Bound<'py, PyAny>>,
+        tau: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        crate::inspect::dynamics(py, &self.model, q, qd, tau)
+    }
 }

@@ -15,6 +15,7 @@ mod arm;
 mod convert;
 mod errors;
 mod eval;
+mod inspect;
 mod map;
 mod progress;
 mod simulate;

@@ -783,6 +783,68 @@ def test_points_jacobians_m_h_g_and_forward_dynamics_agree_with_pinocchio(all_ar
     assert checked > 0
 
 
+def module_arm(drmap_module, d):
+    """The same arm through the Python module, from the command-line arguments of `d`."""
+    args, opts, k = d.args, {"lock": {}}, 0
+    while k < len(args):
+        flag, value = args[k], args[k + 1]
+        if flag == "--lock":
+            name, v = value.split("=")
+            opts["lock"][name] = float(v)
+        else:
+            opts[flag[2:]] = value
+        k += 2
+    if "preset" in opts:
+        return drmap_module.Arm.preset(opts["preset"])
+    return drmap_module.Arm.from_urdf(opts["urdf"], tip=opts["tip"], task=opts["task"],
+                                      lock=opts["lock"] or None)
+
+
+def test_the_modules_jacobians_m_h_g_and_forward_dynamics_are_pinocchios(all_arms):
+    """Element by element, through the module (Arm.kinematics, Arm.dynamics): every link point
+    and its Jacobian, the hand's task Jacobian, M, h + g (Pinocchio's nonLinearEffects), g,
+    D q̇ and q̈ under random torques (ABA with the damping) to 1e−10 relative."""
+    drmap_module = pytest.importorskip("drmap")
+    if os.environ.get("CI"):
+        assert hasattr(drmap_module, "Arm"), "CI installs the module"
+    rng = np.random.default_rng(77)
+    checked = 0
+    for label, d, o, sample in all_arms:
+        arm = module_arm(drmap_module, d)
+        assert arm.n == o.n, label
+        n = o.n
+        for _ in range(CONFIGS_PER_CHAIN):
+            q_user = sample(rng)
+            qd_user = rng.uniform(-60, 60, size=n)
+            tau = rng.uniform(-5, 5, size=n)
+            q, qd = o.to_model(q_user), o.to_model(qd_user)
+            pts, jac, jn, mm = o.kinematics(q)
+            k = arm.kinematics(q_user)
+            scale_p = max(np.linalg.norm(p) for p in pts)
+            assert rel(k["skeleton"][1:], pts, FLOOR * scale_p) < TOL_MODEL, label
+            scale_j = max(np.linalg.norm(j) for j in jac + [jn])
+            for j in range(n - 1):
+                assert rel(k["link_jacobians"][j], jac[j], FLOOR * scale_j) < TOL_MODEL, (label, j)
+            hand = pin.getFrameJacobian(o.model, o.data, o.hand, pin.LOCAL_WORLD_ALIGNED)[:3]
+            assert rel(k["link_jacobians"][n - 1], hand, FLOOR * scale_j) < TOL_MODEL, label
+            assert rel(k["task_jacobian"], jn, FLOOR * scale_j) < TOL_MODEL, label
+            dyn = arm.dynamics(q_user, qd=qd_user, tau=tau)
+            assert rel(dyn["M"], mm, FLOOR * np.linalg.norm(mm)) < TOL_MODEL, label
+            g = o.gravity(q)
+            nle = o.nle(q, qd)
+            floor = FLOOR * max(np.linalg.norm(nle), np.linalg.norm(g), 1.0)
+            assert rel(dyn["g"], g, floor) < TOL_MODEL, label
+            assert rel(dyn["h"] + dyn["g"], nle, floor) < TOL_MODEL, label
+            assert rel(dyn["damping"], o.damping * qd, floor) < TOL_MODEL, label
+            qdd = o.aba(q, qd, tau)
+            assert rel(dyn["qdd"], qdd, FLOOR * max(np.linalg.norm(qdd), 1.0)) < TOL_MODEL, label
+            for name, err in (("module M", rel(dyn["M"], mm, FLOOR)),
+                              ("module J", rel(k["task_jacobian"], jn, FLOOR))):
+                note(name, err)
+            checked += 1
+    assert checked >= 28 * CONFIGS_PER_CHAIN
+
+
 def test_every_index_of_eval_is_the_papers_formula_on_pinocchios_m_and_j(all_arms):
     """eval's columns against the literal recomputation, the generic ranks, and Λⱼ Λⱼᵀ whole."""
     rng = np.random.default_rng(7)
