@@ -3,7 +3,7 @@
 //! scale with equal aspect ratio, so configurations and ellipses compare across panels.
 
 use super::axes::{Axis, Frame, Style};
-use super::canvas::{BLACK, Canvas, Color, WHITE};
+use super::canvas::{BLACK, Canvas, Color, TextStyle, WHITE};
 use super::font::{self, HAlign, VAlign};
 use crate::geometry::Ellipse;
 use image::RgbImage;
@@ -266,10 +266,7 @@ pub(crate) fn render(
             &opts.title,
             width as f32 / 2.0,
             (pad + gap) as f32,
-            style.title_font(),
-            BLACK,
-            HAlign::Center,
-            VAlign::Top,
+            TextStyle::new(style.title_font(), HAlign::Center, VAlign::Top),
         );
     }
     let mut frames = Vec::new();
@@ -291,10 +288,7 @@ pub(crate) fn render(
                 &panel.title,
                 frame.x0 as f32 + pw as f32 / 2.0,
                 (cell_y + gap) as f32,
-                style.title_font(),
-                BLACK,
-                HAlign::Center,
-                VAlign::Top,
+                TextStyle::new(style.title_font(), HAlign::Center, VAlign::Top),
             );
         }
         frames.push(frame);
@@ -321,10 +315,7 @@ pub(crate) fn render(
                 label,
                 x + swatch + gap as f32,
                 cy,
-                style.font,
-                BLACK,
-                HAlign::Left,
-                VAlign::Center,
+                TextStyle::new(style.font, HAlign::Left, VAlign::Center),
             );
             x += w + 3.0 * gap as f32;
         }

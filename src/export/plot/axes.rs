@@ -1,7 +1,7 @@
 //! The frame shared by every plot: a rectangle of data, axes with outward ticks, tick labels,
 //! axis labels (the y label turned to read bottom to top) and an optional "×10ⁿ" factor.
 
-use super::canvas::{BLACK, Canvas, Color};
+use super::canvas::{BLACK, Canvas, Color, TextStyle};
 use super::font::{self, HAlign, VAlign};
 use super::ticks;
 
@@ -46,6 +46,33 @@ impl Style {
     pub fn text_height(&self, size: f32) -> i32 {
         let m = font::metrics(size);
         (m.ascender + m.descent).ceil() as i32
+    }
+    /// The room a title line takes above a plot, px (0 without a title).
+    pub fn title_height(&self, title: &str) -> i32 {
+        if title.is_empty() {
+            0
+        } else {
+            self.text_height(self.title_font()) + 2 * self.gap()
+        }
+    }
+    /// About how many ticks fit along `length` px, one every `ems` font sizes: 3 to `most`.
+    pub fn tick_count(&self, length: i32, ems: f32, most: usize) -> usize {
+        (length as f32 / (self.font * ems))
+            .round()
+            .clamp(3.0, most as f32) as usize
+    }
+    /// A picture `width` px wide, widened to hold `title` with the padding on both sides:
+    /// the new width and how far its content moves right to stay centred.
+    pub fn widen_for_title(&self, title: &str, width: i32) -> (i32, i32) {
+        let need = font::text_width(title, self.title_font()).ceil() as i32 + 2 * self.pad();
+        (width.max(need), ((need - width) / 2).max(0))
+    }
+    /// Draws `title` (if any) with the top of its capitals at y, centred on cx.
+    pub fn draw_title(&self, canvas: &mut Canvas, title: &str, cx: f32, y: f32) {
+        if !title.is_empty() {
+            let how = TextStyle::new(self.title_font(), HAlign::Center, VAlign::Top);
+            canvas.text(title, cx, y, how);
+        }
     }
 }
 
@@ -113,7 +140,8 @@ impl Axis {
         }
     }
 
-    fn max_label_width(&self, size: f32) -> f32 {
+    /// The width of the widest tick label at `size`, px.
+    pub fn max_label_width(&self, size: f32) -> f32 {
         self.labels
             .iter()
             .map(|l| font::text_width(l, size))
@@ -134,6 +162,11 @@ pub(crate) struct Frame {
 }
 
 impl Frame {
+    /// The plot of `size` = [w, h] px with its top left pixel at (x0, y0).
+    pub fn new(x0: i32, y0: i32, [w, h]: [i32; 2], x: Axis, y: Axis) -> Frame {
+        Frame { x0, y0, w, h, x, y }
+    }
+
     /// Pixel x (continuous; pixel i spans [i, i+1)) of the value `v` on the x axis.
     pub fn px(&self, v: f64) -> f64 {
         self.x0 as f64 + self.x.frac(v) * self.w as f64
@@ -222,10 +255,7 @@ impl Frame {
                 label,
                 x as f32,
                 (y1 + sw + tick + gap) as f32,
-                style.font,
-                BLACK,
-                HAlign::Center,
-                VAlign::Top,
+                TextStyle::new(style.font, HAlign::Center, VAlign::Top),
             );
         }
         let below_labels = y1 + sw + tick + gap + style.text_height(style.font);
@@ -234,10 +264,7 @@ impl Frame {
                 f,
                 (x1 + gap) as f32,
                 (y1 + sw + tick + gap) as f32,
-                style.font,
-                BLACK,
-                HAlign::Left,
-                VAlign::Top,
+                TextStyle::new(style.font, HAlign::Left, VAlign::Top),
             );
         }
         if !self.x.label.is_empty() {
@@ -245,10 +272,7 @@ impl Frame {
                 &self.x.label,
                 (self.x0 as f32) + self.w as f32 / 2.0,
                 (below_labels + 2 * gap) as f32,
-                style.label_font(),
-                BLACK,
-                HAlign::Center,
-                VAlign::Top,
+                TextStyle::new(style.label_font(), HAlign::Center, VAlign::Top),
             );
         }
         // y ticks left of the frame
@@ -264,10 +288,7 @@ impl Frame {
                 label,
                 (self.x0 - sw - tick - gap) as f32,
                 y as f32,
-                style.font,
-                BLACK,
-                HAlign::Right,
-                VAlign::Center,
+                TextStyle::new(style.font, HAlign::Right, VAlign::Center),
             );
             widest = widest.max(font::text_width(label, style.font));
         }
@@ -276,10 +297,7 @@ impl Frame {
                 f,
                 self.x0 as f32,
                 (self.y0 - gap) as f32,
-                style.font,
-                BLACK,
-                HAlign::Left,
-                VAlign::Bottom,
+                TextStyle::new(style.font, HAlign::Left, VAlign::Bottom),
             );
         }
         if !self.y.label.is_empty() {
@@ -289,10 +307,7 @@ impl Frame {
                 &self.y.label,
                 x as f32,
                 self.y0 as f32 + self.h as f32 / 2.0,
-                style.label_font(),
-                BLACK,
-                HAlign::Center,
-                VAlign::Bottom,
+                TextStyle::new(style.label_font(), HAlign::Center, VAlign::Bottom),
             );
         }
     }

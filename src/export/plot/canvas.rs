@@ -220,65 +220,84 @@ impl Canvas {
         }
     }
 
-    /// Draws `text` at `size` px anchored at (x, y) with the given alignment.
-    #[allow(clippy::too_many_arguments)]
-    pub fn text(
-        &mut self,
-        text: &str,
-        x: f32,
-        y: f32,
-        size: f32,
-        color: Color,
-        h: HAlign,
-        v: VAlign,
-    ) {
-        self.blend_text(text, x, y, size, color, h, v, |mx, my| (mx, my));
+    /// Draws `text` anchored at (x, y), set as `how` says.
+    pub fn text(&mut self, text: &str, x: f32, y: f32, how: TextStyle) {
+        self.blend_text(text, x, y, how, |mx, my| (mx, my));
     }
 
     /// Draws `text` turned 90° counter-clockwise (reading bottom to top), aligned as if unturned
     /// about the anchor (x, y): `HAlign::Center` centres it vertically on y, `VAlign::Top` puts
     /// the tops of its capitals at x.
-    #[allow(clippy::too_many_arguments)]
-    pub fn text_vertical(
-        &mut self,
-        text: &str,
-        x: f32,
-        y: f32,
-        size: f32,
-        color: Color,
-        h: HAlign,
-        v: VAlign,
-    ) {
+    pub fn text_vertical(&mut self, text: &str, x: f32, y: f32, how: TextStyle) {
         // the unturned pixel square at (mx, my) turns to (my, −mx − 1)
-        self.blend_text(text, x, y, size, color, h, v, |mx, my| (my, -mx - 1));
+        self.blend_text(text, x, y, how, |mx, my| (my, -mx - 1));
     }
 
     /// Blends the rasterized `text` anchored at (x, y), each glyph pixel at offset (mx, my) from
     /// the anchor drawn at `place(mx, my)`.
-    #[allow(clippy::too_many_arguments)]
     fn blend_text(
         &mut self,
         text: &str,
         x: f32,
         y: f32,
-        size: f32,
-        color: Color,
-        h: HAlign,
-        v: VAlign,
+        how: TextStyle,
         place: impl Fn(i32, i32) -> (i32, i32),
     ) {
-        let m = font::rasterize(text, size, h, v);
+        let m = font::rasterize(text, how.size, how.h, how.v);
         let (ax, ay) = (x.round() as i32, y.round() as i32);
         for j in 0..m.height {
             for i in 0..m.width {
                 let c = m.coverage[j * m.width + i];
                 if c > 0.0 {
                     let (dx, dy) = place(m.origin.0 + i as i32, m.origin.1 + j as i32);
-                    self.blend(ax + dx, ay + dy, color, c);
+                    self.blend(ax + dx, ay + dy, how.color, c);
                 }
             }
         }
     }
+}
+
+/// How a text is set: its size (px per em), its colour, and which of its points lies on the
+/// anchor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct TextStyle {
+    /// Pixels per em.
+    pub size: f32,
+    /// The ink's colour.
+    pub color: Color,
+    /// Where the anchor is along the text.
+    pub h: HAlign,
+    /// Where the anchor is across the text.
+    pub v: VAlign,
+}
+
+impl TextStyle {
+    /// Black text of `size` px, its (h, v) point on the anchor.
+    pub fn new(size: f32, h: HAlign, v: VAlign) -> TextStyle {
+        TextStyle {
+            size,
+            color: BLACK,
+            h,
+            v,
+        }
+    }
+
+    /// The same, in `color`.
+    pub fn in_color(self, color: Color) -> TextStyle {
+        TextStyle { color, ..self }
+    }
+}
+
+/// The smallest and largest coordinates of `points`: ((x_min, x_max), (y_min, y_max)). Panics
+/// if there are none.
+#[cfg(test)]
+pub(crate) fn bounds<T: Ord + Copy>(points: &[(T, T)]) -> ((T, T), (T, T)) {
+    let xs = || points.iter().map(|p| p.0);
+    let ys = || points.iter().map(|p| p.1);
+    (
+        (xs().min().unwrap(), xs().max().unwrap()),
+        (ys().min().unwrap(), ys().max().unwrap()),
+    )
 }
 
 #[cfg(test)]
@@ -387,10 +406,7 @@ mod tests {
             "LLLLLL",
             50.0,
             100.0,
-            20.0,
-            BLACK,
-            HAlign::Center,
-            VAlign::Center,
+            TextStyle::new(20.0, HAlign::Center, VAlign::Center),
         );
         let ink: Vec<(u32, u32)> = c
             .img
@@ -398,14 +414,7 @@ mod tests {
             .filter(|(_, _, p)| p.0[0] < 128)
             .map(|(x, y, _)| (x, y))
             .collect();
-        let (xmin, xmax) = (
-            ink.iter().map(|p| p.0).min().unwrap(),
-            ink.iter().map(|p| p.0).max().unwrap(),
-        );
-        let (ymin, ymax) = (
-            ink.iter().map(|p| p.1).min().unwrap(),
-            ink.iter().map(|p| p.1).max().unwrap(),
-        );
+        let ((xmin, xmax), (ymin, ymax)) = bounds(&ink);
         assert!(
             ymax - ymin > 3 * (xmax - xmin),
             "{xmin}..{xmax} × {ymin}..{ymax}"

@@ -7,7 +7,7 @@
 //! linspace) and its cell spans half a step to either side, so ticks mark cell centres.
 
 use super::axes::{Axis, Frame, Style};
-use super::canvas::{BLACK, Canvas, Color, WHITE};
+use super::canvas::{BLACK, Canvas, Color, TextStyle, WHITE};
 use super::colormap::{Colormap, NAN_COLOR};
 use super::font::{self, HAlign, VAlign};
 use super::ticks;
@@ -466,10 +466,7 @@ pub(crate) fn render(
             label,
             (x + tick + gap) as f32,
             y as f32,
-            style.font,
-            BLACK,
-            HAlign::Left,
-            VAlign::Center,
+            TextStyle::new(style.font, HAlign::Left, VAlign::Center),
         );
     }
     if let Some(f) = &cb_axis.factor {
@@ -477,10 +474,7 @@ pub(crate) fn render(
             f,
             cb_x as f32,
             (top - gap) as f32,
-            style.font,
-            BLACK,
-            HAlign::Left,
-            VAlign::Bottom,
+            TextStyle::new(style.font, HAlign::Left, VAlign::Bottom),
         );
     }
     if !opts.colorbar_label.is_empty() {
@@ -489,10 +483,7 @@ pub(crate) fn render(
             &opts.colorbar_label,
             x as f32,
             top as f32 + ph as f32 / 2.0,
-            style.label_font(),
-            BLACK,
-            HAlign::Center,
-            VAlign::Top,
+            TextStyle::new(style.label_font(), HAlign::Center, VAlign::Top),
         );
     }
     if has_nan {
@@ -503,10 +494,7 @@ pub(crate) fn render(
             "NaN",
             (cb_x + cb_w + gap) as f32,
             y as f32 + cb_w as f32 / 2.0,
-            style.font,
-            BLACK,
-            HAlign::Left,
-            VAlign::Center,
+            TextStyle::new(style.font, HAlign::Left, VAlign::Center),
         );
     }
 
@@ -519,10 +507,7 @@ pub(crate) fn render(
             &opts.title,
             cx,
             (pad + gap) as f32,
-            style.title_font(),
-            BLACK,
-            HAlign::Center,
-            VAlign::Top,
+            TextStyle::new(style.title_font(), HAlign::Center, VAlign::Top),
         );
     }
 
@@ -576,10 +561,7 @@ fn draw_peak(canvas: &mut Canvas, frame: &Frame, style: &Style, peak: &Peak) {
         label,
         bx + gap,
         by + gap + m.ascender,
-        size,
-        BLACK,
-        HAlign::Left,
-        VAlign::Baseline,
+        TextStyle::new(size, HAlign::Left, VAlign::Baseline),
     );
 }
 

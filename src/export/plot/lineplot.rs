@@ -2,7 +2,7 @@
 //! One y axis: to compare curves of different scales, normalise them before plotting.
 
 use super::axes::{Axis, Frame, Style};
-use super::canvas::{BLACK, Canvas, Color, WHITE};
+use super::canvas::{BLACK, Canvas, Color, TextStyle, WHITE};
 use super::font::{self, HAlign, VAlign};
 use image::RgbImage;
 
@@ -253,10 +253,7 @@ pub(crate) fn render(series: &[Series], opts: &LinePlotOptions) -> (RgbImage, Fr
             &opts.title,
             left as f32 + pw as f32 / 2.0,
             (pad + gap) as f32,
-            style.title_font(),
-            BLACK,
-            HAlign::Center,
-            VAlign::Top,
+            TextStyle::new(style.title_font(), HAlign::Center, VAlign::Top),
         );
     }
     let entries: Vec<(String, Color, bool, f32)> = series
@@ -363,10 +360,7 @@ fn draw_legend(
             name,
             bx + 2.5 * gap + sample,
             cy,
-            size,
-            BLACK,
-            HAlign::Left,
-            VAlign::Center,
+            TextStyle::new(size, HAlign::Left, VAlign::Center),
         );
     }
 }

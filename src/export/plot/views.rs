@@ -6,7 +6,7 @@
 
 use super::arm::{ArmOptions, ArmPanel, PlacedEllipse, render_arms};
 use super::axes::Style;
-use super::canvas::{BLACK, Canvas, Color, WHITE};
+use super::canvas::{BLACK, Canvas, Color, TextStyle, WHITE};
 use super::font::{self, HAlign, VAlign};
 use crate::geometry::{Ellipsoid, Plane};
 use image::RgbImage;
@@ -206,10 +206,7 @@ pub fn render_views(
             &opts.title,
             width as f32 / 2.0,
             y,
-            style.title_font(),
-            BLACK,
-            HAlign::Center,
-            VAlign::Top,
+            TextStyle::new(style.title_font(), HAlign::Center, VAlign::Top),
         );
         y += line(style.title_font()) as f32;
     }
@@ -218,10 +215,7 @@ pub fn render_views(
             &opts.subtitle,
             width as f32 / 2.0,
             y,
-            sub_font,
-            [70, 70, 70],
-            HAlign::Center,
-            VAlign::Top,
+            TextStyle::new(sub_font, HAlign::Center, VAlign::Top).in_color([70, 70, 70]),
         );
     }
     let mut x = ((width - views_w) / 2) as i64;
@@ -249,10 +243,7 @@ pub fn render_views(
                 label,
                 x + swatch + gap as f32,
                 cy,
-                style.font,
-                BLACK,
-                HAlign::Left,
-                VAlign::Center,
+                TextStyle::new(style.font, HAlign::Left, VAlign::Center),
             );
             x += w + 3.0 * gap as f32;
         }
