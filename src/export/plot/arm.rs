@@ -3,8 +3,9 @@
 //! scale with equal aspect ratio, so configurations and ellipses compare across panels.
 
 use super::axes::{Axis, Frame, Style};
-use super::canvas::{BLACK, Canvas, Color, TextStyle, WHITE};
-use super::font::{self, HAlign, VAlign};
+use super::canvas::{BLACK, Canvas, Color, WHITE};
+use super::font;
+use super::legend::EllipseLegend;
 use crate::geometry::Ellipse;
 use image::RgbImage;
 use nalgebra::Vector2;
@@ -194,133 +195,103 @@ pub(crate) fn render(
 ) -> (RgbImage, Vec<Frame>) {
     let style = Style::new(opts.font_size);
     let (pad, gap) = (style.pad(), style.gap());
-    let [pw, ph] = opts.panel_size.map(|s| s.max(10) as i32);
-    let ((y_lo, y_hi), (z_lo, z_hi)) = shared_ranges(panels, traces, opts);
-    let y_axis = Axis::linear(
-        &opts.y_label,
-        y_lo,
-        y_hi,
-        (pw as f32 / (style.font * 4.0)).round().clamp(3.0, 8.0) as usize,
-        false,
-    );
-    let z_axis = Axis::linear(
-        &opts.z_label,
-        z_lo,
-        z_hi,
-        (ph as f32 / (style.font * 3.5)).round().clamp(3.0, 8.0) as usize,
-        false,
-    );
-    let n = panels.len().max(1);
-    let cols = opts.columns.unwrap_or(n).clamp(1, n);
-    let rows = n.div_ceil(cols);
-    let panel_title_h = if panels.iter().any(|p| !p.title.is_empty()) {
-        style.text_height(style.title_font()) + 2 * gap
-    } else {
-        gap
-    };
-    let left_m = Frame::left_margin(&style, &z_axis);
-    let right_m = Frame::right_overhang(&style, &y_axis).max(gap) + 2 * gap;
-    let cell_w = left_m + pw + right_m;
-    let cell_h = panel_title_h
-        + Frame::top_margin(&style, &z_axis)
-        + ph
-        + Frame::bottom_margin(&style, &y_axis)
-        + gap;
-    let title_h = if opts.title.is_empty() {
-        0
-    } else {
-        style.text_height(style.title_font()) + 2 * gap
-    };
-
-    // legend entries: unique (label, colour), first seen first
-    let mut entries: Vec<(String, Color)> = Vec::new();
-    for p in panels {
-        for e in &p.ellipses {
-            if !e.label.is_empty() && !entries.iter().any(|(l, c)| *l == e.label && *c == e.color) {
-                entries.push((e.label.clone(), e.color));
-            }
-        }
-    }
-    let swatch = 1.6 * style.font;
-    let entry_w: Vec<f32> = entries
-        .iter()
-        .map(|(l, _)| swatch + gap as f32 + font::text_width(l, style.font))
-        .collect();
-    let legend_w =
-        entry_w.iter().sum::<f32>() + 3.0 * gap as f32 * entries.len().saturating_sub(1) as f32;
-    let legend_h = if entries.is_empty() {
-        0
-    } else {
-        style.text_height(style.font) + 3 * gap
-    };
-
-    let content_w = cols as i32 * cell_w;
+    let grid = PanelGrid::of(panels, traces, opts, &style);
+    let kinds = panels.iter().flat_map(|p| &p.ellipses);
+    let legend = EllipseLegend::new(kinds.map(|e| (e.label.as_str(), e.color)), &style);
+    let content_w = grid.cols as i32 * grid.cell_w;
+    let title_w = font::text_width(&opts.title, style.title_font()).ceil() as i32;
     let width = (2 * pad + content_w)
-        .max(2 * pad + legend_w.ceil() as i32)
-        .max(2 * pad + font::text_width(&opts.title, style.title_font()).ceil() as i32);
-    let height = pad + title_h + rows as i32 * cell_h + legend_h + pad;
-    let x_start = (width - content_w) / 2;
+        .max(2 * pad + legend.width().ceil() as i32)
+        .max(2 * pad + title_w);
+    let panels_h = grid.rows as i32 * grid.cell_h;
+    let height = pad + grid.title_h + panels_h + legend.height() + pad;
     let mut canvas = Canvas::new(width as u32, height as u32, WHITE);
-    if !opts.title.is_empty() {
-        canvas.text(
-            &opts.title,
-            width as f32 / 2.0,
-            (pad + gap) as f32,
-            TextStyle::new(style.title_font(), HAlign::Center, VAlign::Top),
-        );
-    }
+    style.draw_title(
+        &mut canvas,
+        &opts.title,
+        width as f32 / 2.0,
+        (pad + gap) as f32,
+    );
+    let x_start = (width - content_w) / 2;
     let mut frames = Vec::new();
     for (k, panel) in panels.iter().enumerate() {
-        let (r, c) = ((k / cols) as i32, (k % cols) as i32);
-        let cell_x = x_start + c * cell_w;
-        let cell_y = pad + title_h + r * cell_h;
-        let frame = Frame {
-            x0: cell_x + left_m,
-            y0: cell_y + panel_title_h + Frame::top_margin(&style, &z_axis),
-            w: pw,
-            h: ph,
-            x: y_axis.clone(),
-            y: z_axis.clone(),
-        };
+        let (r, c) = ((k / grid.cols) as i32, (k % grid.cols) as i32);
+        let cell_y = pad + grid.title_h + r * grid.cell_h;
+        let frame = grid.frame(x_start + c * grid.cell_w, cell_y);
         draw_panel(&mut canvas, &frame, &style, panel, traces.get(k), opts);
-        if !panel.title.is_empty() {
-            canvas.text(
-                &panel.title,
-                frame.x0 as f32 + pw as f32 / 2.0,
-                (cell_y + gap) as f32,
-                TextStyle::new(style.title_font(), HAlign::Center, VAlign::Top),
-            );
-        }
+        let cx = frame.x0 as f32 + frame.w as f32 / 2.0;
+        style.draw_title(&mut canvas, &panel.title, cx, (cell_y + gap) as f32);
         frames.push(frame);
     }
+    // the legend row, centred under the panels
+    let cy = (pad + grid.title_h + panels_h + legend.height() / 2) as f32;
+    legend.draw(&mut canvas, width as f32, cy);
+    (canvas.img, frames)
+}
 
-    // legend row, centred under the panels
-    if !entries.is_empty() {
-        let cy = (pad + title_h + rows as i32 * cell_h + legend_h / 2) as f32;
-        let mut x = (width as f32 - legend_w) / 2.0;
-        for ((label, color), w) in entries.iter().zip(&entry_w) {
-            let (ex, ey) = (x + swatch / 2.0, cy);
-            let (a, b) = (swatch / 2.0, swatch * 0.28);
-            let pts: Vec<(f32, f32)> = (0..48)
-                .map(|i| {
-                    let t = i as f32 / 48.0 * std::f32::consts::TAU;
-                    (ex + a * t.cos(), ey + b * t.sin())
-                })
-                .collect();
-            canvas.fill_polygon(&pts, *color, 0.2);
-            let mut closed = pts.clone();
-            closed.push(pts[0]);
-            canvas.polyline(&closed, 2.5, *color, None);
-            canvas.text(
-                label,
-                x + swatch + gap as f32,
-                cy,
-                TextStyle::new(style.font, HAlign::Left, VAlign::Center),
-            );
-            x += w + 3.0 * gap as f32;
+/// The panels' places: a grid of equal cells, each a panel's title, its plot and its axes.
+struct PanelGrid {
+    /// The axes every panel shares: y along, z up.
+    y_axis: Axis,
+    z_axis: Axis,
+    /// Panels per row, and rows.
+    cols: usize,
+    rows: usize,
+    /// A cell's size, px.
+    cell_w: i32,
+    cell_h: i32,
+    /// A plot's size, px.
+    plot: [i32; 2],
+    /// From a cell's top left corner to its plot's, px.
+    plot_at: (i32, i32),
+    /// The height of the title over all panels, px (0 without one).
+    title_h: i32,
+}
+
+impl PanelGrid {
+    fn of(panels: &[ArmPanel], traces: &[ArmTrace], opts: &ArmOptions, style: &Style) -> Self {
+        let gap = style.gap();
+        let [pw, ph] = opts.panel_size.map(|s| s.max(10) as i32);
+        let ((y_lo, y_hi), (z_lo, z_hi)) = shared_ranges(panels, traces, opts);
+        let y_ticks = style.tick_count(pw, 4.0, 8);
+        let y_axis = Axis::linear(&opts.y_label, y_lo, y_hi, y_ticks, false);
+        let z_ticks = style.tick_count(ph, 3.5, 8);
+        let z_axis = Axis::linear(&opts.z_label, z_lo, z_hi, z_ticks, false);
+        let n = panels.len().max(1);
+        let cols = opts.columns.unwrap_or(n).clamp(1, n);
+        let panel_title_h = if panels.iter().any(|p| !p.title.is_empty()) {
+            style.text_height(style.title_font()) + 2 * gap
+        } else {
+            gap
+        };
+        let left_m = Frame::left_margin(style, &z_axis);
+        let right_m = Frame::right_overhang(style, &y_axis).max(gap) + 2 * gap;
+        let top_m = panel_title_h + Frame::top_margin(style, &z_axis);
+        let cell_h = top_m + ph + Frame::bottom_margin(style, &y_axis) + gap;
+        PanelGrid {
+            cols,
+            rows: n.div_ceil(cols),
+            cell_w: left_m + pw + right_m,
+            cell_h,
+            plot: [pw, ph],
+            plot_at: (left_m, top_m),
+            title_h: style.title_height(&opts.title),
+            y_axis,
+            z_axis,
         }
     }
-    (canvas.img, frames)
+
+    /// The frame of the panel whose cell's top left corner is (x, y).
+    fn frame(&self, x: i32, y: i32) -> Frame {
+        let (y_axis, z_axis) = (self.y_axis.clone(), self.z_axis.clone());
+        Frame::new(
+            x + self.plot_at.0,
+            y + self.plot_at.1,
+            self.plot,
+            y_axis,
+            z_axis,
+        )
+    }
 }
 
 fn draw_panel(
@@ -333,7 +304,7 @@ fn draw_panel(
 ) {
     frame.draw_grid(canvas, [232, 232, 232]);
     let to_px = |p: Vector2<f64>| (frame.px(p.x) as f32, frame.py(p.y) as f32);
-    canvas.clip = Some([frame.x0, frame.y0, frame.x0 + frame.w, frame.y0 + frame.h]);
+    canvas.clip = Some(frame.pixels());
     let lw = opts.link_width;
     // earlier poses, the older the lighter, then the hand's path over them
     if let Some(trace) = trace {

@@ -167,6 +167,11 @@ impl Frame {
         Frame { x0, y0, w, h, x, y }
     }
 
+    /// The plot's pixels [x0, x1) × [y0, y1) as [x0, y0, x1, y1] (a canvas clip).
+    pub fn pixels(&self) -> [i32; 4] {
+        [self.x0, self.y0, self.x0 + self.w, self.y0 + self.h]
+    }
+
     /// Pixel x (continuous; pixel i spans [i, i+1)) of the value `v` on the x axis.
     pub fn px(&self, v: f64) -> f64 {
         self.x0 as f64 + self.x.frac(v) * self.w as f64

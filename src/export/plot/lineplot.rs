@@ -2,7 +2,7 @@
 //! One y axis: to compare curves of different scales, normalise them before plotting.
 
 use super::axes::{Axis, Frame, Style};
-use super::canvas::{BLACK, Canvas, Color, TextStyle, WHITE};
+use super::canvas::{Canvas, Color, TextStyle, WHITE};
 use super::font::{self, HAlign, VAlign};
 use image::RgbImage;
 
@@ -146,7 +146,33 @@ pub fn render_lines(series: &[Series], opts: &LinePlotOptions) -> RgbImage {
 /// [`render_lines`], also returning the frame (for tests).
 pub(crate) fn render(series: &[Series], opts: &LinePlotOptions) -> (RgbImage, Frame) {
     let style = Style::new(opts.font_size);
-    let [pw, ph] = opts.plot_size.map(|s| s.max(10) as i32);
+    let (frame, [width, height]) = layout(series, opts, &style);
+    let mut canvas = Canvas::new(width as u32, height as u32, WHITE);
+    if opts.grid {
+        frame.draw_grid(&mut canvas, [225, 225, 225]);
+    }
+    let points = draw_series(&mut canvas, &frame, series);
+    frame.draw_axes(&mut canvas, &style);
+    let (cx, y) = (
+        frame.x0 as f32 + frame.w as f32 / 2.0,
+        style.pad() + style.gap(),
+    );
+    style.draw_title(&mut canvas, &opts.title, cx, y as f32);
+    let entries: Vec<(&Series, Color)> = series
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| !s.name.is_empty())
+        .map(|(k, s)| (s, s.color.unwrap_or_else(|| palette(k))))
+        .collect();
+    if opts.legend != LegendPosition::Hidden && !entries.is_empty() {
+        draw_legend(&mut canvas, &frame, &style, &entries, opts.legend, &points);
+    }
+    (canvas.img, frame)
+}
+
+/// The x and y ranges shown: as given, or the data's (x where y is finite; y over the x shown,
+/// with 5 % margins).
+fn data_ranges(series: &[Series], opts: &LinePlotOptions) -> [(f64, f64); 2] {
     let (x_lo, x_hi) = opts
         .x_range
         .or_else(|| {
@@ -159,7 +185,7 @@ pub(crate) fn render(series: &[Series], opts: &LinePlotOptions) -> (RgbImage, Fr
         })
         .unwrap_or((0.0, 1.0));
     let (x_lo, x_hi) = widen(x_lo, x_hi);
-    let (y_lo, y_hi) = match opts.y_range {
+    let y = match opts.y_range {
         Some(r) => widen(r.0, r.1),
         None => {
             let in_x = |x: f64| x >= x_lo.min(x_hi) && x <= x_hi.max(x_lo);
@@ -174,48 +200,36 @@ pub(crate) fn render(series: &[Series], opts: &LinePlotOptions) -> (RgbImage, Fr
             (a - 0.05 * (b - a), b + 0.05 * (b - a))
         }
     };
-    let x_axis = Axis::linear(
-        &opts.x_label,
-        x_lo,
-        x_hi,
-        (pw as f32 / (style.font * 4.5)).round().clamp(3.0, 10.0) as usize,
-        opts.x_degrees,
-    );
-    let y_axis = Axis::linear(
-        &opts.y_label,
-        y_lo,
-        y_hi,
-        (ph as f32 / (style.font * 3.0)).round().clamp(3.0, 10.0) as usize,
-        false,
-    );
+    [(x_lo, x_hi), y]
+}
+
+/// The plot's frame with its axes, and the picture's size [width, height] around it.
+fn layout(series: &[Series], opts: &LinePlotOptions, style: &Style) -> (Frame, [i32; 2]) {
+    let [pw, ph] = opts.plot_size.map(|s| s.max(10) as i32);
+    let [(x_lo, x_hi), (y_lo, y_hi)] = data_ranges(series, opts);
+    let x_ticks = style.tick_count(pw, 4.5, 10);
+    let x_axis = Axis::linear(&opts.x_label, x_lo, x_hi, x_ticks, opts.x_degrees);
+    let y_ticks = style.tick_count(ph, 3.0, 10);
+    let y_axis = Axis::linear(&opts.y_label, y_lo, y_hi, y_ticks, false);
     let (pad, gap) = (style.pad(), style.gap());
-    let title_h = if opts.title.is_empty() {
-        0
-    } else {
-        style.text_height(style.title_font()) + 2 * gap
-    };
-    let top = pad + title_h + Frame::top_margin(&style, &y_axis).max(gap);
-    let left = pad + Frame::left_margin(&style, &y_axis);
-    let right = Frame::right_overhang(&style, &x_axis).max(style.stroke() + gap) + pad;
-    let title_w = font::text_width(&opts.title, style.title_font()).ceil() as i32;
-    let mut width = left + pw + right;
-    let shift = ((title_w + 2 * pad - width) / 2).max(0);
-    width = width.max(title_w + 2 * pad);
-    let left = left + shift;
-    let height = top + ph + Frame::bottom_margin(&style, &x_axis) + pad;
-    let mut canvas = Canvas::new(width as u32, height as u32, WHITE);
-    let frame = Frame {
-        x0: left,
-        y0: top,
-        w: pw,
-        h: ph,
-        x: x_axis,
-        y: y_axis,
-    };
-    if opts.grid {
-        frame.draw_grid(&mut canvas, [225, 225, 225]);
-    }
-    canvas.clip = Some([left, top, left + pw, top + ph]);
+    let top = pad + style.title_height(&opts.title) + Frame::top_margin(style, &y_axis).max(gap);
+    let left = pad + Frame::left_margin(style, &y_axis);
+    let right = Frame::right_overhang(style, &x_axis).max(style.stroke() + gap) + pad;
+    let (width, shift) = style.widen_for_title(&opts.title, left + pw + right);
+    let height = top + ph + Frame::bottom_margin(style, &x_axis) + pad;
+    let frame = Frame::new(left + shift, top, [pw, ph], x_axis, y_axis);
+    (frame, [width, height])
+}
+
+/// The (on, off) lengths of a dashed line `width` px wide, or `None` for a solid one.
+fn dash(dashed: bool, width: f32) -> Option<(f32, f32)> {
+    dashed.then_some((3.0 * width + 4.0, 2.0 * width + 3.0))
+}
+
+/// The curves, clipped to the plot; returns points along them (eight a segment) for placing
+/// the legend.
+fn draw_series(canvas: &mut Canvas, frame: &Frame, series: &[Series]) -> Vec<(f32, f32)> {
+    canvas.clip = Some(frame.pixels());
     let mut pixel_points = Vec::new();
     for (k, s) in series.iter().enumerate() {
         let color = s.color.unwrap_or_else(|| palette(k));
@@ -230,11 +244,7 @@ pub(crate) fn render(series: &[Series], opts: &LinePlotOptions) -> (RgbImage, Fr
                     }
                 })
                 .collect();
-        let dash = s
-            .dashed
-            .then_some((3.0 * s.width + 4.0, 2.0 * s.width + 3.0));
-        canvas.polyline(&pts, s.width, color, dash);
-        // points along the curve, for placing the legend
+        canvas.polyline(&pts, s.width, color, dash(s.dashed, s.width));
         for w in pts.windows(2) {
             for u in 0..8 {
                 let f = u as f32 / 8.0;
@@ -247,39 +257,7 @@ pub(crate) fn render(series: &[Series], opts: &LinePlotOptions) -> (RgbImage, Fr
         pixel_points.extend(pts.last().copied());
     }
     canvas.clip = None;
-    frame.draw_axes(&mut canvas, &style);
-    if !opts.title.is_empty() {
-        canvas.text(
-            &opts.title,
-            left as f32 + pw as f32 / 2.0,
-            (pad + gap) as f32,
-            TextStyle::new(style.title_font(), HAlign::Center, VAlign::Top),
-        );
-    }
-    let entries: Vec<(String, Color, bool, f32)> = series
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| !s.name.is_empty())
-        .map(|(k, s)| {
-            (
-                s.name.clone(),
-                s.color.unwrap_or_else(|| palette(k)),
-                s.dashed,
-                s.width,
-            )
-        })
-        .collect();
-    if opts.legend != LegendPosition::Hidden && !entries.is_empty() {
-        draw_legend(
-            &mut canvas,
-            &frame,
-            &style,
-            &entries,
-            opts.legend,
-            &pixel_points,
-        );
-    }
-    (canvas.img, frame)
+    pixel_points
 }
 
 /// The legend box inside a corner of the plot.
@@ -287,7 +265,7 @@ fn draw_legend(
     canvas: &mut Canvas,
     frame: &Frame,
     style: &Style,
-    entries: &[(String, Color, bool, f32)],
+    entries: &[(&Series, Color)],
     position: LegendPosition,
     points: &[(f32, f32)],
 ) {
@@ -297,7 +275,7 @@ fn draw_legend(
     let row = (size * 1.35).round();
     let text_w = entries
         .iter()
-        .map(|e| font::text_width(&e.0, size))
+        .map(|(s, _)| font::text_width(&s.name, size))
         .fold(0.0, f32::max);
     let (bw, bh) = (
         gap * 3.0 + sample + text_w + gap,
@@ -347,27 +325,19 @@ fn draw_legend(
     );
     canvas.fill_rect_alpha(ix0, iy0, ix1, iy1, WHITE, 0.9);
     canvas.frame_rect(ix0, iy0, ix1, iy1, 1, [150, 150, 150]);
-    for (k, (name, color, dashed, width)) in entries.iter().enumerate() {
+    for (k, (s, color)) in entries.iter().enumerate() {
         let cy = by + gap + row * (k as f32 + 0.5);
-        let dash = dashed.then_some((3.0 * width + 4.0, 2.0 * width + 3.0));
-        canvas.polyline(
-            &[(bx + 1.5 * gap, cy), (bx + 1.5 * gap + sample, cy)],
-            *width,
-            *color,
-            dash,
-        );
-        canvas.text(
-            name,
-            bx + 2.5 * gap + sample,
-            cy,
-            TextStyle::new(size, HAlign::Left, VAlign::Center),
-        );
+        let sample_line = [(bx + 1.5 * gap, cy), (bx + 1.5 * gap + sample, cy)];
+        canvas.polyline(&sample_line, s.width, *color, dash(s.dashed, s.width));
+        let beside = TextStyle::new(size, HAlign::Left, VAlign::Center);
+        canvas.text(&s.name, bx + 2.5 * gap + sample, cy, beside);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::export::plot::canvas::BLACK;
 
     #[test]
     fn curves_land_where_their_values_are_and_the_legend_avoids_them() {

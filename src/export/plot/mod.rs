@@ -21,6 +21,7 @@ mod canvas;
 mod colormap;
 mod font;
 mod heatmap;
+mod legend;
 mod lineplot;
 mod ticks;
 mod views;

@@ -6,8 +6,9 @@
 
 use super::arm::{ArmOptions, ArmPanel, PlacedEllipse, render_arms};
 use super::axes::Style;
-use super::canvas::{BLACK, Canvas, Color, TextStyle, WHITE};
+use super::canvas::{Canvas, Color, TextStyle, WHITE};
 use super::font::{self, HAlign, VAlign};
+use super::legend::EllipseLegend;
 use crate::geometry::{Ellipsoid, Plane};
 use image::RgbImage;
 use nalgebra::Vector3;
@@ -124,9 +125,59 @@ pub fn render_views(
     opts: &ViewOptions,
 ) -> RgbImage {
     let style = Style::new(opts.font_size);
+    let views = draw_views(skeleton, ellipsoids, opts, &style);
+    let (pad, gap) = (style.pad(), style.gap());
+    let line = |size: f32| style.text_height(size) + gap;
+    let sub_font = style.font;
+    let title_h = if opts.title.is_empty() {
+        0
+    } else {
+        line(style.title_font())
+    } + if opts.subtitle.is_empty() {
+        0
+    } else {
+        line(sub_font)
+    };
+    let kinds = ellipsoids.iter().map(|e| (e.label.as_str(), e.color));
+    let legend = EllipseLegend::new(kinds, &style);
+    let views_w: u32 = views.iter().map(|v| v.width()).sum();
+    let views_h = views.iter().map(|v| v.height()).max().unwrap_or(1);
+    let text_w = font::text_width(&opts.title, style.title_font())
+        .max(font::text_width(&opts.subtitle, sub_font))
+        .max(legend.width());
+    let width = views_w.max(text_w.ceil() as u32 + 2 * pad as u32);
+    let height = (pad + title_h) as u32 + views_h + legend.height() as u32 + pad as u32;
+    let mut canvas = Canvas::new(width, height, WHITE);
+    let mut y = pad as f32;
+    if !opts.title.is_empty() {
+        style.draw_title(&mut canvas, &opts.title, width as f32 / 2.0, y);
+        y += line(style.title_font()) as f32;
+    }
+    if !opts.subtitle.is_empty() {
+        let grey = TextStyle::new(sub_font, HAlign::Center, VAlign::Top).in_color([70, 70, 70]);
+        canvas.text(&opts.subtitle, width as f32 / 2.0, y, grey);
+    }
+    let mut x = ((width - views_w) / 2) as i64;
+    for v in &views {
+        image::imageops::replace(&mut canvas.img, v, x, (pad + title_h) as i64);
+        x += v.width() as i64;
+    }
+    let cy = (pad + title_h) as f32 + views_h as f32 + legend.height() as f32 / 2.0;
+    legend.draw(&mut canvas, width as f32, cy);
+    canvas.img
+}
+
+/// Each view as a picture of its own: an arm panel of [`render_arms`] with the ellipsoids'
+/// shadows, at the shared scale of [`view_ranges`].
+fn draw_views(
+    skeleton: &[Vector3<f64>],
+    ellipsoids: &[PlacedEllipsoid],
+    opts: &ViewOptions,
+    style: &Style,
+) -> Vec<RgbImage> {
     let panel = opts.panel_size.max(40);
     let ranges = view_ranges(skeleton, ellipsoids, panel as f64, style.font as f64);
-    let views: Vec<RgbImage> = VIEWS
+    VIEWS
         .iter()
         .zip(ranges)
         .map(|((plane, title, [h, v]), (h_range, v_range))| {
@@ -159,96 +210,7 @@ pub fn render_views(
                 },
             )
         })
-        .collect();
-
-    let (pad, gap) = (style.pad(), style.gap());
-    let line = |size: f32| style.text_height(size) + gap;
-    let sub_font = style.font;
-    let title_h = if opts.title.is_empty() {
-        0
-    } else {
-        line(style.title_font())
-    } + if opts.subtitle.is_empty() {
-        0
-    } else {
-        line(sub_font)
-    };
-    // legend entries: unique (label, colour), first seen first
-    let mut entries: Vec<(&str, Color)> = Vec::new();
-    for e in ellipsoids {
-        if !e.label.is_empty() && !entries.iter().any(|(l, c)| *l == e.label && *c == e.color) {
-            entries.push((&e.label, e.color));
-        }
-    }
-    let swatch = 1.6 * style.font;
-    let entry_w: Vec<f32> = entries
-        .iter()
-        .map(|(l, _)| swatch + gap as f32 + font::text_width(l, style.font))
-        .collect();
-    let legend_w =
-        entry_w.iter().sum::<f32>() + 3.0 * gap as f32 * entries.len().saturating_sub(1) as f32;
-    let legend_h = if entries.is_empty() {
-        0
-    } else {
-        style.text_height(style.font) + 3 * gap
-    };
-    let views_w: u32 = views.iter().map(|v| v.width()).sum();
-    let views_h = views.iter().map(|v| v.height()).max().unwrap_or(1);
-    let text_w = font::text_width(&opts.title, style.title_font())
-        .max(font::text_width(&opts.subtitle, sub_font))
-        .max(legend_w);
-    let width = views_w.max(text_w.ceil() as u32 + 2 * pad as u32);
-    let height = (pad + title_h) as u32 + views_h + legend_h as u32 + pad as u32;
-    let mut canvas = Canvas::new(width, height, WHITE);
-    let mut y = pad as f32;
-    if !opts.title.is_empty() {
-        canvas.text(
-            &opts.title,
-            width as f32 / 2.0,
-            y,
-            TextStyle::new(style.title_font(), HAlign::Center, VAlign::Top),
-        );
-        y += line(style.title_font()) as f32;
-    }
-    if !opts.subtitle.is_empty() {
-        canvas.text(
-            &opts.subtitle,
-            width as f32 / 2.0,
-            y,
-            TextStyle::new(sub_font, HAlign::Center, VAlign::Top).in_color([70, 70, 70]),
-        );
-    }
-    let mut x = ((width - views_w) / 2) as i64;
-    for v in &views {
-        image::imageops::replace(&mut canvas.img, v, x, (pad + title_h) as i64);
-        x += v.width() as i64;
-    }
-    if !entries.is_empty() {
-        let cy = (pad + title_h) as f32 + views_h as f32 + legend_h as f32 / 2.0;
-        let mut x = (width as f32 - legend_w) / 2.0;
-        for ((label, color), w) in entries.iter().zip(&entry_w) {
-            let (ex, ey) = (x + swatch / 2.0, cy);
-            let (a, b) = (swatch / 2.0, swatch * 0.28);
-            let pts: Vec<(f32, f32)> = (0..48)
-                .map(|i| {
-                    let t = i as f32 / 48.0 * std::f32::consts::TAU;
-                    (ex + a * t.cos(), ey + b * t.sin())
-                })
-                .collect();
-            canvas.fill_polygon(&pts, *color, 0.2);
-            let mut closed = pts.clone();
-            closed.push(pts[0]);
-            canvas.polyline(&closed, 2.5, *color, None);
-            canvas.text(
-                label,
-                x + swatch + gap as f32,
-                cy,
-                TextStyle::new(style.font, HAlign::Left, VAlign::Center),
-            );
-            x += w + 3.0 * gap as f32;
-        }
-    }
-    canvas.img
+        .collect()
 }
 
 #[cfg(test)]
