@@ -249,6 +249,7 @@ struct PanelGrid {
 }
 
 impl PanelGrid {
+    /// The grid of `panels`, their axes spanning every arm, ellipse and trace.
     fn of(panels: &[ArmPanel], traces: &[ArmTrace], opts: &ArmOptions, style: &Style) -> Self {
         let gap = style.gap();
         let [pw, ph] = opts.panel_size.map(|s| s.max(10) as i32);
@@ -294,6 +295,8 @@ impl PanelGrid {
     }
 }
 
+/// One panel: grid, earlier poses and path, ellipse fills, base, links, joints, ellipse
+/// outlines (clipped to the plot), then its axes.
 fn draw_panel(
     canvas: &mut Canvas,
     frame: &Frame,
