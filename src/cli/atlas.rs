@@ -5,10 +5,7 @@
 use super::select::BackendArgs;
 use super::{Output, RobotArgs};
 use anyhow::Context;
-use drmap::analysis::atlas::{AtlasOptions, Step, atlas};
-use drmap::engine::{Job, Kind, Quantity};
-use drmap::export::plot::{COLORMAPS, Colormap};
-use drmap::slice::Slice;
+use drmap::analysis::atlas::{AtlasOptions, Step, Summary, atlas, probe_job};
 use std::path::PathBuf;
 
 /// Arguments of `drmap atlas`.
@@ -47,20 +44,7 @@ pub struct AtlasArgs {
 /// Runs `drmap atlas`.
 pub fn run(args: AtlasArgs) -> anyhow::Result<()> {
     let model = args.robot.load()?;
-    let out = args.out.clone().unwrap_or_else(|| {
-        PathBuf::from(format!(
-            "out/atlas-{}",
-            model
-                .name
-                .chars()
-                .map(|c| if c.is_alphanumeric() || c == '-' {
-                    c
-                } else {
-                    '_'
-                })
-                .collect::<String>()
-        ))
-    });
+    let out = args.out.clone().unwrap_or_else(|| default_out(&model.name));
     drmap::export::atomic::refuse_stdout_folder(&out)?;
     let at = args
         .at
@@ -68,50 +52,19 @@ pub fn run(args: AtlasArgs) -> anyhow::Result<()> {
         .map(|text| drmap::export::csv::parse_numbers(text).map_err(anyhow::Error::msg))
         .transpose()
         .context("--at")?;
-    let colormap = match &args.colormap {
-        None => Colormap::default(),
-        Some(name) => Colormap::from_name(name).ok_or_else(|| {
-            anyhow::anyhow!(
-                "--colormap {name}: unknown colour map (known: {})",
-                COLORMAPS.join(", ")
-            )
-        })?,
-    };
     let mut opts = AtlasOptions {
         steps: args.steps.unwrap_or(128),
         at,
         samples: args.samples,
         ignore_limits: args.ignore_limits,
-        colormap,
+        colormap: super::colormap(args.colormap.as_deref())?,
     };
-    // The backend is chosen for a map of this arm, as `drmap map` would choose it: here for
-    // the one cell at home.
-    let home = drmap::analysis::atlas::home(&model, opts.at.as_deref(), opts.ignore_limits)?;
-    let link = model
-        .ranks()
-        .links(Kind::Drmm)
-        .first()
-        .copied()
-        .unwrap_or(1);
-    let names = model.joint_names();
-    let cell = Slice::parse_named(
-        &names,
-        &[format!("{}={}:{}:1", names[0], home[0], home[0])],
-        &(1..model.n())
-            .map(|k| format!("{}={}", names[k], home[k]))
-            .collect::<Vec<_>>(),
-    )?;
-    let probe = Job::builder(model.clone(), cell)
-        .quantities(vec![Quantity {
-            kind: Kind::Drmm,
-            link,
-        }])
-        .ignore_limits(opts.ignore_limits)
-        .build();
-    let mut backend = match probe {
-        Ok(job) => args.backend.open(&job, &mut |m| args.output.note(&m))?,
+    // The backend is chosen for a map of this arm, as `drmap map` would choose it.
+    let note = &mut |m: String| args.output.note(&m);
+    let mut backend = match probe_job(&model, &opts)? {
+        Some(job) => args.backend.open(&job, note)?,
         // (the atlas itself reports what is wrong with the arm)
-        Err(_) => args.backend.open_planar(&mut |m| args.output.note(&m))?,
+        None => args.backend.open_planar(note)?,
     };
     let info = backend.info();
     if args.steps.is_none() && info.backend == "reference" {
@@ -130,50 +83,66 @@ pub fn run(args: AtlasArgs) -> anyhow::Result<()> {
         info.precision.name()
     ));
     let summary = atlas(backend.as_mut(), &model, &opts, &out, &mut |step| {
-        args.output.note(&match step {
-            Step::Sensitivity { samples } => format!(
-                "sensitivities of every link's DRMM to every joint from {samples} configurations …"
-            ),
-            Step::Map { link, pair, cells } => format!(
-                "link {link}: DRMM over {} × {} ({cells} configurations) …",
-                pair[0], pair[1]
-            ),
-            Step::Mapped {
-                link,
-                peak,
-                seconds,
-            } => format!(
-                "link {link}: peak {} in {seconds:.2} s",
-                peak.map_or("none (no finite cell)".to_string(), |p| format!("{p:.6e}"))
-            ),
-            Step::Pictures => "pictures …".to_string(),
-        })
+        args.output.note(&step_line(step))
     })?;
     if let Some(line) = backend.fell_back() {
         args.output.note(&line);
     }
+    notes(&summary, &args.output);
+    super::print_summary(&args.output, &summary, || summary.markdown(), &out);
+    Ok(())
+}
+
+/// `out/atlas-NAME`, the arm's name with every character but letters, digits and `-` as `_`.
+fn default_out(name: &str) -> PathBuf {
+    PathBuf::from(format!(
+        "out/atlas-{}",
+        name.chars()
+            .map(|c| if c.is_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            })
+            .collect::<String>()
+    ))
+}
+
+/// The progress line of a step.
+fn step_line(step: Step) -> String {
+    match step {
+        Step::Sensitivity { samples } => format!(
+            "sensitivities of every link's DRMM to every joint from {samples} configurations …"
+        ),
+        Step::Map { link, pair, cells } => format!(
+            "link {link}: DRMM over {} × {} ({cells} configurations) …",
+            pair[0], pair[1]
+        ),
+        Step::Mapped {
+            link,
+            peak,
+            seconds,
+        } => format!(
+            "link {link}: peak {} in {seconds:.2} s",
+            peak.map_or("none (no finite cell)".to_string(), |p| format!("{p:.6e}"))
+        ),
+        Step::Pictures => "pictures …".to_string(),
+    }
+}
+
+/// The notes on stderr: a hand singular at home, maps that are zero to rounding.
+fn notes(summary: &Summary, output: &Output) {
     if summary.home_hand_singular {
-        args.output.note(&format!(
+        output.note(&format!(
             "note: the hand is singular at home ({}): no DRMM or DRME is defined there; --at \
              gives another home",
             summary.home.text
         ));
     }
     for l in summary.links.iter().filter(|l| l.degenerate) {
-        args.output.note(&format!(
+        output.note(&format!(
             "note: link {}'s map is zero to rounding at this home (a joint held at home keeps \
              its point still); --at gives another home",
             l.link
         ));
     }
-    if args.output.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary).expect("the summary serialises")
-        );
-    } else if !args.output.quiet {
-        print!("{}", summary.markdown());
-        println!("\nwritten to {}", out.display());
-    }
-    Ok(())
 }

@@ -2,9 +2,8 @@
 
 use super::Output;
 use super::select::{BackendArgs, JobArgs};
-use drmap::engine::collect;
-use drmap::engine::reference::ReferenceBackend;
-use drmap::run::check::{coarsen, compare};
+use drmap::run::check::coarsen;
+use drmap::run::verify::against_reference;
 
 /// Arguments of `drmap check`.
 #[derive(clap::Args, Debug)]
@@ -40,9 +39,7 @@ pub fn run(args: CheckArgs) -> anyhow::Result<()> {
     }
     let mut backend = args.backend.open(&job, &mut |m| args.output.note(&m))?;
     let info = backend.info();
-    let got = collect(backend.as_mut(), &job)?;
-    let want = collect(&mut ReferenceBackend, &job)?;
-    let results = compare(&job, &want, &got, info.precision);
+    let results = against_reference(backend.as_mut(), &job)?;
     if args.output.json {
         let out = serde_json::json!({ "backend": info, "cells": job.len(), "maps": results });
         println!("{}", serde_json::to_string_pretty(&out)?);

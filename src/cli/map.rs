@@ -4,7 +4,6 @@ use super::Output;
 use super::select::{BackendArgs, JobArgs};
 use drmap::analysis::paper::{MapPictureOptions, map_pictures};
 use drmap::export::map::{MapMeta, Shard};
-use drmap::export::plot::{COLORMAPS, Colormap};
 use drmap::run::map::run_map;
 use std::path::PathBuf;
 
@@ -73,15 +72,7 @@ impl PngArgs {
                  (line plots) and 2-axis maps (heatmaps)"
             ),
         }
-        let colormap = match &self.colormap {
-            None => Colormap::default(),
-            Some(name) => Colormap::from_name(name).ok_or_else(|| {
-                anyhow::anyhow!(
-                    "--colormap {name}: unknown colour map (known: {})",
-                    COLORMAPS.join(", ")
-                )
-            })?,
-        };
+        let colormap = super::colormap(self.colormap.as_deref())?;
         let clip_percentiles = match self.clip.as_deref() {
             None => None,
             Some(&[lo, hi])

@@ -1,6 +1,7 @@
 //! Command-line parsing and the commands of the README's tour (README.md#a-tour-of-the-commands).
 
 use clap::{Args, Parser, Subcommand};
+use drmap::export::plot::{COLORMAPS, Colormap};
 use drmap::model::Model;
 use drmap::run::select::{ArmSource, ArmSpec, parse_lock};
 use std::path::PathBuf;
@@ -85,11 +86,43 @@ impl Output {
     }
 }
 
+/// The colour map `--colormap NAME` names (viridis where none is given).
+pub fn colormap(name: Option<&str>) -> anyhow::Result<Colormap> {
+    match name {
+        None => Ok(Colormap::default()),
+        Some(name) => Colormap::from_name(name).ok_or_else(|| {
+            anyhow::anyhow!(
+                "--colormap {name}: unknown colour map (known: {})",
+                COLORMAPS.join(", ")
+            )
+        }),
+    }
+}
+
+/// Prints an analysis's summary: as JSON with `--json`, else (unless quiet) as its Markdown and
+/// the folder it was written to.
+pub fn print_summary(
+    output: &Output,
+    summary: &impl serde::Serialize,
+    markdown: impl FnOnce() -> String,
+    out: &std::path::Path,
+) {
+    if output.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(summary).expect("the summary serialises")
+        );
+    } else if !output.quiet {
+        print!("{}", markdown());
+        println!("\nwritten to {}", out.display());
+    }
+}
+
 /// Refuses a map whose files would not fit on the output's disk, with the estimate.
 pub fn check_size(
-    job: &drmap::engine::Job,
+    job: &drmap::run::Job,
     cells: u64,
-    precision: drmap::engine::Precision,
+    precision: drmap::run::Precision,
     out: &std::path::Path,
 ) -> anyhow::Result<()> {
     let bytes = cells as u128 * job.quantities.len() as u128 * precision.bytes() as u128;

@@ -45,14 +45,6 @@ pub fn run(args: PaperArgs) -> anyhow::Result<()> {
             Stage::Plots => "figures …",
         })
     })?;
-    if args.output.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary).expect("the summary serialises")
-        );
-    } else if !args.output.quiet {
-        print!("{}", summary.markdown());
-        println!("\nwritten to {}", args.out.display());
-    }
+    super::print_summary(&args.output, &summary, || summary.markdown(), &args.out);
     Ok(())
 }

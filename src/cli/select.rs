@@ -1,9 +1,9 @@
 //! The selection shared by `map`, `check` and `bench`: robot, slice, indices, backend.
 
 use super::RobotArgs;
-use drmap::engine::{Backend, Job, Precision};
 use drmap::indices::RankRule;
 use drmap::run::select::{BackendChoice as Choice, BackendSpec, JobSpec};
+use drmap::run::{Backend, Job, Precision};
 
 /// Which backend computes.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]

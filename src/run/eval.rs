@@ -5,6 +5,7 @@
 use crate::error::{Error, Result};
 use crate::indices::{IndexOptions, Kind, Quantity, RankRule, Workspace};
 use crate::model::Model;
+use crate::run::gradient::Gradient;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -153,6 +154,14 @@ fn normalised(v: &[f64], model: &Model, shown: &str) -> Result<Vector3<f64>> {
     Ok(d / norm)
 }
 
+/// A row of positions in degrees or metres (q1 first) in the model's units, rad or m.
+fn model_units(model: &Model, row: &[f64]) -> Vec<f64> {
+    row.iter()
+        .zip(&model.joints)
+        .map(|(&v, joint)| joint.from_user(v))
+        .collect()
+}
+
 /// The values of the [`Columns`] at each configuration of `rows` (positions in degrees or
 /// metres, q1 first), in row order, computed in parallel over rows: NaN where an index is
 /// undefined, and `within_limits` as 1 or 0. A row whose configuration cannot be evaluated gives
@@ -166,11 +175,7 @@ pub fn evaluate(
 ) -> Vec<Result<Vec<f64>>> {
     rows.par_iter()
         .map(|row| {
-            let q: Vec<f64> = row
-                .iter()
-                .zip(&model.joints)
-                .map(|(&v, joint)| joint.from_user(v))
-                .collect();
+            let q = model_units(model, row);
             let ws = Workspace::new(model, &q)?;
             let ind = ws.indices(opts);
             let mut values: Vec<f64> = columns
@@ -203,17 +208,11 @@ pub fn gradients(
                 .into(),
         ));
     }
-    let grad =
-        crate::analysis::track::Gradient::of(model, &columns.quantities, opts, (*dir).into())?;
+    let grad = Gradient::of(model, &columns.quantities, opts, (*dir).into())?;
     Ok(rows
         .par_iter()
         .map(|row| {
-            let q: Vec<f64> = row
-                .iter()
-                .zip(&model.joints)
-                .map(|(&v, joint)| joint.from_user(v))
-                .collect();
-            grad.all(&q)
+            grad.all(&model_units(model, row))
                 .into_iter()
                 .flat_map(|(_, g)| {
                     g.into_iter()

@@ -231,8 +231,8 @@ impl SpatialShape {
             ..Default::default()
         };
         let model = crate::model::Model::preset(&self.arm, &opts)?;
-        let home = crate::analysis::atlas::middle(&model);
-        let slice = crate::analysis::atlas::pair_slice(&model, [1, 3], &home, steps)?;
+        let home = crate::run::pair::middle(&model);
+        let slice = crate::run::pair::pair_slice(&model, [1, 3], &home, steps)?;
         let quantities =
             crate::engine::Quantity::select(model.ranks(), &[crate::engine::Kind::Drmm], &[])?;
         Job::builder(model, slice).quantities(quantities).build()

@@ -19,7 +19,6 @@
 //!    grid spacing; a sample whose refined configuration would break `max_step` with a
 //!    neighbour is moved back towards its grid state until it does not.
 
-use super::gradient::Gradient;
 use super::hand::{Hand, max_change};
 use super::objective::Objective;
 use super::path::HandPath;
@@ -27,6 +26,7 @@ use crate::engine::{Job, cpu};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::model::planar::Robot;
+use crate::run::gradient::Gradient;
 use crate::slice::Slice;
 use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};

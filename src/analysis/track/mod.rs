@@ -3,18 +3,16 @@
 //!
 //! - [`path`]: the hand path (PATH.csv), sampled at a fixed step;
 //! - [`objective`]: the index w kept high (`drmm:J`, `rmm:J`, `drmsi`, `manip:J`);
-//! - [`gradient`]: ∇w(q), exact, by forward-mode dual numbers ([`dual`]) through the closed form;
+//! - [`Gradient`]: ∇w(q), exact, by forward-mode dual numbers through the closed form (it lives
+//!   in [`crate::run::gradient`], where `eval --gradient` uses it too);
 //! - [`hand`]: the position task, its pseudo-inverse and Newton's correction onto the path;
 //! - [`resolved`]: `pinv` and `gradient`, resolved-rate motion from a start configuration;
 //! - [`global`]: the best configurations over the whole path (planar arms), by dynamic
 //!   programming over the self-motion sets, refined by the gradient;
 //! - [`trajectory`]: TRAJ.csv, written by `drmap track` and read back by `simulate --policy track`;
-//! - [`motion`]: the desired motion between a trajectory's samples (quintic Hermite);
 //! - [`pictures`]: the objective along the path and the arm drawn along it.
 
-pub mod dual;
 pub mod global;
-pub mod gradient;
 pub mod hand;
 pub mod objective;
 pub mod path;
@@ -22,8 +20,8 @@ pub mod pictures;
 pub mod resolved;
 pub mod trajectory;
 
+pub use crate::run::gradient::Gradient;
 pub use global::GlobalReport;
-pub use gradient::Gradient;
 pub use hand::Hand;
 pub use objective::Objective;
 pub use path::HandPath;
@@ -193,7 +191,7 @@ pub fn track(
 ) -> Result<Tracked> {
     let start = std::time::Instant::now();
     let hand = Hand::new(model);
-    let grad = Gradient::new(model, objective)?;
+    let grad = objective.gradient(model)?;
     if let Some((_, why)) = path.unreachable_planar(model) {
         return Err(Error::Argument(why));
     }

@@ -4,6 +4,7 @@
 use crate::error::{Error, Result};
 use crate::indices::{IndexOptions, Kind, Quantity, Workspace};
 use crate::model::Model;
+use crate::run::gradient::Gradient;
 use nalgebra::Vector3;
 
 /// The index w(q) a tracker maximises along the path.
@@ -96,6 +97,11 @@ impl Objective {
     /// `drmm_2`, `drmsi`, …: the index's column name.
     pub fn name(&self) -> String {
         self.quantity.name()
+    }
+
+    /// The evaluator of w(q) and ∇w(q) on `model`, exact, through the closed form.
+    pub fn gradient<'a>(&self, model: &'a Model) -> Result<Gradient<'a>> {
+        Gradient::of(model, &[self.quantity], &self.opts, [0.0, 0.0, 1.0])
     }
 
     /// w(q) by the f64 reference (docs/indices.md): the yardstick of the trackers' values.

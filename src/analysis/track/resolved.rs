@@ -11,10 +11,10 @@
 //! no joint moves more than 95 % of `max_step` in the sample, and halved while it leaves w
 //! lower at the next sample than the plain pseudo-inverse step would.
 
-use super::gradient::Gradient;
 use super::hand::{Hand, max_change};
 use super::path::HandPath;
 use crate::error::{Error, Result};
+use crate::run::gradient::Gradient;
 use nalgebra::{DVector, Vector3};
 
 /// The largest joint change of one substep of the task's motion, rad (1°).

@@ -1,10 +1,11 @@
 //! ∇w(q): the exact gradient of an index with respect to the joint positions
 //! (docs/tracking.md#gradients), by forward-mode dual numbers ([`Dual`]) through the spatial
-//! closed form of the map engine ([`chain::evaluate`]) — the same code that computes maps, run
-//! on numbers that carry their derivatives. Planar arms go through it as chains too.
+//! closed form of the map engine ([`spatial::evaluate_n`]) — the same code that computes maps,
+//! run on numbers that carry their derivatives. Planar arms go through it as chains too. Used by
+//! `eval --gradient` ([`super::eval::gradients`]) and by the trackers of
+//! [`crate::analysis::track`].
 
 use super::dual::Dual;
-use super::objective::Objective;
 use crate::engine::cpu::spatial::{self, ChainParams, JointValues};
 use crate::error::Result;
 use crate::indices::Quantity;
@@ -81,16 +82,6 @@ fn value_of<const N: usize>(g: &Gradient, q: &[f64]) -> f64 {
 }
 
 impl<'a> Gradient<'a> {
-    /// The evaluator of `objective` on `model`.
-    pub fn new(model: &'a Model, objective: &Objective) -> Result<Gradient<'a>> {
-        Gradient::of(
-            model,
-            &[objective.quantity],
-            &objective.opts,
-            [0.0, 0.0, 1.0],
-        )
-    }
-
     /// The evaluator of several quantities (reach along `reach_dir`).
     pub fn of(
         model: &'a Model,
@@ -122,15 +113,11 @@ impl<'a> Gradient<'a> {
     }
 }
 
-/// ∂w/∂qₖ of `objective` at q (rad or m): the gradient alone.
-pub fn gradient(model: &Model, q: &[f64], objective: &Objective) -> Result<Vec<f64>> {
-    Ok(Gradient::new(model, objective)?.value_and_gradient(q).1)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::indices::{IndexOptions, Kind};
+    use crate::indices::{IndexOptions, Kind, Workspace};
+    use nalgebra::Vector3;
 
     #[test]
     fn values_are_the_references_on_the_paper_arm() {
@@ -139,10 +126,20 @@ mod tests {
             .model()
             .unwrap();
         let q = [-0.26, 0.52, -1.05, 1.75];
-        for text in ["drmm:2", "rmm:1", "drmsi", "manip:4", "manip:1"] {
-            let o = Objective::parse(text, &model, IndexOptions::default()).unwrap();
-            let g = Gradient::new(&model, &o).unwrap();
-            let want = o.reference(&model, &q).unwrap();
+        let opts = IndexOptions::default();
+        let ws = Workspace::new(&model, &q).unwrap();
+        let reference = ws.indices(&opts);
+        for (kind, link) in [
+            (Kind::Drmm, 2),
+            (Kind::Rmm, 1),
+            (Kind::Drmsi, 0),
+            (Kind::Manip, 4),
+            (Kind::Manip, 1),
+        ] {
+            let quantity = Quantity { kind, link };
+            let text = quantity.name();
+            let g = Gradient::of(&model, &[quantity], &opts, [0.0, 0.0, 1.0]).unwrap();
+            let want = ws.value(&reference, quantity, &Vector3::z());
             let (v, grad) = g.value_and_gradient(&q);
             assert!((v - want).abs() <= 1e-9 * want.abs(), "{text}: {v} {want}");
             assert_eq!(g.value(&q), v);
@@ -154,7 +151,6 @@ mod tests {
                 "{text}: ∂w/∂q1 = {:e} of {largest:e}",
                 grad[0]
             );
-            assert_eq!(o.quantity.kind == Kind::Drmsi, o.quantity.link == 0);
         }
     }
 }

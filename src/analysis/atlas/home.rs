@@ -1,0 +1,143 @@
+//! The home configuration of an atlas ([`home`]) and configurations as the summary and the
+//! pictures write them: joint values in user units, with the joints' own names.
+
+use crate::error::{Error, Result};
+use crate::export::pictures::sig;
+use crate::model::{Joint, JointKind, Model};
+use crate::run::pair::middle;
+use serde::Serialize;
+
+/// The home configuration in user units: `at` (checked: one finite value per joint, within the
+/// limits unless `ignore_limits`) or the middle of each joint's range.
+pub fn home(model: &Model, at: Option<&[f64]>, ignore_limits: bool) -> Result<Vec<f64>> {
+    let Some(at) = at else {
+        return Ok(middle(model));
+    };
+    let n = model.n();
+    if at.len() != n {
+        return Err(Error::Argument(format!(
+            "--at: {} values given, the arm has {n} joints (q1…q{n}: {})",
+            at.len(),
+            model.joint_names().join(", ")
+        )));
+    }
+    for (k, (joint, &v)) in model.joints.iter().zip(at).enumerate() {
+        if !v.is_finite() {
+            return Err(Error::Argument(format!(
+                "--at: q{} ({}) = {v} is not a finite number",
+                k + 1,
+                joint.name
+            )));
+        }
+        if let Some([lo, hi]) = joint.limits
+            && !ignore_limits
+            && !(lo..=hi).contains(&joint.from_user(v))
+        {
+            return Err(Error::Argument(format!(
+                "--at: q{} ({}) = {v} {} is outside its limits {} … {} {} (give --ignore-limits \
+                 to map there anyway)",
+                k + 1,
+                joint.name,
+                joint.unit(),
+                sig(joint.to_user(lo), 6),
+                sig(joint.to_user(hi), 6),
+                joint.unit()
+            )));
+        }
+    }
+    Ok(at.to_vec())
+}
+
+/// A configuration as the summary gives it: each joint's name and value in user units.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Configuration {
+    /// Values, q1 first, in degrees or metres.
+    pub q: Vec<f64>,
+    /// `q1=0,q2=…` with the joints' own names: `S1=0, S2=30, …`.
+    pub text: String,
+}
+
+impl Configuration {
+    /// `q` (user units) of `model`, with its text.
+    pub fn of(model: &Model, q: &[f64]) -> Configuration {
+        Configuration {
+            q: q.to_vec(),
+            text: model
+                .joints
+                .iter()
+                .zip(q)
+                .map(|(j, v)| format!("{}={}", j.name, fmt_value(j, *v)))
+                .collect::<Vec<_>>()
+                .join(", "),
+        }
+    }
+}
+
+/// A configuration in user units as model units (rad or m).
+pub(super) fn model_q(model: &Model, q: &[f64]) -> Vec<f64> {
+    model
+        .joints
+        .iter()
+        .zip(q)
+        .map(|(j, &v)| j.from_user(v))
+        .collect()
+}
+
+/// A joint's value for reading: degrees to 0.01°, metres to 0.1 mm, without trailing zeros
+/// (`118`, `90.5`, `-166`); the JSON keeps every digit.
+fn fmt_value(joint: &Joint, v: f64) -> String {
+    let decimals = match joint.kind {
+        JointKind::Revolute => 2,
+        JointKind::Prismatic => 4,
+    };
+    let s = format!("{v:.decimals$}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
+
+/// `S2 (q2) [deg]`, or `q2 [deg]` where the joint has no name of its own.
+pub(super) fn axis_label(model: &Model, k: usize) -> String {
+    let joint = &model.joints[k];
+    let number = format!("q{}", k + 1);
+    if joint.name == number {
+        format!("{number} [{}]", joint.unit())
+    } else {
+        format!("{} ({number}) [{}]", joint.name, joint.unit())
+    }
+}
+
+/// `30°` or `0.02 m`.
+pub(super) fn with_unit(model: &Model, k: usize, v: f64) -> String {
+    match model.joints[k].kind {
+        JointKind::Revolute => format!("{}°", fmt_value(&model.joints[k], v)),
+        JointKind::Prismatic => format!("{} m", fmt_value(&model.joints[k], v)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn home_is_the_middle_or_the_given_values_within_the_limits() {
+        for name in ["pa10", "panda"] {
+            let model = Model::preset(name, &Default::default()).unwrap();
+            let home = home(&model, None, false).unwrap();
+            assert_eq!(home, middle(&model));
+            assert!(model.within_limits(&model_q(&model, &home)));
+        }
+        let panda = Model::preset("panda", &Default::default()).unwrap();
+        let e = super::home(&panda, Some(&[0.0; 7]), false)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("q4 (panda_joint4) = 0 deg is outside its limits"),
+            "{e}"
+        );
+        assert!(super::home(&panda, Some(&[0.0; 7]), true).is_ok());
+        let e = super::home(&panda, Some(&[0.0; 3]), false)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("3 values given, the arm has 7 joints"), "{e}");
+    }
+}
