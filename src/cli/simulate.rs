@@ -2,12 +2,10 @@
 
 use super::RobotArgs;
 use anyhow::bail;
-use drmap::algorithm::Frames;
-use drmap::analysis::simulate::motion::DesiredMotion;
+use drmap::analysis::simulate::csv::{header, write_sample};
 use drmap::analysis::simulate::{Policy, Simulation, Tracking, from_user};
 use drmap::export::csv;
 use drmap::model::Model;
-use nalgebra::DVector;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -144,10 +142,7 @@ fn policy(args: &SimulateArgs, model: &Model) -> anyhow::Result<Policy> {
                     "--policy track follows a trajectory: give --traj TRAJ.csv (from drmap track)"
                 );
             };
-            let samples = drmap::analysis::track::trajectory::read(file, model)?;
-            let h = (samples.t[samples.t.len() - 1] - samples.t[0]) / (samples.t.len() - 1) as f64;
-            let motion = DesiredMotion::new(samples.t[0], h, samples.q)?;
-            let mut tracking = Tracking::new(motion);
+            let mut tracking = Tracking::read(file, model)?;
             if let Some(kp) = args.kp {
                 tracking.kp = kp;
             }
@@ -179,55 +174,4 @@ fn policy(args: &SimulateArgs, model: &Model) -> anyhow::Result<Policy> {
             )?)
         }
     }
-}
-
-/// The trajectory's columns (`tau1…taun` last where the torques are written).
-fn header(model: &Model, torques: bool) -> Vec<String> {
-    let n = model.n();
-    let mut h = vec!["t".to_string()];
-    h.extend((1..=n).map(|i| format!("q{i}")));
-    h.extend((1..=n).map(|i| format!("qd{i}")));
-    for j in 1..=n {
-        if model.is_planar() {
-            h.extend([format!("tip_y_{j}"), format!("tip_z_{j}")]);
-        } else {
-            h.extend([format!("px_{j}"), format!("py_{j}"), format!("pz_{j}")]);
-        }
-    }
-    if torques {
-        h.extend((1..=n).map(|i| format!("tau{i}")));
-    }
-    h
-}
-
-/// One row: positions and rates in degrees (metres), points in metres, every number with `{}`
-/// (round-trips).
-fn write_sample(
-    w: &mut impl Write,
-    model: &Model,
-    sample: &drmap::analysis::simulate::Sample,
-    tau: Option<&DVector<f64>>,
-) -> std::io::Result<()> {
-    let state = &sample.state;
-    write!(w, "{}", sample.t)?;
-    for (joint, x) in model
-        .joints
-        .iter()
-        .cycle()
-        .zip(state.q.iter().chain(&state.qd))
-    {
-        write!(w, ",{}", joint.to_user(*x))?;
-    }
-    let frames = Frames::new(model, &state.q);
-    for p in frames.points(model) {
-        if model.is_planar() {
-            write!(w, ",{},{}", p.y, p.z)?;
-        } else {
-            write!(w, ",{},{},{}", p.x, p.y, p.z)?;
-        }
-    }
-    for t in tau.into_iter().flatten() {
-        write!(w, ",{t}")?;
-    }
-    w.write_all(b"\n")
 }

@@ -105,6 +105,55 @@ pub fn run(args: TrackArgs) -> anyhow::Result<()> {
         );
     }
     let methods = Method::parse_list(&args.method)?;
+    check_settings(&args, &methods)?;
+    let objective = objective(&args, &model)?;
+    let q0 = match &args.q0 {
+        Some(text) => Some(start(text, &model)?),
+        None => None,
+    };
+    if q0.is_none()
+        && let Some(m) = methods.iter().find(|m| **m != Method::Global)
+    {
+        bail!(
+            "--method {} starts at --q0: give the start configuration (q1,…,qn in degrees)",
+            m.name()
+        );
+    }
+    let several = methods.len() > 1;
+    check_outputs(&args, &methods)?;
+    let path = HandPath::load(&args.path, &model)?;
+    let settings = Settings {
+        gain: args.gain,
+        max_step: args.max_step.to_radians(),
+        grid: args.grid,
+    };
+    let mut runs: Vec<Tracked> = Vec::new();
+    for &m in &methods {
+        let run = track::track(&model, &path, q0.as_deref(), &objective, m, &settings)?;
+        args.output.note(&summary_line(&objective, &run));
+        runs.push(run);
+    }
+    // Everything is computed: write.
+    match &args.out {
+        None => {
+            let mut stdout = std::io::BufWriter::new(std::io::stdout().lock());
+            trajectory::write(&mut stdout, &model, &runs[0])
+                .and_then(|()| std::io::Write::flush(&mut stdout))
+                .context("writing to stdout")?;
+        }
+        Some(out) => write_files(out, &model, &objective, &path, &runs, several, args.png)?,
+    }
+    if args.output.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary(&objective, &runs))?
+        );
+    }
+    Ok(())
+}
+
+/// Refuses settings out of range and flags of methods not asked for.
+fn check_settings(args: &TrackArgs, methods: &[Method]) -> anyhow::Result<()> {
     if !(args.max_step.is_finite() && args.max_step > 0.0 && args.max_step <= 90.0) {
         bail!("--max-step {}: expected degrees in (0, 90]", args.max_step);
     }
@@ -122,6 +171,11 @@ pub fn run(args: TrackArgs) -> anyhow::Result<()> {
     if !(args.scale.is_finite() && args.scale > 0.0) {
         bail!("--scale {}: expected a positive number", args.scale);
     }
+    Ok(())
+}
+
+/// The objective of `--objective`, with the DRMSI scale and weights.
+fn objective(args: &TrackArgs, model: &Model) -> anyhow::Result<Objective> {
     let weights = match &args.weights {
         Some(text) => {
             Some(csv::parse_numbers(text).map_err(|e| anyhow::anyhow!("--weights: {e}"))?)
@@ -133,35 +187,29 @@ pub fn run(args: TrackArgs) -> anyhow::Result<()> {
         weights,
         ..IndexOptions::default()
     };
-    let objective = Objective::parse(&args.objective, &model, opts)?;
-    let q0 = match &args.q0 {
-        Some(text) => Some(start(text, &model)?),
-        None => None,
-    };
-    if q0.is_none()
-        && let Some(m) = methods.iter().find(|m| **m != Method::Global)
-    {
-        bail!(
-            "--method {} starts at --q0: give the start configuration (q1,…,qn in degrees)",
-            m.name()
-        );
-    }
+    Ok(Objective::parse(&args.objective, model, opts)?)
+}
+
+/// Refuses outputs that cannot be written before anything is computed: a missing `--out`
+/// where files go beside it, standard output where it cannot serve, files that cannot be
+/// replaced.
+fn check_outputs(args: &TrackArgs, methods: &[Method]) -> anyhow::Result<()> {
     let several = methods.len() > 1;
-    let out = args.out.clone();
+    let out = args.out.as_deref();
     if out.is_none() && (several || args.png) {
         bail!("--out TRAJ.csv is needed for several methods or --png (the files go beside it)");
     }
-    if args.png && out.as_deref() == Some(Path::new("-")) {
+    if args.png && out == Some(Path::new("-")) {
         bail!("--png writes pictures beside --out, which cannot be standard output");
     }
-    if several && out.as_deref() == Some(Path::new("-")) {
+    if several && out == Some(Path::new("-")) {
         bail!("several methods write one file each: --out must name a file, not -");
     }
-    if args.output.json && out.as_deref().is_none_or(|o| o == Path::new("-")) {
+    if args.output.json && out.is_none_or(|o| o == Path::new("-")) {
         bail!("--json prints the summary on standard output: give --out a file for the trajectory");
     }
-    if let Some(out) = &out {
-        for &m in &methods {
+    if let Some(out) = out {
+        for &m in methods {
             csv::check_output(&traj_file(out, m, several))?;
         }
         if args.png {
@@ -170,50 +218,34 @@ pub fn run(args: TrackArgs) -> anyhow::Result<()> {
             }
         }
     }
-    let path = HandPath::load(&args.path, &model)?;
-    let settings = Settings {
-        gain: args.gain,
-        max_step: args.max_step.to_radians(),
-        grid: args.grid,
-    };
-    let mut runs: Vec<Tracked> = Vec::new();
-    for &m in &methods {
-        let run = track::track(&model, &path, q0.as_deref(), &objective, m, &settings)?;
-        args.output.note(&summary_line(&objective, &run));
-        runs.push(run);
+    Ok(())
+}
+
+/// Every method's trajectory beside `out` (or as `out` for one), and with `png` the pictures.
+fn write_files(
+    out: &Path,
+    model: &Model,
+    objective: &Objective,
+    path: &HandPath,
+    runs: &[Tracked],
+    several: bool,
+    png: bool,
+) -> anyhow::Result<()> {
+    for run in runs {
+        let file = traj_file(out, run.method, several);
+        let mut w = csv::create_output(&file)?;
+        trajectory::write(&mut w, model, run).map_err(|e| drmap::Error::io(&file, e))?;
+        w.commit()?;
     }
-    // Everything is computed: write.
-    match &out {
-        None => {
-            let mut stdout = std::io::BufWriter::new(std::io::stdout().lock());
-            trajectory::write(&mut stdout, &model, &runs[0])
-                .and_then(|()| std::io::Write::flush(&mut stdout))
-                .context("writing to stdout")?;
-        }
-        Some(out) => {
-            for run in &runs {
-                let file = traj_file(out, run.method, several);
-                let mut w = csv::create_output(&file)?;
-                trajectory::write(&mut w, &model, run).map_err(|e| drmap::Error::io(&file, e))?;
-                w.commit()?;
-            }
-            if args.png {
-                save_png(
-                    &pictures::objective_plot(&model, &objective.name(), &runs),
-                    &beside(out, "objective", "png"),
-                )?;
-                save_png(
-                    &pictures::arm_picture(&model, &path, &runs),
-                    &beside(out, "arm", "png"),
-                )?;
-            }
-        }
-    }
-    if args.output.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary(&objective, &runs))?
-        );
+    if png {
+        save_png(
+            &pictures::objective_plot(model, &objective.name(), runs),
+            &beside(out, "objective", "png"),
+        )?;
+        save_png(
+            &pictures::arm_picture(model, path, runs),
+            &beside(out, "arm", "png"),
+        )?;
     }
     Ok(())
 }
