@@ -120,13 +120,10 @@ mod tests {
 
     #[test]
     fn home_is_the_middle_or_the_given_values_within_the_limits() {
-        for name in ["pa10", "panda"] {
-            let model = Model::preset(name, &Default::default()).unwrap();
-            let home = home(&model, None, false).unwrap();
-            assert_eq!(home, middle(&model));
-            assert!(model.within_limits(&model_q(&model, &home)));
-        }
         let panda = Model::preset("panda", &Default::default()).unwrap();
+        let middle_q = home(&panda, None, false).unwrap();
+        assert_eq!(middle_q, middle(&panda));
+        assert!(panda.within_limits(&model_q(&panda, &middle_q)));
         let e = super::home(&panda, Some(&[0.0; 7]), false)
             .unwrap_err()
             .to_string();

@@ -34,7 +34,7 @@ pub use sensitivity::{LinkSensitivity, Sensitivities, choose_pair, sensitivities
 pub use summary::{AtlasTimings, Summary};
 
 use crate::error::{Error, Result};
-use crate::export::atomic::{create_folder, write_bytes};
+use crate::export::atomic::create_folder;
 use crate::export::plot::Colormap;
 use crate::indices::Workspace;
 use crate::model::Model;
@@ -243,9 +243,6 @@ fn has_drmm(model: &Model) -> Result<()> {
 /// The summary: its total time, then `summary.md` and `summary.json` in `out`.
 fn write_summary(out: &Path, mut summary: Summary, start: Instant) -> Result<Summary> {
     summary.timings.total_s = start.elapsed().as_secs_f64();
-    crate::interrupt::check()?;
-    write_bytes(&out.join("summary.md"), summary.markdown().as_bytes())?;
-    let json = serde_json::to_string_pretty(&summary).expect("the summary serialises");
-    write_bytes(&out.join("summary.json"), json.as_bytes())?;
+    crate::analysis::report::write_summary(out, &summary.markdown(), &summary)?;
     Ok(summary)
 }

@@ -6,7 +6,7 @@ use super::AtlasOptions;
 use super::home::{Configuration, axis_label, model_q, with_unit};
 use super::pages::LinkAtlas;
 use crate::algorithm::Frames;
-use crate::analysis::figures::{Pictures, nice_scale};
+use crate::analysis::report::{Pictures, nice_scale};
 use crate::error::Result;
 use crate::export::map::MapMeta;
 use crate::export::pictures::{Figure, read_map, sig};

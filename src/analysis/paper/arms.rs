@@ -3,7 +3,7 @@
 
 use super::{PaperOptions, fmt_deg, paper_config};
 use crate::algorithm::Frames;
-use crate::analysis::figures::nice_scale;
+use crate::analysis::report::nice_scale;
 use crate::error::Result;
 use crate::export::pictures::sig;
 use crate::export::plot::{ArmOptions, ArmPanel, PlacedEllipse, palette, render_arms};

@@ -6,7 +6,7 @@ use super::arms::{fig2, fig8};
 use super::maps::PaperMaps;
 use super::summary::{PeakRow, PushSummary};
 use super::{PaperOptions, argmax, fmt_deg, inertia_of, presets};
-use crate::analysis::figures::Pictures;
+use crate::analysis::report::Pictures;
 use crate::error::Result;
 use crate::export::pictures::{Figure, read_map, sig, unit_of};
 use crate::export::plot::{

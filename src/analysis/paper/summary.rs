@@ -3,7 +3,6 @@
 
 use super::{argmax, fmt_deg, inertia_of};
 use crate::error::Result;
-use crate::export::atomic::write_bytes;
 use crate::export::pictures::{Figure, sig};
 use crate::run::BackendInfo;
 use serde::Serialize;
@@ -258,9 +257,6 @@ impl PushSummary {
 /// The summary: its total time, then `summary.md` and `summary.json` in `out`.
 pub(super) fn write_summary(out: &Path, mut summary: Summary, start: Instant) -> Result<Summary> {
     summary.timings.total_s = start.elapsed().as_secs_f64();
-    crate::interrupt::check()?;
-    write_bytes(&out.join("summary.md"), summary.markdown().as_bytes())?;
-    let json = serde_json::to_string_pretty(&summary).expect("the summary serialises");
-    write_bytes(&out.join("summary.json"), json.as_bytes())?;
+    crate::analysis::report::write_summary(out, &summary.markdown(), &summary)?;
     Ok(summary)
 }

@@ -288,10 +288,7 @@ mod tests {
     use super::*;
 
     fn paper() -> Model {
-        crate::model::planar::Robot::preset("paper")
-            .unwrap()
-            .model()
-            .unwrap()
+        Model::preset("paper", &Default::default()).unwrap()
     }
 
     fn paper_q0() -> Vec<f64> {

@@ -397,6 +397,10 @@ fn unwrap(qs: &mut [Vec<f64>]) {
 
 /// `global` on a planar arm: its own start, the best grid sequence under `max_step` (rad),
 /// refined by the gradient. Returns q at every sample and the report.
+///
+/// The steps, in order: the grid ([`grid_for`]), every sample's states evaluated in one batch
+/// ([`evaluated_layers`]), the best sequence of states ([`optimum`]), each sample refined
+/// ([`refine`]), then held back where the refinement broke `max_step` ([`hold_back`]).
 pub fn global(
     model: &Model,
     objective: &Objective,
@@ -406,47 +410,8 @@ pub fn global(
     max_step: f64,
     steps: Option<usize>,
 ) -> Result<(Vec<Vec<f64>>, GlobalReport)> {
-    let robot = model.as_planar().ok_or_else(|| {
-        Error::Argument(format!(
-            "--method global searches the self-motion sets of planar arms; '{}' is spatial (use \
-             pinv or gradient)",
-            model.name
-        ))
-    })?;
-    let n = model.n();
-    let grid = Grid::new(n, max_step, steps)?;
-    let total = grid.states().saturating_mul(path.len());
-    if total > MAX_CONFIGS {
-        return Err(Error::Argument(format!(
-            "--method global: {} samples × {} states ({} grid values for each of {} redundant \
-             joints, 2 elbow branches) = {total} configurations, more than {MAX_CONFIGS}; raise \
-             --max-step or sample the path more coarsely",
-            path.len(),
-            grid.states(),
-            grid.steps,
-            grid.redundant
-        )));
-    }
-    let job = Job::builder(model.clone(), Slice::parse(n, &["q1=0:0:1".into()], &[])?)
-        .quantities(vec![objective.quantity])
-        .options(objective.opts.clone())
-        .build()?;
-    let mut layers: Vec<Layer> = path
-        .points
-        .par_iter()
-        .map(|p| states(&robot, &grid, [p.y, p.z]))
-        .collect();
-    let evaluated = evaluate(&job, &mut layers)?;
-    if let Some(k) = (0..layers.len()).find(|&k| !(0..grid.states()).any(|s| layers[k].valid(s))) {
-        return Err(Error::Argument(format!(
-            "the arm cannot put its hand on {} at ({}, {}) m on any of its {} grid states \
-             (out of reach, or reachable only where the index is undefined)",
-            path.describe(k),
-            path.points[k].y,
-            path.points[k].z,
-            grid.states()
-        )));
-    }
+    let (robot, grid) = grid_for(model, path, max_step, steps)?;
+    let (layers, evaluated) = evaluated_layers(model, &robot, objective, &grid, path)?;
     let (best, _) = optimum(&grid, &layers, max_step).map_err(|k| {
         Error::Argument(format!(
             "--method global: no sequence of grid states reaches {} without a joint moving more \
@@ -468,9 +433,102 @@ pub fn global(
         .zip(&path.points)
         .map(|(q, p)| refine(hand, grad, q, p, grid.spacing))
         .collect();
-    // Keep max_step: move offending samples back towards their grid state.
+    let (q, held_back) = hold_back(hand, path, &on_grid, &refined, max_step);
+    let refined_w: Vec<f64> = q.iter().map(|x| grad.value(x)).collect();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let report = GlobalReport {
+        grid,
+        evaluated,
+        grid_mean: mean(&grid_w),
+        refined_mean: mean(&refined_w),
+        largest_change: q
+            .iter()
+            .zip(&on_grid)
+            .map(|(a, b)| max_change(a, b))
+            .fold(0.0, f64::max),
+        held_back,
+    };
+    Ok((q, report))
+}
+
+/// The planar arm and the grid of its redundant joints, refused where the arm is spatial or
+/// the batch would exceed [`MAX_CONFIGS`].
+fn grid_for(
+    model: &Model,
+    path: &HandPath,
+    max_step: f64,
+    steps: Option<usize>,
+) -> Result<(Robot, Grid)> {
+    let robot = model.as_planar().ok_or_else(|| {
+        Error::Argument(format!(
+            "--method global searches the self-motion sets of planar arms; '{}' is spatial (use \
+             pinv or gradient)",
+            model.name
+        ))
+    })?;
+    let grid = Grid::new(model.n(), max_step, steps)?;
+    let total = grid.states().saturating_mul(path.len());
+    if total > MAX_CONFIGS {
+        return Err(Error::Argument(format!(
+            "--method global: {} samples × {} states ({} grid values for each of {} redundant \
+             joints, 2 elbow branches) = {total} configurations, more than {MAX_CONFIGS}; raise \
+             --max-step or sample the path more coarsely",
+            path.len(),
+            grid.states(),
+            grid.steps,
+            grid.redundant
+        )));
+    }
+    Ok((robot, grid))
+}
+
+/// Every sample's states with the objective at each, evaluated in one batch, and how many
+/// were evaluated; refused where a sample has no valid state.
+fn evaluated_layers(
+    model: &Model,
+    robot: &Robot,
+    objective: &Objective,
+    grid: &Grid,
+    path: &HandPath,
+) -> Result<(Vec<Layer>, usize)> {
+    let job = Job::builder(
+        model.clone(),
+        Slice::parse(model.n(), &["q1=0:0:1".into()], &[])?,
+    )
+    .quantities(vec![objective.quantity])
+    .options(objective.opts.clone())
+    .build()?;
+    let mut layers: Vec<Layer> = path
+        .points
+        .par_iter()
+        .map(|p| states(robot, grid, [p.y, p.z]))
+        .collect();
+    let evaluated = evaluate(&job, &mut layers)?;
+    if let Some(k) = (0..layers.len()).find(|&k| !(0..grid.states()).any(|s| layers[k].valid(s))) {
+        return Err(Error::Argument(format!(
+            "the arm cannot put its hand on {} at ({}, {}) m on any of its {} grid states \
+             (out of reach, or reachable only where the index is undefined)",
+            path.describe(k),
+            path.points[k].y,
+            path.points[k].z,
+            grid.states()
+        )));
+    }
+    Ok((layers, evaluated))
+}
+
+/// Keeps `max_step` between the `refined` samples: moves each offending pair back towards its
+/// grid state (`on_grid`), halving its share of the refinement, until none offends. Returns the
+/// configurations and how many samples were held back.
+fn hold_back(
+    hand: &Hand,
+    path: &HandPath,
+    on_grid: &[Vec<f64>],
+    refined: &[Vec<f64>],
+    max_step: f64,
+) -> (Vec<Vec<f64>>, usize) {
     let mut share = vec![1.0f64; refined.len()];
-    let mut q = refined.clone();
+    let mut q = refined.to_vec();
     let mut held = vec![false; q.len()];
     for _ in 0..64 {
         let bad: Vec<usize> = (1..q.len())
@@ -497,21 +555,7 @@ pub fn global(
             }
         }
     }
-    let refined_w: Vec<f64> = q.iter().map(|x| grad.value(x)).collect();
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    let report = GlobalReport {
-        grid,
-        evaluated,
-        grid_mean: mean(&grid_w),
-        refined_mean: mean(&refined_w),
-        largest_change: q
-            .iter()
-            .zip(&on_grid)
-            .map(|(a, b)| max_change(a, b))
-            .fold(0.0, f64::max),
-        held_back: held.iter().filter(|&&h| h).count(),
-    };
-    Ok((q, report))
+    (q, held.iter().filter(|&&h| h).count())
 }
 
 #[cfg(test)]

@@ -238,10 +238,7 @@ mod tests {
     use super::*;
 
     fn paper() -> Model {
-        crate::model::planar::Robot::preset("paper")
-            .unwrap()
-            .model()
-            .unwrap()
+        Model::preset("paper", &Default::default()).unwrap()
     }
 
     #[test]

@@ -1,8 +1,9 @@
-//! What the analyses that draw ([`super::paper`], [`super::atlas`]) share: a folder of pictures
-//! written in order with their captions ([`Pictures`]), and the round scale at which ellipses
-//! are drawn ([`nice_scale`]).
+//! What the analyses that write a report folder ([`super::paper`], [`super::atlas`]) share: its
+//! pictures, written in order with their captions ([`Pictures`]), the round scale at which
+//! ellipses are drawn in them ([`nice_scale`]), and its summaries ([`write_summary`]).
 
 use crate::error::Result;
+use crate::export::atomic::write_bytes;
 use crate::export::pictures::Figure;
 use crate::export::plot::save_png;
 use image::RgbImage;
@@ -51,6 +52,15 @@ pub fn nice_scale(largest: f64, target: f64) -> f64 {
         .map(|m| m * base)
         .find(|&s| s <= raw)
         .unwrap_or(base)
+}
+
+/// Writes `summary.md` (`markdown`) and `summary.json` (`summary`) into `out`, after a last
+/// check for an interrupt.
+pub fn write_summary(out: &Path, markdown: &str, summary: &impl serde::Serialize) -> Result<()> {
+    crate::interrupt::check()?;
+    write_bytes(&out.join("summary.md"), markdown.as_bytes())?;
+    let json = serde_json::to_string_pretty(summary).expect("the summary serialises");
+    write_bytes(&out.join("summary.json"), json.as_bytes())
 }
 
 #[cfg(test)]
