@@ -1,6 +1,6 @@
 //! The analyses built on runs: the paper's figures ([`paper`]), every link of any arm
 //! ([`atlas`]), hand paths ([`track`]), the dynamics ([`simulate`]) and the backends' throughput
-//! ([`bench`]); what the analyses that write a report folder share ([`report`]).
+//! ([`mod@bench`]); what the analyses that write a report folder share ([`report`]).
 
 pub mod atlas;
 pub mod bench;

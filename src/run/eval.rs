@@ -1,10 +1,12 @@
 //! Every index of docs/indices.md at given configurations: the columns of `drmap eval` and of
 //! Python's `Arm.eval`, their options and their values (the literal f64 reference,
-//! [`crate::indices::Workspace`]).
+//! [`crate::indices::Workspace`]), their gradients ([`gradients`]), and a job's quantities at
+//! explicit configurations by the planar closed form ([`planar_closed_form`]).
 
 use crate::error::{Error, Result};
 use crate::indices::{IndexOptions, Kind, Quantity, RankRule, Workspace};
 use crate::model::Model;
+use crate::run::Job;
 use crate::run::gradient::Gradient;
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -224,6 +226,12 @@ pub fn gradients(
                 .collect()
         })
         .collect())
+}
+
+/// Every quantity of `job` (a planar arm) at explicit configurations (rad), quantity-major,
+/// by the planar CPU twin of the map engine in f64: the same numbers as its maps.
+pub fn planar_closed_form(job: &Job, configs: &[Vec<f64>]) -> Result<Vec<f64>> {
+    crate::engine::cpu::planar::evaluate_configs::<f64>(job, configs)
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! `drmap bench`: the backends' throughput over growing maps, against the machine's limits.
 //!
-//! - [`measure`] ([`measure::measure`]): every backend warmed up, then timed on every shape,
+//! - [`mod@measure`] ([`measure()`]): every backend warmed up, then timed on every shape,
 //!   computing alone and as `drmap map` makes the map, and the fits of time against size
 //!   ([`Report`]);
 //! - [`shapes`]: what is measured, the paper maps, a 3-axis cube and the spatial shapes

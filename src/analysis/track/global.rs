@@ -7,7 +7,7 @@
 //!    A grid cell and a branch is a *state*; where the sample is out of the last two links'
 //!    reach, the state is invalid.
 //! 2. **One dense batch.** Every valid state of every sample is evaluated by the planar CPU twin
-//!    of the map engine ([`crate::engine::cpu::planar::evaluate_configs`], f64, all cores). The GPU
+//!    of the map engine ([`crate::run::eval::planar_closed_form`], f64, all cores). The GPU
 //!    engine samples affine slices of configuration space, and inverse kinematics is not
 //!    affine, so it cannot take this batch.
 //! 3. **Dynamic programming.** [`optimum`] maximises Σ w over the samples among the sequences
@@ -22,10 +22,11 @@
 use super::hand::{Hand, max_change};
 use super::objective::Objective;
 use super::path::HandPath;
-use crate::engine::{Job, cpu};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::model::planar::Robot;
+use crate::run::Job;
+use crate::run::eval::planar_closed_form;
 use crate::run::gradient::Gradient;
 use crate::slice::Slice;
 use rayon::prelude::*;
@@ -237,7 +238,7 @@ pub fn evaluate(job: &Job, layers: &mut [Layer]) -> Result<usize> {
                 .iter()
                 .map(|&(k, s)| layers[k].config(s).to_vec())
                 .collect();
-            cpu::planar::evaluate_configs::<f64>(job, &qs)
+            planar_closed_form(job, &qs)
         })
         .collect::<Result<Vec<Vec<f64>>>>()?
         .concat();
@@ -398,9 +399,9 @@ fn unwrap(qs: &mut [Vec<f64>]) {
 /// `global` on a planar arm: its own start, the best grid sequence under `max_step` (rad),
 /// refined by the gradient. Returns q at every sample and the report.
 ///
-/// The steps, in order: the grid ([`grid_for`]), every sample's states evaluated in one batch
-/// ([`evaluated_layers`]), the best sequence of states ([`optimum`]), each sample refined
-/// ([`refine`]), then held back where the refinement broke `max_step` ([`hold_back`]).
+/// The steps, in order: the grid (`grid_for`), every sample's states evaluated in one batch
+/// (`evaluated_layers`), the best sequence of states ([`optimum`]), each sample refined
+/// ([`refine`]), then held back where the refinement broke `max_step` (`hold_back`).
 pub fn global(
     model: &Model,
     objective: &Objective,

@@ -74,7 +74,7 @@ impl<'a> Hand<'a> {
     }
 
     /// Moves q onto `target` by Newton steps Δq = J⁺(target − hand(q)) (each at most
-    /// [`MAX_NEWTON_STEP`] in every joint): the correction of the drift, which leaves the
+    /// `MAX_NEWTON_STEP` in every joint): the correction of the drift, which leaves the
     /// null-space motion alone to first order. Returns the corrected q and its hand error, or
     /// the best q found and its error if it did not reach [`ON_PATH`].
     pub fn correct(&self, q: &[f64], target: &Vector3<f64>) -> (Vec<f64>, f64, bool) {
