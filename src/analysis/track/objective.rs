@@ -4,6 +4,7 @@
 use crate::error::{Error, Result};
 use crate::indices::{IndexOptions, Kind, Quantity, Workspace};
 use crate::model::Model;
+use crate::run::gradient::Gradient;
 use nalgebra::Vector3;
 
 /// The index w(q) a tracker maximises along the path.
@@ -98,6 +99,11 @@ impl Objective {
         self.quantity.name()
     }
 
+    /// The evaluator of w(q) and ∇w(q) on `model`, exact, through the closed form.
+    pub fn gradient<'a>(&self, model: &'a Model) -> Result<Gradient<'a>> {
+        Gradient::of(model, &[self.quantity], &self.opts, [0.0, 0.0, 1.0])
+    }
+
     /// w(q) by the f64 reference (docs/indices.md): the yardstick of the trackers' values.
     pub fn reference(&self, model: &Model, q: &[f64]) -> Result<f64> {
         let ws = Workspace::new(model, q)?;
@@ -111,10 +117,7 @@ mod tests {
     use super::*;
 
     fn paper() -> Model {
-        crate::model::planar::Robot::preset("paper")
-            .unwrap()
-            .model()
-            .unwrap()
+        Model::preset("paper", &Default::default()).unwrap()
     }
 
     #[test]
