@@ -64,6 +64,13 @@ ALLOWED = {
     "faces": {"run", "analysis", "export", "indices", "load", "model", "ground", "faces"},
 }
 
+# Arrows the table does not draw but the code's subject asks for, each with its reason.
+EXCEPTIONS = {
+    # `drmap bench` measures the engines themselves: it opens each backend, counts the twins'
+    # operations and reads the SIMD width. Its subject is the engine layer.
+    ("src/analysis/bench/", "engine"),
+}
+
 PATH = re.compile(r"\b(crate|drmap)((?:::[A-Za-z_][A-Za-z0-9_]*)+)")
 USE = re.compile(r"\buse\s+((?:crate|super|self|drmap)(?:::)[^;]*);", re.S)
 
@@ -200,6 +207,8 @@ def main():
             arrows[(a, b)] = arrows.get((a, b), 0) + 1
             allowed = ALLOWED.get(a)
             if allowed is None or a == b or b in allowed:
+                continue
+            if any(rel.startswith(p) and b == layer for p, layer in EXCEPTIONS):
                 continue
             bad.append(f"{rel} ({a}) imports {t} ({b})")
     # Loops: Tarjan's strongly connected components on the file graph.
