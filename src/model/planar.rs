@@ -4,7 +4,7 @@
 //! recognises it in any model (a URDF written that way too), which is what the planar fast path
 //! (closed form in the shader and its twin) needs.
 
-use super::{Inertia, Joint, JointKind, Model, Source, Task};
+use super::{Inertia, Joint, JointKind, Model, Ranks, Source, Task};
 use nalgebra::{Isometry3, Matrix3, Translation3, Vector3};
 
 /// How far from the planar form a number may be and still count as planar.
@@ -52,7 +52,8 @@ impl Model {
     /// The chain of a planar arm: joint i at the tip of link i − 1, axis +x, link i along +z with
     /// its centre of mass at `com` and the moment of inertia `inertia` about +x (a thin rod:
     /// diag(I, I, 0), which satisfies the triangle inequality; only Ixx enters planar motion).
-    /// The mass-matrix check and the generic ranks are the loader's (`crate::load::check`).
+    /// Its generic ranks are the planar closed form; the mass-matrix check is the loader's
+    /// (`crate::load::check`).
     pub fn planar(robot: &Robot) -> crate::error::Result<Model> {
         let mut joints = Vec::with_capacity(robot.n());
         let mut bodies = Vec::with_capacity(robot.n());
@@ -82,6 +83,12 @@ impl Model {
             Task::Position,
             Source::Planar(robot.clone()),
         )
+        .map(|mut model| {
+            // A planar arm's generic ranks have a closed form (the loader samples them anyway,
+            // and the two agree: indices::tests::sampled_ranks_reproduce_the_planar_rule).
+            model.ranks = Ranks::planar(robot.n());
+            model
+        })
     }
 
     /// The planar arm this model is, if it is one: revolute joints about +x whose frames are
