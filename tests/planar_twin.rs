@@ -1,7 +1,7 @@
 //! The planar twin (`src/engine/cpu/planar.rs`) against the f64 reference where a q₁ sweep
 //! cannot hide anything: random configurations in every joint (q₁ changes no index but `reach`,
 //! so sweeps of q₁ alone compare a handful of distinct configurations), and 3-axis slices, in
-//! both precisions, under the accuracy contract (SPEC §8, `src/run/check.rs`). A NaN where the
+//! both precisions, under the accuracy contract (docs/accuracy.md, `src/run/check.rs`). A NaN where the
 //! reference has a value fails in either precision.
 
 use drmap::engine::cpu::CpuBackend;
