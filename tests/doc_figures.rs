@@ -48,10 +48,7 @@ struct Shown {
 }
 
 fn superscript(c: char) -> Option<i32> {
-    "⁰¹²³⁴⁵⁶⁷⁸⁹"
-        .chars()
-        .position(|d| d == c)
-        .map(|d| d as i32)
+    "⁰¹²³⁴⁵⁶⁷⁸⁹".chars().position(|d| d == c).map(|d| d as i32)
 }
 
 /// Parses the number at the start of `s`: `2.52`, `0.9999`, `6 866` (a space before each group
@@ -74,7 +71,10 @@ fn parse_shown(s: &str) -> Option<Shown> {
                 *d += 1;
             }
             i += 1;
-        } else if c == '.' && decimals.is_none() && chars.get(i + 1).is_some_and(|c| c.is_ascii_digit()) {
+        } else if c == '.'
+            && decimals.is_none()
+            && chars.get(i + 1).is_some_and(|c| c.is_ascii_digit())
+        {
             decimals = Some(0);
             i += 1;
         } else if (c == ' ' || c == '\u{202f}' || c == '\u{2009}')
@@ -82,7 +82,9 @@ fn parse_shown(s: &str) -> Option<Shown> {
             && !digits.is_empty()
             && chars.len() >= i + 4
             && chars[i + 1..i + 4].iter().all(|c| c.is_ascii_digit())
-            && !chars.get(i + 4).is_some_and(|c| c.is_ascii_digit() || *c == '.')
+            && !chars
+                .get(i + 4)
+                .is_some_and(|c| c.is_ascii_digit() || *c == '.')
         {
             i += 1; // a thousands separator: "6 866"
         } else {
@@ -98,7 +100,10 @@ fn parse_shown(s: &str) -> Option<Shown> {
     let rest: String = chars[i..].iter().collect();
     let power = if let Some(p) = rest.strip_prefix("·10") {
         Some(p)
-    } else if digits == "10" && decimals.is_none() && rest.starts_with(['⁻', '⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹']) {
+    } else if digits == "10"
+        && decimals.is_none()
+        && rest.starts_with(['⁻', '⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'])
+    {
         // a bare power of ten: 10⁻¹²
         mantissa = 1.0;
         unit = 0.0;
@@ -123,14 +128,20 @@ fn parse_shown(s: &str) -> Option<Shown> {
         }
         if k > start {
             exponent = sign * e;
-            used = chars.len() - rest.chars().count() + if rest.starts_with("·10") { 3 } else { 0 } + k;
+            used = chars.len() - rest.chars().count()
+                + if rest.starts_with("·10") { 3 } else { 0 }
+                + k;
         }
     }
     let scale = 10f64.powi(exponent);
     let text: String = chars[..used].iter().collect();
     Some(Shown {
         text,
-        value: if negative { -mantissa * scale } else { mantissa * scale },
+        value: if negative {
+            -mantissa * scale
+        } else {
+            mantissa * scale
+        },
         unit: unit * scale,
     })
 }
@@ -146,13 +157,21 @@ fn figure(file: &str, before: &str) -> Shown {
         hits.len()
     );
     let after = text[hits[0] + before.len()..].trim_start();
-    parse_shown(after)
-        .unwrap_or_else(|| panic!("{file}: no number after \"{before}\": \"{}…\"", &after[..after.len().min(40)]))
+    parse_shown(after).unwrap_or_else(|| {
+        panic!(
+            "{file}: no number after \"{before}\": \"{}…\"",
+            &after[..after.len().min(40)]
+        )
+    })
 }
 
 /// Asserts that `computed`, rounded as the text rounds it, is the text's figure.
 fn assert_shown(computed: f64, shown: &Shown, what: &str) {
-    assert!(shown.unit > 0.0, "{what}: {} is a bound, not a rounded value", shown.text);
+    assert!(
+        shown.unit > 0.0,
+        "{what}: {} is a bound, not a rounded value",
+        shown.text
+    );
     assert!(
         (computed - shown.value).abs() <= 0.5 * shown.unit * (1.0 + 1e-9),
         "{what}: computed {computed:e}, the text says {}",
@@ -174,7 +193,10 @@ fn assert_at_most(computed: f64, shown: &Shown, what: &str) {
 /// The file's flattened text contains `phrase` (so that a test holding a figure the text
 /// attributes to it can check that the text still names it).
 fn assert_says(file: &str, phrase: &str) {
-    assert!(flat(file).contains(phrase), "{file} no longer says \"{phrase}\"");
+    assert!(
+        flat(file).contains(phrase),
+        "{file} no longer says \"{phrase}\""
+    );
 }
 
 #[test]
@@ -184,7 +206,10 @@ fn numbers_are_read_as_printed() {
     let (x, u, t) = v("2.52 with").unwrap();
     assert!(close(x, 2.52) && close(u, 0.01) && t == "2.52");
     let (x, u, t) = v("1.0·10⁻⁴ of").unwrap();
-    assert!(close(x, 1e-4) && close(u, 1e-5) && t == "1.0·10⁻⁴", "{x} {u} {t}");
+    assert!(
+        close(x, 1e-4) && close(u, 1e-5) && t == "1.0·10⁻⁴",
+        "{x} {u} {t}"
+    );
     let (x, u, t) = v("10⁻¹² (").unwrap();
     assert!(close(x, 1e-12) && u == 0.0 && t == "10⁻¹²");
     let (x, u, _) = v("6 866 counted").unwrap();
@@ -233,7 +258,11 @@ fn readme_track_means_are_what_drmap_track_prints() {
         .args(["--json", "-q"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let mean = |method: &str| {
         json["methods"]
@@ -245,29 +274,66 @@ fn readme_track_means_are_what_drmap_track_prints() {
             .as_f64()
             .unwrap()
     };
-    println!("means: pinv {} gradient {} global {}", mean("pinv"), mean("gradient"), mean("global"));
+    println!(
+        "means: pinv {} gradient {} global {}",
+        mean("pinv"),
+        mean("gradient"),
+        mean("global")
+    );
     assert_says(file, "`tests/doc_figures.rs` runs that command");
-    assert_shown(mean("pinv"), &figure(file, "the mean DRMM of link 2 along the path:"), "pinv mean");
-    assert_shown(mean("gradient"), &figure(file, "with `pinv`,"), "gradient mean");
-    assert_shown(mean("global"), &figure(file, "with `gradient` and"), "global mean");
+    assert_shown(
+        mean("pinv"),
+        &figure(file, "the mean DRMM of link 2 along the path:"),
+        "pinv mean",
+    );
+    assert_shown(
+        mean("gradient"),
+        &figure(file, "with `pinv`,"),
+        "gradient mean",
+    );
+    assert_shown(
+        mean("global"),
+        &figure(file, "with `gradient` and"),
+        "global mean",
+    );
 
     // "whose best sequence runs on the other elbow branch": q4 < 0 at every sample of global's,
     // > 0 at every sample of gradient's (which starts from --q0, q4 = 100°).
-    assert_says(file, "runs on the other elbow branch (q4 < 0 at every sample");
+    assert_says(
+        file,
+        "runs on the other elbow branch (q4 < 0 at every sample",
+    );
     let q4 = |method: &str| -> Vec<f64> {
         let text = std::fs::read_to_string(tmp.path().join(format!("track_{method}.csv"))).unwrap();
         let mut lines = text.lines();
-        let k = lines.next().unwrap().split(',').position(|c| c == "q4").unwrap();
-        lines.map(|l| l.split(',').nth(k).unwrap().parse().unwrap()).collect()
+        let k = lines
+            .next()
+            .unwrap()
+            .split(',')
+            .position(|c| c == "q4")
+            .unwrap();
+        lines
+            .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
+            .collect()
     };
     assert!(q4("global").iter().all(|&v| v < 0.0));
     assert!(q4("gradient").iter().all(|&v| v > 0.0));
 
     // "(101 samples, 2 s)"
     let path = std::fs::read_to_string(root().join("examples/paper-line.csv")).unwrap();
-    let t: Vec<f64> = path.lines().skip(1).map(|l| l.split(',').next().unwrap().parse().unwrap()).collect();
-    assert_eq!(t.len() as f64, figure(file, "`examples/paper-line.csv` (").value);
-    assert_eq!(t[t.len() - 1] - t[0], figure(file, "`examples/paper-line.csv` (101 samples,").value);
+    let t: Vec<f64> = path
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(
+        t.len() as f64,
+        figure(file, "`examples/paper-line.csv` (").value
+    );
+    assert_eq!(
+        t[t.len() - 1] - t[0],
+        figure(file, "`examples/paper-line.csv` (101 samples,").value
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -292,24 +358,47 @@ fn fig6_correlations_and_peaks_are_what_drmap_paper_reports() {
     let argmax0 = |v: &[f64]| push.q2[(0..v.len()).max_by(|&a, &b| v[a].total_cmp(&v[b])).unwrap()];
     println!(
         "r {:?}, 0.2 s {}; peaks reach {} dz0.02 {} dz0.2 {}",
-        push.horizons.iter().map(|h| (h.t, h.pearson)).collect::<Vec<_>>(),
+        push.horizons
+            .iter()
+            .map(|h| (h.t, h.pearson))
+            .collect::<Vec<_>>(),
         push.pearson,
         argmax0(&push.reach),
         argmax0(&horizon(0.02).tip_dz),
         argmax0(&push.tip_dz)
     );
     assert_says(file, "`tests/doc_figures.rs` holds these figures");
-    assert_shown(horizon(0.02).pearson, &figure(file, "Pearson r ="), "r after 0.02 s");
-    assert_shown(horizon(0.05).pearson, &figure(file, "after 0.02 s,"), "r after 0.05 s");
-    assert_shown(push.pearson, &figure(file, "after 0.05 s, but"), "r after 0.2 s");
+    assert_shown(
+        horizon(0.02).pearson,
+        &figure(file, "Pearson r ="),
+        "r after 0.02 s",
+    );
+    assert_shown(
+        horizon(0.05).pearson,
+        &figure(file, "after 0.02 s,"),
+        "r after 0.05 s",
+    );
+    assert_shown(
+        push.pearson,
+        &figure(file, "after 0.05 s, but"),
+        "r after 0.2 s",
+    );
     let argmax = |v: &[f64]| {
         let k = (0..v.len()).max_by(|&a, &b| v[a].total_cmp(&v[b])).unwrap();
         push.q2[k]
     };
     let reach_peak = argmax(&push.reach);
     assert_eq!(reach_peak, argmax(&horizon(0.02).tip_dz));
-    assert_shown(reach_peak, &figure(file, "the rise's peak moves from q2 ="), "(DRME)z and 0.02 s peak");
-    assert_shown(argmax(&push.tip_dz), &figure(file, "after 0.02 s to"), "0.2 s peak");
+    assert_shown(
+        reach_peak,
+        &figure(file, "the rise's peak moves from q2 ="),
+        "(DRME)z and 0.02 s peak",
+    );
+    assert_shown(
+        argmax(&push.tip_dz),
+        &figure(file, "after 0.02 s to"),
+        "0.2 s peak",
+    );
 
     // paper-rod's DRMM peak on the 1° grid
     let rod = s
@@ -336,9 +425,12 @@ fn operation_counts_are_what_the_counting_kernel_gives() {
     use drmap::analysis::bench::{SpatialShape, operations_per_configuration};
     use drmap::model::planar::Robot;
     // the bench's paper job: the DRMMs of the paper arm over its slice
-    let paper = Job::builder(Robot::preset("paper").unwrap().model().unwrap(), Slice::paper(16))
-        .build()
-        .unwrap();
+    let paper = Job::builder(
+        Robot::preset("paper").unwrap().model().unwrap(),
+        Slice::paper(16),
+    )
+    .build()
+    .unwrap();
     let planar = operations_per_configuration(&paper).unwrap();
     println!("planar {planar}");
     let count = |name: &str| {
@@ -355,12 +447,24 @@ fn operation_counts_are_what_the_counting_kernel_gives() {
     .map(|s| (s, count(s)))
     .collect();
     println!("{spatial:?}");
-    assert_shown(planar, &figure("README.md", "The CPU twin does"), "planar twin operations");
+    assert_shown(
+        planar,
+        &figure("README.md", "The CPU twin does"),
+        "planar twin operations",
+    );
     let lo = spatial.iter().map(|s| s.1).fold(f64::INFINITY, f64::min);
     let hi = spatial.iter().map(|s| s.1).fold(0.0, f64::max);
-    assert_shown(lo, &figure("README.md", "The spatial twin does"), "fewest spatial operations");
+    assert_shown(
+        lo,
+        &figure("README.md", "The spatial twin does"),
+        "fewest spatial operations",
+    );
     let shown_lo = figure("README.md", "The spatial twin does").text;
-    assert_shown(hi, &figure("README.md", &format!("The spatial twin does {shown_lo} to")), "most spatial operations");
+    assert_shown(
+        hi,
+        &figure("README.md", &format!("The spatial twin does {shown_lo} to")),
+        "most spatial operations",
+    );
     assert_shown(
         count("panda-position-1024"),
         &figure("docs/closed-form.md", "position task the engines do"),
@@ -390,7 +494,11 @@ fn the_default_tracking_gains_halve_an_error_in_the_time_the_text_says() {
             b = x;
         }
     }
-    assert_shown(a / omega, &figure(file, "an error halves in about"), "halving time");
+    assert_shown(
+        a / omega,
+        &figure(file, "an error halves in about"),
+        "halving time",
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -536,12 +644,18 @@ fn light_wrist_figures_of_the_closed_form() {
     for (what, model, slice) in chain_rs_light_wrists() {
         let job = chain_job(&model, slice, everything(&model));
         let want = collect(&mut ReferenceBackend, &job).unwrap();
-        for (e, q) in errors(&want, &twin(&job, Precision::F64), None).iter().zip(&job.quantities) {
+        for (e, q) in errors(&want, &twin(&job, Precision::F64), None)
+            .iter()
+            .zip(&job.quantities)
+        {
             assert_eq!(e.2, 0, "{what} {}: NaN mismatches in f64", q.name());
             f64_rel = f64_rel.max(e.1);
         }
         let mask = drmap::run::check::well_conditioned(&job);
-        for (e, q) in errors(&want, &twin(&job, Precision::F32), Some(&mask)).iter().zip(&job.quantities) {
+        for (e, q) in errors(&want, &twin(&job, Precision::F32), Some(&mask))
+            .iter()
+            .zip(&job.quantities)
+        {
             assert_eq!(e.2, 0, "{what} {}: NaN mismatches in f32", q.name());
             f32_of_max = f32_of_max.max(e.0);
         }
@@ -559,7 +673,11 @@ fn light_wrist_figures_of_the_closed_form() {
             }
             for (j, &r) in ranks.iter().enumerate() {
                 let s = singular_values(&ws.lambda(j + 1));
-                let (s1, s2, s3) = (s[0], s.get(1).copied().unwrap_or(0.0), s.get(2).copied().unwrap_or(0.0));
+                let (s1, s2, s3) = (
+                    s[0],
+                    s.get(1).copied().unwrap_or(0.0),
+                    s.get(2).copied().unwrap_or(0.0),
+                );
                 match r {
                     1 if s1 > 0.0 => {
                         let e1 = (s1 * s1 + s2 * s2 + s3 * s3).sqrt();
@@ -574,12 +692,26 @@ fn light_wrist_figures_of_the_closed_form() {
             }
         }
     }
-    println!("light wrists: f64 rel {f64_rel:e}, f32 of max {f32_of_max:e}, plain √e₁ {plain_e1:e}, √e₂ {plain_e2:e}");
+    println!(
+        "light wrists: f64 rel {f64_rel:e}, f32 of max {f32_of_max:e}, plain √e₁ {plain_e1:e}, √e₂ {plain_e2:e}"
+    );
     assert_says(file, "`tests/doc_figures.rs` computes these figures");
-    assert_shown(plain_e1, &figure(file, "the plain √e₁ would err by up to"), "plain √e₁");
+    assert_shown(
+        plain_e1,
+        &figure(file, "the plain √e₁ would err by up to"),
+        "plain √e₁",
+    );
     assert_shown(plain_e2, &figure(file, "and √e₂ by up to"), "plain √e₂");
-    assert_at_most(f64_rel, &figure(file, "the roots agree with the reference to"), "f64 light wrists");
-    assert_shown(f32_of_max, &figure(file, "the worst f32 error is"), "f32 light wrists");
+    assert_at_most(
+        f64_rel,
+        &figure(file, "the roots agree with the reference to"),
+        "f64 light wrists",
+    );
+    assert_shown(
+        f32_of_max,
+        &figure(file, "the worst f32 error is"),
+        "f32 light wrists",
+    );
 }
 
 /// The rows of the light-wrist table of docs/closed-form.md#the-null-space-form: three random
@@ -591,7 +723,12 @@ fn the_null_space_table_and_the_ordinary_chains() {
     let rows: Vec<(usize, Task, Shown)> = text
         .lines()
         .filter_map(|l| {
-            let cells: Vec<&str> = l.trim().trim_matches('|').split('|').map(str::trim).collect();
+            let cells: Vec<&str> = l
+                .trim()
+                .trim_matches('|')
+                .split('|')
+                .map(str::trim)
+                .collect();
             let (joints, task) = cells.first()?.split_once(" joints, ")?;
             let task = match task {
                 "position" => Task::Position,
@@ -626,10 +763,12 @@ fn the_null_space_table_and_the_ordinary_chains() {
                         }
                     }
                 }
-                let worst = errors(&want, &got, Some(&mask)).iter().fold(0.0f64, |w, e| {
-                    assert_eq!(e.2, 0, "{n} {task:?} light {light}: NaN mismatches");
-                    w.max(e.0)
-                });
+                let worst = errors(&want, &got, Some(&mask))
+                    .iter()
+                    .fold(0.0f64, |w, e| {
+                        assert_eq!(e.2, 0, "{n} {task:?} light {light}: NaN mismatches");
+                        w.max(e.0)
+                    });
                 if light {
                     worst_light = worst_light.max(worst);
                 } else {
@@ -642,14 +781,25 @@ fn the_null_space_table_and_the_ordinary_chains() {
         worsts.push(worst_light);
     }
     println!("ordinary {ordinary_lo:e} … {ordinary_hi:e}; cond(M) up to {cond:e}");
-    assert_shown(cond, &figure(file, "cond(M) up to"), "cond(M) of the light-wrist chains");
+    assert_shown(
+        cond,
+        &figure(file, "cond(M) up to"),
+        "cond(M) of the light-wrist chains",
+    );
     for ((n, task, shown), worst) in rows.iter().zip(&worsts) {
         assert_shown(*worst, shown, &format!("light wrist {n} joints {task:?}"));
     }
     assert_says(file, "`tests/doc_figures.rs` computes the table");
-    let lo = figure(file, "With ordinary inertia (the same chains before lightening) the engine errs by");
+    let lo = figure(
+        file,
+        "With ordinary inertia (the same chains before lightening) the engine errs by",
+    );
     assert_shown(ordinary_lo, &lo, "ordinary chains, least");
-    assert_shown(ordinary_hi, &figure(file, &format!("the engine errs by {} to", lo.text)), "ordinary chains, most");
+    assert_shown(
+        ordinary_hi,
+        &figure(file, &format!("the engine errs by {} to", lo.text)),
+        "ordinary chains, most",
+    );
 }
 
 /// tests/chain.rs's presets and random chains in f64 (docs/closed-form.md#the-null-space-form).
@@ -692,7 +842,10 @@ fn f64_agreement_on_the_presets_and_random_chains() {
     println!("f64 presets and random chains: {worst:e}");
     assert_at_most(
         worst,
-        &figure("docs/closed-form.md", "in f64 the engine agrees with the reference to"),
+        &figure(
+            "docs/closed-form.md",
+            "in f64 the engine agrees with the reference to",
+        ),
         "f64 presets and random chains",
     );
 }
@@ -718,7 +871,9 @@ fn gram_schmidt_against_the_schur_complement_in_f32() {
     let mut acc = vec![(0.0f64, 0.0f64, 0.0f64); n - 1];
     let mut used = 0;
     for _ in 0..count {
-        let q: Vec<f64> = (0..n).map(|_| rng.random_range(-180.0..180.0f64).to_radians()).collect();
+        let q: Vec<f64> = (0..n)
+            .map(|_| rng.random_range(-180.0..180.0f64).to_radians())
+            .collect();
         let ws = Workspace::new(&model, &q).unwrap();
         let s = singular_values(ws.task());
         if s[1] < 1e-3 * s[0] {
@@ -755,7 +910,9 @@ fn gram_schmidt_against_the_schur_complement_in_f32() {
             let cross = xj.transpose() * xn;
             let sj = xj.transpose() * xj - cross * gram_n_inv * cross.transpose();
             let schur = match rank(j) {
-                2 => (sj[(0, 0)] * sj[(1, 1)] - sj[(0, 1)] * sj[(1, 0)]).max(0.0).sqrt(),
+                2 => (sj[(0, 0)] * sj[(1, 1)] - sj[(0, 1)] * sj[(1, 0)])
+                    .max(0.0)
+                    .sqrt(),
                 _ => lambda_max(sj[(0, 0)], sj[(0, 1)], sj[(1, 1)]).sqrt(),
             };
             let want = reference.drmm[j - 1];
@@ -769,8 +926,16 @@ fn gram_schmidt_against_the_schur_complement_in_f32() {
     let schur = acc.iter().map(|e| e.2 / e.0).fold(0.0, f64::max);
     println!("{used} of {count} configurations; per link {acc:?}");
     assert_says(file, "`tests/doc_figures.rs` writes both forms");
-    assert_shown(gs, &figure(file, "this Gram–Schmidt form errs by at most"), "Gram–Schmidt in f32");
-    assert_shown(schur, &figure(file, "(XₙᵀXₙ)⁻¹XₙᵀXⱼ errs by up to"), "Schur complement in f32");
+    assert_shown(
+        gs,
+        &figure(file, "this Gram–Schmidt form errs by at most"),
+        "Gram–Schmidt in f32",
+    );
+    assert_shown(
+        schur,
+        &figure(file, "(XₙᵀXₙ)⁻¹XₙᵀXⱼ errs by up to"),
+        "Schur complement in f32",
+    );
 }
 
 /// The larger eigenvalue of [a b; b d].
@@ -812,7 +977,12 @@ fn pairs(model: &Model, samples: usize, seed: u64) -> (Vec<[usize; 2]>, Vec<[usi
     let links = model.ranks().links(Kind::Drmm);
     let mut rng = StdRng::seed_from_u64(seed);
     let configs: Vec<Vec<f64>> = (0..samples)
-        .map(|_| ranges.iter().map(|&[lo, hi]| rng.random_range(lo..=hi)).collect())
+        .map(|_| {
+            ranges
+                .iter()
+                .map(|&[lo, hi]| rng.random_range(lo..=hi))
+                .collect()
+        })
         .collect();
     let rows: Vec<Option<Vec<Vec<f64>>>> = configs
         .par_iter()
@@ -858,8 +1028,14 @@ fn pairs(model: &Model, samples: usize, seed: u64) -> (Vec<[usize; 2]>, Vec<[usi
             .collect()
     };
     (
-        links.iter().map(|&l| top2(&mean(l, &|x: f64| x.abs()))).collect(),
-        links.iter().map(|&l| top2(&mean(l, &|x: f64| x * x))).collect(),
+        links
+            .iter()
+            .map(|&l| top2(&mean(l, &|x: f64| x.abs())))
+            .collect(),
+        links
+            .iter()
+            .map(|&l| top2(&mean(l, &|x: f64| x * x)))
+            .collect(),
     )
 }
 
@@ -871,9 +1047,18 @@ fn how_often_the_pairs_change_from_one_set_of_samples_to_the_next() {
     let table: Vec<(usize, Vec<usize>)> = text
         .lines()
         .filter_map(|l| {
-            let cells: Vec<&str> = l.trim().strip_prefix('|')?.strip_suffix('|')?.split('|').map(str::trim).collect();
+            let cells: Vec<&str> = l
+                .trim()
+                .strip_prefix('|')?
+                .strip_suffix('|')?
+                .split('|')
+                .map(str::trim)
+                .collect();
             let samples = cells.first()?.parse().ok()?;
-            let counts = cells[1..].iter().map(|c| c.parse().ok()).collect::<Option<Vec<usize>>>()?;
+            let counts = cells[1..]
+                .iter()
+                .map(|c| c.parse().ok())
+                .collect::<Option<Vec<usize>>>()?;
             (counts.len() == 4).then_some((samples, counts))
         })
         .collect();
@@ -890,8 +1075,12 @@ fn how_often_the_pairs_change_from_one_set_of_samples_to_the_next() {
         for (m, model) in models.iter().enumerate() {
             let sets: Vec<_> = (1..=4).map(|seed| pairs(model, *samples, seed)).collect();
             let links = sets[0].0.len();
-            counts[m] = (0..links).filter(|&l| sets.iter().any(|s| s.0[l] != sets[0].0[l])).count();
-            counts[2 + m] = (0..links).filter(|&l| sets.iter().any(|s| s.1[l] != sets[0].1[l])).count();
+            counts[m] = (0..links)
+                .filter(|&l| sets.iter().any(|s| s.0[l] != sets[0].0[l]))
+                .count();
+            counts[2 + m] = (0..links)
+                .filter(|&l| sets.iter().any(|s| s.1[l] != sets[0].1[l]))
+                .count();
         }
         println!("{samples} samples: links whose pair changes {counts:?}");
         assert_eq!(&counts, shown, "{file}: {samples} samples per set");

@@ -1143,8 +1143,6 @@ impl JointTables {
     }
 }
 
-/// Configurations per parallel work item.
-
 /// Computes the configurations of `tile` into `out` (quantity after quantity), in parallel.
 pub fn compute_tile<T: Wide>(
     job: &Job,
