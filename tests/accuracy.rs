@@ -83,6 +83,12 @@ fn cpu_f32_is_within_the_gpu_contract() {
             .zip(&got[q])
             .map(|(w, g)| (w - g).abs())
             .fold(0.0, f64::max);
+        // (the fold drops NaN: a NaN the reference lacks, or the reverse, fails here instead)
+        let nan = want[q]
+            .iter()
+            .zip(&got[q])
+            .position(|(w, g)| w.is_nan() != g.is_nan());
+        assert!(nan.is_none(), "{}: NaN mismatch at {nan:?}", qty.name());
         assert!(worst <= 1e-3 * max, "{}: {worst:e} of {max:e}", qty.name());
     }
 }

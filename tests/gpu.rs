@@ -409,6 +409,22 @@ fn gpu_or_skip() -> Option<GpuContext> {
     }
 }
 
+/// Whether the adapter computes in f64 (SHADER_F64); where it does not, a SKIP line — unless
+/// `DRMAP_REQUIRE_GPU=1`, where every f64 test must run (lavapipe has SHADER_F64).
+fn has_f64(ctx: &GpuContext) -> bool {
+    if ctx.has_f64() {
+        return true;
+    }
+    if std::env::var("DRMAP_REQUIRE_GPU").as_deref() == Ok("1") {
+        panic!(
+            "DRMAP_REQUIRE_GPU=1 and {} has no SHADER_F64",
+            ctx.describe()
+        );
+    }
+    eprintln!("SKIP: {} has no SHADER_F64", ctx.describe());
+    false
+}
+
 /// Random arms of 2…8 links on a small 2-axis slice, built as in tests/accuracy.rs but swept
 /// along q2 and q3 (every index is invariant under q1, the whole arm's rotation, so a q1 axis
 /// would make each row's peak a tie broken by rounding).
@@ -643,8 +659,7 @@ fn gpu_f32_meets_the_contract_for_each_index_alone() {
 #[test]
 fn gpu_f64_matches_the_reference() {
     let Some(ctx) = gpu_or_skip() else { return };
-    if !ctx.has_f64() {
-        eprintln!("SKIP: {} has no SHADER_F64", ctx.describe());
+    if !has_f64(&ctx) {
         return;
     }
     let mut gpu = GpuBackend::new(&ctx, Precision::F64).unwrap();
@@ -705,6 +720,9 @@ fn gpu_f32_agrees_with_the_cpu_twin() {
                 .filter(|&c| mask[c])
                 .map(|c| (g[c] - w[c]).abs())
                 .fold(0.0, f64::max);
+            // (the fold drops NaN: a NaN the other engine lacks fails here instead)
+            let nan = (0..w.len()).find(|&c| mask[c] && w[c].is_nan() != g[c].is_nan());
+            assert!(nan.is_none(), "{label}: NaN mismatch at {nan:?}");
             assert!(worst <= tol * max, "{label}: |Δ| = {worst:e} of {max:e}");
         }
     }

@@ -390,10 +390,26 @@ fn meets_contract(ctx: &GpuContext, job: &Job, what: &str) {
     meets_contract_against(ctx, job, &want, what);
 }
 
+/// Whether the adapter computes in f64 (SHADER_F64); where it does not, the f64 half of a test
+/// is left out with a SKIP line — unless `DRMAP_REQUIRE_GPU=1`, where it must run.
+fn has_f64(ctx: &GpuContext) -> bool {
+    if ctx.has_f64() {
+        return true;
+    }
+    if std::env::var("DRMAP_REQUIRE_GPU").as_deref() == Ok("1") {
+        panic!(
+            "DRMAP_REQUIRE_GPU=1 and {} has no SHADER_F64",
+            ctx.describe()
+        );
+    }
+    eprintln!("SKIP: {} has no SHADER_F64 (f64 left out)", ctx.describe());
+    false
+}
+
 /// [`meets_contract`] against `want` (the reference's maps, or another f64 engine's).
 fn meets_contract_against(ctx: &GpuContext, job: &Job, want: &[Vec<f64>], what: &str) {
     let mut precisions = vec![Precision::F32];
-    if ctx.has_f64() {
+    if has_f64(ctx) {
         precisions.push(Precision::F64);
     }
     for precision in precisions {
@@ -479,7 +495,7 @@ fn the_planar_arm_maps_alike_on_both_shaders() {
     let mut spatial = planar.clone();
     spatial.planar = None;
     let mut precisions = vec![(Precision::F32, 2e-4)];
-    if ctx.has_f64() {
+    if has_f64(&ctx) {
         precisions.push((Precision::F64, 1e-11));
     }
     let mask = drmap::run::check::well_conditioned(&planar);
@@ -545,7 +561,7 @@ fn a_singular_hand_is_nan_on_the_gpu_where_the_reference_says_so() {
         "{names:?}"
     );
     let mut precisions = vec![Precision::F32];
-    if ctx.has_f64() {
+    if has_f64(&ctx) {
         precisions.push(Precision::F64);
     }
     for precision in precisions {
