@@ -150,11 +150,23 @@ fn null_vector(j: &DMatrix<f64>) -> DVector<f64> {
     DVector::from_column_slice(n.as_slice())
 }
 
-#[test]
-fn three_link_null_space_projectors_are_the_closed_forms() {
-    let mut rng = rand::rngs::StdRng::seed_from_u64(4);
-    let mut compared = 0;
-    for _ in 0..100 {
+/// A random three-link arm at a random configuration away from the stretched arm, with its
+/// hand Jacobian J (by hand) and the null vector n of J.
+struct ThreeLink {
+    links: [Link; 3],
+    model: Model,
+    q: [f64; 3],
+    l: [f64; 3],
+    j: DMatrix<f64>,
+    n: DVector<f64>,
+}
+
+/// `count` draws from `seed`, less those near the stretched arm, where the null space is not a
+/// line.
+fn three_link_arms(seed: u64, count: usize) -> Vec<ThreeLink> {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let mut out = Vec::new();
+    for _ in 0..count {
         let links = [
             random_link(&mut rng),
             random_link(&mut rng),
@@ -165,19 +177,47 @@ fn three_link_null_space_projectors_are_the_closed_forms() {
         let l = [links[0].length, links[1].length, links[2].length];
         let j = hand_jacobian(l, q);
         let n = null_vector(&j);
-        if n.norm() < 1e-3 * l.iter().product::<f64>() {
-            continue; // near the stretched arm the null space is not a line
+        if n.norm() >= 1e-3 * l.iter().product::<f64>() {
+            out.push(ThreeLink {
+                links,
+                model,
+                q,
+                l,
+                j,
+                n,
+            });
         }
-        compared += 1;
-        let ws = Workspace::new(&model, &q).unwrap();
+    }
+    out
+}
+
+#[test]
+fn three_link_null_space_projectors_are_the_closed_forms() {
+    let arms = three_link_arms(4, 100);
+    assert!(
+        arms.len() > 80,
+        "only {} configurations compared",
+        arms.len()
+    );
+    for ThreeLink {
+        links,
+        model,
+        q,
+        j,
+        n,
+        ..
+    } in &arms
+    {
+        let q = *q;
+        let ws = Workspace::new(model, &q).unwrap();
         // The task Jacobian's y and z rows are the hand-written J (its x row is zero).
         let task = ws.task();
         let task_yz = DMatrix::from_fn(2, 3, |r, c| task[(r + 1, c)]);
-        assert!(rel(&task_yz, &j) < 1e-13, "J {task_yz} vs {j}");
-        let m = energy_mass_matrix(&links, q);
+        assert!(rel(&task_yz, j) < 1e-13, "J {task_yz} vs {j}");
+        let m = energy_mass_matrix(links, q);
         assert!(rel(&ws.m, &m) < 1e-13, "M {} vs {m}", ws.m);
         // I − (JM⁻¹)⁺(JM⁻¹) projects onto null(JM⁻¹) = span(M n).
-        let u = &m * &n;
+        let u = &m * n;
         let p_dyn = &u * u.transpose() / u.norm_squared();
         assert!(
             rel(ws.null_projector(), &p_dyn) < 1e-9,
@@ -185,11 +225,10 @@ fn three_link_null_space_projectors_are_the_closed_forms() {
             ws.null_projector()
         );
         // Λᵏ₁ = J₁ (I − J⁺J), and I − J⁺J = n nᵀ/‖n‖².
-        let p_kin = &n * n.transpose() / n.norm_squared();
+        let p_kin = n * n.transpose() / n.norm_squared();
         let j1 = ws.jacobian(1);
         assert!(rel(&ws.lambda_kinematic(1), &(&j1 * &p_kin)) < 1e-9);
     }
-    assert!(compared > 80, "only {compared} configurations compared");
 }
 
 /// Link 1's DRMM of a three-link arm by hand. The null space of the 2×3 task is a line, so the
@@ -199,26 +238,26 @@ fn three_link_null_space_projectors_are_the_closed_forms() {
 /// DRMM₁ = l₁ |n₁| / ‖M n‖, and for the kinematic index (M = I) RMM₁ = l₁ |n₁| / ‖n‖.
 #[test]
 fn three_link_drmm_of_link_1_is_l1_n1_over_mn() {
-    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
-    let mut compared = 0;
-    for _ in 0..100 {
-        let links = [
-            random_link(&mut rng),
-            random_link(&mut rng),
-            random_link(&mut rng),
-        ];
-        let model = arm(&links, 9.81);
-        let q: [f64; 3] = [0, 1, 2].map(|_| rng.random_range(-3.0..3.0));
-        let l = [links[0].length, links[1].length, links[2].length];
-        let n = null_vector(&hand_jacobian(l, q));
-        if n.norm() < 1e-3 * l.iter().product::<f64>() {
-            continue;
-        }
-        compared += 1;
-        let m = energy_mass_matrix(&links, q);
-        let drmm = l[0] * n[0].abs() / (&m * &n).norm();
+    let arms = three_link_arms(5, 100);
+    assert!(
+        arms.len() > 80,
+        "only {} configurations compared",
+        arms.len()
+    );
+    for ThreeLink {
+        links,
+        model,
+        q,
+        l,
+        n,
+        ..
+    } in &arms
+    {
+        let (q, l) = (*q, *l);
+        let m = energy_mass_matrix(links, q);
+        let drmm = l[0] * n[0].abs() / (&m * n).norm();
         let rmm = l[0] * n[0].abs() / n.norm();
-        let got = reference(&model, &q, &IndexOptions::default()).unwrap();
+        let got = reference(model, &q, &IndexOptions::default()).unwrap();
         assert!(
             (got.drmm[0] - drmm).abs() <= 1e-9 * drmm,
             "{} vs {drmm}",
@@ -230,5 +269,4 @@ fn three_link_drmm_of_link_1_is_l1_n1_over_mn() {
             got.rmm[0]
         );
     }
-    assert!(compared > 80, "only {compared} configurations compared");
 }
