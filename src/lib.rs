@@ -12,6 +12,7 @@ pub mod algorithm;
 pub mod analysis;
 pub mod engine;
 pub mod error;
+pub mod explore;
 pub mod export;
 pub mod geometry;
 pub mod indices;

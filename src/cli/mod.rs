@@ -11,6 +11,7 @@ mod atlas;
 mod bench;
 mod check;
 mod eval;
+mod explore;
 mod map;
 mod merge;
 mod paper;
@@ -48,6 +49,9 @@ enum Command {
     /// Follow a hand path keeping an index high: pinv, null-space gradient, or the global
     /// optimum over the path (docs/tracking.md).
     Track(track::TrackArgs),
+    /// Explore the maps in a browser: move a joint, watch the map change, click a cell to see
+    /// the arm, its DRMEs and every index there (docs/explore.md).
+    Explore(explore::ExploreArgs),
 }
 
 /// How much to print.
@@ -230,7 +234,8 @@ pub fn main() -> ExitCode {
     | Command::Paper(_)
     | Command::Bench(_)
     | Command::Atlas(_)
-    | Command::Simulate(_) = cli.command
+    | Command::Simulate(_)
+    | Command::Explore(_) = cli.command
         && let Err(e) = drmap::interrupt::install()
     {
         eprintln!("Error: {e}");
@@ -246,6 +251,7 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => bench::run(args),
         Command::Atlas(args) => atlas::run(args),
         Command::Track(args) => track::run(args),
+        Command::Explore(args) => explore::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -13,6 +13,7 @@ pub mod arm;
 pub mod check;
 pub mod dual;
 pub mod eval;
+pub mod explore;
 pub mod gradient;
 pub mod inspect;
 pub mod map;
