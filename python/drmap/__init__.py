@@ -13,10 +13,10 @@ Python section and README.md#python.
 
 from collections.abc import Mapping as _Mapping
 
-from ._drmap import PRESETS, Arm, Map, __version__
+from ._drmap import PRESETS, Arm, Map, __version__, explore
 
 # A Map is a read-only mapping from names to arrays: isinstance(m, Mapping) holds, and dict(m)
 # works as for any mapping.
 _Mapping.register(Map)
 
-__all__ = ["Arm", "Map", "PRESETS", "__version__"]
+__all__ = ["Arm", "Map", "PRESETS", "__version__", "explore"]

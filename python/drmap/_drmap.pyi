@@ -210,3 +210,26 @@ class Map(Mapping[str, npt.NDArray[Any]]):
     @property
     def shape(self) -> tuple[int, ...]:
         """The arrays' shape."""
+
+def explore(
+    arm: Arm,
+    *,
+    axes: Optional[Mapping[str, _Range]] = None,
+    set: Optional[Mapping[str, Union[float, str]]] = None,
+    index: str = "drmm",
+    link: Optional[int] = None,
+    backend: Literal["auto", "gpu", "cpu", "reference"] = "auto",
+    precision: Literal["f32", "f64"] = "f32",
+    bind: str = "127.0.0.1",
+    port: int = 0,
+    max_cells: int = 4194304,
+    open: bool = False,
+) -> str:
+    """Serves ``drmap explore``'s page for ``arm`` on a local HTTP server, on a thread of its
+    own, and returns its URL (``http://127.0.0.1:PORT/``). ``axes`` ({joint: (from, to, steps)},
+    two of them) and ``set`` ({joint: value or expression}) give the starting slice (default: as
+    ``drmap explore`` chooses it), ``index`` and ``link`` the starting map, ``backend`` and
+    ``precision`` how maps are computed; ``bind`` (loopback unless told), ``port`` (0: a free
+    one) and ``max_cells`` (the largest map served) as for ``drmap explore``; ``open`` opens it
+    in the default browser. The server lives until the interpreter exits; the arm's task is its
+    own. Raises ValueError for a bad view, with the command line's message."""

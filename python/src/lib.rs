@@ -15,6 +15,7 @@ mod arm;
 mod convert;
 mod errors;
 mod eval;
+mod explore;
 mod inspect;
 mod map;
 mod progress;
@@ -30,6 +31,8 @@ mod _drmap {
     use super::arm::Arm;
     #[pymodule_export]
     use super::map::Map;
+    #[pymodule_export]
+    use super::explore::explore;
 
     use pyo3::prelude::*;
 
