@@ -41,6 +41,7 @@ LAYERS = [
     ("src/testing.rs", "testing"),
     ("src/lib.rs", "root"),
     ("src/cli/", "faces"),
+    ("src/explore/", "faces"),
     ("src/main.rs", "faces"),
     ("python/src/", "faces"),
 ]

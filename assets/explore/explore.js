@@ -553,9 +553,10 @@
 
   function cellAt(event) {
     if (!S.map || !plotRect) return null;
-    const r = $('map').getBoundingClientRect();
-    const x = event.clientX - r.left;
-    const y = event.clientY - r.top;
+    const canvas = $('map');
+    const r = canvas.getBoundingClientRect();
+    const x = event.clientX - r.left - canvas.clientLeft;
+    const y = event.clientY - r.top - canvas.clientTop;
     const i = Math.floor((x - plotRect[0]) / plotRect[2] * S.map.nx);
     const j = Math.floor((1 - (y - plotRect[1]) / plotRect[3]) * S.map.ny);
     if (i < 0 || j < 0 || i >= S.map.nx || j >= S.map.ny) return null;
@@ -1091,7 +1092,6 @@
     const other = 1 - k;
     const old = S.axes[k].joint;
     if (joint === old) return;
-    const value = S.point ? S.point.q[joint] : (S.arm.joints[joint].range[0] + S.arm.joints[joint].range[1]) / 2;
     if (S.axes[other].joint === joint) {
       // the two axes trade places
       S.axes[other].joint = old;
@@ -1106,7 +1106,6 @@
       const r = S.arm.joints[joint].range;
       S.axes[k].from = r[0];
       S.axes[k].to = r[1];
-      void value;
     }
     S.axes[k].joint = joint;
     // expressions that named the axis that left no longer hold: they fall back to numbers

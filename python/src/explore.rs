@@ -41,7 +41,9 @@ pub fn explore(
     };
     if let Some(axes) = axes {
         let d = axes.cast::<PyDict>().map_err(|_| {
-            value_error("axes: expected a dict {joint: (from, to, steps)}, e.g. {\"q2\": (1, 179, 179)}")
+            value_error(
+                "axes: expected a dict {joint: (from, to, steps)}, e.g. {\"q2\": (1, 179, 179)}",
+            )
         })?;
         for (k, v) in d.iter() {
             job.axes.push(format!("{}={}", text(&k)?, axis_range(&v)?));
@@ -65,9 +67,11 @@ pub fn explore(
         },
         max_cells,
     };
-    let bind: IpAddr = bind
-        .parse()
-        .map_err(|_| value_error(format!("bind '{bind}': expected an IP address, e.g. 127.0.0.1")))?;
+    let bind: IpAddr = bind.parse().map_err(|_| {
+        value_error(format!(
+            "bind '{bind}': expected an IP address, e.g. 127.0.0.1"
+        ))
+    })?;
     let explorer = Explorer::new(ArmOrigin::Model(arm.model.clone()), options).map_err(py_err)?;
     let (listener, url) = Explorer::bind(bind, port).map_err(py_err)?;
     std::thread::Builder::new()

@@ -101,6 +101,8 @@ fn open_browser(url: &str, output: &Output) {
         .stderr(std::process::Stdio::null())
         .spawn();
     if let Err(e) = started {
-        output.note(&format!("cannot open a browser ({program}: {e}); open {url} yourself"));
+        output.note(&format!(
+            "cannot open a browser ({program}: {e}); open {url} yourself"
+        ));
     }
 }

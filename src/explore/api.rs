@@ -6,13 +6,12 @@
 
 use super::http::{Request, Response};
 use super::{Explorer, page, task_name};
-use crate::engine::{Backend, Job};
 use crate::error::{Error, Result};
 use crate::export::pictures::{MapPictureOptions, map_picture, unit_of};
 use crate::export::plot::{COLORMAPS, Colormap};
 use crate::indices::Kind;
 use crate::model::Model;
-use crate::run::explore::{MapBytes, map_npy, point};
+use crate::run::explore::{Backends, MapBytes, point};
 use crate::run::select::{BackendChoice, BackendSpec, JobSpec};
 use crate::values::Precision;
 use serde::Deserialize;
@@ -24,7 +23,7 @@ pub struct Api {
     explorer: Explorer,
     addr: SocketAddr,
     /// Opened backends, kept: a GPU's pipelines are built once.
-    backends: Vec<((BackendChoice, Precision), Box<dyn Backend>)>,
+    backends: Backends,
 }
 
 /// The body of `POST /api/map` and `POST /api/png`.
@@ -92,7 +91,7 @@ impl Api {
         Api {
             explorer,
             addr,
-            backends: Vec::new(),
+            backends: Backends::new(),
         }
     }
 
@@ -185,11 +184,18 @@ impl Api {
     /// `GET /api/arm[?task=pose]`.
     fn arm(&mut self, request: &Request) -> Answer {
         let task = query_value(&request.query, "task");
-        Ok(json_response(&arm_json(&mut self.explorer, task.as_deref())?))
+        Ok(json_response(&arm_json(
+            &mut self.explorer,
+            task.as_deref(),
+        )?))
     }
 
-    /// The job of a map request.
-    fn job(&mut self, body: &[u8]) -> std::result::Result<(Job, MapRequest), Failure> {
+    /// Computes the map of a request's body: the job as `drmap map` builds it from the same
+    /// arguments, refused (413) beyond `--max-cells` before anything is built for it.
+    fn compute(
+        &mut self,
+        body: &[u8],
+    ) -> std::result::Result<(MapBytes, MapRequest, Vec<String>), Failure> {
         let request: MapRequest = parse_json(body)?;
         let model = self.explorer.model_for(request.task.as_deref())?.clone();
         let spec = JobSpec {
@@ -200,98 +206,74 @@ impl Api {
             links: request.link.into_iter().collect(),
             ..self.explorer.options().job.clone()
         };
-        // The size first: a slice of a billion cells is refused before anything is built for it.
         let slice = spec.slice(&model.joint_names())?;
         let max = self.explorer.options().max_cells;
         if slice.len() > max {
+            let dims: Vec<String> = slice.dims().iter().map(usize::to_string).collect();
             return Err(Failure(
                 413,
                 format!(
                     "the map has {} cells ({}), more than this server's --max-cells {max}",
                     slice.len(),
-                    slice
-                        .dims()
-                        .iter()
-                        .map(usize::to_string)
-                        .collect::<Vec<_>>()
-                        .join(" × ")
+                    dims.join(" × ")
                 ),
             ));
         }
-        Ok((spec.job(model)?, request))
-    }
-
-    /// Computes the map of a request's body.
-    fn compute(&mut self, body: &[u8]) -> std::result::Result<(MapBytes, Job, MapRequest, Vec<String>), Failure> {
-        let (job, request) = self.job(body)?;
+        let job = spec.job(model)?;
         let start = &self.explorer.options().backend;
-        let choice = match &request.backend {
-            Some(name) => BackendChoice::parse(name)?,
-            None => start.choice,
-        };
-        let precision = match request.precision.as_deref() {
-            None => start.precision,
-            Some("f32") => Precision::F32,
-            Some("f64") => Precision::F64,
-            Some(other) => {
-                return Err(Failure(400, format!("precision '{other}': expected f32 or f64")));
-            }
-        };
-        let mut notes = Vec::new();
-        let key = (choice, precision);
-        let at = |list: &[((BackendChoice, Precision), Box<dyn Backend>)]| {
-            list.iter().position(|(k, _)| *k == key)
-        };
-        if at(&self.backends).is_none() {
-            let spec = BackendSpec {
-                choice,
-                precision,
-                adapter: start.adapter.clone(),
-            };
-            let opened = spec.open(&job, &mut |note| notes.push(note))?;
-            self.backends.push((key, opened));
-        }
-        let k = at(&self.backends).expect("opened above");
-        let backend = &mut self.backends[k].1;
-        match map_npy(backend.as_mut(), &job) {
-            Ok(bytes) => {
-                if let Some(line) = backend.fell_back() {
-                    notes.push(line);
+        let backend = BackendSpec {
+            choice: match &request.backend {
+                Some(name) => BackendChoice::parse(name)?,
+                None => start.choice,
+            },
+            precision: match request.precision.as_deref() {
+                None => start.precision,
+                Some("f32") => Precision::F32,
+                Some("f64") => Precision::F64,
+                Some(other) => {
+                    return Err(Failure(
+                        400,
+                        format!("precision '{other}': expected f32 or f64"),
+                    ));
                 }
-                Ok((bytes, job, request, notes))
-            }
-            Err(e) => {
-                // A device that failed is opened afresh next time.
-                if matches!(e, Error::Device(_)) {
-                    self.backends.remove(k);
-                }
-                Err(e.into())
-            }
-        }
+            },
+            adapter: start.adapter.clone(),
+        };
+        let (bytes, notes) = self.backends.map(&backend, &job)?;
+        Ok((bytes, request, notes))
     }
 
     /// `POST /api/map`: the NPY bytes, what map.json says of the map in `X-Drmap-Map`, and the
     /// engine's time in `X-Drmap-Compute-Seconds`.
     fn map(&mut self, request: &Request) -> Answer {
-        let (bytes, job, _, notes) = self.compute(&request.body)?;
-        let summary = map_summary(&bytes, &job, &notes);
+        let (bytes, _, notes) = self.compute(&request.body)?;
+        let summary = map_summary(&bytes, &notes);
         Ok(Response::new(200, "application/octet-stream", bytes.npy)
-            .with_header("X-Drmap-Compute-Seconds", &format!("{}", bytes.meta.timings.compute_s))
+            .with_header(
+                "X-Drmap-Compute-Seconds",
+                &format!("{}", bytes.meta.timings.compute_s),
+            )
             .with_header("X-Drmap-Map", &ascii_json(&summary)))
     }
 
     /// `POST /api/png`: the picture `drmap map --png` draws of the same map.
     fn png(&mut self, request: &Request) -> Answer {
-        let (bytes, _, map_request, _) = self.compute(&request.body)?;
+        let (bytes, map_request, _) = self.compute(&request.body)?;
         if bytes.meta.axes.len() != 2 {
-            return Err(Failure(400, "pictures of explore's maps have two axes".into()));
+            return Err(Failure(
+                400,
+                "pictures of explore's maps have two axes".into(),
+            ));
         }
         let colormap = match &map_request.colormap {
             None => Colormap::default(),
             Some(name) => Colormap::from_name(name).ok_or_else(|| {
                 Failure(
                     400,
-                    format!("--colormap {name}: unknown colour map (known: {})", COLORMAPS.join(", ")),
+                    format!(
+                        "--colormap {name}: unknown colour map (known: {})",
+                        COLORMAPS.join(", ")
+                    ),
                 )
             })?,
         };
@@ -335,7 +317,10 @@ pub fn arm_json(explorer: &mut Explorer, task: Option<&str>) -> Result<Value> {
                 "links": if kind.per_link() { ranks.links(kind) } else { vec![] },
             })
         })
-        .filter(|v| !v["per_link"].as_bool().unwrap_or(false) || !v["links"].as_array().is_some_and(|a| a.is_empty()))
+        .filter(|v| {
+            !v["per_link"].as_bool().unwrap_or(false)
+                || !v["links"].as_array().is_some_and(|a| a.is_empty())
+        })
         .collect();
     let joints: Vec<Value> = model
         .joints
@@ -356,9 +341,7 @@ pub fn arm_json(explorer: &mut Explorer, task: Option<&str>) -> Result<Value> {
         .iter()
         .map(|name| {
             let map = Colormap::from_name(name).expect("a known name");
-            let table: Vec<u8> = (0..256)
-                .flat_map(|i| map.color(i as f64 / 255.0))
-                .collect();
+            let table: Vec<u8> = (0..256).flat_map(|i| map.color(i as f64 / 255.0)).collect();
             (name.to_string(), json!(table))
         })
         .collect();
@@ -412,12 +395,16 @@ pub fn reach_dir(explorer: &Explorer, model: &Model) -> Result<nalgebra::Vector3
 /// What the page needs of a computed map beside its values: its name and unit, the axes and the
 /// slice (every joint as an affine function of the axes), statistics and peak, the backend and
 /// its time, and any note (a fallback to the CPU).
-pub fn map_summary(bytes: &MapBytes, job: &Job, notes: &[String]) -> Value {
+pub fn map_summary(bytes: &MapBytes, notes: &[String]) -> Value {
     let meta = &bytes.meta;
     let entry = &meta.maps[0];
+    let unit = meta
+        .ranks
+        .as_ref()
+        .map_or(String::new(), |r| unit_of(&entry.name, r));
     json!({
         "name": entry.name,
-        "unit": unit_of(&entry.name, job.model.ranks()),
+        "unit": unit,
         "shape": meta.shape,
         "axes": meta.axes,
         "joints": meta.slice.joints,

@@ -1,4 +1,4 @@
-//! The little HTTP/1.1 server under `drmap explore`, on `std::net` alone (docs/explore.md#the-http-server
+//! The little HTTP/1.1 server under `drmap explore`, on `std::net` alone (docs/explore.md#choices-and-why
 //! says why no crate): a thread accepts connections, a thread per connection reads one request
 //! (head at most [`MAX_HEAD`] bytes, a `Content-Length` body at most [`MAX_BODY`]) and hands it
 //! to the one thread that computes ([`serve`]), whose answer it writes back before closing the
@@ -266,12 +266,20 @@ fn read_request(stream: &mut TcpStream) -> Result<Option<Request>, Response> {
             "request bodies must come with a Content-Length (no Transfer-Encoding)",
         ));
     }
+    if request
+        .headers
+        .iter()
+        .filter(|(n, _)| n == "content-length")
+        .count()
+        > 1
+    {
+        return Err(Response::error(400, "more than one Content-Length header"));
+    }
     let length = match request.header("content-length") {
         None => 0,
-        Some(text) => text
-            .trim()
-            .parse::<u64>()
-            .map_err(|_| Response::error(400, &format!("Content-Length '{text}' is not a number")))?,
+        Some(text) => text.trim().parse::<u64>().map_err(|_| {
+            Response::error(400, &format!("Content-Length '{text}' is not a number"))
+        })?,
     };
     if length > MAX_BODY as u64 {
         return Err(Response::error(
@@ -290,7 +298,12 @@ fn read_request(stream: &mut TcpStream) -> Result<Option<Request>, Response> {
     while body.len() < length {
         let want = (length - body.len()).min(chunk.len());
         match stream.read(&mut chunk[..want]) {
-            Ok(0) => return Err(Response::error(400, "the body ended before its Content-Length")),
+            Ok(0) => {
+                return Err(Response::error(
+                    400,
+                    "the body ended before its Content-Length",
+                ));
+            }
             Ok(k) => body.extend_from_slice(&chunk[..k]),
             Err(_) => return Err(Response::error(408, "the body did not arrive in time")),
         }
@@ -303,7 +316,12 @@ fn read_request(stream: &mut TcpStream) -> Result<Option<Request>, Response> {
 fn parse_head(head: &str) -> Result<Request, Response> {
     let mut lines = head.split("\r\n");
     let line = lines.next().unwrap_or_default();
-    let bad = || Response::error(400, &format!("malformed request line '{}'", line.escape_debug()));
+    let bad = || {
+        Response::error(
+            400,
+            &format!("malformed request line '{}'", line.escape_debug()),
+        )
+    };
     let mut parts = line.split(' ');
     let (Some(method), Some(target), Some(version), None) =
         (parts.next(), parts.next(), parts.next(), parts.next())
@@ -311,7 +329,10 @@ fn parse_head(head: &str) -> Result<Request, Response> {
         return Err(bad());
     };
     if !version.starts_with("HTTP/1.") {
-        return Err(Response::error(505, &format!("{version} is not spoken here (HTTP/1.1)")));
+        return Err(Response::error(
+            505,
+            &format!("{version} is not spoken here (HTTP/1.1)"),
+        ));
     }
     if method.is_empty() || !method.bytes().all(|b| b.is_ascii_uppercase()) {
         return Err(bad());
@@ -324,10 +345,16 @@ fn parse_head(head: &str) -> Result<Request, Response> {
     let mut headers = Vec::new();
     for line in lines {
         let (name, value) = line.split_once(':').ok_or_else(|| {
-            Response::error(400, &format!("malformed header line '{}'", line.escape_debug()))
+            Response::error(
+                400,
+                &format!("malformed header line '{}'", line.escape_debug()),
+            )
         })?;
         if name.is_empty() || name.contains(char::is_whitespace) {
-            return Err(Response::error(400, &format!("malformed header name '{name}'")));
+            return Err(Response::error(
+                400,
+                &format!("malformed header name '{name}'"),
+            ));
         }
         headers.push((name.to_ascii_lowercase(), value.trim().to_string()));
     }
@@ -351,9 +378,13 @@ mod tests {
 
     #[test]
     fn heads_parse_and_malformed_ones_are_answered() {
-        let r = parse_head("POST /api/map?x=1 HTTP/1.1\r\nHost: 127.0.0.1:8150\r\nContent-Length: 3")
-            .unwrap();
-        assert_eq!((r.method.as_str(), r.path.as_str(), r.query.as_str()), ("POST", "/api/map", "x=1"));
+        let r =
+            parse_head("POST /api/map?x=1 HTTP/1.1\r\nHost: 127.0.0.1:8150\r\nContent-Length: 3")
+                .unwrap();
+        assert_eq!(
+            (r.method.as_str(), r.path.as_str(), r.query.as_str()),
+            ("POST", "/api/map", "x=1")
+        );
         assert_eq!(r.header("host"), Some("127.0.0.1:8150"));
         for (head, status) in [
             ("GET / HTTP/2", 505),
@@ -368,9 +399,14 @@ mod tests {
 
     #[test]
     fn answers_carry_their_length_and_close() {
-        let bytes = Response::error(413, "too big").with_header("X-A", "b").to_bytes();
+        let bytes = Response::error(413, "too big")
+            .with_header("X-A", "b")
+            .to_bytes();
         let text = String::from_utf8(bytes).unwrap();
-        assert!(text.starts_with("HTTP/1.1 413 Content Too Large\r\n"), "{text}");
+        assert!(
+            text.starts_with("HTTP/1.1 413 Content Too Large\r\n"),
+            "{text}"
+        );
         assert!(text.contains("Connection: close\r\n") && text.contains("X-A: b\r\n"));
         assert!(text.ends_with("\r\n\r\n{\"error\":\"too big\"}"), "{text}");
         assert!(!text.to_ascii_lowercase().contains("access-control"));

@@ -293,9 +293,9 @@ fn start(model: &Model, options: &ExploreOptions) -> Result<Start> {
     let middle = crate::analysis::atlas::middle(model);
     let mut set: Vec<Option<String>> = middle.iter().map(|m| Some(format!("{m}"))).collect();
     for text in &slice.set {
-        let (name, expr) = text.split_once('=').ok_or_else(|| {
-            Error::Slice(format!("--set '{text}': expected qK=EXPR"))
-        })?;
+        let (name, expr) = text
+            .split_once('=')
+            .ok_or_else(|| Error::Slice(format!("--set '{text}': expected qK=EXPR")))?;
         let k = model.joint_index(name.trim()).ok_or_else(|| {
             Error::Slice(format!("--set '{text}': '{}' is not a joint", name.trim()))
         })?;
@@ -338,14 +338,15 @@ fn start(model: &Model, options: &ExploreOptions) -> Result<Start> {
 fn default_slice(model: &Model, link: usize) -> Result<crate::slice::Slice> {
     use crate::analysis::atlas::{choose_pair, middle, pair_slice, sensitivities};
     if model.is_planar() && model.n() == 4 {
-        return crate::slice::Slice::named("paper", 4)?.with_axis(crate::slice::Axis::parse(
-            &format!("q2=1:179:{START_STEPS}"),
-            4,
-        )?)?
-        .with_axis(crate::slice::Axis::parse(
-            &format!("q4=1:179:{START_STEPS}"),
-            4,
-        )?);
+        return crate::slice::Slice::named("paper", 4)?
+            .with_axis(crate::slice::Axis::parse(
+                &format!("q2=1:179:{START_STEPS}"),
+                4,
+            )?)?
+            .with_axis(crate::slice::Axis::parse(
+                &format!("q4=1:179:{START_STEPS}"),
+                4,
+            )?);
     }
     let sens = sensitivities(model, 256, 23)?;
     let pair = sens

@@ -18,10 +18,14 @@ const POLICY: &str = "default-src 'none'; script-src 'self'; style-src 'self'; \
 
 /// `GET /`.
 pub fn index() -> Response {
-    Response::new(200, "text/html; charset=utf-8", INDEX_HTML.as_bytes().to_vec())
-        .with_header("Content-Security-Policy", POLICY)
-        .with_header("X-Frame-Options", "DENY")
-        .with_header("Referrer-Policy", "no-referrer")
+    Response::new(
+        200,
+        "text/html; charset=utf-8",
+        INDEX_HTML.as_bytes().to_vec(),
+    )
+    .with_header("Content-Security-Policy", POLICY)
+    .with_header("X-Frame-Options", "DENY")
+    .with_header("Referrer-Policy", "no-referrer")
 }
 
 /// `GET /explore.js`.
@@ -35,7 +39,11 @@ pub fn script() -> Response {
 
 /// `GET /explore.css`.
 pub fn styles() -> Response {
-    Response::new(200, "text/css; charset=utf-8", STYLES_CSS.as_bytes().to_vec())
+    Response::new(
+        200,
+        "text/css; charset=utf-8",
+        STYLES_CSS.as_bytes().to_vec(),
+    )
 }
 
 /// The page as one file: styles and script inlined, and `data` (JSON) in a

@@ -72,7 +72,7 @@ pub fn snapshot(explorer: &mut Explorer) -> Result<String> {
         .backend
         .open(&job, &mut |note| notes.push(note))?;
     let bytes = map_npy(backend.as_mut(), &job)?;
-    let summary = map_summary(&bytes, &job, &notes);
+    let summary = map_summary(&bytes, &notes);
     let picture = map_picture(&bytes.meta, 0, &bytes.values, &MapPictureOptions::default())?;
     let png = png_bytes(&picture)?;
 
@@ -172,7 +172,11 @@ pub fn base64(bytes: &[u8]) -> String {
     const ABC: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
     for chunk in bytes.chunks(3) {
-        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
         let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
         for k in 0..4 {
             if k <= chunk.len() {

@@ -12,7 +12,8 @@ use crate::indices::{IndexOptions, Kind, Workspace};
 use crate::model::Model;
 use crate::run::eval::{Columns, evaluate};
 use crate::run::map::compute_map;
-use crate::values::OwnedBlock;
+use crate::run::select::{BackendChoice, BackendSpec};
+use crate::values::{OwnedBlock, Precision};
 use nalgebra::{DVector, Vector3};
 
 /// One map as `drmap map` would write it: its NPY file's bytes and its map.json.
@@ -57,6 +58,48 @@ pub fn map_npy(backend: &mut dyn Backend, job: &Job) -> Result<MapBytes> {
         meta: computed.meta,
         values,
     })
+}
+
+/// The backends a server has opened, kept: a GPU's pipelines are built once, not for every map.
+#[derive(Default)]
+pub struct Backends {
+    opened: Vec<((BackendChoice, Precision), Box<dyn Backend>)>,
+}
+
+impl Backends {
+    /// No backend opened yet.
+    pub fn new() -> Backends {
+        Backends::default()
+    }
+
+    /// [`map_npy`] of `job` on the backend of `spec` (opened the first time, kept after), and
+    /// what it said on the way (why `auto` took the CPU, a fallback mid-map). A backend whose
+    /// device failed is opened afresh the next time.
+    pub fn map(&mut self, spec: &BackendSpec, job: &Job) -> Result<(MapBytes, Vec<String>)> {
+        let key = (spec.choice, spec.precision);
+        let mut notes = Vec::new();
+        let k = match self.opened.iter().position(|(k, _)| *k == key) {
+            Some(k) => k,
+            None => {
+                let backend = spec.open(job, &mut |note| notes.push(note))?;
+                self.opened.push((key, backend));
+                self.opened.len() - 1
+            }
+        };
+        let backend = &mut self.opened[k].1;
+        match map_npy(backend.as_mut(), job) {
+            Ok(bytes) => {
+                notes.extend(backend.fell_back());
+                Ok((bytes, notes))
+            }
+            Err(e) => {
+                if matches!(e, Error::Device(_)) {
+                    self.opened.remove(k);
+                }
+                Err(e)
+            }
+        }
+    }
 }
 
 /// An ellipsoid as the page draws it: centre, unit axes and semi-axes (largest first).
@@ -221,7 +264,13 @@ mod tests {
         }
         .job(model)
         .unwrap();
-        let e = map_npy(&mut CpuBackend { precision: Precision::F32 }, &job).unwrap_err();
+        let e = map_npy(
+            &mut CpuBackend {
+                precision: Precision::F32,
+            },
+            &job,
+        )
+        .unwrap_err();
         assert!(e.to_string().starts_with("one map at a time"), "{e}");
     }
 
@@ -250,11 +299,17 @@ mod tests {
         // drmm_j is the product of the DRME's two semi-axes (planar: the third is 0)
         assert_eq!(p.drmes.len(), 3);
         for e in &p.drmes {
-            let k = p.columns.iter().position(|c| *c == format!("drmm_{}", e.link));
+            let k = p
+                .columns
+                .iter()
+                .position(|c| *c == format!("drmm_{}", e.link));
             let drmm = p.values[k.unwrap()];
             let r = model.ranks().drmm[e.link - 1];
             let product: f64 = e.semi_axes[..r].iter().product();
-            assert!((product - drmm).abs() <= 1e-9 * drmm.abs(), "{product} {drmm}");
+            assert!(
+                (product - drmm).abs() <= 1e-9 * drmm.abs(),
+                "{product} {drmm}"
+            );
             assert!(e.semi_axes[2].abs() < 1e-9 && e.centre == [0.0; 3]);
         }
         let e = point(&model, &[1.0, 2.0], &opts, &dir).unwrap_err();
