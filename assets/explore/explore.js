@@ -40,7 +40,7 @@
     if (v === null || v === undefined || Number.isNaN(v)) return 'NaN';
     if (v === 0 || !Number.isFinite(v)) return String(v);
     const e = Math.floor(Math.log10(Math.abs(v)));
-    if (e >= -3 && e < 5) {
+    if (e >= -3 && e < digits) {
       return v.toFixed(Math.max(0, digits - 1 - e));
     }
     return v.toExponential(digits - 1);
@@ -663,10 +663,23 @@
     return niceScale(largest, 0.18 * reachOf(p));
   }
 
+  // The part of space the view frames: the arm and its DRMEs (not the hand's DME, which can be
+  // far larger) at `p`, as a centre and a radius.
   function fitOf(p) {
-    const r = reachOf(p);
-    const base = p.skeleton[0];
-    return { centre: [base[0], base[1], base[2] + (S.arm.planar ? 0 : 0.35 * r)], radius: r };
+    const lo = [Infinity, Infinity, Infinity];
+    const hi = [-Infinity, -Infinity, -Infinity];
+    const take = (x) => { for (let k = 0; k < 3; k++) { lo[k] = Math.min(lo[k], x[k]); hi[k] = Math.max(hi[k], x[k]); } };
+    p.skeleton.forEach(take);
+    for (const e of p.drmes) {
+      e.axes.forEach((axis, k) => {
+        for (const sign of [-1, 1]) {
+          take([0, 1, 2].map((m) => e.at[m] + sign * axis[m] * e.semi_axes[k] * S.scale));
+        }
+      });
+    }
+    const centre = [0, 1, 2].map((k) => (lo[k] + hi[k]) / 2);
+    const radius = 0.5 * Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+    return { centre, radius: Math.max(radius, 0.15 * reachOf(p), 1e-3) };
   }
 
   function startView() {
@@ -690,9 +703,9 @@
     const right = [-Math.sin(az), Math.cos(az), 0];
     const up = [-Math.sin(el) * Math.cos(az), -Math.sin(el) * Math.sin(az), Math.cos(el)];
     const c = S.fit.centre;
-    const k = Math.min(w, h) / (2.3 * S.fit.radius) * zoom;
+    const k = Math.min(w, h) / (2.25 * S.fit.radius) * zoom;
     const cx = w / 2;
-    const cy = h / 2 + (S.arm.planar ? 0.1 * h : 0);
+    const cy = h / 2 + 10;
     const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     const project = (p) => {
       const d = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
@@ -771,29 +784,27 @@
 
   function drawGrid(ctx, P) {
     const r = S.fit.radius;
-    const step = niceScale(1, r / 4);
-    const n = Math.ceil(1.2 * r / step);
+    const step = niceScale(1, r / 3);
+    const c = S.fit.centre;
+    const span = (x) => [Math.floor((x - 1.6 * r) / step) * step, Math.ceil((x + 1.6 * r) / step) * step];
     ctx.save();
-    ctx.strokeStyle = '#e3e7ec';
+    ctx.strokeStyle = '#e6e9ed';
     ctx.lineWidth = 1;
-    const b = S.point.skeleton[0];
-    for (let k = -n; k <= n; k++) {
-      const s = k * step;
-      if (S.arm.planar) {
-        // the plane of the arm (y–z), floor z = 0 drawn darker
-        line(ctx, [P.project([0, b[1] + s, b[2] - 0.3 * r]), P.project([0, b[1] + s, b[2] + 1.2 * r])]); ctx.stroke();
-      } else {
-        line(ctx, [P.project([b[0] + s, b[1] - n * step, 0]), P.project([b[0] + s, b[1] + n * step, 0])]); ctx.stroke();
-        line(ctx, [P.project([b[0] - n * step, b[1] + s, 0]), P.project([b[0] + n * step, b[1] + s, 0])]); ctx.stroke();
-      }
-    }
     if (S.arm.planar) {
-      for (let k = -1; k <= Math.ceil(1.2 * r / step); k++) {
-        const z = b[2] + k * step;
-        line(ctx, [P.project([0, b[1] - n * step, z]), P.project([0, b[1] + n * step, z])]); ctx.stroke();
-      }
+      // the plane of the arm (x = 0), every `step` metres
+      const [y0, y1] = span(c[1]);
+      const [z0, z1] = span(c[2]);
+      for (let y = y0; y <= y1 + 1e-9; y += step) { line(ctx, [P.project([0, y, z0]), P.project([0, y, z1])]); ctx.stroke(); }
+      for (let z = z0; z <= z1 + 1e-9; z += step) { line(ctx, [P.project([0, y0, z]), P.project([0, y1, z])]); ctx.stroke(); }
+    } else {
+      // the floor (z = 0)
+      const [x0, x1] = span(c[0]);
+      const [y0, y1] = span(c[1]);
+      for (let x = x0; x <= x1 + 1e-9; x += step) { line(ctx, [P.project([x, y0, 0]), P.project([x, y1, 0])]); ctx.stroke(); }
+      for (let y = y0; y <= y1 + 1e-9; y += step) { line(ctx, [P.project([x0, y, 0]), P.project([x1, y, 0])]); ctx.stroke(); }
     }
     ctx.restore();
+    return step;
   }
 
   function drawTriad(ctx, P, origin, axes, length, labels) {
@@ -823,10 +834,10 @@
     const { ctx, w, h } = fitCanvas(canvas);
     ctx.clearRect(0, 0, w, h);
     const P = projector(w, h);
-    drawGrid(ctx, P);
+    const step = drawGrid(ctx, P);
     const base = p.skeleton[0];
     const r = S.fit.radius;
-    drawTriad(ctx, P, base, [[1, 0, 0], [0, 1, 0], [0, 0, 1]], 0.12 * r * P.k, ['x', 'y', 'z']);
+    drawTriad(ctx, P, base, [[1, 0, 0], [0, 1, 0], [0, 0, 1]], 0.18 * r, ['x', 'y', 'z']);
 
     // the ellipsoids first, so that the arm stays visible on top
     if ($('show-dme').checked && p.hand_dme) drawEllipsoid(ctx, P, p.hand_dme, '#333', true);
@@ -862,7 +873,7 @@
     ctx.lineWidth = 2;
     ctx.stroke();
     if (!S.arm.planar) {
-      drawTriad(ctx, P, p.skeleton[p.skeleton.length - 1], p.hand_axes, 0.07 * r * P.k, null);
+      drawTriad(ctx, P, p.skeleton[p.skeleton.length - 1], p.hand_axes, 0.1 * r, null);
     }
 
     // the link numbers beside their ellipsoids, and the legend
@@ -876,8 +887,8 @@
     let y = 16;
     ctx.textAlign = 'left';
     ctx.fillStyle = '#1d232b';
-    ctx.fillText(S.arm.planar ? 'side view (y–z plane); drag to turn, wheel to zoom'
-      : 'drag to turn, wheel to zoom, double-click to reset', 10, y);
+    ctx.fillText((S.arm.planar ? 'side view of the y–z plane' : 'floor z = 0') +
+      `, grid ${sig(step * 100, 3)} cm · drag to turn, wheel to zoom`, 10, y);
     y += 18;
     if (p.hand_singular) {
       ctx.fillStyle = '#8a1f1f';
@@ -945,8 +956,9 @@
       S.view.zoom = Math.max(0.2, Math.min(20, S.view.zoom * Math.exp(-ev.deltaY * 0.0015)));
       drawArm();
     }, { passive: false });
-    canvas.addEventListener('dblclick', () => { S.view = startView(); drawArm(); });
-    $('view-reset').addEventListener('click', () => { S.view = startView(); drawArm(); });
+    const reset = () => { S.view = startView(); if (S.point) S.fit = fitOf(S.point); drawArm(); };
+    canvas.addEventListener('dblclick', reset);
+    $('view-reset').addEventListener('click', reset);
     $('scale-up').addEventListener('click', () => { S.scale = stepScale(S.scale, true); drawArm(); });
     $('scale-down').addEventListener('click', () => { S.scale = stepScale(S.scale, false); drawArm(); });
     $('show-dme').addEventListener('change', drawArm);
@@ -996,9 +1008,17 @@
     select.appendChild(o);
   }
 
+  // `q4`, or `q4 joint4` for a URDF joint named `panda_joint4` (the prefix every joint's name
+  // shares is left out).
   function jointText(k) {
+    const names = S.arm.joints.map((j) => j.name);
     const j = S.arm.joints[k];
-    return j.name === `q${k + 1}` ? j.name : `q${k + 1} ${j.name}`;
+    if (j.name === `q${k + 1}`) return j.name;
+    let prefix = names[0];
+    for (const n of names) while (!n.startsWith(prefix)) prefix = prefix.slice(0, -1);
+    prefix = prefix.slice(0, prefix.lastIndexOf('_') + 1); // whole words only
+    const short = j.name.slice(prefix.length) || j.name;
+    return `q${k + 1} ${short}`;
   }
 
   function fillIndex() {
@@ -1054,9 +1074,14 @@
       const slider = document.createElement('input');
       slider.type = 'range';
       slider.id = `joint${k}-slider`;
-      slider.min = String(j.range[0]);
-      slider.max = String(j.range[1]);
-      slider.step = j.unit === 'deg' ? '1' : '0.001';
+      // whole degrees (millimetres) within the range, so that a slider's values are round
+      const grain = j.unit === 'deg' ? 1 : 1000;
+      let lo = Math.ceil(j.range[0] * grain - 1e-9) / grain;
+      let hi = Math.floor(j.range[1] * grain + 1e-9) / grain;
+      if (!(hi > lo)) { lo = j.range[0]; hi = j.range[1]; }
+      slider.min = String(lo);
+      slider.max = String(hi);
+      slider.step = String(1 / grain);
       const text = document.createElement('input');
       text.type = 'text';
       text.id = `joint${k}-text`;

@@ -208,7 +208,8 @@ def test_the_paper_arm_page_shows_drmap_maps_peak_and_evals_values(driver, binar
 def test_a_slider_recomputes_the_panda_map_as_drmap_map_set(driver, binary, cli, tmp_path):
     from selenium.webdriver.common.keys import Keys
     arm = [*PANDA, "--task", "position"]
-    server = Served(binary, *arm, "--link", "3")
+    server = Served(binary, *arm, "--axis", "q2=-100:100:128", "--axis", "q4=-176:-4:128",
+                    "--set", "q6=90", "--set", "q7=45", "--link", "3")
     try:
         open_page(driver, server.url)
         assert severe_logs(driver) == []
@@ -216,8 +217,8 @@ def test_a_slider_recomputes_the_panda_map_as_drmap_map_set(driver, binary, cli,
         check_peak(driver, map_of(cli, tmp_path, arm, first))
         sliders = driver.find_elements("css selector", "#joints input[type=range]")
         assert len(sliders) == 5  # seven joints, two on the axes
-        slider = sliders[0]
-        k = int(slider.get_attribute("id")[len("joint"):].split("-")[0])
+        slider = driver.find_element("id", "joint5-slider")  # q6: moves the hand, so M and Jₙ
+        k = 5
         before = int(driver.execute_script("return document.body.dataset.mapSeq"))
         old = float(slider.get_attribute("value"))
         slider.send_keys(*([Keys.ARROW_RIGHT] * 15))
