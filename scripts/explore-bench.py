@@ -17,12 +17,12 @@ within 1.2 × compute_s; slider to repaint within compute_s + 50 ms. Prints medi
 import argparse
 import json
 import os
+import socket
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
-import urllib.request
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -48,14 +48,29 @@ def start_server(binary):
 
 
 def server_answer(url):
+    """POST /api/map on a plain socket (urllib's own work would add milliseconds to the
+    answer): seconds to the last byte, the engine's seconds, the body's length."""
+    host, port = url[len("http://"):].rstrip("/").rsplit(":", 1)
     body = json.dumps(JOB).encode()
-    req = urllib.request.Request(url + "api/map", data=body, method="POST",
-                                 headers={"Content-Type": "application/json"})
+    head = (f"POST /api/map HTTP/1.1\r\nHost: {host}:{port}\r\nContent-Type: application/json\r\n"
+            f"Content-Length: {len(body)}\r\n\r\n").encode()
     t = time.perf_counter()
-    with urllib.request.urlopen(req, timeout=120) as r:
-        data = r.read()
-        compute = float(r.headers["X-Drmap-Compute-Seconds"])
-    return time.perf_counter() - t, compute, len(data)
+    with socket.create_connection((host, int(port))) as s:
+        s.sendall(head + body)
+        chunks = []
+        while True:
+            chunk = s.recv(1 << 20)
+            if not chunk:
+                break
+            chunks.append(chunk)
+    wall = time.perf_counter() - t
+    data = b"".join(chunks)
+    head, _, payload = data.partition(b"\r\n\r\n")
+    if not head.startswith(b"HTTP/1.1 200"):
+        sys.exit(f"the server refused the map: {data[:300]!r}")
+    compute = next(float(line.split(b":", 1)[1]) for line in head.split(b"\r\n")
+                   if line.lower().startswith(b"x-drmap-compute-seconds:"))
+    return wall, compute, len(payload)
 
 
 def drmap_map(binary, out):

@@ -581,7 +581,7 @@
   // ---- the chosen configuration ------------------------------------------------------------
 
   let evalToken = 0;
-  async function choose(cell) {
+  async function choose(cell, refit) {
     if (SNAP) cell = snapCell(cell);
     S.cell = cell;
     drawMap();
@@ -592,7 +592,7 @@
       if (token !== evalToken) return; // a newer choice is on its way
       S.point = p;
       if (S.scale === null) S.scale = firstScale(p);
-      if (S.fit === null) S.fit = fitOf(p);
+      if (S.fit === null || refit) S.fit = fitOf(p);
       drawArm();
       showPanel();
       S.evalSeq += 1;
@@ -1184,7 +1184,8 @@
     const map = $('map');
     map.addEventListener('mousemove', onHover);
     map.addEventListener('mouseleave', () => { $('hover').hidden = true; });
-    map.addEventListener('click', (ev) => { const c = cellAt(ev); if (c) choose(c); });
+    // a click frames the arm anew where it is (a slider keeps the frame, so that the arm is seen to move)
+    map.addEventListener('click', (ev) => { const c = cellAt(ev); if (c) choose(c, true); });
     $('download-png').addEventListener('click', downloadPng);
     window.addEventListener('resize', () => { drawMap(); drawArm(); });
   }

@@ -12,7 +12,7 @@ import csv
 import io
 import json
 import os
-import shutil
+import re
 import subprocess
 import time
 import urllib.request
@@ -147,7 +147,8 @@ def check_panel(driver, cli, tmp_path, arm):
         v = float(cell.get_attribute("data-value"))
         assert v == value or (v != v and value != value), (name, v, value)
         if name != "within_limits" and value == value:
-            assert float(cell.text.split()[0]) == float(f"{value:.4g}"), (name, cell.text, value)
+            shown = re.match(r"[-+]?[0-9.]+(e[-+]?[0-9]+)?", cell.text).group(0)
+            assert float(shown) == float(f"{value:.4g}"), (name, cell.text, value)
     return q
 
 
@@ -176,10 +177,17 @@ def click_cell(driver, fx, fy):
 
 
 def screenshot(driver, name):
+    """The whole page, as tall as it is, into DRMAP_SCREENSHOTS/name (if set)."""
     folder = os.environ.get("DRMAP_SCREENSHOTS")
     if folder:
         Path(folder).mkdir(parents=True, exist_ok=True)
+        height = min(1600, driver.execute_script("return document.documentElement.scrollHeight") + 8)
+        metrics = {"width": 1600, "height": height, "deviceScaleFactor": 1, "mobile": False}
+        driver.execute_cdp_cmd("Emulation.setDeviceMetricsOverride", metrics)
+        time.sleep(0.5)
         driver.save_screenshot(str(Path(folder) / name))
+        driver.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
+        time.sleep(0.3)
 
 
 PAPER = ["--preset", "paper"]

@@ -11,9 +11,11 @@ pub const SCRIPT_JS: &str = include_str!("../../assets/explore/explore.js");
 pub const STYLES_CSS: &str = include_str!("../../assets/explore/explore.css");
 
 /// What the page may load when served: its own script, styles and API, pictures it makes
-/// itself; nothing from elsewhere, and no frame of another site may hold it.
+/// itself; nothing from elsewhere. Only a page served from this machine (a notebook's) may hold
+/// it in a frame.
 const POLICY: &str = "default-src 'none'; script-src 'self'; style-src 'self'; \
-                      connect-src 'self'; img-src 'self' data: blob:; frame-ancestors 'none'; \
+                      connect-src 'self'; img-src 'self' data: blob:; \
+                      frame-ancestors 'self' http://localhost:* http://127.0.0.1:* http://[::1]:*; \
                       base-uri 'none'; form-action 'none'";
 
 /// `GET /`.
@@ -24,7 +26,6 @@ pub fn index() -> Response {
         INDEX_HTML.as_bytes().to_vec(),
     )
     .with_header("Content-Security-Policy", POLICY)
-    .with_header("X-Frame-Options", "DENY")
     .with_header("Referrer-Policy", "no-referrer")
 }
 
@@ -81,6 +82,21 @@ mod tests {
         // nothing is fetched from elsewhere
         for text in [INDEX_HTML, SCRIPT_JS, STYLES_CSS] {
             assert!(!text.contains("http://") && !text.contains("https://"));
+        }
+        // the page loads from its own origin only; frames of loopback pages alone may hold it
+        assert!(POLICY.starts_with("default-src 'none'; script-src 'self'; style-src 'self'"));
+        let ancestors = POLICY
+            .split(';')
+            .find_map(|d| d.trim().strip_prefix("frame-ancestors "))
+            .unwrap();
+        for source in ancestors.split_whitespace() {
+            assert!(
+                source == "'self'"
+                    || ["http://localhost:", "http://127.0.0.1:", "http://[::1]:"]
+                        .iter()
+                        .any(|p| source.starts_with(p)),
+                "{source}"
+            );
         }
     }
 }
