@@ -254,9 +254,11 @@
     const parsed = parseNpy(m.npy);
     const [nx, ny] = parsed.shape;
     const axesChanged = !S.map || S.map.nx !== nx || S.map.ny !== ny ||
-      S.map.summary.axis_joints.join() !== m.summary.axis_joints.join();
+      S.map.summary.axis_joints.join() !== m.summary.axis_joints.join() ||
+      S.map.summary.axes.map((a) => a.from + ':' + a.to).join() !== m.summary.axes.map((a) => a.from + ':' + a.to).join();
     S.map = { values: parsed.values, nx, ny, summary: m.summary, npy: m.npy, job: job.body, answerMs };
-    if (axesChanged || !S.cell) {
+    const moved = axesChanged || !S.cell;
+    if (moved) {
       const peak = m.summary.peak;
       S.cell = peak ? [Math.floor(peak.index / ny), peak.index % ny] : [nx >> 1, ny >> 1];
       if (SNAP) S.cell = snapCell(S.cell);
@@ -271,7 +273,8 @@
     document.body.dataset.job = JSON.stringify(job.body);
     document.body.dataset.latencyMs = String(performance.now() - job.t0);
     document.body.dataset.ready = '1';
-    choose(S.cell);
+    // a new grid starts at its peak, framed anew; a slider keeps the cell and the frame
+    choose(S.cell, moved);
   }
 
   function showTiming(summary, answerMs, paintMs) {
@@ -504,18 +507,24 @@
     ctx.font = '11px system-ui, "DejaVu Sans", sans-serif';
     ctx.textAlign = 'left';
     ctx.textBaseline = 'middle';
-    for (const t of niceTicks(lo, hi, 5)) {
+    // log colours: ticks at whole powers of ten where there are two or more, labelled as values
+    let ticks = niceTicks(lo, hi, 5);
+    if (S.log) {
+      const whole = [];
+      for (let e = Math.ceil(lo); e <= Math.floor(hi); e++) whole.push(e);
+      if (whole.length >= 2) ticks = whole;
+    }
+    for (const t of ticks) {
       const y = y0 + (1 - (t - lo) / (hi - lo)) * ph;
       ctx.beginPath(); ctx.moveTo(x + bw, y); ctx.lineTo(x + bw + 4, y); ctx.stroke();
-      const text = S.log ? '1e' + tickText(t) : sig(t, 3);
-      ctx.fillText(text, x + bw + 6, y);
+      ctx.fillText(sig(S.log ? Math.pow(10, t) : t, 3), x + bw + 6, y);
     }
     ctx.save();
     ctx.translate(w - 8, y0 + ph / 2);
     ctx.rotate(-Math.PI / 2);
     ctx.textAlign = 'center';
     ctx.font = '12px system-ui, "DejaVu Sans", sans-serif';
-    const label = (S.log ? 'log₁₀ ' : '') + s.name + (s.unit ? ` [${s.unit}]` : '');
+    const label = s.name + (s.unit ? ` [${s.unit}]` : '') + (S.log ? ', log scale' : '');
     ctx.fillText(label, 0, 0);
     ctx.restore();
     // NaN's colour, where the map has any
@@ -1156,6 +1165,7 @@
       try {
         const arm = await getArm(S.task);
         S.arm = arm;
+        showArmName();
         fillIndex();
         requestMap();
       } catch (e) { showError(e.message); }
@@ -1190,6 +1200,10 @@
     window.addEventListener('resize', () => { drawMap(); drawArm(); });
   }
 
+  function showArmName() {
+    $('arm-name').textContent = `· ${S.arm.name} (${S.arm.n} joints${S.arm.planar ? ', planar' : ', ' + S.arm.task + ' task'})`;
+  }
+
   async function main() {
     try {
       S.arm = await getArm(null);
@@ -1206,7 +1220,7 @@
     S.backend = st.backend;
     S.task = S.arm.task;
     S.view = startView();
-    $('arm-name').textContent = `· ${S.arm.name} (${S.arm.n} joints${S.arm.planar ? ', planar' : ', ' + S.arm.task + ' task'})`;
+    showArmName();
     document.title = `drmap explore · ${S.arm.name}`;
     const cm = $('colormap');
     for (const name of Object.keys(S.arm.colormaps)) option(cm, name);
