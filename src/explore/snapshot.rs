@@ -9,8 +9,10 @@ use super::Explorer;
 use super::api::{arm_json, eval_json, map_summary, png_bytes};
 use crate::error::{Error, Result};
 use crate::export::pictures::{MapPictureOptions, map_picture};
+use crate::model::Model;
 use crate::run::explore::{Point, map_npy, point};
 use crate::run::select::JobSpec;
+use crate::slice::Slice;
 use rayon::prelude::*;
 use serde_json::json;
 
@@ -76,14 +78,30 @@ pub fn snapshot(explorer: &mut Explorer) -> Result<String> {
     let picture = map_picture(&bytes.meta, 0, &bytes.values, &MapPictureOptions::default())?;
     let png = png_bytes(&picture)?;
 
-    // The grid, as fine as the budget allows.
-    let dims = job.slice.dims();
-    let probe = point(
-        &model,
-        &job.slice.user_config(0),
-        &explorer.index_options(&model)?,
-        &super::api::reach_dir(explorer, &model)?,
-    )?;
+    let grid = grid(explorer, &model, &job.slice)?;
+    let arm = arm_json(explorer, None)?;
+    let data = json!({
+        "arm": arm,
+        "map": {
+            "npy": base64(&bytes.npy),
+            "summary": summary,
+            "png": base64(&png),
+            "file": format!("{}.npy", bytes.meta.maps[0].name),
+        },
+        "grid": grid,
+    });
+    let text = serde_json::to_string(&data).expect("JSON serialises");
+    Ok(super::page::inline(&text))
+}
+
+/// What `POST /api/eval` answers at every cell of the grid over `slice`, as fine as the budget
+/// allows: the grid's map indices along each axis, eval's columns and values (f64), and the
+/// drawing ([`pack_shapes`], f32) and whether the hand is singular, cell after cell.
+fn grid(explorer: &Explorer, model: &Model, slice: &Slice) -> Result<serde_json::Value> {
+    let dims = slice.dims();
+    let opts = explorer.index_options(model)?;
+    let dir = super::api::reach_dir(explorer, model)?;
+    let probe = point(model, &slice.user_config(0), &opts, &dir)?;
     let links = model.ranks().links(crate::indices::Kind::Drmm);
     let per_cell = cell_bytes(probe.columns.len(), probe.skeleton.len(), links.len());
     let mut points = MAX_GRID;
@@ -92,8 +110,6 @@ pub fn snapshot(explorer: &mut Explorer) -> Result<String> {
     }
     let rows = grid_indices(dims[0], points);
     let cols = grid_indices(dims[1], points);
-    let opts = explorer.index_options(&model)?;
-    let dir = super::api::reach_dir(explorer, &model)?;
     let cells: Vec<(usize, usize)> = rows
         .iter()
         .flat_map(|&i| cols.iter().map(move |&j| (i, j)))
@@ -103,7 +119,7 @@ pub fn snapshot(explorer: &mut Explorer) -> Result<String> {
         .map(|&(i, j)| {
             crate::interrupt::check()?;
             let flat = (i * dims[1] + j) as u64;
-            point(&model, &job.slice.user_config(flat), &opts, &dir)
+            point(model, &slice.user_config(flat), &opts, &dir)
         })
         .collect::<Result<_>>()?;
     let mut values: Vec<f64> = Vec::new();
@@ -114,30 +130,18 @@ pub fn snapshot(explorer: &mut Explorer) -> Result<String> {
         pack_shapes(p, &links, &mut shapes);
         singular.push(u8::from(p.hand_singular));
     }
-    let arm = arm_json(explorer, None)?;
-    let first = eval_json(explorer, &model, &job.slice.user_config(0))?;
-    let data = json!({
-        "arm": arm,
-        "map": {
-            "npy": base64(&bytes.npy),
-            "summary": summary,
-            "png": base64(&png),
-            "file": format!("{}.npy", bytes.meta.maps[0].name),
-        },
-        "grid": {
-            "rows": rows,
-            "cols": cols,
-            "links": links,
-            "skeleton": probe.skeleton.len(),
-            "columns": probe.columns,
-            "unit": first["unit"],
-            "values": base64(bytemuck::cast_slice(&values)),
-            "shapes": base64(bytemuck::cast_slice(&shapes)),
-            "hand_singular": base64(&singular),
-        },
-    });
-    let text = serde_json::to_string(&data).expect("JSON serialises");
-    Ok(super::page::inline(&text))
+    let unit = eval_json(explorer, model, &slice.user_config(0))?["unit"].clone();
+    Ok(json!({
+        "rows": rows,
+        "cols": cols,
+        "links": links,
+        "skeleton": probe.skeleton.len(),
+        "columns": probe.columns,
+        "unit": unit,
+        "values": base64(bytemuck::cast_slice(&values)),
+        "shapes": base64(bytemuck::cast_slice(&shapes)),
+        "hand_singular": base64(&singular),
+    }))
 }
 
 /// A cell's drawing, as f32: the skeleton (x, y, z each), the hand's axes (3 columns), each
