@@ -257,7 +257,6 @@ def test_the_snapshot_opens_from_file_and_shows_the_same(driver, binary, cli, tm
     page = tmp_path / "view.html"
     cli("explore", *PAPER, *view, "--backend", "cpu", "--html", page)
     assert page.stat().st_size < 20_000_000
-    driver.get(page.as_uri())
     open_page(driver, page.as_uri())
     assert severe_logs(driver) == []
     job = shown_job(driver)
@@ -268,6 +267,32 @@ def test_the_snapshot_opens_from_file_and_shows_the_same(driver, binary, cli, tm
     assert arm_drawn(driver) > 500
     screenshot(driver, "explore-snapshot.png")
     assert severe_logs(driver) == []
+
+
+def test_python_serves_the_api_of_drmap_explore(cli, tmp_path):
+    """drmap.explore needs no browser to be checked: its API answers as the binary's does."""
+    import drmap
+    arm = drmap.Arm.preset("panda")
+    url = drmap.explore(arm, axes={"q2": (-90, 90, 20), "q4": (-170, -10, 16)},
+                        set={"q6": 90}, link=3, backend="cpu")
+    assert url.startswith("http://127.0.0.1:") and url.endswith("/")
+    info = json.loads(urllib.request.urlopen(url + "api/arm", timeout=30).read())
+    assert (info["name"], info["n"], info["tasks"]) == ("panda", 7, ["position"])
+    job = {"axes": ["q2=-90:90:20", "q4=-170:-10:16"],
+           "set": ["q1=0", "q3=0", "q5=0", "q6=90", "q7=0"], "index": "drmm", "link": 3}
+    request = urllib.request.Request(url + "api/map", data=json.dumps(job).encode(),
+                                     headers={"Content-Type": "application/json"})
+    with urllib.request.urlopen(request, timeout=60) as r:
+        npy = r.read()
+        summary = json.loads(r.headers["X-Drmap-Map"])
+    meta = map_of(cli, tmp_path, PANDA, job)
+    assert summary["peak"] == meta["maps"][0]["peak"]
+    out = sorted(tmp_path.glob("map*"))[-1]
+    assert npy == (out / "drmm_3.npy").read_bytes()
+    with pytest.raises(ValueError, match="two joints"):
+        drmap.explore(arm, axes={"q2": (1, 179, 64)})
+    with pytest.raises(ValueError, match="bind"):
+        drmap.explore(arm, bind="nowhere")
 
 
 def test_python_serves_the_same_page(driver, binary, cli, tmp_path):
@@ -281,5 +306,3 @@ def test_python_serves_the_same_page(driver, binary, cli, tmp_path):
     open_page(driver, url)
     assert severe_logs(driver) == []
     check_peak(driver, map_of(cli, tmp_path, PAPER, shown_job(driver)))
-    with pytest.raises(ValueError, match="two joints"):
-        drmap.explore(arm, axes={"q2": (1, 179, 64)})
