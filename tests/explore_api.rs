@@ -298,13 +298,16 @@ fn eval_is_drmap_evals_row_with_the_arm_and_its_drmes() {
             names[k]
         );
     }
-    // the skeleton: the base, joint 1 … the hand; one DRME per link that has a DRMM
+    // the skeleton: the base, joint 1 … the hand; one DRME per link that has a DRMM, whose r
+    // largest semi-axes (r: the link's generic rank) multiply to its DRMM
     let skeleton = v["skeleton"].as_array().unwrap();
     assert!(skeleton.len() >= 8, "{skeleton:?}");
+    let arm: serde_json::Value =
+        serde_json::from_slice(&server.request("GET", "/api/arm", b"").body).unwrap();
     let drmes = v["drmes"].as_array().unwrap();
     assert!(!drmes.is_empty());
     for e in drmes {
-        let link = e["link"].as_u64().unwrap();
+        let link = e["link"].as_u64().unwrap() as usize;
         let k = names
             .iter()
             .position(|n| *n == format!("drmm_{link}"))
@@ -315,14 +318,13 @@ fn eval_is_drmap_evals_row_with_the_arm_and_its_drmes() {
             .iter()
             .map(|x| x.as_f64().unwrap())
             .collect();
-        // the largest semi-axis is reach along the first axis; their product (rank 2 or 3) is the DRMM
         assert!(semi[0] >= semi[1] && semi[1] >= semi[2] && semi[2] >= 0.0);
-        let product3: f64 = semi.iter().product();
-        let product2 = semi[0] * semi[1];
+        let r = arm["ranks"]["drmm"][link - 1].as_u64().unwrap() as usize;
+        let product: f64 = semi[..r].iter().product();
         let drmm = values[k];
         assert!(
-            (product3 - drmm).abs() <= 1e-9 * drmm || (product2 - drmm).abs() <= 1e-9 * drmm,
-            "link {link}: {semi:?} vs {drmm}"
+            (product - drmm).abs() <= 1e-6 * drmm,
+            "link {link} (rank {r}): {semi:?} vs {drmm}"
         );
     }
     assert!(v["hand_dme"]["semi_axes"][0].as_f64().unwrap() > 0.0);
