@@ -2,7 +2,9 @@
 //! the crate's own (`drmap::explore`); it runs on a thread of its own, without the interpreter,
 //! until the process ends, and this returns its URL at once.
 
-use crate::{Arm, assignments, axis_range, py_err, text, value_error};
+use crate::arm::Arm;
+use crate::convert::{assignments, axis_range, precision as parse_precision, text};
+use crate::errors::{py_err, value_error};
 use drmap::explore::{ArmOrigin, ExploreOptions, Explorer, MAX_CELLS};
 use drmap::run::select::{BackendChoice, BackendSpec, JobSpec};
 use pyo3::prelude::*;
@@ -62,7 +64,7 @@ pub fn explore(
         job,
         backend: BackendSpec {
             choice: BackendChoice::parse(backend).map_err(py_err)?,
-            precision: crate::precision(precision)?,
+            precision: parse_precision(precision)?,
             adapter: None,
         },
         max_cells,

@@ -30,9 +30,9 @@ mod _drmap {
     #[pymodule_export]
     use super::arm::Arm;
     #[pymodule_export]
-    use super::map::Map;
-    #[pymodule_export]
     use super::explore::explore;
+    #[pymodule_export]
+    use super::map::Map;
 
     use pyo3::prelude::*;
 

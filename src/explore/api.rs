@@ -282,7 +282,7 @@ impl Api {
             log: map_request.log.unwrap_or(false),
             ..MapPictureOptions::default()
         };
-        let img = map_picture(&bytes.meta, 0, &bytes.values, &opts)?;
+        let img = map_picture(&bytes.meta, 0, &bytes.values(), &opts)?;
         Ok(Response::new(200, "image/png", png_bytes(&img)?))
     }
 

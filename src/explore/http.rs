@@ -1,8 +1,11 @@
 //! The little HTTP/1.1 server under `drmap explore`, on `std::net` alone (docs/explore.md#choices-and-why
 //! says why no crate): a thread accepts connections, a thread per connection reads one request
 //! (head at most [`MAX_HEAD`] bytes, a `Content-Length` body at most [`MAX_BODY`]) and hands it
-//! to the one thread that computes ([`serve`]), whose answer it writes back before closing the
-//! connection (`Connection: close`: one request per connection). Whatever a client sends — a
+//! to the one thread that computes ([`serve`]), which writes the answer on the connection itself
+//! (one hand-off between threads fewer on the way back: on a loaded machine each costs a wait for
+//! a core) and tells the connection's thread, which then closes it (`Connection: close`: one
+//! request per connection). A client that does not read its answer holds the computing thread
+//! for at most [`CLIENT_TIMEOUT`]. Whatever a client sends — a
 //! malformed head, a body too long, nothing at all — ends with an answer or a closed socket in
 //! that client's own thread, and the server goes on serving.
 
@@ -84,8 +87,8 @@ impl Response {
         self
     }
 
-    /// The bytes on the wire.
-    fn to_bytes(&self) -> Vec<u8> {
+    /// The head on the wire: status line, headers, the blank line.
+    fn head(&self) -> String {
         let mut head = format!(
             "HTTP/1.1 {} {}\r\nContent-Type: {}\r\nContent-Length: {}\r\nConnection: close\r\n\
              Cache-Control: no-store\r\nX-Content-Type-Options: nosniff\r\n",
@@ -98,7 +101,13 @@ impl Response {
             head.push_str(&format!("{name}: {value}\r\n"));
         }
         head.push_str("\r\n");
-        let mut bytes = head.into_bytes();
+        head
+    }
+
+    /// The bytes on the wire: the head, then the body.
+    #[cfg(test)]
+    fn to_bytes(&self) -> Vec<u8> {
+        let mut bytes = self.head().into_bytes();
         bytes.extend_from_slice(&self.body);
         bytes
     }
@@ -123,8 +132,9 @@ fn reason(status: u16) -> &'static str {
     }
 }
 
-/// A request handed to the computing thread, with where its answer goes.
-type Job = (Request, mpsc::Sender<Response>);
+/// A request handed to the computing thread, with the connection its answer is written on and
+/// the channel that tells the connection's thread it has been.
+type Job = (Request, TcpStream, mpsc::Sender<()>);
 
 /// Serves `listener` until `stop()` says so (it is asked at least every 100 ms): every request
 /// is answered by `handle`, on the calling thread, one at a time. Returns once the acceptor has
@@ -145,9 +155,10 @@ pub fn serve(
     };
     while !stop() {
         match receive.recv_timeout(Duration::from_millis(100)) {
-            Ok((request, reply)) => {
-                // The client may have gone: then nobody reads the answer.
-                let _ = reply.send(handle(&request));
+            Ok((request, mut stream, written)) => {
+                write_answer(&mut stream, &handle(&request));
+                // The client's thread may have gone: then nobody closes but the drop.
+                let _ = written.send(());
             }
             Err(mpsc::RecvTimeoutError::Timeout) => {}
             Err(mpsc::RecvTimeoutError::Disconnected) => break,
@@ -198,29 +209,25 @@ fn accept(listener: TcpListener, send: mpsc::Sender<Job>, done: &AtomicBool) {
     }
 }
 
-/// One connection: reads its request, has it answered (or answers a malformed one itself),
-/// writes the answer and closes.
+/// One connection: reads its request and has the computing thread answer it (or answers a
+/// malformed one itself), then closes.
 fn connection(mut stream: TcpStream, send: &mpsc::Sender<Job>) {
     let _ = stream.set_read_timeout(Some(CLIENT_TIMEOUT));
     let _ = stream.set_write_timeout(Some(CLIENT_TIMEOUT));
     let _ = stream.set_nodelay(true);
-    let response = match read_request(&mut stream) {
+    match read_request(&mut stream) {
         Ok(None) => return, // closed before a request: a browser's spare connection
         Ok(Some(request)) => {
-            let (reply, answer) = mpsc::channel();
-            if send.send((request, reply)).is_err() {
+            let Ok(writer) = stream.try_clone() else {
+                return; // no descriptor to be had: closed
+            };
+            let (written, wait) = mpsc::channel();
+            if send.send((request, writer, written)).is_err() || wait.recv().is_err() {
                 return; // the server is stopping
             }
-            match answer.recv() {
-                Ok(response) => response,
-                Err(_) => return,
-            }
         }
-        Err(response) => response,
-    };
-    let _ = stream.write_all(&response.to_bytes());
-    let _ = stream.flush();
-    let _ = stream.shutdown(Shutdown::Write);
+        Err(response) => write_answer(&mut stream, &response),
+    }
     // What the client still sends (the rest of a body too long) is read and dropped for a
     // moment, so that closing does not reset the connection before it has read the answer.
     let _ = stream.set_read_timeout(Some(Duration::from_millis(500)));
@@ -232,6 +239,17 @@ fn connection(mut stream: TcpStream, send: &mpsc::Sender<Job>) {
             Ok(k) => left = left.saturating_sub(k),
         }
     }
+}
+
+/// Writes `response` and ends the connection's sending half (a client that has gone makes
+/// both fail, which is no one's concern but its own).
+fn write_answer(stream: &mut TcpStream, response: &Response) {
+    // Head and body in two writes: a map's body is not copied behind its head.
+    let _ = stream
+        .write_all(response.head().as_bytes())
+        .and_then(|()| stream.write_all(&response.body));
+    let _ = stream.flush();
+    let _ = stream.shutdown(Shutdown::Write);
 }
 
 /// Reads one request: `Ok(None)` where the client closed before sending anything, `Err` with

@@ -12,10 +12,12 @@ pub const STYLES_CSS: &str = include_str!("../../assets/explore/explore.css");
 
 /// What the page may load when served: its own script, styles and API, pictures it makes
 /// itself; nothing from elsewhere. Only a page served from this machine (a notebook's) may hold
-/// it in a frame.
+/// it in a frame. (CSP's host sources have no form for an IPv6 literal: Chromium rejects
+/// `http://[::1]:*` with an error in the console, so a notebook served on `[::1]` cannot frame
+/// the page; one on `localhost` or `127.0.0.1` can.)
 const POLICY: &str = "default-src 'none'; script-src 'self'; style-src 'self'; \
                       connect-src 'self'; img-src 'self' data: blob:; \
-                      frame-ancestors 'self' http://localhost:* http://127.0.0.1:* http://[::1]:*; \
+                      frame-ancestors 'self' http://localhost:* http://127.0.0.1:*; \
                       base-uri 'none'; form-action 'none'";
 
 /// `GET /`.
@@ -92,7 +94,7 @@ mod tests {
         for source in ancestors.split_whitespace() {
             assert!(
                 source == "'self'"
-                    || ["http://localhost:", "http://127.0.0.1:", "http://[::1]:"]
+                    || ["http://localhost:", "http://127.0.0.1:"]
                         .iter()
                         .any(|p| source.starts_with(p)),
                 "{source}"

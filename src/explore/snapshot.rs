@@ -75,7 +75,12 @@ pub fn snapshot(explorer: &mut Explorer) -> Result<String> {
         .open(&job, &mut |note| notes.push(note))?;
     let bytes = map_npy(backend.as_mut(), &job)?;
     let summary = map_summary(&bytes, &notes);
-    let picture = map_picture(&bytes.meta, 0, &bytes.values, &MapPictureOptions::default())?;
+    let picture = map_picture(
+        &bytes.meta,
+        0,
+        &bytes.values(),
+        &MapPictureOptions::default(),
+    )?;
     let png = png_bytes(&picture)?;
 
     let grid = grid(explorer, &model, &job.slice)?;

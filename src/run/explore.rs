@@ -23,8 +23,18 @@ pub struct MapBytes {
     pub npy: Vec<u8>,
     /// What map.json says of it (`write_s` is 0: nothing was written).
     pub meta: MapMeta,
-    /// The values as f64, C order (for pictures).
-    pub values: Vec<f64>,
+    /// The values as computed, C order.
+    pub map: OwnedBlock,
+}
+
+impl MapBytes {
+    /// The values as f64, C order (for pictures; a map's answer does without them).
+    pub fn values(&self) -> Vec<f64> {
+        match &self.map {
+            OwnedBlock::F32(v) => v.iter().map(|&x| f64::from(x)).collect(),
+            OwnedBlock::F64(v) => v.clone(),
+        }
+    }
 }
 
 /// Computes the one map of `job` with `backend` and returns the bytes `drmap map` writes into
@@ -40,23 +50,18 @@ pub fn map_npy(backend: &mut dyn Backend, job: &Job) -> Result<MapBytes> {
             names.join(", ")
         )));
     }
-    let computed = compute_map(backend, job, None, &mut |_, _| Ok(()))?;
+    let mut computed = compute_map(backend, job, None, &mut |_, _| Ok(()))?;
     let shape: Vec<u64> = job.slice.dims().iter().map(|&d| d as u64).collect();
+    let map = computed.maps.swap_remove(0);
     let mut npy = crate::export::npy::header(computed.meta.precision, &shape);
-    let values = match &computed.maps[0] {
-        OwnedBlock::F32(v) => {
-            npy.extend_from_slice(bytemuck::cast_slice(v));
-            v.iter().map(|&x| f64::from(x)).collect()
-        }
-        OwnedBlock::F64(v) => {
-            npy.extend_from_slice(bytemuck::cast_slice(v));
-            v.clone()
-        }
-    };
+    match &map {
+        OwnedBlock::F32(v) => npy.extend_from_slice(bytemuck::cast_slice(v)),
+        OwnedBlock::F64(v) => npy.extend_from_slice(bytemuck::cast_slice(v)),
+    }
     Ok(MapBytes {
         npy,
         meta: computed.meta,
-        values,
+        map,
     })
 }
 
@@ -249,7 +254,7 @@ mod tests {
             let got = map_npy(&mut cpu, &job).unwrap();
             assert!(got.npy == file, "{}", meta.maps[0].name);
             assert_eq!(got.meta.maps, meta.maps);
-            assert_eq!(got.values.len() as u64, job.len());
+            assert_eq!(got.values().len() as u64, job.len());
         }
     }
 

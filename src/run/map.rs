@@ -244,6 +244,84 @@ pub fn describe_model(model: &crate::model::Model) -> serde_json::Value {
     }
 }
 
+/// How many cells of `job` lie outside the arm's joint limits (the cells the engines mark NaN).
+/// Where every joint depends on one axis at most (the axes themselves, constants, `q3=q2/2`),
+/// a cell is inside exactly when each axis' sample is inside for the joints that follow it, so
+/// the count is the product of the axes' inside counts: a sum over the axes' samples instead of
+/// a pass over millions of cells. Joints that mix axes are counted cell by cell.
+fn outside_limits(job: &Job) -> u64 {
+    let slice = &job.slice;
+    let joints = &job.model.joints;
+    let used = slice.axes.len();
+    let deps: Vec<Vec<usize>> = slice
+        .joints
+        .iter()
+        .map(|j| (0..used).filter(|&a| j.gain[a] != 0.0).collect())
+        .collect();
+    if deps.iter().any(|d| d.len() > 1) {
+        return outside_limits_by_cell(job);
+    }
+    // A joint's value with one axis at `x` and the others at 0: user_config_into's sum, whose
+    // other terms are exact zeros.
+    let value = |j: usize, axis: Option<(usize, f64)>| {
+        let affine = &slice.joints[j];
+        let mut u = [0.0; crate::slice::MAX_AXES];
+        if let Some((a, x)) = axis {
+            u[a] = x;
+        }
+        affine.constant
+            + u[..used]
+                .iter()
+                .zip(&affine.gain)
+                .map(|(x, k)| x * k)
+                .sum::<f64>()
+    };
+    let within = |j: usize, v: f64| match joints[j].limits {
+        Some([lo, hi]) => {
+            let x = joints[j].from_user(v);
+            x >= lo && x <= hi
+        }
+        None => true,
+    };
+    if (0..joints.len()).any(|j| deps[j].is_empty() && !within(j, value(j, None))) {
+        return job.len();
+    }
+    let inside: u64 = (0..used)
+        .map(|a| {
+            let axis = &slice.axes[a];
+            let followers: Vec<usize> = (0..joints.len()).filter(|&j| deps[j] == [a]).collect();
+            (0..axis.steps)
+                .filter(|&k| {
+                    let x = axis.value(k);
+                    followers.iter().all(|&j| within(j, value(j, Some((a, x)))))
+                })
+                .count() as u64
+        })
+        .product();
+    job.len() - inside
+}
+
+/// [`outside_limits`] cell by cell: each cell's configuration as `reference::config` makes it,
+/// into one buffer per thread (a map has millions of cells).
+fn outside_limits_by_cell(job: &Job) -> u64 {
+    use rayon::prelude::*;
+    let joints = &job.model.joints;
+    (0..job.len())
+        .into_par_iter()
+        .map_init(
+            || vec![0.0; joints.len()],
+            |q, c| {
+                job.slice.user_config_into(c, q);
+                for (v, joint) in q.iter_mut().zip(joints) {
+                    *v = joint.from_user(*v);
+                }
+                !job.model.within_limits(q)
+            },
+        )
+        .filter(|&outside| outside)
+        .count() as u64
+}
+
 /// What map.json says of a map of `job` before its results exist (no maps, no timings yet):
 /// the arm, its ranks, the slice and axes, the options, the backend and the shard.
 pub fn describe(job: &Job, info: &BackendInfo, shard: Option<Shard>) -> MapMeta {
@@ -260,26 +338,7 @@ pub fn describe(job: &Job, info: &BackendInfo, shard: Option<Shard>) -> MapMeta 
         })
         .collect();
     let limited = job.model.joints.iter().any(|j| j.limits.is_some());
-    // Each cell's configuration as `reference::config` makes it (the engines mark the same
-    // cells NaN), into one buffer per thread: a map has millions of cells.
-    let outside_limits = limited.then(|| {
-        use rayon::prelude::*;
-        let joints = &job.model.joints;
-        (0..job.len())
-            .into_par_iter()
-            .map_init(
-                || vec![0.0; joints.len()],
-                |q, c| {
-                    job.slice.user_config_into(c, q);
-                    for (v, joint) in q.iter_mut().zip(joints) {
-                        *v = joint.from_user(*v);
-                    }
-                    !job.model.within_limits(q)
-                },
-            )
-            .filter(|&outside| outside)
-            .count() as u64
-    });
+    let outside_limits = limited.then(|| outside_limits(job));
     MapMeta {
         sources: None,
         outside_limits,
@@ -306,6 +365,40 @@ pub fn describe(job: &Job, info: &BackendInfo, shard: Option<Shard>) -> MapMeta 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_outside_count_by_axes_is_the_count_cell_by_cell() {
+        use crate::run::select::{ArmSource, ArmSpec, JobSpec};
+        let model = ArmSpec::new(ArmSource::Preset("panda".into()))
+            .load()
+            .unwrap();
+        let cases: [(&[&str], &[&str]); 6] = [
+            (&["q2=-10:10:5", "q4=-100:-90:4"], &["q6=90"]),
+            (&["q2=-120:120:37", "q4=-190:10:23"], &["q6=90"]),
+            (
+                &["q2=-120:120:37", "q4=-190:10:23"],
+                &["q6=q2*2", "q3=-q4/3+40"],
+            ),
+            (&["q1=-200:200:11", "q7=-10:10:3", "q5=0:5:2"], &["q4=-100"]),
+            (&["q2=-10:10:5", "q4=-100:-90:4"], &["q6=300"]),
+            (&["q2=-120:120:37", "q4=-190:10:23"], &["q6=q2+q4+200"]),
+        ];
+        let mut seen = Vec::new();
+        for (axes, set) in cases {
+            let spec = JobSpec {
+                axes: axes.iter().map(|s| s.to_string()).collect(),
+                set: set.iter().map(|s| s.to_string()).collect(),
+                index: vec!["manip".into()],
+                ..JobSpec::default()
+            };
+            let job = spec.job(model.clone()).unwrap();
+            let count = outside_limits(&job);
+            assert_eq!(count, outside_limits_by_cell(&job), "{axes:?} {set:?}");
+            seen.push(count * 3 / job.len());
+        }
+        // the cases run from some cells outside to all of them
+        assert!(seen.contains(&0) && seen.contains(&3), "{seen:?}");
+    }
     use crate::engine::cpu::CpuBackend;
     use crate::engine::reference::ReferenceBackend;
     use crate::export::map::Shard;
