@@ -25,6 +25,17 @@ pub enum Error {
         /// What was expected.
         message: String,
     },
+    /// An MJCF file is invalid or holds what drmap does not read: which file (the included one
+    /// where it is), where (line, element), what is wrong.
+    #[error("{file}: {location}: {message}")]
+    Mjcf {
+        /// The file.
+        file: String,
+        /// `line 12: body 'elbow'`, `--tip`, ….
+        location: String,
+        /// What was expected.
+        message: String,
+    },
     /// An arm model that drmap cannot analyse (too few or too many joints, singular inertia).
     #[error("{0}")]
     Model(String),

@@ -104,6 +104,7 @@ pub fn random_chain(rng: &mut impl Rng, n: usize, task: Task) -> Model {
                 axis: Unit::new_normalize(random_unit(rng)),
                 limits: Some(if prismatic { [-0.3, 0.3] } else { [-2.5, 2.5] }),
                 damping: rng.random_range(0.0..2.0),
+                armature: 0.0,
             }
         })
         .collect();

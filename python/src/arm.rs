@@ -18,7 +18,7 @@ use crate::map::{Map, MapArgs};
 use crate::simulate::SimulateArgs;
 
 /// A robot arm: a serial chain of revolute and prismatic joints, planar (TOML, presets `paper`,
-/// `paper-rod`) or spatial (URDF, presets `pa10`, `panda`). Positions are in degrees (revolute)
+/// `paper-rod`) or spatial (URDF or MJCF, presets `pa10`, `panda`, `panda-mjcf`). Positions are in degrees (revolute)
 /// or metres (prismatic), q1 first.
 #[pyclass(frozen, module = "drmap")]
 pub struct Arm {
@@ -33,7 +33,12 @@ fn load(
     lock: Option<&Bound<'_, PyAny>>,
     base: Option<String>,
     gravity: Option<f64>,
+    xacro_args: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Arm> {
+    let xacro_args = match xacro_args {
+        None => Vec::new(),
+        Some(a) => assignments(a, "xacro_args", "{name: value}")?,
+    };
     let lock = match lock {
         None => Vec::new(),
         Some(l) => assignments(l, "lock", "{joint: position}")?
@@ -48,6 +53,7 @@ fn load(
         base,
         task,
         lock,
+        xacro_args,
         gravity,
     };
     Ok(Arm {
@@ -69,22 +75,23 @@ impl Arm {
         base: Option<String>,
         gravity: Option<f64>,
     ) -> PyResult<Arm> {
-        load(ArmSource::Preset(name), tip, task, lock, base, gravity)
+        load(ArmSource::Preset(name), tip, task, lock, base, gravity, None)
     }
 
     /// A planar arm from its TOML description (docs/conventions.md#planar-toml-format).
     #[staticmethod]
     #[pyo3(signature = (path, *, gravity=None))]
     fn from_toml(path: PathBuf, gravity: Option<f64>) -> PyResult<Arm> {
-        load(ArmSource::Toml(path), None, None, None, None, gravity)
+        load(ArmSource::Toml(path), None, None, None, None, gravity, None)
     }
 
     /// A spatial serial arm from a URDF file: `tip` the hand's link (needed where the tree
     /// branches), `task` "position" (3 rows, the default) or "pose" (6), `lock` the positions of
     /// joints off the chain ({name: degrees or metres}, default 0), `base` the chain's base link
-    /// (default the root), `gravity` its magnitude along −z (m/s², default 9.81).
+    /// (default the root), `gravity` its magnitude along −z (m/s², default 9.81). A xacro file is
+    /// expanded by the `xacro` program first, with `xacro_args` ({name: value}).
     #[staticmethod]
-    #[pyo3(signature = (path, *, tip=None, task=None, lock=None, base=None, gravity=None))]
+    #[pyo3(signature = (path, *, tip=None, task=None, lock=None, base=None, gravity=None, xacro_args=None))]
     fn from_urdf(
         path: PathBuf,
         tip: Option<String>,
@@ -92,8 +99,26 @@ impl Arm {
         lock: Option<&Bound<'_, PyAny>>,
         base: Option<String>,
         gravity: Option<f64>,
+        xacro_args: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Arm> {
-        load(ArmSource::Urdf(path), tip, task, lock, base, gravity)
+        let source = ArmSource::Urdf(path);
+        load(source, tip, task, lock, base, gravity, xacro_args)
+    }
+
+    /// A spatial serial arm from an MJCF file (MuJoCo's XML): `tip` the hand's body or site,
+    /// `base` the chain's base body (default the world body); `task`, `lock`, `gravity` as for
+    /// `from_urdf`.
+    #[staticmethod]
+    #[pyo3(signature = (path, *, tip=None, task=None, lock=None, base=None, gravity=None))]
+    fn from_mjcf(
+        path: PathBuf,
+        tip: Option<String>,
+        task: Option<String>,
+        lock: Option<&Bound<'_, PyAny>>,
+        base: Option<String>,
+        gravity: Option<f64>,
+    ) -> PyResult<Arm> {
+        load(ArmSource::Mjcf(path), tip, task, lock, base, gravity, None)
     }
 
     /// The arm's name.

@@ -7,7 +7,7 @@ use nalgebra::DMatrix;
 /// M(q): for l from the hand down, the composite body Cₗ of bodies l…n−1 moved by a unit rate of
 /// joint l has linear momentum p and angular momentum L about its centre of mass c; M_kl (k ≤ l)
 /// is the generalised force of that momentum on joint k: aₖ·(L + (c − oₖ) × p) for a revolute
-/// joint, aₖ·p for a prismatic one.
+/// joint, aₖ·p for a prismatic one. Each joint's armature is added to Mₗₗ (as MuJoCo does).
 pub fn crba(model: &Model, frames: &Frames) -> DMatrix<f64> {
     let n = model.n();
     let mut m = DMatrix::zeros(n, n);
@@ -29,6 +29,8 @@ pub fn crba(model: &Model, frames: &Frames) -> DMatrix<f64> {
             m[(k, l)] = f;
             m[(l, k)] = f;
         }
+        // The rotor's inertia reflected through the gearing, on the joint's own diagonal entry.
+        m[(l, l)] += model.joints[l].armature;
     }
     m
 }

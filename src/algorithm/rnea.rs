@@ -6,7 +6,8 @@ use crate::model::{JointKind, Model};
 use nalgebra::{DVector, Vector3};
 
 /// The torques that give accelerations `qdd` at (q, q̇) (`frames` at q), with gravity scaled by
-/// `gravity_scale` (0 or 1), damping not included. Forward pass: [`Motion`], gravity as the
+/// `gravity_scale` (0 or 1), damping not included, each joint's armature accelerated with it (as
+/// in [`super::crba`]). Forward pass: [`Motion`], gravity as the
 /// base's upward acceleration; backward pass: the force and moment (about oᵢ) each joint
 /// transmits to the bodies beyond it.
 pub fn rnea(
@@ -34,7 +35,7 @@ pub fn rnea(
         tau[i] = match model.joints[i].kind {
             JointKind::Revolute => frames.axis[i].dot(&moment),
             JointKind::Prismatic => frames.axis[i].dot(&force),
-        };
+        } + model.joints[i].armature * qdd[i];
         next_origin = oi;
     }
     tau

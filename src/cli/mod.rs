@@ -153,29 +153,39 @@ pub fn check_size(
     Ok(())
 }
 
-/// Which arm: a preset, a planar TOML file or a URDF file, and how to cut a URDF's chain.
+/// Which arm: a preset, a planar TOML file, a URDF (or xacro) or an MJCF file, and how to cut a
+/// spatial arm's chain.
 #[derive(Args, Debug, Clone)]
-#[command(group(clap::ArgGroup::new("arm").required(true).args(["preset", "robot", "urdf"])))]
+#[command(group(clap::ArgGroup::new("arm").required(true).args(["preset", "robot", "urdf", "mjcf"])))]
 pub struct RobotArgs {
-    /// A built-in arm: paper, paper-rod (planar); pa10, panda (spatial, URDF shipped with drmap).
+    /// A built-in arm: paper, paper-rod (planar); pa10, panda (spatial, URDF shipped with drmap);
+    /// panda-mjcf (MuJoCo Menagerie's Panda, MJCF).
     #[arg(long)]
     pub preset: Option<String>,
     /// A planar arm's description (TOML, docs/conventions.md#planar-toml-format).
     #[arg(long)]
     pub robot: Option<PathBuf>,
-    /// A spatial serial arm described in URDF.
+    /// A spatial serial arm described in URDF (a .xacro file is expanded by the xacro program).
     #[arg(long)]
     pub urdf: Option<PathBuf>,
-    /// URDF: the hand's link (required where the tree below the base branches).
+    /// A spatial serial arm described in MJCF (MuJoCo's XML).
+    #[arg(long)]
+    pub mjcf: Option<PathBuf>,
+    /// xacro: an argument of the xacro file given to --urdf. Repeat for several.
+    #[arg(long, value_name = "NAME:=VALUE", allow_hyphen_values = true)]
+    pub xacro_arg: Vec<String>,
+    /// URDF/MJCF: the hand's link (MJCF: a body or a site; required where the tree below the
+    /// base branches).
     #[arg(long, value_name = "LINK")]
     pub tip: Option<String>,
-    /// URDF: the chain's base link, whose frame is the world [default: the URDF's root].
+    /// URDF/MJCF: the chain's base link (body), whose frame is the world [default: the URDF's
+    /// root, MJCF's world body].
     #[arg(long, value_name = "LINK")]
     pub base: Option<String>,
-    /// URDF: what the hand holds while the arm reconfigures: position (3 rows) or pose (6).
+    /// URDF/MJCF: what the hand holds while the arm reconfigures: position (3 rows) or pose (6).
     #[arg(long, value_name = "TASK")]
     pub task: Option<String>,
-    /// URDF: the position of a joint off the chain (fingers, tools), degrees or metres
+    /// URDF/MJCF: the position of a joint off the chain (fingers, tools), degrees or metres
     /// [default: 0]. Repeat for several.
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub lock: Vec<String>,
@@ -187,11 +197,12 @@ pub struct RobotArgs {
 impl RobotArgs {
     /// The arm as the library describes it.
     pub fn spec(&self) -> anyhow::Result<ArmSpec> {
-        let source = match (&self.preset, &self.robot, &self.urdf) {
-            (Some(name), _, _) => ArmSource::Preset(name.clone()),
-            (_, Some(path), _) => ArmSource::Toml(path.clone()),
-            (_, _, Some(path)) => ArmSource::Urdf(path.clone()),
-            _ => anyhow::bail!("give one of --preset, --robot, --urdf"),
+        let source = match (&self.preset, &self.robot, &self.urdf, &self.mjcf) {
+            (Some(name), _, _, _) => ArmSource::Preset(name.clone()),
+            (_, Some(path), _, _) => ArmSource::Toml(path.clone()),
+            (_, _, Some(path), _) => ArmSource::Urdf(path.clone()),
+            (_, _, _, Some(path)) => ArmSource::Mjcf(path.clone()),
+            _ => anyhow::bail!("give one of --preset, --robot, --urdf, --mjcf"),
         };
         Ok(ArmSpec {
             source,
@@ -202,6 +213,11 @@ impl RobotArgs {
                 .lock
                 .iter()
                 .map(|text| parse_lock(text))
+                .collect::<drmap::Result<_>>()?,
+            xacro_args: self
+                .xacro_arg
+                .iter()
+                .map(|text| drmap::load::xacro::parse_arg(text))
                 .collect::<drmap::Result<_>>()?,
             gravity: self.gravity,
         })

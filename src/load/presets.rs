@@ -1,6 +1,7 @@
-//! The built-in arms, in one list: the paper's planar arms and the spatial arms whose URDF the
-//! project ships (`assets/robots/`).
+//! The built-in arms, in one list: the paper's planar arms and the spatial arms whose URDF or
+//! MJCF the project ships (`assets/robots/`).
 
+use super::mjcf;
 use super::urdf::{self, ChainOptions};
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -22,10 +23,17 @@ pub enum Make {
         /// The default `--tip`.
         tip: &'static str,
     },
+    /// An MJCF the project ships (without includes), and its hand's body.
+    Mjcf {
+        /// The file's text.
+        text: &'static str,
+        /// The default `--tip`.
+        tip: &'static str,
+    },
 }
 
 /// Every preset: its name and what it is made from.
-pub const PRESETS: [(&str, Make); 4] = [
+pub const PRESETS: [(&str, Make); 5] = [
     // m l² / 3: the only value that reproduces the paper's Fig. 5 peaks.
     (
         "paper",
@@ -52,6 +60,15 @@ pub const PRESETS: [(&str, Make); 4] = [
         Make::Urdf {
             text: include_str!("../../assets/robots/panda.urdf"),
             tip: "panda_hand",
+        },
+    ),
+    // MuJoCo Menagerie's Panda (Apache-2.0, its notice in the file): the same arm as `panda`
+    // with Menagerie's joint armature (0.1) and damping (1); README.md says where they differ.
+    (
+        "panda-mjcf",
+        Make::Mjcf {
+            text: include_str!("../../assets/robots/menagerie/panda/panda.xml"),
+            tip: "hand",
         },
     ),
 ];
@@ -106,14 +123,21 @@ impl Robot {
 }
 
 impl Model {
-    /// A preset by name: the planar arms of the paper, or a spatial arm from the URDF the project
-    /// ships (its default tip unless `opts.tip` names another link).
+    /// A preset by name: the planar arms of the paper, or a spatial arm from the URDF or MJCF the
+    /// project ships (its default tip unless `opts.tip` names another link, body or site).
     pub fn preset(name: &str, opts: &ChainOptions) -> Result<Model> {
         match PRESETS.iter().find(|p| p.0 == name).map(|p| p.1) {
             Some(Make::Urdf { text, tip }) => {
                 let mut opts = opts.clone();
                 opts.tip.get_or_insert_with(|| tip.to_string());
                 let mut model = urdf::parse(text, &format!("preset {name}"), &opts)?;
+                model.name = name.to_string();
+                Ok(model)
+            }
+            Some(Make::Mjcf { text, tip }) => {
+                let mut opts = opts.clone();
+                opts.tip.get_or_insert_with(|| tip.to_string());
+                let mut model = mjcf::parse(text, &format!("preset {name}"), None, &opts)?;
                 model.name = name.to_string();
                 Ok(model)
             }

@@ -47,6 +47,9 @@ pub struct Joint {
     pub limits: Option<[f64; 2]>,
     /// Viscous damping dᵢ (N·m·s/rad or N·s/m).
     pub damping: f64,
+    /// Armature (rotor inertia reflected through the gearing, kg·m² or kg), added to Mᵢᵢ as
+    /// MuJoCo does; 0 for URDF and planar arms.
+    pub armature: f64,
 }
 
 impl Joint {
@@ -130,6 +133,15 @@ pub enum Source {
         /// The hand's link.
         tip: String,
     },
+    /// An MJCF file (or an MJCF preset): the file, the base body and the hand's body or site.
+    Mjcf {
+        /// The file, or `preset NAME`.
+        file: String,
+        /// The chain's base body.
+        base: String,
+        /// The hand's body or site.
+        tip: String,
+    },
 }
 
 /// A serial chain: movable joints base to hand, the bodies they move, the hand's frame.
@@ -187,6 +199,12 @@ impl Model {
                 return Err(bad(format!(
                     "joint '{}': damping {} must be finite and ≥ 0",
                     j.name, j.damping
+                )));
+            }
+            if !(j.armature.is_finite() && j.armature >= 0.0) {
+                return Err(bad(format!(
+                    "joint '{}': armature {} must be finite and ≥ 0",
+                    j.name, j.armature
                 )));
             }
             if let Some([lo, hi]) = j.limits

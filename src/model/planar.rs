@@ -66,6 +66,7 @@ impl Model {
                 axis: Vector3::x_axis(),
                 limits: None,
                 damping: link.friction,
+                armature: 0.0,
             });
             bodies.push(Inertia {
                 mass: link.mass,
@@ -92,8 +93,8 @@ impl Model {
     }
 
     /// The planar arm this model is, if it is one: revolute joints about +x whose frames are
-    /// not rotated, links along +z, centres of mass on the links, gravity along −z and the
-    /// `position` task. Only the inertia about +x is kept (the others play no part in planar
+    /// not rotated, links along +z, centres of mass on the links, no armature, gravity along −z
+    /// and the `position` task. Only the inertia about +x is kept (the others play no part in planar
     /// motion).
     pub fn as_planar(&self) -> Option<Robot> {
         if let Source::Planar(robot) = &self.source {
@@ -118,6 +119,7 @@ impl Model {
         for (i, (joint, body)) in self.joints.iter().zip(&self.bodies).enumerate() {
             let next = self.joints.get(i + 1).map_or(&self.tip, |j| &j.placement);
             if joint.kind != JointKind::Revolute
+                || joint.armature != 0.0
                 || (joint.axis.into_inner() - Vector3::x()).norm() > PLANAR_TOL
                 || !along_z(next)
                 || !small(body.com.y)

@@ -223,24 +223,33 @@ pub fn compute_map(
     Ok(MapValues { meta, maps })
 }
 
-/// The arm as map.json describes it: a planar arm's TOML fields; a URDF arm's name, file,
-/// chain, task and joints (name, kind, limits in degrees or metres).
+/// The arm as map.json describes it: a planar arm's TOML fields; a URDF (MJCF) arm's name, file
+/// (under `urdf` or `mjcf`), chain, task and joints (name, kind, limits in degrees or metres).
 pub fn describe_model(model: &crate::model::Model) -> serde_json::Value {
     match &model.source {
         crate::model::Source::Planar(robot) => serde_json::json!(robot),
-        crate::model::Source::Urdf { file, base, tip } => serde_json::json!({
-            "name": model.name,
-            "urdf": file,
-            "base": base,
-            "tip": tip,
-            "task": model.task,
-            "joints": model.joints.iter().map(|j| serde_json::json!({
-                "name": j.name,
-                "kind": j.kind,
-                "unit": j.unit(),
-                "limits": j.limits.map(|l| l.map(|x| j.to_user(x))),
-            })).collect::<Vec<_>>(),
-        }),
+        crate::model::Source::Urdf { file, base, tip }
+        | crate::model::Source::Mjcf { file, base, tip } => {
+            let mut arm = serde_json::json!({
+                "name": model.name,
+                "base": base,
+                "tip": tip,
+                "task": model.task,
+                "joints": model.joints.iter().map(|j| serde_json::json!({
+                    "name": j.name,
+                    "kind": j.kind,
+                    "unit": j.unit(),
+                    "limits": j.limits.map(|l| l.map(|x| j.to_user(x))),
+                })).collect::<Vec<_>>(),
+            });
+            // The file, under its format's name: "urdf" or "mjcf".
+            let format = match model.source {
+                crate::model::Source::Mjcf { .. } => "mjcf",
+                _ => "urdf",
+            };
+            arm[format] = serde_json::json!(file);
+            arm
+        }
     }
 }
 

@@ -24,8 +24,10 @@ pub enum ArmSource {
     Preset(String),
     /// A planar arm's TOML file (docs/conventions.md#planar-toml-format).
     Toml(PathBuf),
-    /// A spatial serial arm's URDF file.
+    /// A spatial serial arm's URDF file (a xacro file is expanded first).
     Urdf(PathBuf),
+    /// A spatial serial arm's MJCF file (MuJoCo's XML).
+    Mjcf(PathBuf),
 }
 
 /// An arm and how to cut a URDF's chain: `--preset`/`--robot`/`--urdf` with `--tip`, `--base`,
@@ -42,6 +44,8 @@ pub struct ArmSpec {
     pub task: Option<String>,
     /// URDF: positions of joints off the chain, degrees or metres.
     pub lock: Vec<(String, f64)>,
+    /// xacro: the arguments `NAME:=VALUE` a xacro file given as URDF is expanded with.
+    pub xacro_args: Vec<(String, String)>,
     /// Gravity's magnitude along the base's −z, m/s² [default: the arm's, 9.81].
     pub gravity: Option<f64>,
 }
@@ -55,6 +59,7 @@ impl ArmSpec {
             base: None,
             task: None,
             lock: Vec::new(),
+            xacro_args: Vec::new(),
             gravity: None,
         }
     }
@@ -73,10 +78,15 @@ impl ArmSpec {
             || self.base.is_some()
             || self.task.is_some()
             || !self.lock.is_empty();
+        if !self.xacro_args.is_empty() && !matches!(self.source, ArmSource::Urdf(_)) {
+            return Err(Error::Argument(
+                "--xacro-arg applies to a xacro file given to --urdf".into(),
+            ));
+        }
         let planar = |mut robot: Robot| -> Result<Model> {
             if spatial_flags {
                 return Err(Error::Argument(format!(
-                    "--tip, --base, --task and --lock apply to URDF arms; '{}' is a planar arm",
+                    "--tip, --base, --task and --lock apply to URDF and MJCF arms; '{}' is a planar arm",
                     robot.name
                 )));
             }
@@ -91,7 +101,8 @@ impl ArmSpec {
                 Err(_) => Model::preset(name, &opts),
             },
             ArmSource::Toml(path) => planar(Robot::load(path)?),
-            ArmSource::Urdf(path) => crate::load::urdf::load(path, &opts),
+            ArmSource::Urdf(path) => crate::load::xacro::load(path, &self.xacro_args, &opts),
+            ArmSource::Mjcf(path) => crate::load::mjcf::load(path, &opts),
         }
     }
 

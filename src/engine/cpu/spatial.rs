@@ -251,7 +251,7 @@ impl<S: Scalar> ChainParams<S> {
     }
 }
 
-/// Refuses what the spatial closed form does not compute: the numerical rank rule, and the
+/// Refuses what the spatial closed form does not compute: the numerical rank rule, armature, and the
 /// manipulability of a 6-row task whose generic rank is below 6 (its product of singular values
 /// would need every subset of the task's rows).
 fn supported(model: &Model, quantities: &[Quantity], opts: &IndexOptions) -> Result<()> {
@@ -260,6 +260,13 @@ fn supported(model: &Model, quantities: &[Quantity], opts: &IndexOptions) -> Res
             "the numerical rank rule is computed by the reference backend only (--backend reference)"
                 .into(),
         ));
+    }
+    if let Some(j) = model.joints.iter().find(|j| j.armature != 0.0) {
+        return Err(Error::Argument(format!(
+            "joint '{}' has armature {}: the spatial closed form does not add armature to M yet \
+             (use --backend reference)",
+            j.name, j.armature
+        )));
     }
     let n = model.n();
     let ranks = model.ranks();
