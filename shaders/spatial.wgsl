@@ -124,6 +124,8 @@ struct Chain {
     reduced: array<real, MAX_JOINTS>,
     // aⱼ times the DRMSI volume's constant for link j's rank.
     drmsi_coef: array<real, MAX_JOINTS>,
+    // Joint i's armature, added to Mᵢᵢ.
+    armature: array<real, MAX_JOINTS>,
     // Limits of the joints in `LIMITED`, model units.
     lower: array<real, MAX_JOINTS>,
     upper: array<real, MAX_JOINTS>,
@@ -785,6 +787,8 @@ fn evaluate(q: JointValues) {
                 m[l][k] = f;
             }
         }
+        // Joint l's armature on its own diagonal entry.
+        m[l][l] = m[l][l] + chain.armature[l];
     }
 
     // 3. Cholesky M = L Lᵀ.

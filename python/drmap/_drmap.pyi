@@ -9,7 +9,7 @@ import numpy.typing as npt
 
 __version__: str
 PRESETS: list[str]
-"""The built-in arms ``Arm.preset`` knows: paper, paper-rod, pa10, panda."""
+"""The built-in arms ``Arm.preset`` knows: paper, paper-rod, pa10, panda, panda-mjcf."""
 
 _Path = Union[str, PathLike[str]]
 _Numbers = Union[Sequence[float], npt.ArrayLike, str]
@@ -18,9 +18,9 @@ _Range = Union[str, tuple[float, float, int], Sequence[Union[float, int]]]
 
 class Arm:
     """A robot arm: a serial chain of revolute and prismatic joints, planar (TOML, presets
-    ``paper``, ``paper-rod``) or spatial (URDF, presets ``pa10``, ``panda``). Positions are in
-    degrees (revolute) or metres (prismatic), q1 first. Load one with ``Arm.preset``,
-    ``Arm.from_toml`` or ``Arm.from_urdf``."""
+    ``paper``, ``paper-rod``) or spatial (URDF, presets ``pa10``, ``panda``; MJCF, preset
+    ``panda-mjcf``). Positions are in degrees (revolute) or metres (prismatic), q1 first. Load one
+    with ``Arm.preset``, ``Arm.from_toml``, ``Arm.from_urdf`` or ``Arm.from_mjcf``."""
 
     @staticmethod
     def preset(
@@ -33,8 +33,9 @@ class Arm:
         gravity: Optional[float] = None,
     ) -> Arm:
         """A built-in arm: ``paper``, ``paper-rod`` (planar, 4 links), ``pa10``, ``panda``
-        (spatial, URDF shipped with drmap; ``tip``, ``task``, ``lock``, ``base`` cut their chain
-        as for ``from_urdf``). Raises ValueError for an unknown name."""
+        (spatial, URDF shipped with drmap), ``panda-mjcf`` (MuJoCo Menagerie's Panda, MJCF);
+        ``tip``, ``task``, ``lock``, ``base`` cut their chain as for ``from_urdf``. Raises
+        ValueError for an unknown name."""
     @staticmethod
     def from_toml(path: _Path, *, gravity: Optional[float] = None) -> Arm:
         """A planar arm from its TOML description (docs/conventions.md#planar-toml-format).
@@ -48,12 +49,33 @@ class Arm:
         lock: Optional[Mapping[str, float]] = None,
         base: Optional[str] = None,
         gravity: Optional[float] = None,
+        xacro_args: Optional[Mapping[str, str]] = None,
     ) -> Arm:
         """A spatial serial arm from a URDF file. ``tip``: the hand's link (needed where the
         tree branches); ``task``: "position" (3 rows, the default) or "pose" (6); ``lock``: the
         positions of joints off the chain, {name: degrees or metres} (default 0); ``base``: the
         chain's base link (default the root); ``gravity``: its magnitude along −z, m/s² (default
-        9.81). Raises ValueError, naming the file, line and joint, for a bad file."""
+        9.81). A xacro file (``.xacro``, or the xacro namespace on its root) is expanded by the
+        ``xacro`` program on the PATH (``pip install xacro``) with ``xacro_args`` {name: value}.
+        Raises ValueError, naming the file, line and joint, for a bad file (and with xacro's
+        message where it fails)."""
+    @staticmethod
+    def from_mjcf(
+        path: _Path,
+        *,
+        tip: Optional[str] = None,
+        task: Optional[Literal["position", "pose"]] = None,
+        lock: Optional[Mapping[str, float]] = None,
+        base: Optional[str] = None,
+        gravity: Optional[float] = None,
+    ) -> Arm:
+        """A spatial serial arm from an MJCF file (MuJoCo's XML; its includes relative to it).
+        ``tip``: the hand's body or site (needed where the tree branches); ``base``: the chain's
+        base body (default the world body); ``task``, ``lock``, ``gravity`` as for
+        ``from_urdf``. Joint armature is added to M's diagonal, damping is D. Raises ValueError,
+        naming the file, line and element, for what drmap does not read (a mesh-derived inertia,
+        a free or ball joint, an equality constraint or a body of several joints on the chain,
+        …)."""
     @property
     def name(self) -> str:
         """The arm's name."""
@@ -173,7 +195,7 @@ class Arm:
         tau: Optional[_Numbers] = None,
     ) -> dict[str, npt.NDArray[np.float64]]:
         """The dynamics at ``q`` (degrees or metres) moving at ``qd`` (per second, default at
-        rest), in SI units: ``M`` (n, n), ``h`` (Coriolis and centrifugal torques), ``g``
+        rest), in SI units: ``M`` (n, n), armature included, ``h`` (Coriolis and centrifugal torques), ``g``
         (gravity torques), ``damping`` (D q̇) and ``qdd``, the acceleration under the joint
         torques ``tau`` (N m or N, default 0): M q̈ + h + g + D q̇ = τ. Raises ValueError for
         arguments of the wrong length, or where M is singular."""

@@ -118,6 +118,8 @@ pub struct ChainParams<S> {
     pub needs: ChainNeeds,
     /// aⱼ times the DRMSI volume's constant for link j's rank (4/3 π s³, π s² or 2 s).
     pub drmsi_coef: [S; MAX_JOINTS],
+    /// Joint i's armature, added to Mᵢᵢ.
+    pub armature: [S; MAX_JOINTS],
     /// Unit direction u of `reach_j(u)`.
     pub reach_dir: [S; 3],
     /// Whether joint i is within its limits is tested on its position in model units here
@@ -170,6 +172,7 @@ impl<S: Scalar> ChainParams<S> {
             rank_dynmanip: [0; MAX_JOINTS],
             needs: ChainNeeds::of(n, quantities),
             drmsi_coef: [zero; MAX_JOINTS],
+            armature: [zero; MAX_JOINTS],
             reach_dir: reach_dir.map(S::of),
             limits: [[f64::NEG_INFINITY, f64::INFINITY]; MAX_JOINTS],
         };
@@ -205,6 +208,7 @@ impl<S: Scalar> ChainParams<S> {
             if let Some(l) = joint.limits {
                 p.limits[i] = l;
             }
+            p.armature[i] = S::of(joint.armature);
             previous = align;
         }
         let tip = previous.inverse() * model.tip.translation.vector;
@@ -251,7 +255,7 @@ impl<S: Scalar> ChainParams<S> {
     }
 }
 
-/// Refuses what the spatial closed form does not compute: the numerical rank rule, armature, and the
+/// Refuses what the spatial closed form does not compute: the numerical rank rule, and the
 /// manipulability of a 6-row task whose generic rank is below 6 (its product of singular values
 /// would need every subset of the task's rows).
 fn supported(model: &Model, quantities: &[Quantity], opts: &IndexOptions) -> Result<()> {
@@ -260,13 +264,6 @@ fn supported(model: &Model, quantities: &[Quantity], opts: &IndexOptions) -> Res
             "the numerical rank rule is computed by the reference backend only (--backend reference)"
                 .into(),
         ));
-    }
-    if let Some(j) = model.joints.iter().find(|j| j.armature != 0.0) {
-        return Err(Error::Argument(format!(
-            "joint '{}' has armature {}: the spatial closed form does not add armature to M yet \
-             (use --backend reference)",
-            j.name, j.armature
-        )));
     }
     let n = model.n();
     let ranks = model.ranks();
@@ -936,6 +933,8 @@ pub fn evaluate_n<L: Real, const N: usize>(
                 m[l][k] = f;
             }
         }
+        // Joint l's armature on its own diagonal entry.
+        m[l][l] = m[l][l] + c::<L>(p.armature[l]);
     }
 
     // 3. Cholesky M = L Lᵀ.

@@ -271,6 +271,8 @@ macro_rules! gpu_chain {
             pub reduced: [$t; MAX_JOINTS],
             /// [`ChainParams::drmsi_coef`].
             pub drmsi_coef: [$t; MAX_JOINTS],
+            /// [`ChainParams::armature`].
+            pub armature: [$t; MAX_JOINTS],
             /// Lower limits of the joints the shader tests itself ([`ChainParams::limits`]).
             pub lower: [$t; MAX_JOINTS],
             /// Their upper limits.
@@ -304,6 +306,7 @@ macro_rules! gpu_chain {
                     share: p.share,
                     reduced: p.reduced,
                     drmsi_coef: p.drmsi_coef,
+                    armature: p.armature,
                     lower: limit(0),
                     upper: limit(1),
                     tip: p.tip,
