@@ -66,7 +66,11 @@ fn write(dir: &Path, name: &str, text: &str) -> String {
 }
 
 fn configs(dir: &Path) -> String {
-    write(dir, "q.csv", "shoulder,elbow,wrist\n10,20,30\n-10,200,-100\n")
+    write(
+        dir,
+        "q.csv",
+        "shoulder,elbow,wrist\n10,20,30\n-10,200,-100\n",
+    )
 }
 
 fn drmap() -> Command {
@@ -140,7 +144,14 @@ fn the_menagerie_panda_preset_evaluates_and_maps_on_the_fast_path_with_its_armat
     let out = dir.path().join("map");
     drmap()
         .args(["map", "--preset", "panda-mjcf", "--axis", "q2=-100:100:5"])
-        .args(["--axis", "q4=-170:-10:4", "--set", "q6=90", "--index", "drmm"])
+        .args([
+            "--axis",
+            "q4=-170:-10:4",
+            "--set",
+            "q6=90",
+            "--index",
+            "drmm",
+        ])
         .args(["--link", "3"])
         .arg("--out")
         .arg(&out)
@@ -166,7 +177,14 @@ fn the_menagerie_panda_preset_evaluates_and_maps_on_the_fast_path_with_its_armat
         }
         let output = drmap()
             .args(["check", "--preset", "panda-mjcf", "--axis", "q2=-100:100:9"])
-            .args(["--axis", "q4=-170:-10:7", "--set", "q6=90", "--backend", backend])
+            .args([
+                "--axis",
+                "q4=-170:-10:7",
+                "--set",
+                "q6=90",
+                "--backend",
+                backend,
+            ])
             .args(["--index", "drmm,rmm,dynmanip,reach"])
             .output()
             .unwrap();
@@ -209,7 +227,10 @@ fn the_armature_enters_the_dynamic_indices_only() {
 #[test]
 fn mesh_inertia_is_refused_with_the_line_and_the_way_out() {
     let text = arm(r#"<geom type="mesh" mesh="l2"/>"#, "", "", "");
-    refused_at(&text, &["body 'l2'", "give the body an <inertial>", "<geom>"]);
+    refused_at(
+        &text,
+        &["body 'l2'", "give the body an <inertial>", "<geom>"],
+    );
     // a mesh beside an <inertial> is never read
     let ok = arm(&format!(r#"{L2}<geom type="mesh" mesh="l2"/>"#), "", "", "");
     let dir = tempfile::tempdir().unwrap();
@@ -234,13 +255,23 @@ fn free_and_ball_joints_on_the_chain_are_refused() {
     refused(
         &free,
         &["--tip", "obj"],
-        &["arm.xml", "line ", "joint 'float'", "a free joint on the chain"],
+        &[
+            "arm.xml",
+            "line ",
+            "joint 'float'",
+            "a free joint on the chain",
+        ],
     );
     let ball = arm(L2, "", &obj(r#"<joint name="swivel" type="ball"/>"#), "");
     refused(
         &ball,
         &["--tip", "obj"],
-        &["arm.xml", "line ", "joint 'swivel'", "a ball joint on the chain"],
+        &[
+            "arm.xml",
+            "line ",
+            "joint 'swivel'",
+            "a ball joint on the chain",
+        ],
     );
 }
 
@@ -274,7 +305,11 @@ fn a_body_with_two_joints_on_the_chain_is_refused() {
     let text = arm(L2, r#"<joint name="twist" axis="0 0 1"/>"#, "", "");
     refused_at(
         &text,
-        &["body 'l2'", "has 2 joints ('elbow', 'twist')", "one joint per body"],
+        &[
+            "body 'l2'",
+            "has 2 joints ('elbow', 'twist')",
+            "one joint per body",
+        ],
     );
 }
 
@@ -318,11 +353,17 @@ fn what_the_urdf_reader_refuses_is_refused() {
             vec!["<inertial>", "mass 0 with a non-zero inertia"],
         ),
         (
-            valid().replace(r#"<joint name="elbow"/>"#, r#"<joint name="elbow" axis="0 0 0"/>"#),
+            valid().replace(
+                r#"<joint name="elbow"/>"#,
+                r#"<joint name="elbow" axis="0 0 0"/>"#,
+            ),
             vec!["joint 'elbow'", "axis is zero"],
         ),
         (
-            valid().replace(r#"<joint name="elbow"/>"#, r#"<joint name="elbow" damping="-1"/>"#),
+            valid().replace(
+                r#"<joint name="elbow"/>"#,
+                r#"<joint name="elbow" damping="-1"/>"#,
+            ),
             vec!["joint 'elbow'", "damping -1 is negative"],
         ),
     ];
@@ -373,8 +414,16 @@ fn what_the_urdf_reader_refuses_is_refused() {
     );
     refused(&branching, &[], &["--tip", "finger", "camera"]);
     // names that do not exist, a lock on the chain
-    refused(&valid(), &["--tip", "nowhere"], &["--tip", "no body or site named 'nowhere'"]);
-    refused(&valid(), &["--base", "nowhere", "--tip", "hand"], &["--base", "no body named"]);
+    refused(
+        &valid(),
+        &["--tip", "nowhere"],
+        &["--tip", "no body or site named 'nowhere'"],
+    );
+    refused(
+        &valid(),
+        &["--base", "nowhere", "--tip", "hand"],
+        &["--base", "no body named"],
+    );
     refused(
         &valid(),
         &["--tip", "hand", "--lock", "elbow=3"],
@@ -391,7 +440,10 @@ fn what_the_urdf_reader_refuses_is_refused() {
 fn what_the_mjcf_reader_does_not_read_is_refused() {
     let cases: Vec<(String, Vec<&str>)> = vec![
         (
-            valid().replace(r#"<body name="l2" pos="0 0 0.3">"#, r#"<body name="l2" pos="0 0 0.3" quat="1 0 0 0" euler="0 0 1">"#),
+            valid().replace(
+                r#"<body name="l2" pos="0 0 0.3">"#,
+                r#"<body name="l2" pos="0 0 0.3" quat="1 0 0 0" euler="0 0 1">"#,
+            ),
             vec!["body 'l2'", "orientation 2 ways"],
         ),
         (
@@ -399,11 +451,17 @@ fn what_the_mjcf_reader_does_not_read_is_refused() {
             vec!["joint 'wrist'", "class 'nosuch' is not defined"],
         ),
         (
-            valid().replace(r#"<compiler angle="radian"/>"#, r#"<compiler angle="radian" settotalmass="5"/>"#),
+            valid().replace(
+                r#"<compiler angle="radian"/>"#,
+                r#"<compiler angle="radian" settotalmass="5"/>"#,
+            ),
             vec!["<compiler>", "settotalmass"],
         ),
         (
-            valid().replace(r#"<compiler angle="radian"/>"#, r#"<compiler angle="radian" autolimits="false"/>"#),
+            valid().replace(
+                r#"<compiler angle="radian"/>"#,
+                r#"<compiler angle="radian" autolimits="false"/>"#,
+            ),
             vec!["joint 'shoulder'", "limited"],
         ),
         (
@@ -419,11 +477,16 @@ fn what_the_mjcf_reader_does_not_read_is_refused() {
             vec!["<include>", "missing.xml"],
         ),
         (
-            valid().replace(r#"<geom type="capsule""#, r#"<geom type="capsule" mass="-2""#),
+            valid().replace(
+                r#"<geom type="capsule""#,
+                r#"<geom type="capsule" mass="-2""#,
+            ),
             vec!["<geom>", "mass -2 is negative"],
         ),
         (
-            valid().replace("<mujoco model=\"arm\">", "<robot>").replace("</mujoco>", "</robot>"),
+            valid()
+                .replace("<mujoco model=\"arm\">", "<robot>")
+                .replace("</mujoco>", "</robot>"),
             vec!["expected <mujoco>"],
         ),
     ];
@@ -479,7 +542,15 @@ fn xacro_arguments_apply_to_xacro_files_only_and_a_missing_program_says_how_to_g
         r#"<robot name="r"><link name="a"/></robot>"#,
     );
     let output = drmap()
-        .args(["eval", "--urdf", &urdf, "--xacro-arg", "x:=1", "--configs", &q])
+        .args([
+            "eval",
+            "--urdf",
+            &urdf,
+            "--xacro-arg",
+            "x:=1",
+            "--configs",
+            &q,
+        ])
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
@@ -488,12 +559,28 @@ fn xacro_arguments_apply_to_xacro_files_only_and_a_missing_program_says_how_to_g
         "{stderr}"
     );
     let output = drmap()
-        .args(["eval", "--mjcf", &urdf, "--xacro-arg", "x:=1", "--configs", &q])
+        .args([
+            "eval",
+            "--mjcf",
+            &urdf,
+            "--xacro-arg",
+            "x:=1",
+            "--configs",
+            &q,
+        ])
         .output()
         .unwrap();
     assert!(String::from_utf8_lossy(&output.stderr).contains("--xacro-arg applies to"));
     let output = drmap()
-        .args(["eval", "--urdf", &urdf, "--xacro-arg", "x=1", "--configs", &q])
+        .args([
+            "eval",
+            "--urdf",
+            &urdf,
+            "--xacro-arg",
+            "x=1",
+            "--configs",
+            &q,
+        ])
         .output()
         .unwrap();
     assert!(String::from_utf8_lossy(&output.stderr).contains("expected NAME:=VALUE"));

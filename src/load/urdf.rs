@@ -113,7 +113,6 @@ fn origin(node: roxmltree::Node, fail: &dyn Fn(String) -> Error) -> Result<Isome
     ))
 }
 
-
 /// The tree of a URDF document.
 fn read(text: &str, file: &str) -> Result<Tree> {
     let doc = roxmltree::Document::parse(text).map_err(|e| {

@@ -54,7 +54,11 @@ pub fn expand(path: &Path, args: &[(String, String)]) -> Result<String> {
         })?;
     if !output.status.success() {
         let said = String::from_utf8_lossy(&output.stderr);
-        let said: Vec<&str> = said.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
+        let said: Vec<&str> = said
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect();
         return Err(fail(format!(
             "xacro failed ({}): {}",
             output.status,

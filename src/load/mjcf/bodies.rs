@@ -331,7 +331,7 @@ impl Walker<'_> {
         let pos = at * nalgebra::Point3::from(vector(&attrs, "pos", Vector3::zeros())?);
         let axis = at.rotation * vector(&attrs, "axis", Vector3::z())?;
         let moves = matches!(kind, "hinge" | "slide");
-        if moves && axis.norm() < 1e-14 {
+        if moves && !(axis.norm() >= 1e-14 && axis.norm().is_finite()) {
             return Err(refuse(&attrs, "axis is zero"));
         }
         let angle = |v: f64| if kind == "hinge" { self.c.angle(v) } else { v };
@@ -342,7 +342,11 @@ impl Walker<'_> {
             }
             Ok(v)
         };
-        let limits = if moves { self.limits(&attrs, &angle)? } else { None };
+        let limits = if moves {
+            self.limits(&attrs, &angle)?
+        } else {
+            None
+        };
         Ok(BodyJoint {
             name,
             elem_file: elem.file.to_string(),

@@ -11,7 +11,12 @@ use crate::load::tree::{Motion, Tree};
 use std::collections::{HashMap, HashSet};
 
 /// Refuses an equality constraint of `root` on the chain `path` (joint indices of `tree`).
-pub fn check(root: &Elem, tree: &Tree, path: &[usize], sites: &HashMap<String, Site>) -> Result<()> {
+pub fn check(
+    root: &Elem,
+    tree: &Tree,
+    path: &[usize],
+    sites: &HashMap<String, Site>,
+) -> Result<()> {
     let first = path
         .iter()
         .position(|&k| tree.joint(k).motion != Motion::Fixed);
@@ -29,7 +34,11 @@ pub fn check(root: &Elem, tree: &Tree, path: &[usize], sites: &HashMap<String, S
         .iter()
         .map(|&k| tree.joint(k).child.as_str())
         .collect();
-    let on_body = |site: &str| sites.get(site).is_some_and(|s| bodies.contains(s.link.as_str()));
+    let on_body = |site: &str| {
+        sites
+            .get(site)
+            .is_some_and(|s| bodies.contains(s.link.as_str()))
+    };
     let tendons = tendons(root);
     for equality in root.all("equality") {
         for c in &equality.children {
@@ -92,7 +101,10 @@ fn tendons(root: &Elem) -> HashMap<String, (Vec<String>, Vec<String>)> {
                     .filter_map(|e| e.attr(attr).map(str::to_string))
                     .collect()
             };
-            out.insert(name.to_string(), (named("joint", "joint"), named("site", "site")));
+            out.insert(
+                name.to_string(),
+                (named("joint", "joint"), named("site", "site")),
+            );
         }
     }
     out

@@ -13,8 +13,7 @@ use std::f64::consts::PI;
 
 /// The inertia an `<inertial>` gives, in its body's frame.
 pub fn inertial(attrs: &Attrs, c: &Compiler) -> Result<Inertia> {
-    let mass = numbers(attrs, "mass", 1)?
-        .ok_or_else(|| refuse(attrs, "has no mass attribute"))?[0];
+    let mass = numbers(attrs, "mass", 1)?.ok_or_else(|| refuse(attrs, "has no mass attribute"))?[0];
     if mass < 0.0 {
         return Err(refuse(attrs, format!("mass {mass} is negative")));
     }
@@ -23,7 +22,10 @@ pub fn inertial(attrs: &Attrs, c: &Compiler) -> Result<Inertia> {
     let rot = match (diag, full) {
         (Some(d), None) => Matrix3::from_diagonal(&Vector3::new(d[0], d[1], d[2])),
         (None, Some(f)) => {
-            if !attrs.group(&["quat", "axisangle", "euler", "xyaxes", "zaxis"]).is_empty() {
+            if !attrs
+                .group(&["quat", "axisangle", "euler", "xyaxes", "zaxis"])
+                .is_empty()
+            {
                 return Err(refuse(
                     attrs,
                     "fullinertia is written in the body's axes: it takes no orientation",
@@ -32,7 +34,10 @@ pub fn inertial(attrs: &Attrs, c: &Compiler) -> Result<Inertia> {
             Matrix3::new(f[0], f[3], f[4], f[3], f[1], f[5], f[4], f[5], f[2])
         }
         (Some(_), Some(_)) => {
-            return Err(refuse(attrs, "gives both diaginertia and fullinertia: give one"));
+            return Err(refuse(
+                attrs,
+                "gives both diaginertia and fullinertia: give one",
+            ));
         }
         (None, None) => return Err(refuse(attrs, "gives neither diaginertia nor fullinertia")),
     };
@@ -58,7 +63,15 @@ pub fn geom(attrs: &Attrs, c: &Compiler, body: &str) -> Result<Option<Inertia>> 
         "type",
         "sphere",
         &[
-            "sphere", "capsule", "cylinder", "ellipsoid", "box", "mesh", "plane", "hfield", "sdf",
+            "sphere",
+            "capsule",
+            "cylinder",
+            "ellipsoid",
+            "box",
+            "mesh",
+            "plane",
+            "hfield",
+            "sdf",
         ],
     )?;
     if matches!(kind, "mesh" | "plane" | "hfield" | "sdf") {
@@ -94,6 +107,12 @@ pub fn geom(attrs: &Attrs, c: &Compiler, body: &str) -> Result<Option<Inertia>> 
         return Ok(None);
     }
     let moments = moments(kind, &size, density, mass);
+    if !(mass.is_finite() && moments.iter().all(|m| m.is_finite())) {
+        return Err(refuse(
+            attrs,
+            "its mass or inertia is not finite (sizes too large)",
+        ));
+    }
     Ok(Some(
         Inertia {
             mass,
@@ -142,14 +161,17 @@ fn shape(
         return Ok((size, pose(attrs, c)?));
     };
     if !matches!(kind, "capsule" | "cylinder" | "box" | "ellipsoid") {
-        return Err(refuse(attrs, format!("fromto is not defined for a {kind} geom")));
+        return Err(refuse(
+            attrs,
+            format!("fromto is not defined for a {kind} geom"),
+        ));
     }
     let (from, to) = (
         Vector3::new(ft[0], ft[1], ft[2]),
         Vector3::new(ft[3], ft[4], ft[5]),
     );
     let along = to - from;
-    if along.norm() < 1e-14 {
+    if !(along.norm() >= 1e-14 && along.norm().is_finite()) {
         return Err(refuse(attrs, "fromto's two points are the same"));
     }
     // The half-length is the length size; a box's or an ellipsoid's cross-section is round
@@ -179,7 +201,11 @@ fn moments(kind: &str, size: &[f64; 3], density: f64, mass: f64) -> Vector3<f64>
             let sphere = density * 4.0 / 3.0 * PI * r * r * r;
             let across = cylinder * (3.0 * r * r + h * h) / 12.0
                 + sphere * (2.0 * r * r / 5.0 + h * h / 4.0 + 3.0 * h * r / 8.0);
-            Vector3::new(across, across, cylinder * r * r / 2.0 + sphere * 2.0 * r * r / 5.0)
+            Vector3::new(
+                across,
+                across,
+                cylinder * r * r / 2.0 + sphere * 2.0 * r * r / 5.0,
+            )
         }
         "cylinder" => {
             let (r, h) = (a, 2.0 * b);

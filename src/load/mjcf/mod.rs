@@ -76,7 +76,11 @@ pub fn parse(text: &str, file: &str, dir: Option<&Path>, opts: &ChainOptions) ->
                 ));
             }
         },
-        None => (String::new(), nalgebra::Isometry3::identity(), String::new()),
+        None => (
+            String::new(),
+            nalgebra::Isometry3::identity(),
+            String::new(),
+        ),
     };
     let tree = Tree::new(Format::Mjcf, file, walk.links, walk.joints)?;
     let (tip_link, tip_pose, tip_name) = if tip_name.is_empty() {

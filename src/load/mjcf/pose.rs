@@ -213,13 +213,13 @@ pub fn orientation(attrs: &Attrs, c: &Compiler) -> Result<UnitQuaternion<f64>> {
         }
     };
     let bad = |why: &str| elem.error(&what, format!("{name}=\"{value}\": {why}"));
-    let small = |v: &Vector3<f64>| v.norm() < 1e-14;
+    let small = |v: &Vector3<f64>| !(v.norm() >= 1e-14 && v.norm().is_finite());
     match name {
         "quat" => {
             let q = parse_numbers(elem, &what, name, value, 4)?;
             let q = Quaternion::new(q[0], q[1], q[2], q[3]);
-            if q.norm() < 1e-14 {
-                return Err(bad("a zero quaternion"));
+            if !(q.norm() >= 1e-14 && q.norm().is_finite()) {
+                return Err(bad("a zero (or unbounded) quaternion"));
             }
             Ok(UnitQuaternion::from_quaternion(q))
         }
@@ -291,7 +291,12 @@ pub fn pose(attrs: &Attrs, c: &Compiler) -> Result<Isometry3<f64>> {
 }
 
 /// Refuses `elem` where its text gives no value `name` may take.
-pub fn choice<'a>(attrs: &Attrs<'a>, name: &str, default: &'a str, known: &[&str]) -> Result<&'a str> {
+pub fn choice<'a>(
+    attrs: &Attrs<'a>,
+    name: &str,
+    default: &'a str,
+    known: &[&str],
+) -> Result<&'a str> {
     let value = attrs.get(name).unwrap_or(default);
     if known.contains(&value) {
         Ok(value)
