@@ -447,7 +447,10 @@ fn what_the_mjcf_reader_does_not_read_is_refused() {
             vec!["body 'l2'", "orientation 2 ways"],
         ),
         (
-            valid().replace(r#"class="wrist""#, r#"class="nosuch""#),
+            valid().replace(
+                r#"<joint name="wrist" class="wrist"/>"#,
+                r#"<joint name="wrist" class="nosuch"/>"#,
+            ),
             vec!["joint 'wrist'", "class 'nosuch' is not defined"],
         ),
         (

@@ -140,6 +140,16 @@ def included(tmp_path):
     return path
 
 
+def full_mass(model, data):
+    """mj_fullM: M as a dense matrix (MuJoCo 3.3 and later take the data; before, its qM)."""
+    full = np.zeros((model.nv, model.nv))
+    try:
+        mujoco.mj_fullM(model, data, full)
+    except TypeError:
+        mujoco.mj_fullM(model, full, data.qM)
+    return full
+
+
 def mujoco_state(model, data, arm, q, qd, hand):
     """MuJoCo at drmap's (q, qd) (degrees or metres, per second; every other joint at 0): M, the
     link points, their Jacobians and the bias forces of the chain's degrees of freedom."""
@@ -152,8 +162,7 @@ def mujoco_state(model, data, arm, q, qd, hand):
         data.qvel[j.dofadr[0]] = v * scale
     mujoco.mj_forward(model, data)
     dofs = [j.dofadr[0] for j in joints]
-    full = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, full, data.qM)
+    full = full_mass(model, data)
     n = len(joints)
     points, jacobians = [], []
     for k in range(n):
@@ -245,9 +254,12 @@ def numpy_indices(mass, jacobians, task, rank_tol=1e-4):
         s = np.linalg.svd(a, compute_uv=False)
         return np.prod(s[:rank]) if rank > 0 else np.nan
 
+    # a point on the first joint's axis has a Jacobian of rounding noise: rank 0
+    floor = 1e-9 * np.linalg.norm(task) * max(np.linalg.norm(minv), 1.0)
+
     def rank(a, base):
         s = np.linalg.svd(a, compute_uv=False)
-        top = np.linalg.svd(base, compute_uv=False).max()
+        top = max(np.linalg.svd(base, compute_uv=False).max(), floor)
         return int((s > rank_tol * top).sum())
 
     out = {}
@@ -296,7 +308,7 @@ def test_eval_is_numpys_indices_of_mujocos_m_and_j(tmp_path):
                         continue
                     s = np.linalg.svd(a, compute_uv=False)
                     r = min(3, j) if j < n else 3
-                    r = min(r, int((s > 1e-4 * s.max()).sum()))
+                    r = min(r, int((s > 1e-4 * max(s.max(), 1e-9)).sum()))
                     want = np.prod(s[:r])
                     worst = max(worst, abs(values[name][row] - want) / abs(want))
         assert worst <= 1e-9, f"{case}: eval differs from numpy on MuJoCo's M and J by {worst:.2e}"
