@@ -605,4 +605,32 @@ fn xacro_arguments_apply_to_xacro_files_only_and_a_missing_program_says_how_to_g
         stderr.contains("arm.urdf.xacro") && stderr.contains("pip install xacro"),
         "{stderr}"
     );
+    // a URDF that only keeps the namespace's declaration is read as it is, xacro or not
+    let link = |name: &str| {
+        format!(
+            r#"<link name="{name}"><inertial><origin xyz="0 0 0.1"/><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial></link>"#
+        )
+    };
+    let joint = |name: &str, parent: &str, child: &str| {
+        format!(
+            r#"<joint name="{name}" type="continuous"><parent link="{parent}"/><child link="{child}"/><origin xyz="0 0 0.2"/><axis xyz="0 1 0"/></joint>"#
+        )
+    };
+    let declared = write(
+        dir.path(),
+        "declared.urdf",
+        &format!(
+            r#"<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro"><link name="base"/>{}{}{}{}</robot>"#,
+            link("a"),
+            link("b"),
+            joint("j1", "base", "a"),
+            joint("j2", "a", "b")
+        ),
+    );
+    let q2 = write(dir.path(), "q2.csv", "j1,j2\n10,20\n");
+    drmap()
+        .env("PATH", dir.path())
+        .args(["eval", "--urdf", &declared, "--configs", &q2])
+        .assert()
+        .success();
 }

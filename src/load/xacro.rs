@@ -12,14 +12,29 @@ use std::process::Command;
 const PROGRAM: &str = "xacro";
 
 /// Whether `path` (whose text is `text`) is a xacro file: its name ends in `.xacro`, or its root
-/// element declares the xacro namespace (a mention in a comment does not count).
+/// element declares the xacro namespace and something in it is xacro's to expand (an element of
+/// that namespace, or a `${…}` or `$(…)` in an attribute). A URDF that only keeps the declaration
+/// (many expanded files do), or mentions xacro in a comment, is read as it is.
 pub fn is_xacro(path: &Path, text: &str) -> bool {
-    path.extension().is_some_and(|e| e == "xacro")
-        || roxmltree::Document::parse(text).is_ok_and(|doc| {
-            doc.root_element()
-                .namespaces()
-                .any(|ns| ns.name() == Some("xacro") || ns.uri().contains("xacro"))
-        })
+    if path.extension().is_some_and(|e| e == "xacro") {
+        return true;
+    }
+    let Ok(doc) = roxmltree::Document::parse(text) else {
+        return false;
+    };
+    let Some(uri) = doc
+        .root_element()
+        .namespaces()
+        .find(|ns| ns.name() == Some("xacro") || ns.uri().contains("xacro"))
+        .map(|ns| ns.uri().to_string())
+    else {
+        return false;
+    };
+    doc.descendants().any(|n| {
+        (n.is_element() && n.tag_name().namespace() == Some(uri.as_str()))
+            || n.attributes()
+                .any(|a| a.value().contains("${") || a.value().contains("$("))
+    })
 }
 
 /// Parses one `--xacro-arg NAME:=VALUE`.
@@ -84,8 +99,8 @@ pub fn load(path: &Path, args: &[(String, String)], opts: &ChainOptions) -> Resu
                 &file,
                 None,
                 &format!("--xacro-arg {name}"),
-                "this is a plain URDF (not a .xacro file, no xacro namespace): it takes no xacro \
-                 arguments",
+                "this is a plain URDF (not a .xacro file, nothing in the xacro namespace): it takes \
+                 no xacro arguments",
             ));
         }
         return super::urdf::parse(&text, &file, opts);

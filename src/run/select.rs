@@ -86,7 +86,7 @@ impl ArmSpec {
         let planar = |mut robot: Robot| -> Result<Model> {
             if spatial_flags {
                 return Err(Error::Argument(format!(
-                    "--tip, --base, --task and --lock apply to URDF and MJCF arms; '{}' is a planar arm",
+                    "--tip, --base, --task and --lock apply to URDF arms (and MJCF ones); '{}' is a planar arm",
                     robot.name
                 )));
             }
