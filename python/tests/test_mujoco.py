@@ -396,8 +396,11 @@ def test_an_mjcf_and_a_urdf_of_the_same_arm_have_the_same_indices(tmp_path, task
     got, want = a.eval(rows), b.eval(rows)
     assert list(got) == list(want)
     for name in want:
+        # 1e-12 of each value, or of the column's largest near singular configurations (where
+        # a value 1e-5 of the largest carries the rounding of the whole column, ~3e-15)
+        w = want[name].astype(float)
         np.testing.assert_allclose(
-            got[name].astype(float), want[name].astype(float), rtol=1e-12, atol=0, err_msg=name
+            got[name].astype(float), w, rtol=1e-12, atol=1e-12 * np.nanmax(np.abs(w)), err_msg=name
         )
     # and MuJoCo agrees that the MJCF is the URDF: the same M
     model = mujoco.MjModel.from_xml_path(str(tmp_path / "same.xml"))
