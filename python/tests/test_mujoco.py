@@ -195,6 +195,21 @@ def mujoco_state(model, data, arm, q, qd, hand):
     }
 
 
+def drmap_state(arm, q, qd=None):
+    """drmap's side of ``mujoco_state``, from ``Arm.kinematics`` and ``Arm.dynamics`` (SI units):
+    M, the link points (the skeleton past joint 1's origin), their Jacobians, and MuJoCo's
+    bias h + g and damping D q̇."""
+    kin = arm.kinematics(q)
+    dyn = arm.dynamics(q, qd=np.zeros(arm.n) if qd is None else qd)
+    return {
+        "mass": dyn["M"],
+        "points": kin["skeleton"][1:],
+        "jacobians": kin["link_jacobians"],
+        "bias": dyn["h"] + dyn["g"],
+        "damping": dyn["damping"],
+    }
+
+
 def rel_err(got, want):
     return np.abs(got - want).max() / max(np.abs(want).max(), 1e-300)
 
@@ -232,7 +247,7 @@ def test_the_rigid_body_quantities_are_mujocos(tmp_path, case):
     q, qd = random_rows(arm, np.random.default_rng(7), 12)
     worst = {}
     for qi, qdi in zip(q, qd):
-        ours = arm.dynamics(qi, qdi)
+        ours = drmap_state(arm, qi, qdi)
         theirs = mujoco_state(model, data, arm, qi, qdi, hand)
         for name in ["mass", "points", "jacobians", "bias", "damping"]:
             worst[name] = max(worst.get(name, 0.0), rel_err(ours[name], theirs[name]))
@@ -406,7 +421,7 @@ def test_an_mjcf_and_a_urdf_of_the_same_arm_have_the_same_indices(tmp_path, task
     model = mujoco.MjModel.from_xml_path(str(tmp_path / "same.xml"))
     data = mujoco.MjData(model)
     st = mujoco_state(model, data, a, rows[0], np.zeros(5), ("body", "hand"))
-    assert rel_err(b.dynamics(rows[0])["mass"], st["mass"]) <= 1e-10
+    assert rel_err(drmap_state(b, rows[0])["mass"], st["mass"]) <= 1e-10
 
 
 def test_the_panda_mjcf_preset_is_its_shipped_file_and_the_urdf_panda_but_for_armature():
@@ -422,7 +437,7 @@ def test_the_panda_mjcf_preset_is_its_shipped_file_and_the_urdf_panda_but_for_ar
     # The two Pandas share kinematics and inertias: their Jacobians agree to the hand quaternion's
     # 7 digits, and M differs by Menagerie's armature of 0.1 kg·m² on the diagonal.
     for q in rows:
-        m, u = preset.dynamics(q), urdf.dynamics(q)
+        m, u = drmap_state(preset, q), drmap_state(urdf, q)
         assert rel_err(m["jacobians"], u["jacobians"]) <= 1e-12
         assert rel_err(m["mass"] - 0.1 * np.eye(7), u["mass"]) <= 1e-6
         np.testing.assert_allclose(m["bias"], u["bias"], rtol=0, atol=1e-6 * np.abs(u["bias"]).max())
