@@ -2,9 +2,10 @@
 //! random chains of 3…12 joints, position and pose tasks, every index, 1–3-axis slices crossing
 //! the joint limits, tiles that do not divide the slice.
 
+mod common;
 use drmap::engine::cpu::CpuBackend;
 use drmap::engine::reference::ReferenceBackend;
-use drmap::engine::{Backend, Job, Kind, Precision, Quantity, Tile, collect, tiles};
+use drmap::engine::{Backend, Job, Precision, Tile, collect, tiles};
 use drmap::load::urdf::ChainOptions;
 use drmap::model::{Model, Task};
 use drmap::run::check::compare;
@@ -12,20 +13,6 @@ use drmap::slice::Slice;
 use drmap::testing::random_chain;
 use rand::{Rng, SeedableRng, rngs::StdRng};
 
-/// Every quantity the arm has, on every link that has it (manip and dynmanip of the hand left
-/// out for a pose task below rank 6, which only the reference computes).
-fn everything(model: &Model) -> Vec<Quantity> {
-    let ranks = model.ranks();
-    let mut q: Vec<Quantity> = Kind::ALL
-        .iter()
-        .filter_map(|&k| Quantity::select(ranks, &[k], &[]).ok())
-        .flatten()
-        .collect();
-    if model.task == Task::Pose && ranks.task < 6 {
-        q.retain(|q| !(matches!(q.kind, Kind::Manip | Kind::Dynmanip) && q.link == model.n()));
-    }
-    q
-}
 
 /// A slice over `axes` random joints (1…3), the ranges a little wider than the limits so that
 /// some cells fall outside, the other joints at random constants or expressions of the axes.
@@ -63,7 +50,7 @@ fn random_slice(rng: &mut impl Rng, model: &Model, axes: usize, steps: usize) ->
 
 fn job(model: &Model, slice: Slice) -> Job {
     Job::builder(model.clone(), slice)
-        .quantities(everything(model))
+        .quantities(common::fast_path_quantities(model))
         .reach_dir([0.3, -0.5, 0.8])
         .build()
         .unwrap()

@@ -10,6 +10,7 @@
 //! (`drmap bench`, `scripts/readme-bench.sh`, `scripts/shader-compile.sh`) with the machine and
 //! the date.
 
+mod common;
 use assert_cmd::Command;
 use drmap::engine::cpu::CpuBackend;
 use drmap::engine::reference::ReferenceBackend;
@@ -504,21 +505,6 @@ fn the_default_tracking_gains_halve_an_error_in_the_time_the_text_says() {
 // ---------------------------------------------------------------------------------------------
 // The spatial closed form against the reference (docs/closed-form.md#spatial-arms).
 
-/// Every quantity the arm has, on every link that has it (manip and dynmanip of the hand left
-/// out for a pose task below rank 6, which only the reference computes), as tests/chain.rs
-/// selects them.
-fn everything(model: &Model) -> Vec<Quantity> {
-    let ranks = model.ranks();
-    let mut q: Vec<Quantity> = Kind::ALL
-        .iter()
-        .filter_map(|&k| Quantity::select(ranks, &[k], &[]).ok())
-        .flatten()
-        .collect();
-    if model.task == Task::Pose && ranks.task < 6 {
-        q.retain(|q| !(matches!(q.kind, Kind::Manip | Kind::Dynmanip) && q.link == model.n()));
-    }
-    q
-}
 
 /// tests/chain.rs's random slice (the same draws from `rng`, so that the same seeds give the
 /// same slices): `axes` random joints swept a little beyond their limits, the others at random
@@ -642,7 +628,7 @@ fn light_wrist_figures_of_the_closed_form() {
     let (mut f64_rel, mut f32_of_max) = (0.0f64, 0.0f64);
     let (mut plain_e1, mut plain_e2) = (0.0f64, 0.0f64);
     for (what, model, slice) in chain_rs_light_wrists() {
-        let job = chain_job(&model, slice, everything(&model));
+        let job = chain_job(&model, slice, common::fast_path_quantities(&model));
         let want = collect(&mut ReferenceBackend, &job).unwrap();
         for (e, q) in errors(&want, &twin(&job, Precision::F64), None)
             .iter()
@@ -817,7 +803,7 @@ fn f64_agreement_on_the_presets_and_random_chains() {
             for axes in 1..=3 {
                 let steps = [97, 15, 6][axes - 1];
                 let slice = random_slice(&mut rng, &model, axes, steps);
-                jobs.push(chain_job(&model, slice, everything(&model)));
+                jobs.push(chain_job(&model, slice, common::fast_path_quantities(&model)));
             }
         }
     }
@@ -828,7 +814,7 @@ fn f64_agreement_on_the_presets_and_random_chains() {
             let axes = 1 + n % 3;
             let steps = [61, 9, 4][axes - 1];
             let slice = random_slice(&mut rng, &model, axes, steps);
-            jobs.push(chain_job(&model, slice, everything(&model)));
+            jobs.push(chain_job(&model, slice, common::fast_path_quantities(&model)));
         }
     }
     let mut worst = 0.0f64;

@@ -9,6 +9,7 @@
 //! Without an adapter the GPU tests print `SKIP: no GPU adapter: …` and pass, unless
 //! `DRMAP_REQUIRE_GPU=1`, where they fail.
 
+mod common;
 use drmap::engine::gpu::{
     self, ChainShape, ChainTables, GpuBackend, GpuChain32, GpuChain64, GpuContext, GpuSelect,
     PipelineShape,
@@ -121,6 +122,7 @@ fn chain_layouts_match_naga_and_the_planar_shader() {
                 ("share", offset_of!($t, share)),
                 ("reduced", offset_of!($t, reduced)),
                 ("drmsi_coef", offset_of!($t, drmsi_coef)),
+                ("armature", offset_of!($t, armature)),
                 ("lower", offset_of!($t, lower)),
                 ("upper", offset_of!($t, upper)),
                 ("tip", offset_of!($t, tip)),
@@ -187,21 +189,6 @@ fn preset(name: &str, task: Task) -> Model {
     .unwrap()
 }
 
-/// Every quantity the arm has, on every link that has it (manip and dynmanip of the hand left
-/// out for a pose task below rank 6, which only the reference computes).
-fn everything(model: &Model) -> Vec<Quantity> {
-    let ranks = model.ranks();
-    // Kinds that no link has (the DRMM of an arm without redundancy) are left out.
-    let mut q: Vec<Quantity> = Kind::ALL
-        .iter()
-        .filter_map(|&k| Quantity::select(ranks, &[k], &[]).ok())
-        .flatten()
-        .collect();
-    if model.task == Task::Pose && ranks.task < 6 {
-        q.retain(|q| !(matches!(q.kind, Kind::Manip | Kind::Dynmanip) && q.link == model.n()));
-    }
-    q
-}
 
 /// A slice over `axes` random joints (1…3) other than the first and the last, the ranges a
 /// little wider than the limits so that some cells fall outside, the other joints at random
@@ -254,7 +241,7 @@ fn random_slice(
 
 fn job(model: &Model, slice: Slice) -> Job {
     Job::builder(model.clone(), slice)
-        .quantities(everything(model))
+        .quantities(common::fast_path_quantities(model))
         .reach_dir([0.3, -0.5, 0.8])
         .build()
         .unwrap()
