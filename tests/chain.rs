@@ -13,7 +13,6 @@ use drmap::slice::Slice;
 use drmap::testing::random_chain;
 use rand::{Rng, SeedableRng, rngs::StdRng};
 
-
 /// A slice over `axes` random joints (1…3), the ranges a little wider than the limits so that
 /// some cells fall outside, the other joints at random constants or expressions of the axes.
 fn random_slice(rng: &mut impl Rng, model: &Model, axes: usize, steps: usize) -> Slice {

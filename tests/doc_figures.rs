@@ -505,7 +505,6 @@ fn the_default_tracking_gains_halve_an_error_in_the_time_the_text_says() {
 // ---------------------------------------------------------------------------------------------
 // The spatial closed form against the reference (docs/closed-form.md#spatial-arms).
 
-
 /// tests/chain.rs's random slice (the same draws from `rng`, so that the same seeds give the
 /// same slices): `axes` random joints swept a little beyond their limits, the others at random
 /// constants or expressions of the first axis.
@@ -803,7 +802,11 @@ fn f64_agreement_on_the_presets_and_random_chains() {
             for axes in 1..=3 {
                 let steps = [97, 15, 6][axes - 1];
                 let slice = random_slice(&mut rng, &model, axes, steps);
-                jobs.push(chain_job(&model, slice, common::fast_path_quantities(&model)));
+                jobs.push(chain_job(
+                    &model,
+                    slice,
+                    common::fast_path_quantities(&model),
+                ));
             }
         }
     }
@@ -814,7 +817,11 @@ fn f64_agreement_on_the_presets_and_random_chains() {
             let axes = 1 + n % 3;
             let steps = [61, 9, 4][axes - 1];
             let slice = random_slice(&mut rng, &model, axes, steps);
-            jobs.push(chain_job(&model, slice, common::fast_path_quantities(&model)));
+            jobs.push(chain_job(
+                &model,
+                slice,
+                common::fast_path_quantities(&model),
+            ));
         }
     }
     let mut worst = 0.0f64;

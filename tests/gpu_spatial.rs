@@ -189,7 +189,6 @@ fn preset(name: &str, task: Task) -> Model {
     .unwrap()
 }
 
-
 /// A slice over `axes` random joints (1…3) other than the first and the last, the ranges a
 /// little wider than the limits so that some cells fall outside, the other joints at random
 /// constants or expressions of one axis — or, with `mixed`, of two, so that the shader tests a

@@ -75,7 +75,15 @@ impl Arm {
         base: Option<String>,
         gravity: Option<f64>,
     ) -> PyResult<Arm> {
-        load(ArmSource::Preset(name), tip, task, lock, base, gravity, None)
+        load(
+            ArmSource::Preset(name),
+            tip,
+            task,
+            lock,
+            base,
+            gravity,
+            None,
+        )
     }
 
     /// A planar arm from its TOML description (docs/conventions.md#planar-toml-format).
