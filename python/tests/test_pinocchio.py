@@ -25,12 +25,12 @@ What is compared, and through which of drmap's outputs (the binary, ``DRMAP_BIN`
   recomputed here from Pinocchio's M and J literally by the paper's formulas with numpy's SVD
   and pseudo-inverse: Λⱼ = Jⱼ M⁻¹ [I − (Jₙ M⁻¹)⁺ Jₙ M⁻¹] (Eq. 15), Λᵏⱼ = Jⱼ [I − Jₙ⁺ Jₙ], the
   product of the r generic singular values (Eq. 23), the DRMSI of Eq. 24. The generic ranks
-  are recomputed here too (SPEC §10's rule on this file's own random configurations) and must
+  are recomputed here too (docs/indices.md#rank-rule, on this file's own random configurations) and must
   equal the ranks drmap writes into map.json.
 - **Maps**: the Panda's map on the CPU twin and on the GPU (lavapipe in CI), f32 and f64,
-  against the same recomputation at sampled cells, to SPEC §8 (docs/accuracy.md).
+  against the same recomputation at sampled cells, to the accuracy contract (docs/accuracy.md).
 
-Conventions, mapped (SPEC §1, §10; docs/conventions.md):
+Conventions, mapped (docs/conventions.md):
 
 - drmap's joint coordinates are degrees (revolute, continuous) or metres (prismatic); Pinocchio
   takes radians and, for a continuous joint, the pair (cos q, sin q) (its configuration has two
@@ -62,13 +62,13 @@ Tolerances and where they come from:
 - 1e−10 for points, M, h, g, the inverse and forward dynamics: issue 24, and a margin over
   what two correct f64 implementations of the same mechanics may differ by (κ(M) ≤ 1e5 on
   these arms, κ(M)·ε ≈ 2e−11; the worst measured is below 1e−12, printed by ``pytest -s``).
-- 1e−9 for the indices and for Λⱼ Λⱼᵀ: issue 24 and SPEC §8's f64 contract, over the cells
+- 1e−9 for the indices and for Λⱼ Λⱼᵀ: issue 24 and the f64 contract of docs/accuracy.md, over the cells
   that are well conditioned (below); at least 90 % of all cells must be compared.
-- Maps: SPEC §8 — f64 backends 1e−9 relative where the value exceeds 1e−6 of the map's max;
+- Maps: docs/accuracy.md — f64 backends 1e−9 relative where the value exceeds 1e−6 of the map's max;
   f32 max|Δ| ≤ 1e−3 · max|reference| where σ_r(Jₙ)/σ₁(Jₙ) ≥ 1e−3.
 
 A cell is well conditioned for an index when the hand's task is (σ_r/σ₁ ≥ 1e−3 of Jₙ M⁻¹ and of
-Jₙ: the null space is then that of the generic rank, as SPEC §8 filters), the index's own r-th
+Jₙ: the null space is then that of the generic rank, as docs/accuracy.md filters), the index's own r-th
 singular value is at least 1e−6 of its first (a product of singular values is then insensitive
 to rounding in relative terms), the (r+1)-th at most 1e−8 of the first (the rank is clear), and
 for reach_j(u) when it is at least 1e−6 of σ₁(Λⱼ).
@@ -100,7 +100,7 @@ FLOOR = 1e-12
 HAND_COND = 1e-3
 SV_RATIO = 1e-6
 RANK_GAP = 1e-8
-# SPEC §8.
+# docs/accuracy.md.
 F64_REL, F64_FLOOR = 1e-9, 1e-6
 F32_ABS, F32_HAND = 1e-3, 1e-3
 
@@ -276,7 +276,7 @@ def lambdas(oracle, q, rt):
 
 
 def volume(s, r, scale=1.0):
-    """Vⱼ of the DRMSI (SPEC §3, §10): the ellipsoid's volume, area or length."""
+    """Vⱼ of the DRMSI (docs/indices.md#drmsi): the ellipsoid's volume, area or length."""
     if r == 3:
         return 4.0 / 3.0 * math.pi * scale**3 * s[0] * s[1] * s[2]
     if r == 2:
@@ -331,7 +331,7 @@ def recompute(oracle, q, ranks, reach_dir):
 
 
 # --------------------------------------------------------------------------------------------
-# Generic ranks, by SPEC §10's rule, on this file's own random configurations.
+# Generic ranks, by the rule of docs/indices.md#rank-rule, on this file's own random configurations.
 
 
 def numerical_rank(a, ref, tol=1e-4):

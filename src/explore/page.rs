@@ -5,8 +5,13 @@ use super::http::Response;
 
 /// The page.
 pub const INDEX_HTML: &str = include_str!("../../assets/explore/index.html");
-/// Its script (plain JavaScript, no module, no library).
-pub const SCRIPT_JS: &str = include_str!("../../assets/explore/explore.js");
+/// Its script (plain JavaScript, no module, no library): the heatmap's and the 3-D view's
+/// factories, then the page that calls them, served as one `/explore.js`.
+pub const SCRIPT_JS: &str = concat!(
+    include_str!("../../assets/explore/map-view.js"),
+    include_str!("../../assets/explore/arm-view.js"),
+    include_str!("../../assets/explore/explore.js"),
+);
 /// Its styles.
 pub const STYLES_CSS: &str = include_str!("../../assets/explore/explore.css");
 

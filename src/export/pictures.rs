@@ -35,12 +35,18 @@ pub fn unit_of(name: &str, ranks: &Ranks) -> String {
         None => (name, 0),
     };
     let acc = "m s⁻²/(N m)";
+    // r as a superscript (m³, not (m)^3).
+    let raised = |r: usize| -> String {
+        r.to_string()
+            .chars()
+            .map(|d| ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'][d as usize - '0' as usize])
+            .collect()
+    };
     let power = |base: &str, r: usize| match r {
         0 => "1".to_string(),
         1 => base.to_string(),
-        2 if base == "m" => "m²".to_string(),
-        2 => format!("({base})²"),
-        r => format!("({base})^{r}"),
+        r if base == "m" => format!("m{}", raised(r)),
+        r => format!("({base}){}", raised(r)),
     };
     // The rank of this link's index (0 where there is none).
     let rank = |of: &[usize]| of.get(link.wrapping_sub(1)).copied().unwrap_or(0);
@@ -254,5 +260,29 @@ pub(crate) fn sig(v: f64, digits: usize) -> String {
         }
     } else {
         format!("{:.*e}", digits.saturating_sub(1), v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn units_carry_their_rank_as_a_superscript() {
+        let ranks = Ranks {
+            n: 7,
+            task: 3,
+            drmm: vec![0, 2, 3, 3, 3, 3],
+            rmm: vec![0, 2, 3, 3, 3, 3],
+            manip: vec![1, 2, 3, 3, 3, 3, 3],
+            dynmanip: vec![1, 2, 3, 3, 3, 3, 3],
+        };
+        assert_eq!(unit_of("manip_1", &ranks), "m");
+        assert_eq!(unit_of("manip_2", &ranks), "m²");
+        assert_eq!(unit_of("manip_5", &ranks), "m³");
+        assert_eq!(unit_of("dynmanip_5", &ranks), "(m s⁻²/(N m))³");
+        assert_eq!(unit_of("drmm_2", &ranks), "(m s⁻²/(N m))²");
+        assert_eq!(unit_of("reach_2", &ranks), "m s⁻²/(N m)");
+        assert_eq!(unit_of("drmsi", &ranks), "");
     }
 }
