@@ -11,41 +11,7 @@ use drmap::model::{Model, Task};
 use drmap::run::check::compare;
 use drmap::slice::Slice;
 use drmap::testing::random_chain;
-use rand::{Rng, SeedableRng, rngs::StdRng};
-
-/// A slice over `axes` random joints (1…3), the ranges a little wider than the limits so that
-/// some cells fall outside, the other joints at random constants or expressions of the axes.
-fn random_slice(rng: &mut impl Rng, model: &Model, axes: usize, steps: usize) -> Slice {
-    let n = model.n();
-    let mut joints: Vec<usize> = (1..=n).collect();
-    for i in (1..n).rev() {
-        joints.swap(i, rng.random_range(0..=i));
-    }
-    let swept = &joints[..axes];
-    let spec = swept
-        .iter()
-        .map(|&k| {
-            let j = &model.joints[k - 1];
-            let [lo, hi] = j.sample_range();
-            let (lo, hi) = (j.to_user(lo) * 1.1, j.to_user(hi) * 1.1);
-            format!("q{k}={lo}:{hi}:{steps}")
-        })
-        .collect::<Vec<_>>();
-    let set = joints[axes..]
-        .iter()
-        .map(|&k| {
-            let j = &model.joints[k - 1];
-            let [lo, hi] = j.sample_range();
-            let v = j.to_user(rng.random_range(lo..hi)) * 0.8;
-            if rng.random_bool(0.3) {
-                format!("q{k}={v}+0.25*q{}", swept[0])
-            } else {
-                format!("q{k}={v}")
-            }
-        })
-        .collect::<Vec<_>>();
-    Slice::parse(n, &spec, &set).unwrap()
-}
+use rand::{SeedableRng, rngs::StdRng};
 
 fn job(model: &Model, slice: Slice) -> Job {
     Job::builder(model.clone(), slice)
@@ -116,7 +82,7 @@ fn presets_meet_the_contract() {
             let mut rng = StdRng::seed_from_u64(7);
             for axes in 1..=3 {
                 let steps = [97, 15, 6][axes - 1];
-                let slice = random_slice(&mut rng, &model, axes, steps);
+                let slice = common::random_slice(&mut rng, &model, axes, steps);
                 meets_contract(&job(&model, slice), &format!("{name} {task:?} {axes} axes"));
             }
         }
@@ -131,7 +97,7 @@ fn random_chains_meet_the_contract() {
             let model = random_chain(&mut rng, n, task);
             let axes = 1 + n % 3;
             let steps = [61, 9, 4][axes - 1];
-            let slice = random_slice(&mut rng, &model, axes, steps);
+            let slice = common::random_slice(&mut rng, &model, axes, steps);
             meets_contract(&job(&model, slice), &format!("chain-{n} {task:?}"));
         }
     }
@@ -203,7 +169,7 @@ fn a_light_wrist_meets_the_contract_in_f32() {
         }
         // The lighter bodies get their own check and generic ranks.
         let model = drmap::load::check(model).unwrap();
-        let slice = random_slice(&mut rng, &model, 2, 13);
+        let slice = common::random_slice(&mut rng, &model, 2, 13);
         meets_contract(&job(&model, slice), &format!("light wrist {n} {task:?}"));
     }
 }

@@ -505,41 +505,6 @@ fn the_default_tracking_gains_halve_an_error_in_the_time_the_text_says() {
 // ---------------------------------------------------------------------------------------------
 // The spatial closed form against the reference (docs/closed-form.md#spatial-arms).
 
-/// tests/chain.rs's random slice (the same draws from `rng`, so that the same seeds give the
-/// same slices): `axes` random joints swept a little beyond their limits, the others at random
-/// constants or expressions of the first axis.
-fn random_slice(rng: &mut impl Rng, model: &Model, axes: usize, steps: usize) -> Slice {
-    let n = model.n();
-    let mut joints: Vec<usize> = (1..=n).collect();
-    for i in (1..n).rev() {
-        joints.swap(i, rng.random_range(0..=i));
-    }
-    let swept = &joints[..axes];
-    let spec = swept
-        .iter()
-        .map(|&k| {
-            let j = &model.joints[k - 1];
-            let [lo, hi] = j.sample_range();
-            let (lo, hi) = (j.to_user(lo) * 1.1, j.to_user(hi) * 1.1);
-            format!("q{k}={lo}:{hi}:{steps}")
-        })
-        .collect::<Vec<_>>();
-    let set = joints[axes..]
-        .iter()
-        .map(|&k| {
-            let j = &model.joints[k - 1];
-            let [lo, hi] = j.sample_range();
-            let v = j.to_user(rng.random_range(lo..hi)) * 0.8;
-            if rng.random_bool(0.3) {
-                format!("q{k}={v}+0.25*q{}", swept[0])
-            } else {
-                format!("q{k}={v}")
-            }
-        })
-        .collect::<Vec<_>>();
-    Slice::parse(n, &spec, &set).unwrap()
-}
-
 fn chain_job(model: &Model, slice: Slice, quantities: Vec<Quantity>) -> Job {
     Job::builder(model.clone(), slice)
         .quantities(quantities)
@@ -615,7 +580,7 @@ fn chain_rs_light_wrists() -> Vec<(String, Model, Slice)> {
     .into_iter()
     .map(|(n, task)| {
         let model = light_wrist(&random_chain(&mut rng, n, task));
-        let slice = random_slice(&mut rng, &model, 2, 13);
+        let slice = common::random_slice(&mut rng, &model, 2, 13);
         (format!("light wrist {n} {task:?}"), model, slice)
     })
     .collect()
@@ -732,7 +697,7 @@ fn the_null_space_table_and_the_ordinary_chains() {
         let mut worst_light = 0.0f64;
         for _ in 0..3 {
             let model = random_chain(&mut rng, *n, *task);
-            let slice = random_slice(&mut rng, &model, 2, 11);
+            let slice = common::random_slice(&mut rng, &model, 2, 11);
             let drmms = |m: &Model| Quantity::select(m.ranks(), &[Kind::Drmm], &[]).unwrap();
             for (light, model) in [(false, model.clone()), (true, light_wrist(&model))] {
                 let job = chain_job(&model, slice.clone(), drmms(&model));
@@ -801,7 +766,7 @@ fn f64_agreement_on_the_presets_and_random_chains() {
             let mut rng = StdRng::seed_from_u64(7);
             for axes in 1..=3 {
                 let steps = [97, 15, 6][axes - 1];
-                let slice = random_slice(&mut rng, &model, axes, steps);
+                let slice = common::random_slice(&mut rng, &model, axes, steps);
                 jobs.push(chain_job(
                     &model,
                     slice,
@@ -816,7 +781,7 @@ fn f64_agreement_on_the_presets_and_random_chains() {
             let model = random_chain(&mut rng, n, task);
             let axes = 1 + n % 3;
             let steps = [61, 9, 4][axes - 1];
-            let slice = random_slice(&mut rng, &model, axes, steps);
+            let slice = common::random_slice(&mut rng, &model, axes, steps);
             jobs.push(chain_job(
                 &model,
                 slice,

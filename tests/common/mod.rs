@@ -1,7 +1,11 @@
-//! What several integration tests share.
+//! What several integration tests share (each test crate compiles this module and uses part of
+//! it, hence the allowance).
+#![allow(dead_code)]
 
 use drmap::indices::{Kind, Quantity};
 use drmap::model::{Model, Task};
+use drmap::slice::Slice;
+use rand::Rng;
 
 /// Every quantity the arm has, on every link that has it, less what only the reference
 /// computes: the hand's manip and dynmanip under a pose task below rank 6.
@@ -16,4 +20,39 @@ pub fn fast_path_quantities(model: &Model) -> Vec<Quantity> {
         q.retain(|q| !(matches!(q.kind, Kind::Manip | Kind::Dynmanip) && q.link == model.n()));
     }
     q
+}
+
+/// A slice over `axes` random joints (1…3), the ranges a little wider than the limits so that
+/// some cells fall outside, the other joints at random constants or expressions of the first
+/// axis (tests/chain.rs and tests/doc_figures.rs draw the same slices from the same seeds).
+pub fn random_slice(rng: &mut impl Rng, model: &Model, axes: usize, steps: usize) -> Slice {
+    let n = model.n();
+    let mut joints: Vec<usize> = (1..=n).collect();
+    for i in (1..n).rev() {
+        joints.swap(i, rng.random_range(0..=i));
+    }
+    let swept = &joints[..axes];
+    let spec = swept
+        .iter()
+        .map(|&k| {
+            let j = &model.joints[k - 1];
+            let [lo, hi] = j.sample_range();
+            let (lo, hi) = (j.to_user(lo) * 1.1, j.to_user(hi) * 1.1);
+            format!("q{k}={lo}:{hi}:{steps}")
+        })
+        .collect::<Vec<_>>();
+    let set = joints[axes..]
+        .iter()
+        .map(|&k| {
+            let j = &model.joints[k - 1];
+            let [lo, hi] = j.sample_range();
+            let v = j.to_user(rng.random_range(lo..hi)) * 0.8;
+            if rng.random_bool(0.3) {
+                format!("q{k}={v}+0.25*q{}", swept[0])
+            } else {
+                format!("q{k}={v}")
+            }
+        })
+        .collect::<Vec<_>>();
+    Slice::parse(n, &spec, &set).unwrap()
 }
