@@ -1,23 +1,27 @@
-// chain.wgsl — the spatial closed form of docs/closed-form.md#spatial-arms for a serial chain of
-// revolute and prismatic joints: every requested index of one configuration per invocation. The
-// twin of `evaluate_n` and `link_step` in src/engine/chain.rs: the same steps (`frames`, `crba`,
-// `cholesky`, `hand`, then one `link_step` per link), in the same order, with the same names;
-// keep the two in sync. Joint frames are aligned as there: each joint's axis is its frame's +z,
-// so a revolute joint mixes two columns by cos and sin and a prismatic one shifts along z.
+// spatial.wgsl — the spatial closed form of docs/closed-form.md#spatial-arms for a serial chain
+// of revolute and prismatic joints: every requested index of one configuration per invocation.
+// The twin of `evaluate` and `link_step` in src/engine/cpu/spatial.rs: the same steps (`frames`,
+// `crba`, `cholesky`, `hand`, then one `link_step` per link), in the same order, with the same
+// names; keep the two in sync. Joint frames are aligned as there: each joint's axis is its
+// frame's +z, so a revolute joint mixes two columns by cos and sin and a prismatic one shifts
+// along z.
 //
-// Where the twin writes `a.mul_add(b, c)`, this writes `fma(a, b, c)`; where it writes
+// What this shader shares with shaders/planar.wgsl (the job's integer constants, the tile, the
+// output slots and `emit`, `divide`, `dot`, `axpy`, `cholesky`, `solve`, the `alias real` line)
+// is in shaders/common.wgsl, which src/engine/gpu/pipeline.rs puts before this text. Where the
+// twin writes `a.mul_add(b, c)`, this writes `fma(a, b, c)`; where it writes
 // `L::select_gt(a, b, yes, no)`, this writes `select(no, yes, a > b)`. Two differences: the
-// twin's `Shared` is a private variable here (`sh`), read by every step; and the joint
-// values come from per-axis tables that also carry the joint-limit test (`main` below).
+// twin's `Shared` is a private variable here (`sh`), read by every step; and the joint values
+// come from per-axis tables that also carry the joint-limit test (`joint_values` below).
 //
 // One text, every chain length and both precisions: src/engine/gpu/pipeline.rs compiles one
 // module per number of joints by swapping the `const N` line below, and builds the f64 variant
-// by swapping the `alias real` line (the only line that names the float type). The rest of a
-// job's shape — the task, which joints are prismatic, the generic ranks, what each link needs,
-// what is requested, which joint varies along which axis — comes in as `override` constants, one
-// pipeline per shape (`ChainShape` in src/engine/gpu/pipeline.rs). With them every loop has a
-// constant trip count, every branch but the stores is decided when the pipeline is compiled and
-// what is not requested is not computed.
+// by swapping common.wgsl's `alias real` line (the only line that names the float type). The
+// rest of a job's shape — the task, which joints are prismatic, the generic ranks, what each
+// link needs, what is requested, which joint varies along which axis — comes in as `override`
+// constants, one pipeline per shape (`ChainShape` in src/engine/gpu/pipeline.rs). With them
+// every loop has a constant trip count, every branch but the stores is decided when the
+// pipeline is compiled and what is not requested is not computed.
 //
 // Every loop `for (var i = A; i < B; i++)` whose bound is a literal or a `const` of this text
 // is unrolled before a driver sees it (src/engine/gpu/unroll.rs), so that every array index in
@@ -29,13 +33,9 @@
 // Control flow is uniform: values are masked with `select`, an invocation past the tile's end
 // computes its neighbour's configuration without storing it, nothing returns early.
 
-alias real = f32;
 const N: u32 = 7u;
 
-const MAX_JOINTS: u32 = 12u;
 const MAX_ROWS: u32 = 6u;
-const MAX_AXES: u32 = 3u;
-const WORKGROUP_SIZE: u32 = 256u;
 
 // The job's shape. Rows of the hand's task Jacobian (3: position, 6: pose) and its generic rank.
 override ROWS: u32;
@@ -48,64 +48,16 @@ override RANK_DRMM: u32;
 override RANK_RMM: u32;
 override RANK_MANIP: u32;
 override RANK_DYNMANIP: u32;
-// The slice's axes (1…3) and, per axis, bit i: joint i's position varies along it.
-override AXES: u32;
+// Per axis, bit i: joint i's position varies along it.
 override DEPENDS_0: u32;
 override DEPENDS_1: u32;
 override DEPENDS_2: u32;
 // Bit i: joint i is limited and its position varies along two or more axes; its limits are
 // tested here. The limits of every other joint come with the tables (`ChainTables`).
 override LIMITED: u32;
-// What each link needs and what is requested (`Needs` in src/engine/mod.rs), bit j−1 for link j.
-override NEEDS_Y_DYN: u32;
-override NEEDS_Y_KIN: u32;
-override NEEDS_MANIP: u32;
-override NEEDS_DYNMANIP: u32;
-override REQUESTED_DRMM: u32;
-override REQUESTED_RMM: u32;
-override REQUESTED_DRMSI: u32;
-override REQUESTED_MANIP: u32;
-override REQUESTED_DYNMANIP: u32;
-override REQUESTED_REACH: u32;
-
-// Output kinds: the order of `Kind::ALL`.
-const KIND_DRMM: u32 = 0u;
-const KIND_RMM: u32 = 1u;
-const KIND_DRMSI: u32 = 2u;
-const KIND_MANIP: u32 = 3u;
-const KIND_DYNMANIP: u32 = 4u;
-const KIND_REACH: u32 = 5u;
-
-// The integer constants of a job, shared with shaders/drm.wgsl. Twin of `GpuParams` in
-// src/engine/gpu/layout.rs (keep in sync).
-struct Params {
-    // Samples along each axis.
-    dims: vec4<u32>,
-    // ⌊(2³² − 1) / dims⌋, for `divide`.
-    reciprocal: vec4<u32>,
-    // Where each axis' block starts in `joints`.
-    offset: vec4<u32>,
-    // The output slot of each requested (kind, link): entry k = kind · MAX_JOINTS + link − 1 at
-    // [k / 4][k % 4] (drmsi at link 1's place).
-    slot_of: array<vec4<u32>, 18>,
-    // 0x7fc00000, a quiet NaN's bits: read at run time (WGSL has no NaN constant).
-    nan_bits: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
-}
-
-// Where the tile lies. Twin of `GpuTile` in src/engine/gpu/layout.rs (keep in sync).
-struct Tile {
-    start: vec4<u32>,
-    len: u32,
-    groups_x: u32,
-    pad0: u32,
-    pad1: u32,
-}
 
 // The real constants of the chain and the job, in the kernel's precision: the twin of the real
-// fields of `ChainParams` in src/engine/chain.rs, as `GpuChain32`/`GpuChain64` in
+// fields of `ChainParams` in src/engine/cpu/spatial.rs, as `GpuChain32`/`GpuChain64` in
 // src/engine/gpu/layout.rs lay them out (keep in sync). Index i is joint i, which moves body i.
 struct Chain {
     // Joint i's frame at qᵢ = 0 in joint i − 1's aligned frame: rotation, row-major.
@@ -133,11 +85,10 @@ struct Chain {
     tip: array<real, 3>,
     // Unit direction u of `reach_j(u)`.
     reach_dir: array<real, 3>,
-    // 64 ε of the precision: `singular_tol` in chain.rs.
+    // 64 ε of the precision: `singular_tol` in src/engine/cpu/common.rs.
     tol: real,
 }
 
-@group(0) @binding(0) var<storage, read> p: Params;
 @group(0) @binding(1) var<storage, read> chain: Chain;
 // Per axis and sample, each joint's share of its position, (cos, sin, value, outside): cos and
 // sin of a revolute joint's share, the share in model units (rad or m), and 1 where the joint,
@@ -145,31 +96,23 @@ struct Chain {
 // this sample. Joint i at sample k of axis a: [offset[a] + k · N + i]; the constant of its
 // position is folded into axis 0.
 @group(0) @binding(2) var<storage, read> joints: array<vec4<real>>;
-// Quantity-major results: quantity q of configuration c at [q * tile_len + c].
-@group(0) @binding(3) var<storage, read_write> values: array<real>;
-@group(0) @binding(4) var<storage, read> tile: Tile;
 
 alias V3 = vec3<real>;
 // Three rows of a 3×3 matrix, r[row][col].
 alias M3 = array<V3, 3>;
-// One value per joint.
-alias Vector = array<real, N>;
 // A Jacobian's three rows over the joints, or the three columns of an n×3 matrix.
 alias Jac = array<Vector, 3>;
 // Up to six rows (the task Jacobian's), or the columns of an n×6 matrix.
 alias Rows = array<Vector, MAX_ROWS>;
-// n×n.
-alias Matrix = array<Vector, N>;
-
 // The joints' positions at this configuration: cos and sin of a revolute joint's angle, the
-// displacement of a prismatic one (`JointValues` in chain.rs).
+// displacement of a prismatic one (`JointValues` in src/engine/cpu/spatial.rs).
 struct JointValues {
     cos: Vector,
     sin: Vector,
     disp: Vector,
 }
 
-// The pieces of one configuration every link shares (`Shared` in chain.rs).
+// The pieces of one configuration every link shares (`Shared` in src/engine/cpu/spatial.rs).
 struct Shared {
     axis: array<V3, N>,
     origin: array<V3, N>,
@@ -192,14 +135,6 @@ struct GramSchmidt {
 }
 
 var<private> sh: Shared;
-// This invocation's configuration: its index in the tile.
-var<private> config: u32;
-// Whether that is this invocation's own (false past the tile's end: nothing is stored).
-var<private> live: bool;
-// Whether a joint is outside its limits here (every index is NaN).
-var<private> outside: bool;
-var<private> tile_len: u32;
-var<private> nan_value: real;
 
 fn is_prismatic(i: u32) -> bool {
     return ((PRISMATIC >> i) & 1u) == 1u;
@@ -216,54 +151,7 @@ fn depends(a: u32, i: u32) -> bool {
     return ((bits >> i) & 1u) == 1u;
 }
 
-fn requested(kind: u32, link: u32) -> bool {
-    let bits = select(0u, REQUESTED_DRMM, kind == KIND_DRMM)
-        | select(0u, REQUESTED_RMM, kind == KIND_RMM)
-        | select(0u, REQUESTED_DRMSI, kind == KIND_DRMSI)
-        | select(0u, REQUESTED_MANIP, kind == KIND_MANIP)
-        | select(0u, REQUESTED_DYNMANIP, kind == KIND_DYNMANIP)
-        | select(0u, REQUESTED_REACH, kind == KIND_REACH);
-    return ((bits >> (link - 1u)) & 1u) == 1u;
-}
-
-// Writes the value of (kind, link) to its output slot, if it was requested (`ChainResults` and
-// the store in `compute_tile_n` in chain.rs, NaN outside the limits). Called with literal kinds
-// and links: what is not requested, and its value, compiles away.
-fn emit(kind: u32, link: u32, v: real) {
-    if requested(kind, link) {
-        let k = kind * MAX_JOINTS + link - 1u;
-        let at = p.slot_of[k / 4u][k % 4u] * tile_len + config;
-        if live {
-            values[at] = select(v, nan_value, outside);
-        }
-    }
-}
-
-// The high 32 bits of the 64-bit product a·b (`mul_hi` in shaders/drm.wgsl).
-fn mul_hi(a: u32, b: u32) -> u32 {
-    let a_lo = a & 0xffffu;
-    let a_hi = a >> 16u;
-    let b_lo = b & 0xffffu;
-    let b_hi = b >> 16u;
-    let lo_lo = a_lo * b_lo;
-    let hi_lo = a_hi * b_lo;
-    let lo_hi = a_lo * b_hi;
-    let hi_hi = a_hi * b_hi;
-    let cross = (lo_lo >> 16u) + (hi_lo & 0xffffu) + lo_hi;
-    return hi_hi + (hi_lo >> 16u) + (cross >> 16u);
-}
-
-// (⌊c / d⌋, c mod d) from m = ⌊(2³² − 1) / d⌋ (`divide` in src/engine/gpu/layout.rs).
-fn divide(c: u32, d: u32, m: u32) -> vec2<u32> {
-    var q = mul_hi(c, m);
-    var r = c - q * d;
-    let over = r >= d;
-    q = select(q, q + 1u, over);
-    r = select(r, r - d, over);
-    return vec2(q, r);
-}
-
-// `cross` in chain.rs (WGSL's own `cross` takes no f64).
+// `cross3` in src/engine/cpu/spatial.rs (WGSL's own `cross` takes no f64).
 fn cross3(a: V3, b: V3) -> V3 {
     return V3(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
 }
@@ -287,10 +175,6 @@ fn affine(a: V3, r: M3, x: array<real, 3>) -> V3 {
     return out;
 }
 
-fn dot(a: Vector, b: Vector) -> real {
-    return dot_to(a, b, N);
-}
-
 // a · b over the first `len` ≥ 1 entries (twin of `dot_to`).
 fn dot_to(a: Vector, b: Vector, len: u32) -> real {
     var s = a[0] * b[0];
@@ -300,11 +184,6 @@ fn dot_to(a: Vector, b: Vector, len: u32) -> real {
         }
     }
     return s;
-}
-
-// y − α x.
-fn axpy(y: Vector, alpha: real, x: Vector) -> Vector {
-    return axpy_to(y, alpha, x, N);
 }
 
 // y − α x over the first `len` entries, y beyond them (twin of `axpy_to`).
@@ -323,61 +202,8 @@ fn ratio(a: real, b: real) -> real {
     return select(0.0, a / b, b > 0.0);
 }
 
-// The Cholesky factor L (lower) of M into `sh.chol`, the inverses of its diagonal into
-// `sh.inv_diag`.
-fn cholesky(m: ptr<function, Matrix>) {
-    let one: real = 1.0;
-    for (var j = 0u; j < N; j++) {
-        var d = (*m)[j][j];
-        for (var q = 0u; q < N; q++) {
-            if q < j {
-                d = fma(-sh.chol[j][q], sh.chol[j][q], d);
-            }
-        }
-        let ljj = sqrt(d);
-        sh.chol[j][j] = ljj;
-        sh.inv_diag[j] = one / ljj;
-        for (var i = 0u; i < N; i++) {
-            if i > j {
-                var s = (*m)[i][j];
-                for (var q = 0u; q < N; q++) {
-                    if q < j {
-                        s = fma(-sh.chol[i][q], sh.chol[j][q], s);
-                    }
-                }
-                sh.chol[i][j] = s * sh.inv_diag[j];
-            }
-        }
-    }
-}
-
-// Solves M x = v with M's Cholesky factor.
-fn solve(v: Vector) -> Vector {
-    var y = v;
-    for (var i = 0u; i < N; i++) {
-        var s = v[i];
-        for (var q = 0u; q < N; q++) {
-            if q < i {
-                s = fma(-sh.chol[i][q], y[q], s);
-            }
-        }
-        y[i] = s * sh.inv_diag[i];
-    }
-    for (var k = 0u; k < N; k++) {
-        let i = N - 1u - k;
-        var s = y[i];
-        for (var q = 0u; q < N; q++) {
-            if q > i {
-                s = fma(-sh.chol[q][i], y[q], s);
-            }
-        }
-        y[i] = s * sh.inv_diag[i];
-    }
-    return y;
-}
-
 // An orthonormal basis of the span of `rows` columns by Gram–Schmidt (`gram_schmidt` in
-// chain.rs): a column adds its direction while fewer than `rank` are kept and it keeps more than
+// src/engine/cpu/spatial.rs): a column adds its direction while fewer than `rank` are kept and it keeps more than
 // the tolerance of the largest column's norm.
 fn gram_schmidt(columns: Rows, rows: u32, rank: u32) -> GramSchmidt {
     let one: real = 1.0;
@@ -437,7 +263,7 @@ fn reflect(y: Vector, v: Vector, tau: real) -> Vector {
 
 // The null space's Z (`count` slots) by Householder reflections of the kinematic basis
 // `sh.basis_kin`, R by Gram–Schmidt of M Z, and W = Z R⁻¹ into `sh.null_w`; returns the
-// product of R's diagonal (`null_space` in chain.rs, see there why).
+// product of R's diagonal (`null_space` in src/engine/cpu/spatial.rs, see there why).
 fn null_space(m: ptr<function, Matrix>, rows: u32, count: u32) -> real {
     let one: real = 1.0;
     var reflector: Rows;
@@ -530,7 +356,7 @@ fn null_space(m: ptr<function, Matrix>, rows: u32, count: u32) -> real {
 }
 
 // Ỹ's column for a column of Jⱼᵀ that is zero from `len` on: Wᵀ col over the `count` slots
-// (`null_project` in chain.rs).
+// (`null_project` in src/engine/cpu/spatial.rs).
 fn null_project(col: Vector, count: u32, len: u32) -> Vector {
     var y = Vector();
     for (var k = 0u; k < N; k++) {
@@ -605,7 +431,7 @@ fn point_jacobian(point: V3, upto: u32) -> Jac {
 }
 
 // Link j = jj + 1's DRMM, its DRMSI term and its reach from Ỹⱼ, whose columns have `len` =
-// N − r entries, emitted (`dynamic_indices` in chain.rs).
+// N − r entries, emitted (`dynamic_indices` in src/engine/cpu/spatial.rs).
 fn dynamic_indices(y_link: Jac, len: u32, jj: u32, drmsi: ptr<function, real>) {
     let link = jj + 1u;
     let drmm = product(y_link, rank_of(RANK_DRMM, jj), len);
@@ -626,7 +452,7 @@ fn dynamic_indices(y_link: Jac, len: u32, jj: u32, drmsi: ptr<function, real>) {
 }
 
 // Link j = jj + 1: Jⱼ, Ỹⱼ = R⁻ᵀZᵀJⱼᵀ, Jⱼ − U UᵀJⱼ and M⁻¹Jⱼᵀ, and the indices from them,
-// emitted; its DRMSI term added to `drmsi` (`link_step` in chain.rs, whose `s` is `sh` here).
+// emitted; its DRMSI term added to `drmsi` (`link_step` in src/engine/cpu/spatial.rs, whose `s` is `sh` here).
 fn link_step(jj: u32, drmsi: ptr<function, real>) {
     let bit = 1u << jj;
     let y_dyn = (NEEDS_Y_DYN & bit) != 0u;
@@ -643,7 +469,11 @@ fn link_step(jj: u32, drmsi: ptr<function, real>) {
         emit(KIND_MANIP, link, product(jac, rank_of(RANK_MANIP, jj), N));
     }
     if dynmanip {
-        let x_link = Jac(solve(jac[0]), solve(jac[1]), solve(jac[2]));
+        let x_link = Jac(
+            solve(sh.chol, sh.inv_diag, jac[0]),
+            solve(sh.chol, sh.inv_diag, jac[1]),
+            solve(sh.chol, sh.inv_diag, jac[2]),
+        );
         emit(KIND_DYNMANIP, link, product(x_link, rank_of(RANK_DYNMANIP, jj), N));
     }
     if y_dyn {
@@ -662,19 +492,31 @@ fn link_step(jj: u32, drmsi: ptr<function, real>) {
     }
 }
 
-// Every requested index at one configuration of the N-joint chain, emitted (`evaluate_n` in
-// chain.rs).
-fn evaluate(q: JointValues) {
+// The bodies in the world frame at one configuration: what `frames` finds for `crba`.
+struct Bodies {
+    // Body i's centre of mass.
+    com: array<V3, N>,
+    // Body i's inertia about it: xx, yy, zz, xy, xz, yz.
+    inertia: array<array<real, 6>, N>,
+}
+
+// Entry (a, b) of (R I) Rᵀ (the `entry` closure in src/engine/cpu/spatial.rs).
+fn entry(ri: M3, r: M3, a: u32, b: u32) -> real {
+    let s = ri[a][0] * r[b][0];
+    let s1 = fma(ri[a][1], r[b][1], s);
+    return fma(ri[a][2], r[b][2], s1);
+}
+
+// 1. Frames: joint i's frame is joint i−1's aligned frame times its constant placement
+// (rot, shift), then its motion about or along z. Its axis is that frame's third column, link
+// i's point is its origin (i ≥ 1), body i's centre and inertia follow it. Writes `sh.axis`,
+// `sh.origin` and `sh.point` (`frames` in src/engine/cpu/spatial.rs).
+fn frames(q: JointValues) -> Bodies {
     let z: real = 0.0;
     let one: real = 1.0;
-
-    // 1. Frames: joint i's frame is joint i−1's aligned frame times its constant placement
-    // (rot, shift), then its motion about or along z. Its axis is that frame's third column,
-    // link i's point is its origin (i ≥ 1), body i's centre and inertia follow it.
     var r = M3(V3(one, z, z), V3(z, one, z), V3(z, z, one));
     var o = V3(z, z, z);
-    var com: array<V3, N>;
-    var inertia: array<array<real, 6>, N>;
+    var bodies: Bodies;
     // Joint i's placed origin, before its motion.
     var placed: array<V3, N>;
     for (var i = 0u; i < N; i++) {
@@ -707,7 +549,7 @@ fn evaluate(q: JointValues) {
             }
         }
         sh.origin[i] = o;
-        com[i] = affine(o, r, chain.com[i]);
+        bodies.com[i] = affine(o, r, chain.com[i]);
         // R I Rᵀ, I symmetric.
         let c = chain.inertia[i];
         let local = M3(V3(c[0], c[3], c[4]), V3(c[3], c[1], c[5]), V3(c[4], c[5], c[2]));
@@ -719,7 +561,7 @@ fn evaluate(q: JointValues) {
                 ri[row][col] = fma(r[row][2], local[2][col], s);
             }
         }
-        inertia[i] = array<real, 6>(
+        bodies.inertia[i] = array<real, 6>(
             entry(ri, r, 0u, 0u),
             entry(ri, r, 1u, 1u),
             entry(ri, r, 2u, 2u),
@@ -734,28 +576,34 @@ fn evaluate(q: JointValues) {
         sh.point[i - 1u] = placed[i];
     }
     sh.point[N - 1u] = affine(o, r, chain.tip);
+    return bodies;
+}
 
-    // 2. M by the composite-rigid-body algorithm, as src/algorithm/crba.rs: from the hand down,
-    // the composite of bodies l…n−1 (centre cc, inertia about it kk) moved by a unit rate of
-    // joint l has momentum (lin, ang about cc); M_kl is its generalised force on joint k ≤ l.
+// 2. M by the composite-rigid-body algorithm, as src/algorithm/crba.rs: from the hand down, the
+// composite of bodies l…n−1 (centre cc, inertia about it kk) moved by a unit rate of joint l has
+// momentum (lin, ang about cc); M_kl is its generalised force on joint k ≤ l (`crba` in
+// src/engine/cpu/spatial.rs).
+fn crba(bodies: Bodies) -> Matrix {
+    let z: real = 0.0;
     var m: Matrix;
     var cc = V3(z, z, z);
     var kk = array<real, 6>(z, z, z, z, z, z);
     for (var step = 0u; step < N; step++) {
         let l = N - 1u - step;
-        let d = sub3(com[l], cc);
+        let d = sub3(bodies.com[l], cc);
         let share = chain.share[l];
         cc = V3(fma(share, d[0], cc[0]), fma(share, d[1], cc[1]), fma(share, d[2], cc[2]));
         // + μ (|d|² I − d dᵀ), μ the reduced mass.
         let mu = chain.reduced[l];
         let dd = dot3(d, d);
+        let inertia = bodies.inertia[l];
         kk = array<real, 6>(
-            kk[0] + inertia[l][0] + mu * (dd - d[0] * d[0]),
-            kk[1] + inertia[l][1] + mu * (dd - d[1] * d[1]),
-            kk[2] + inertia[l][2] + mu * (dd - d[2] * d[2]),
-            kk[3] + inertia[l][3] - mu * (d[0] * d[1]),
-            kk[4] + inertia[l][4] - mu * (d[0] * d[2]),
-            kk[5] + inertia[l][5] - mu * (d[1] * d[2]),
+            kk[0] + inertia[0] + mu * (dd - d[0] * d[0]),
+            kk[1] + inertia[1] + mu * (dd - d[1] * d[1]),
+            kk[2] + inertia[2] + mu * (dd - d[2] * d[2]),
+            kk[3] + inertia[3] - mu * (d[0] * d[1]),
+            kk[4] + inertia[4] - mu * (d[0] * d[2]),
+            kk[5] + inertia[5] - mu * (d[1] * d[2]),
         );
         let total = chain.total[l];
         let a = sh.axis[l];
@@ -790,12 +638,15 @@ fn evaluate(q: JointValues) {
         // Joint l's armature on its own diagonal entry.
         m[l][l] = m[l][l] + chain.armature[l];
     }
+    return m;
+}
 
-    // 3. Cholesky M = L Lᵀ.
-    cholesky(&m);
-
-    // 4. The hand: Jₙ's rows (linear, then angular for a pose task), the orthonormal basis of
-    // span(Jₙᵀ) and, for the dynamic indices, Z and R of the null space.
+// 4. The hand: Jₙ's rows (linear, then angular for a pose task), the orthonormal basis of
+// span(Jₙᵀ) and, for the dynamic indices, Z and R of the null space; manip_n and dynmanip_n
+// emitted (`hand` in src/engine/cpu/spatial.rs).
+fn hand(m: ptr<function, Matrix>) {
+    let z: real = 0.0;
+    let one: real = 1.0;
     let lin = point_jacobian(sh.point[N - 1u], N);
     var jac_hand: Rows;
     for (var k = 0u; k < N; k++) {
@@ -807,11 +658,11 @@ fn evaluate(q: JointValues) {
         }
     }
     let rows = ROWS;
-    let hand = N - 1u;
-    let links = (1u << hand) - 1u;
+    let last = N - 1u;
+    let links = (1u << last) - 1u;
     let dyn_links = (NEEDS_Y_DYN & links) != 0u;
-    let hand_manip = ((NEEDS_MANIP >> hand) & 1u) == 1u;
-    let hand_dynmanip = ((NEEDS_DYNMANIP >> hand) & 1u) == 1u;
+    let hand_manip = ((NEEDS_MANIP >> last) & 1u) == 1u;
+    let hand_dynmanip = ((NEEDS_DYNMANIP >> last) & 1u) == 1u;
     let dynamic = dyn_links || hand_dynmanip;
     sh.mask = z;
     var volume_kin = z;
@@ -822,7 +673,7 @@ fn evaluate(q: JointValues) {
         volume_kin = gs.volume;
         // manip_n, alone or as a factor of dynmanip_n.
         if rows == 3u && (hand_manip || hand_dynmanip) {
-            volume_kin = product(Jac(jac_hand[0], jac_hand[1], jac_hand[2]), rank_of(RANK_MANIP, hand), N);
+            volume_kin = product(Jac(jac_hand[0], jac_hand[1], jac_hand[2]), rank_of(RANK_MANIP, last), N);
         }
         if hand_manip {
             emit(KIND_MANIP, N, volume_kin);
@@ -831,7 +682,7 @@ fn evaluate(q: JointValues) {
     var volume_dyn = z;
     if dynamic {
         // As the twin: singular where Jₙ is; det(Jₙ M⁻² Jₙᵀ) from manip_n, det(ZᵀM²Z), det(M).
-        let volume_null = null_space(&m, rows, N - TASK_RANK);
+        let volume_null = null_space(m, rows, N - TASK_RANK);
         var det_inv = one;
         for (var i = 0u; i < N; i++) {
             det_inv = det_inv * sh.inv_diag[i] * sh.inv_diag[i];
@@ -841,7 +692,21 @@ fn evaluate(q: JointValues) {
     if hand_dynmanip {
         emit(KIND_DYNMANIP, N, volume_dyn);
     }
+}
 
+// Every requested index at one configuration of the N-joint chain, emitted (`evaluate` in
+// src/engine/cpu/spatial.rs).
+fn evaluate(q: JointValues) {
+    // 1. Frames.
+    let bodies = frames(q);
+    // 2. M.
+    var m = crba(bodies);
+    // 3. Cholesky M = L Lᵀ.
+    let chol = cholesky(m);
+    sh.chol = chol.l;
+    sh.inv_diag = chol.inv_diag;
+    // 4. The hand.
+    hand(&m);
     // 5. Each link, one at a time, in a loop that stays rolled (its form is not one that
     // unroll.rs unrolls): a literal call per link made the module grow with N², and lavapipe's
     // compile time with it (minutes for 12 joints). Within it `sh.point[jj]` is the one array
@@ -853,40 +718,12 @@ fn evaluate(q: JointValues) {
     emit(KIND_DRMSI, 1u, drmsi + sh.mask);
 }
 
-// Entry (a, b) of (R I) Rᵀ (the `entry` closure in chain.rs).
-fn entry(ri: M3, r: M3, a: u32, b: u32) -> real {
-    let s = ri[a][0] * r[b][0];
-    let s1 = fma(ri[a][1], r[b][1], s);
-    return fma(ri[a][2], r[b][2], s1);
-}
-
-// One invocation per configuration: c = its index in the tile (`compute_tile_n` in chain.rs).
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    tile_len = tile.len;
-    let own = gid.y * (tile.groups_x * WORKGROUP_SIZE) + gid.x;
-    live = own < tile_len;
-    let c = min(own, tile_len - 1u);
-    nan_value = real(bitcast<f32>(p.nan_bits));
-    // The grid index of each axis of flat index (tile start + c), as in shaders/drm.wgsl: the
-    // tile's start (unravelled on the CPU) plus c, digit by digit with carry.
-    var idx: array<u32, MAX_AXES>;
-    var rest = c;
-    var carry = 0u;
-    for (var k = 1u; k < AXES; k++) {
-        let a = AXES - k;
-        let d = p.dims[a];
-        let qr = divide(rest, d, p.reciprocal[a]);
-        let sum = tile.start[a] + qr.y + carry;
-        carry = select(0u, 1u, sum >= d);
-        idx[a] = sum - carry * d;
-        rest = qr.x;
-    }
-    idx[0] = tile.start[0] + rest + carry;
-    // Each joint's position: the complex product over the axes of its (cos, sin) shares and the
-    // sum of its shares, of the axes along which it varies (the others' factors are (1, 0), or
-    // sample 0's on axis 0, which holds the constant); the limits from the tables' flags, or,
-    // for a joint that varies along several axes, tested on the sum.
+// Each joint's position at grid index `idx`: the complex product over the axes of its
+// (cos, sin) shares and the sum of its shares, of the axes along which it varies (the others'
+// factors are (1, 0), or sample 0's on axis 0, which holds the constant); the limits from the
+// tables' flags, or, for a joint that varies along several axes, tested on the sum: sets
+// `outside` (`joint_values` in src/engine/cpu/spatial.rs).
+fn joint_values(idx: array<u32, MAX_AXES>) -> JointValues {
     var q: JointValues;
     outside = false;
     for (var i = 0u; i < N; i++) {
@@ -916,6 +753,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         q.sin[i] = si;
         q.disp[i] = value;
     }
-    config = c;
-    evaluate(q);
+    return q;
+}
+
+// One invocation per configuration: c = its index in the tile (`compute_tile_n` in
+// src/engine/cpu/spatial.rs).
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let c = invocation(gid);
+    evaluate(joint_values(grid_index(c)));
 }

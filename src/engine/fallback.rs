@@ -2,7 +2,7 @@
 //! reports a lost device, finishes the remaining tiles on its second (the CPU fast path), keeping
 //! a record of which tiles came from where for `map.json`.
 
-use super::{Backend, BackendInfo, Job, Tile, TileData};
+use super::{Backend, BackendInfo, Job, Sink, Tile};
 use crate::error::{Error, Result};
 
 pub use crate::values::TileSource;
@@ -64,12 +64,7 @@ impl Backend for Fallback {
         self.fell_back.clone()
     }
 
-    fn run(
-        &mut self,
-        job: &Job,
-        tiles: &[Tile],
-        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
-    ) -> Result<()> {
+    fn run(&mut self, job: &Job, tiles: &[Tile], sink: &mut Sink<'_>) -> Result<()> {
         self.sources.clear();
         self.fell_back = None;
         let (mut delivered, mut sink_failed) = (0, false);

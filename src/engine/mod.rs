@@ -8,10 +8,10 @@ pub mod gpu;
 pub mod reference;
 
 use crate::error::{Error, Result};
-use crate::indices::{IndexOptions, RankRule, Ranks};
+use crate::indices::{IndexOptions, RankRule};
 pub use crate::indices::{Kind, Quantity};
 use crate::model::Model;
-use crate::model::planar::{MAX_LINKS, Robot};
+use crate::model::planar::Robot;
 use crate::slice::{MAX_AXES, Slice};
 pub use crate::values::{Block, OwnedBlock, Precision, TileData};
 
@@ -169,12 +169,19 @@ impl Job {
         }
     }
 
-    /// The planar arm the fast paths compute, or an error naming what they cannot do.
+    /// The planar arm the planar fast paths (`shaders/planar.wgsl` and its twin) compute, or an
+    /// error saying why this job has none: the cpu and gpu backends compute every other job on
+    /// the spatial kernels.
     pub fn planar(&self) -> Result<&Robot> {
         self.planar.as_ref().ok_or_else(|| {
+            let why = if self.model.as_planar().is_some() {
+                "its joint limits are tested (the planar kernels know none)"
+            } else {
+                "it is a spatial arm"
+            };
             Error::Argument(format!(
-                "'{}' is a spatial arm: the cpu and gpu backends compute planar arms only for \
-                 now (use --backend reference)",
+                "'{}' has no planar fast path: {why}; the cpu and gpu backends compute it on \
+                 the spatial kernels",
                 self.model.name
             ))
         })
@@ -272,6 +279,10 @@ pub struct BackendInfo {
     /// The precision it computes in.
     pub precision: Precision,
 }
+
+/// Where a backend hands each tile it computed, in order (the `sink` of [`Backend::run`]); a
+/// sink may keep a lent buffer ([`TileData::Lent`]).
+pub type Sink<'a> = dyn FnMut(Tile, TileData<'_>) -> Result<()> + 'a;
 
 /// A way of computing maps.
 pub trait Backend {
@@ -381,16 +392,6 @@ pub fn kind_index(kind: Kind) -> usize {
         .expect("every kind is in Kind::ALL")
 }
 
-/// The generic rank rⱼ of every link, as the CPU twin uses it (the shader computes the same
-/// min(2, j, n − j, n − 2) from its constants).
-pub fn ranks(n: usize) -> [u32; MAX_LINKS] {
-    let mut r = [0; MAX_LINKS];
-    for (j, &rank) in Ranks::planar(n).drmm.iter().enumerate() {
-        r[j] = rank as u32;
-    }
-    r
-}
-
 /// Checks that a fast (closed-form) backend can compute this job.
 pub fn check_closed_form(job: &Job) -> Result<()> {
     job.planar()?;
@@ -461,6 +462,7 @@ impl TrigTables {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::indices::Ranks;
 
     fn paper() -> Model {
         Model::planar(&Robot::preset("paper").unwrap()).unwrap()

@@ -1,7 +1,7 @@
 //! The reference backend: the literal f64 formulas of [`crate::indices`] at every configuration,
 //! in parallel. Slow by design; the yardstick of `drmap check`.
 
-use super::{Backend, BackendInfo, Block, Job, Precision, Tile, TileData};
+use super::{Backend, BackendInfo, Block, Job, Precision, Sink, Tile, TileData};
 use crate::error::Result;
 use crate::indices::Workspace;
 use nalgebra::Vector3;
@@ -50,12 +50,7 @@ impl Backend for ReferenceBackend {
         1 << 14
     }
 
-    fn run(
-        &mut self,
-        job: &Job,
-        tiles: &[Tile],
-        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
-    ) -> Result<()> {
+    fn run(&mut self, job: &Job, tiles: &[Tile], sink: &mut Sink<'_>) -> Result<()> {
         let nq = job.quantities.len();
         for &tile in tiles {
             let rows: Vec<Vec<f64>> = (0..tile.len)

@@ -3,7 +3,7 @@
 
 use crate::engine::Job;
 use crate::engine::cpu::lanes::{LANES, Pack, Scalar};
-use crate::engine::cpu::planar::{Params, eval_pack};
+use crate::engine::cpu::planar::{self, Params};
 use crate::engine::cpu::spatial::{ChainParams, JointValues, evaluate};
 use crate::error::Result;
 use crate::model::MAX_JOINTS;
@@ -87,7 +87,7 @@ pub fn operations_per_configuration(job: &Job) -> Result<f64> {
         ($n:literal) => {{
             let c: [Pack<Counted>; $n] = std::array::from_fn(|i| cos[i]);
             let s: [Pack<Counted>; $n] = std::array::from_fn(|i| sin[i]);
-            std::hint::black_box(eval_pack::<Counted, $n>(&params, &c, &s));
+            std::hint::black_box(planar::evaluate::<Counted, $n>(&params, &c, &s));
         }};
     }
     match params.n {

@@ -1,20 +1,21 @@
 //! The CPU twins of the shaders, SIMD across configurations: [`planar`] ↔ `shaders/planar.wgsl`
-//! (the planar closed form), [`spatial`] ↔ `shaders/spatial.wgsl` (any chain), and the
-//! [`CpuBackend`] that runs a job's tiles on whichever fits.
+//! (the planar closed form), [`spatial`] ↔ `shaders/spatial.wgsl` (any chain), what both share
+//! in [`common`] ↔ `shaders/common.wgsl`, and the [`CpuBackend`] that runs a job's tiles on
+//! whichever fits.
 
+pub mod common;
 pub mod lanes;
 pub mod planar;
 pub mod spatial;
 pub mod subnormal;
 
 use super::{
-    Backend, BackendInfo, Block, Job, OwnedBlock, Precision, Tile, TileData, check_closed_form,
+    Backend, BackendInfo, Block, Job, OwnedBlock, Precision, Sink, Tile, TileData,
+    check_closed_form,
 };
 use crate::error::Result;
+pub use common::CHUNK;
 use lanes::{LANES, Scalar};
-
-/// Configurations a worker takes at a time (a multiple of [`LANES`]).
-pub const CHUNK: usize = 1024;
 
 /// f32 or f64 as the values of a [`Block`].
 pub trait TileScalar: Sized {
@@ -50,11 +51,7 @@ tile_scalar!(f64, F64, F32);
 
 /// Hands `buf` to `sink` as the values of `tile`, lent: a sink may keep it and leave another
 /// buffer, which becomes `buf` for the next tile.
-fn lend<T: TileScalar>(
-    sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
-    tile: Tile,
-    buf: &mut Vec<T>,
-) -> Result<()> {
+fn lend<T: TileScalar>(sink: &mut Sink<'_>, tile: Tile, buf: &mut Vec<T>) -> Result<()> {
     let mut lent = T::owned(std::mem::take(buf));
     let result = sink(tile, TileData::Lent(&mut lent));
     *buf = T::reclaim(lent);
@@ -68,36 +65,60 @@ pub struct CpuBackend {
     pub precision: Precision,
 }
 
-impl CpuBackend {
-    /// A spatial chain (or a limited arm) on the spatial closed form ([`spatial`]).
-    fn run_chain<T: lanes::Wide + TileScalar>(
-        job: &Job,
-        tiles: &[Tile],
-        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
-    ) -> Result<()> {
-        let params = spatial::ChainParams::<T>::new(job)?;
-        let tables = spatial::JointTables::new(job);
-        let mut buf = Vec::new();
-        for &tile in tiles {
-            buf.resize(job.quantities.len() * tile.len, T::default());
-            spatial::compute_tile(job, &params, &tables, tile, &mut buf);
-            lend(sink, tile, &mut buf)?;
-        }
-        Ok(())
-    }
+/// One of the twins, as the tile loop of [`CpuBackend`] runs it: its constants and tables,
+/// made once per job, and its tile computation.
+trait Twin<T> {
+    /// Whatever the twin reads besides the job: its constants and its tables.
+    type Input;
+    /// The twin's input for `job`; an error where it cannot compute the job.
+    fn input(job: &Job) -> Result<Self::Input>;
+    /// Computes `tile` of `job` into `out` (quantity after quantity).
+    fn compute(job: &Job, input: &Self::Input, tile: Tile, out: &mut [T]);
+}
 
-    fn run_typed<T: Scalar + TileScalar>(
+/// The planar twin ([`planar`]).
+struct Planar;
+
+impl<T: Scalar> Twin<T> for Planar {
+    type Input = (planar::Params<T>, planar::Tables<T>);
+    fn input(job: &Job) -> Result<Self::Input> {
+        check_closed_form(job)?;
+        Ok((planar::Params::new(job)?, planar::Tables::new(&job.slice)))
+    }
+    fn compute(job: &Job, (params, tables): &Self::Input, tile: Tile, out: &mut [T]) {
+        planar::compute_tile(job, params, tables, tile, out)
+    }
+}
+
+/// The spatial twin ([`spatial`]): a spatial chain, or a limited arm.
+struct Spatial;
+
+impl<T: lanes::Wide> Twin<T> for Spatial {
+    type Input = (spatial::ChainParams<T>, spatial::JointTables);
+    fn input(job: &Job) -> Result<Self::Input> {
+        Ok((
+            spatial::ChainParams::new(job)?,
+            spatial::JointTables::new(job),
+        ))
+    }
+    fn compute(job: &Job, (params, tables): &Self::Input, tile: Tile, out: &mut [T]) {
+        spatial::compute_tile(job, params, tables, tile, out)
+    }
+}
+
+impl CpuBackend {
+    /// The tiles of `job` on twin `W`, each lent to `sink` as soon as it is computed.
+    fn run_on<T: TileScalar + Default + Clone, W: Twin<T>>(
         job: &Job,
         tiles: &[Tile],
-        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
+        sink: &mut Sink<'_>,
     ) -> Result<()> {
-        let params = planar::Params::<T>::new(job)?;
-        let tables = planar::Tables::<T>::new(&job.slice);
+        let input = W::input(job)?;
         let mut buf = Vec::new();
         for &tile in tiles {
             // Every value is overwritten: only grow, never re-zero.
             buf.resize(job.quantities.len() * tile.len, T::default());
-            planar::compute_tile(job, &params, &tables, tile, &mut buf);
+            W::compute(job, &input, tile, &mut buf);
             lend(sink, tile, &mut buf)?;
         }
         Ok(())
@@ -122,22 +143,13 @@ impl Backend for CpuBackend {
         ((8 << 20) / (job.quantities.len() * self.precision.bytes())).max(CHUNK)
     }
 
-    fn run(
-        &mut self,
-        job: &Job,
-        tiles: &[Tile],
-        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
-    ) -> Result<()> {
-        if job.planar.is_none() {
-            return match self.precision {
-                Precision::F32 => Self::run_chain::<f32>(job, tiles, sink),
-                Precision::F64 => Self::run_chain::<f64>(job, tiles, sink),
-            };
-        }
-        check_closed_form(job)?;
-        match self.precision {
-            Precision::F32 => Self::run_typed::<f32>(job, tiles, sink),
-            Precision::F64 => Self::run_typed::<f64>(job, tiles, sink),
+    fn run(&mut self, job: &Job, tiles: &[Tile], sink: &mut Sink<'_>) -> Result<()> {
+        // A planar arm without limits on the planar twin, every other chain on the spatial one.
+        match (self.precision, job.planar.is_some()) {
+            (Precision::F32, true) => Self::run_on::<f32, Planar>(job, tiles, sink),
+            (Precision::F64, true) => Self::run_on::<f64, Planar>(job, tiles, sink),
+            (Precision::F32, false) => Self::run_on::<f32, Spatial>(job, tiles, sink),
+            (Precision::F64, false) => Self::run_on::<f64, Spatial>(job, tiles, sink),
         }
     }
 }

@@ -1,24 +1,30 @@
 //! The CPU fast path: the closed form of docs/closed-form.md, the twin of `shaders/planar.wgsl`.
 //!
-//! [`eval_pack`] reads line by line like the shader's `evaluate`, and its per-link step
-//! `link_step` like the shader's `link_step`, with the same names (`x_hand`, `x_link`,
-//! `y_link`, `s_link`, `Shared`, `Basis`), but each variable is a [`Pack`] of [`LANES`]
-//! configurations so that the compiler emits SIMD; it is generic over f32 and f64. Tiles are
-//! split across cores with rayon.
+//! [`evaluate`] reads line by line like the shader's `evaluate`, in the same steps (`crba`,
+//! `cholesky`, `hand`, then `link_step` once per link) and with the same names (`x_hand`,
+//! `x_link`, `y_link`, `s_link`, `Shared`, `Basis`), but each variable is a [`Pack`] of
+//! [`LANES`] configurations so that the compiler emits SIMD; it is generic over f32 and f64.
+//! What it shares with the spatial twin is in [`super::common`]. Tiles are split across cores
+//! with rayon.
 #![allow(clippy::needless_range_loop)] // index loops keep the code comparable to the shader
 
-use super::CHUNK;
+use super::common::{CHUNK, Results, axpy, cholesky, chunks, dot, singular_tol, solve};
 use super::lanes::{LANES, Pack, Scalar};
-use crate::engine::{GridIndex, Job, Kind, Needs, Tile, TrigTables, ranks};
+use crate::engine::{GridIndex, Job, Kind, Needs, Tile, TrigTables};
 use crate::error::Result;
+use crate::indices::Ranks;
 use crate::model::planar::MAX_LINKS;
 use crate::slice::MAX_AXES;
 use rayon::prelude::*;
 
-/// Relative threshold ‖x̂₂‖/‖x₂‖ of the Gram–Schmidt step under which the hand is singular and
-/// the reconfiguration indices are NaN: 64 ε of the precision (the shader uses the same).
-pub fn singular_tol<T: Scalar>() -> T {
-    T::of(64.0) * T::EPSILON
+/// The generic rank rⱼ of Λⱼ of each link of a planar arm of `n` links, min(2, j, n − j, n − 2),
+/// by link − 1, as the twin reads it (the shader computes the same from its constants).
+fn planar_drmm_ranks(n: usize) -> [u32; MAX_LINKS] {
+    let mut r = [0; MAX_LINKS];
+    for (j, &rank) in Ranks::planar(n).drmm.iter().enumerate() {
+        r[j] = rank as u32;
+    }
+    r
 }
 
 /// Robot and job constants in the kernel's precision: the twin of the shader's
@@ -29,8 +35,7 @@ pub struct Params<T> {
     pub n: usize,
     /// lᵢ.
     pub length: [T; MAX_LINKS],
-    /// The inertia of each link as the composite-body recursion of M reads it (step 2 of
-    /// [`eval_pack`]): `arm[l]` = m_l com_l + W_{l+1} l_l, with W_{l+1} the mass of links l+1…n.
+    /// The inertia of each link as the composite-body recursion of M reads it ([`crba`]): `arm[l]` = m_l com_l + W_{l+1} l_l, with W_{l+1} the mass of links l+1…n.
     pub arm: [T; MAX_LINKS],
     /// `own[l]` = W_{l+1} l_l² + m_l com_l² + I_l.
     pub own: [T; MAX_LINKS],
@@ -75,7 +80,7 @@ impl<T: Scalar> Params<T> {
             length: per_link(&|l| l.length),
             arm,
             own,
-            rank: ranks(n),
+            rank: planar_drmm_ranks(n),
             needs: job.needs,
             weight,
             scale: T::of(job.opts.scale),
@@ -88,64 +93,6 @@ impl<T: Scalar> Params<T> {
 /// An n-vector per configuration (n = N links, a constant so that loops unroll).
 type Vector<T, const N: usize> = [Pack<T>; N];
 
-/// Up to [`MAX_LINKS`] packs: one value per link.
-type PerLink<T> = [Pack<T>; MAX_LINKS];
-
-/// Every index at one pack of configurations (unrequested entries stay 0).
-#[derive(Debug, Clone, Copy)]
-pub struct Results<T> {
-    /// `drmm_j` at `[j − 1]`.
-    pub drmm: PerLink<T>,
-    /// `rmm_j`.
-    pub rmm: PerLink<T>,
-    /// `reach_j(u)`.
-    pub reach: PerLink<T>,
-    /// `manip_j`.
-    pub manip: PerLink<T>,
-    /// `dynmanip_j`.
-    pub dynmanip: PerLink<T>,
-    /// `drmsi`.
-    pub drmsi: Pack<T>,
-}
-
-impl<T: Scalar> Results<T> {
-    /// The pack of one quantity.
-    fn get(&self, kind: Kind, link: usize) -> Pack<T> {
-        match kind {
-            Kind::Drmm => self.drmm[link - 1],
-            Kind::Rmm => self.rmm[link - 1],
-            Kind::Reach => self.reach[link - 1],
-            Kind::Manip => self.manip[link - 1],
-            Kind::Dynmanip => self.dynmanip[link - 1],
-            Kind::Drmsi => self.drmsi,
-        }
-    }
-}
-
-#[inline(always)]
-fn dot<T: Scalar, const N: usize>(a: &Vector<T, N>, b: &Vector<T, N>, n: usize) -> Pack<T> {
-    let mut s = a[0] * b[0];
-    for i in 1..n {
-        s = a[i].mul_add(b[i], s);
-    }
-    s
-}
-
-/// a − k b.
-#[inline(always)]
-fn axpy<T: Scalar, const N: usize>(
-    a: &Vector<T, N>,
-    k: Pack<T>,
-    b: &Vector<T, N>,
-    n: usize,
-) -> Vector<T, N> {
-    let mut out = *a;
-    for i in 0..n {
-        out[i] = (-k).mul_add(b[i], a[i]);
-    }
-    out
-}
-
 /// The product of the first `rank` singular values of the 2×n matrix whose rows are a and b
 /// (equivalently of the n×2 matrix with columns a, b): docs/closed-form.md#products-of-singular-values.
 /// Rank 2: σ₁σ₂ = ‖a‖·‖b − proj_a b‖; rank 1: σ₁ = √λ_max(S), S = [a·a a·b; a·b b·b].
@@ -153,22 +100,21 @@ fn axpy<T: Scalar, const N: usize>(
 fn sigma_product<T: Scalar, const N: usize>(
     a: &Vector<T, N>,
     b: &Vector<T, N>,
-    n: usize,
     rank: u32,
 ) -> Pack<T> {
     match rank {
         0 => Pack::splat(T::default()),
         1 => {
-            let (s00, s01, s11) = (dot(a, a, n), dot(a, b, n), dot(b, b, n));
+            let (s00, s01, s11) = (dot(a, a), dot(a, b), dot(b, b));
             let half = Pack::splat(T::of(0.5));
             let mean = half * (s00 + s11);
             let diff = half * (s00 - s11);
             (mean + (diff * diff + s01 * s01).sqrt()).sqrt()
         }
         _ => {
-            let n0 = dot(a, a, n);
-            let r = axpy(b, dot(a, b, n) / n0, a, n);
-            (n0 * dot(&r, &r, n)).sqrt()
+            let n0 = dot(a, a);
+            let r = axpy(b, dot(a, b) / n0, a);
+            (n0 * dot(&r, &r)).sqrt()
         }
     }
 }
@@ -192,64 +138,28 @@ fn tip_jacobian<T: Scalar, const N: usize>(
     jac
 }
 
-/// Solves M x = v with the Cholesky factor L (lower) and its inverse diagonal. The loops run
-/// over all N entries with a test (`p < i`) rather than over `0..i`, so that they unroll fully
-/// into straight-line code whose independent chains the CPU overlaps.
-#[inline(always)]
-fn solve<T: Scalar, const N: usize>(
-    l: &[Vector<T, N>; N],
-    inv_diag: &Vector<T, N>,
-    v: &Vector<T, N>,
-) -> Vector<T, N> {
-    let mut y = *v;
-    for i in 0..N {
-        let mut s = v[i];
-        for p in 0..N {
-            if p < i {
-                s = (-l[i][p]).mul_add(y[p], s);
-            }
-        }
-        y[i] = s * inv_diag[i];
-    }
-    for k in 0..N {
-        let i = N - 1 - k;
-        let mut s = y[i];
-        for p in 0..N {
-            if p > i {
-                s = (-l[p][i]).mul_add(y[p], s);
-            }
-        }
-        y[i] = s * inv_diag[i];
-    }
-    y
-}
-
 /// Orthonormal basis (u₁, u₂) of span(a, b) by Gram–Schmidt, with ‖b̂‖ and ‖b‖: where ‖b̂‖ is
 /// tiny against ‖b‖, b is (numerically) parallel to a and the basis is undefined.
 #[inline(always)]
-fn gram_schmidt<T: Scalar, const N: usize>(
-    a: &Vector<T, N>,
-    b: &Vector<T, N>,
-    n: usize,
-) -> Basis<T, N> {
+fn gram_schmidt<T: Scalar, const N: usize>(a: &Vector<T, N>, b: &Vector<T, N>) -> Basis<T, N> {
     let one = Pack::splat(T::of(1.0));
-    let inv_a = one / dot(a, a, n).sqrt();
+    let inv_a = one / dot(a, a).sqrt();
     let mut u1 = *a;
-    for i in 0..n {
+    for i in 0..N {
         u1[i] = a[i] * inv_a;
     }
-    let b_hat = axpy(b, dot(&u1, b, n), &u1, n);
-    let norm_b_hat = dot(&b_hat, &b_hat, n).sqrt();
+    let b_hat = axpy(b, dot(&u1, b), &u1);
+    let norm_b_hat = dot(&b_hat, &b_hat).sqrt();
     let inv_b = one / norm_b_hat;
     let mut u2 = b_hat;
-    for i in 0..n {
+    for i in 0..N {
         u2[i] = b_hat[i] * inv_b;
     }
     Basis {
         u1,
         u2,
         resid: norm_b_hat,
-        norm: dot(b, b, n).sqrt(),
+        norm: dot(b, b).sqrt(),
     }
 }
 
@@ -259,10 +169,9 @@ fn project_out<T: Scalar, const N: usize>(
     x: &Vector<T, N>,
     u1: &Vector<T, N>,
     u2: &Vector<T, N>,
-    n: usize,
 ) -> Vector<T, N> {
-    let x1 = axpy(x, dot(u1, x, n), u1, n);
-    axpy(&x1, dot(u2, &x1, n), u2, n)
+    let x1 = axpy(x, dot(u1, x), u1);
+    axpy(&x1, dot(u2, &x1), u2)
 }
 
 /// Orthonormal basis (u₁, u₂) of span(a, b), ‖b̂‖ and ‖b‖ ([`gram_schmidt`]; `Basis` in the
@@ -286,6 +195,9 @@ struct Shared<T, const N: usize> {
     kin: Basis<T, N>,
 }
 
+/// Every index of a planar arm at one pack of configurations.
+pub type PlanarResults<T> = Results<Pack<T>, MAX_LINKS>;
+
 /// Every requested index of link j (1 ≤ j ≤ N) into `out`, its DRMSI term added to
 /// `out.drmsi`: the twin of `link_step` in `shaders/planar.wgsl`, step for step.
 #[inline(always)]
@@ -294,7 +206,7 @@ fn link_step<T: Scalar, const N: usize>(
     j: usize,
     l: &[Vector<T, N>; N],
     sh: &Shared<T, N>,
-    out: &mut Results<T>,
+    out: &mut PlanarResults<T>,
 ) {
     let n = N;
     let zero = Pack::splat(T::default());
@@ -302,7 +214,7 @@ fn link_step<T: Scalar, const N: usize>(
     let j_link = tip_jacobian::<T, N>(&sh.oy, &sh.oz, j);
     let full_rank = 2.min(j) as u32;
     if p.needs.manip & bit != 0 {
-        out.manip[j - 1] = sigma_product(&j_link[0], &j_link[1], n, full_rank);
+        out.manip[j - 1] = sigma_product(&j_link[0], &j_link[1], full_rank);
     }
     let dyn_needed = p.needs.dynmanip & bit != 0 || (j < n && p.needs.y_dyn & bit != 0);
     let kin_needed = j < n && p.needs.y_kin & bit != 0;
@@ -321,7 +233,7 @@ fn link_step<T: Scalar, const N: usize>(
         [[zero; N]; 2]
     };
     if p.needs.dynmanip & bit != 0 {
-        out.dynmanip[j - 1] = sigma_product(&x_link[0], &x_link[1], n, full_rank);
+        out.dynmanip[j - 1] = sigma_product(&x_link[0], &x_link[1], full_rank);
     }
     if j == n {
         return;
@@ -337,20 +249,20 @@ fn link_step<T: Scalar, const N: usize>(
             norm,
         } = &sh.hand;
         let y_link = [
-            project_out(&x_link[0], u1, u2, n),
-            project_out(&x_link[1], u1, u2, n),
+            project_out(&x_link[0], u1, u2),
+            project_out(&x_link[1], u1, u2),
         ];
         // DRMM (paper Eq. 23): σ₁⋯σ_r of Λⱼ.
-        let w = sigma_product(&y_link[0], &y_link[1], n, rank);
+        let w = sigma_product(&y_link[0], &y_link[1], rank);
         out.drmm[j - 1] = w.nan_where_le(*resid, tol * *norm);
         // Where reach is not requested the twin skips its three dot products (in the shader
         // they compile away).
         if p.needs.requested(Kind::Reach) & bit != 0 {
             // s_link = Sⱼ, for reach_j(u) = √(uᵀ Sⱼ u).
             let s_link = [
-                dot(&y_link[0], &y_link[0], n),
-                dot(&y_link[0], &y_link[1], n),
-                dot(&y_link[1], &y_link[1], n),
+                dot(&y_link[0], &y_link[0]),
+                dot(&y_link[0], &y_link[1]),
+                dot(&y_link[1], &y_link[1]),
             ];
             let (uy, uz) = (Pack::splat(p.reach_dir[0]), Pack::splat(p.reach_dir[1]));
             let two = Pack::splat(T::of(2.0));
@@ -375,44 +287,36 @@ fn link_step<T: Scalar, const N: usize>(
         // The kinematic twin (M = I): Yᵏⱼ = Jⱼᵀ − K Kᵀ Jⱼᵀ.
         let Basis { u1: k1, u2: k2, .. } = &sh.kin;
         let y_kin = [
-            project_out(&j_link[0], k1, k2, n),
-            project_out(&j_link[1], k1, k2, n),
+            project_out(&j_link[0], k1, k2),
+            project_out(&j_link[1], k1, k2),
         ];
-        out.rmm[j - 1] = sigma_product(&y_kin[0], &y_kin[1], n, rank)
-            .nan_where_le(sh.kin.resid, tol * sh.kin.norm);
+        out.rmm[j - 1] =
+            sigma_product(&y_kin[0], &y_kin[1], rank).nan_where_le(sh.kin.resid, tol * sh.kin.norm);
     }
 }
 
-/// Every requested index at one pack of configurations, from the cos and sin of the absolute
-/// link angles θᵢ. The twin of `evaluate` in `shaders/planar.wgsl`.
+/// Step 2 of [`evaluate`]: the inertia matrix
+/// M_kl = Σ_{i ≥ max(k,l)} mᵢ (cᵢ − o_k)·(cᵢ − o_l) + Iᵢ (docs/conventions.md#planar-arms),
+/// upper triangle, from the composite bodies of links l…n (the planar composite-rigid-body
+/// recursion): with W_l = Σ_{i≥l} mᵢ, E_l = Σ_{i≥l} mᵢ (cᵢ − o_l) and D_l = M_ll,
+///
+/// ```text
+/// E_l = E_{l+1} + (m_l com_l + W_{l+1} l_l) e_l,
+/// D_l = D_{l+1} + 2 l_l e_l·E_{l+1} + W_{l+1} l_l² + m_l com_l² + I_l,
+/// M_kl = D_l + (o_l − o_k)·E_l  (k < l).
+/// ```
+///
+/// The per-link constants `arm` and `own` (the e_l coefficient and the constant term) come
+/// from [`Params`], computed once per job (`crba` in the shader).
 #[inline(always)]
-pub fn eval_pack<T: Scalar, const N: usize>(
+fn crba<T: Scalar, const N: usize>(
     p: &Params<T>,
     cos: &Vector<T, N>,
     sin: &Vector<T, N>,
-) -> Results<T> {
-    // The number of links as a constant, so that every loop unrolls (see `with_links`).
-    debug_assert_eq!(p.n, N);
-    let n = N;
+    oy: &[Pack<T>; MAX_LINKS + 1],
+    oz: &[Pack<T>; MAX_LINKS + 1],
+) -> [Vector<T, N>; N] {
     let zero = Pack::splat(T::default());
-    let tol = Pack::splat(singular_tol::<T>());
-
-    // 1. Joint origins oᵢ (docs/conventions.md#planar-arms) and link directions eᵢ = (−sin θᵢ, cos θᵢ).
-    let mut oy = [zero; MAX_LINKS + 1];
-    let mut oz = [zero; MAX_LINKS + 1];
-    for i in 0..N {
-        oy[i + 1] = Pack::splat(p.length[i]).mul_add(-sin[i], oy[i]);
-        oz[i + 1] = Pack::splat(p.length[i]).mul_add(cos[i], oz[i]);
-    }
-
-    // 2. Inertia matrix M_kl = Σ_{i ≥ max(k,l)} mᵢ (cᵢ − o_k)·(cᵢ − o_l) + Iᵢ (docs/conventions.md#planar-arms), upper
-    // triangle, from the composite bodies of links l…n (the planar composite-rigid-body
-    // recursion): with W_l = Σ_{i≥l} mᵢ, E_l = Σ_{i≥l} mᵢ (cᵢ − o_l) and D_l = M_ll,
-    //   E_l = E_{l+1} + (m_l com_l + W_{l+1} l_l) e_l,
-    //   D_l = D_{l+1} + 2 l_l e_l·E_{l+1} + W_{l+1} l_l² + m_l com_l² + I_l,
-    //   M_kl = D_l + (o_l − o_k)·E_l  (k < l).
-    // The per-link constants `arm` and `own` (the e_l coefficient and the constant term) come
-    // from `Params`, computed once per job.
     let mut m = [[zero; N]; N];
     let (mut ey_sum, mut ez_sum, mut d_sum) = (zero, zero, zero);
     for k in 0..N {
@@ -431,80 +335,76 @@ pub fn eval_pack<T: Scalar, const N: usize>(
             }
         }
     }
+    m
+}
 
-    // 3. Cholesky factor M = L Lᵀ (never invert M).
-    let one = Pack::splat(T::of(1.0));
-    let mut l = [[zero; N]; N];
-    let mut inv_diag = [zero; N];
-    for j in 0..N {
-        let mut d = m[j][j];
-        for q in 0..N {
-            if q < j {
-                d = (-l[j][q]).mul_add(l[j][q], d);
-            }
-        }
-        let ljj = d.sqrt();
-        l[j][j] = ljj;
-        inv_diag[j] = one / ljj;
-        for i in 0..N {
-            if i > j {
-                let mut s = m[j][i];
-                for q in 0..N {
-                    if q < j {
-                        s = (-l[i][q]).mul_add(l[j][q], s);
-                    }
-                }
-                l[i][j] = s * inv_diag[j];
-            }
-        }
-    }
-
-    // 4. The hand: Xₙ = M⁻¹Jₙᵀ and an orthonormal basis U of its span (the row space of Jₙ M⁻¹).
-    let j_hand = tip_jacobian::<T, N>(&oy, &oz, n);
+/// Step 4 of [`evaluate`], the hand: Xₙ = M⁻¹Jₙᵀ and an orthonormal basis U of its span (the row space of Jₙ M⁻¹),
+/// and the basis K of span(Jₙᵀ) for the kinematic indices, into `sh` (`hand` in the shader).
+#[inline(always)]
+fn hand<T: Scalar, const N: usize>(p: &Params<T>, l: &[Vector<T, N>; N], sh: &mut Shared<T, N>) {
+    let j_hand = tip_jacobian::<T, N>(&sh.oy, &sh.oz, N);
     let reconfig = p.needs.y_dyn != 0;
-    let x_hand = if reconfig || p.needs.dynmanip >> (n - 1) & 1 == 1 {
-        [
-            solve(&l, &inv_diag, &j_hand[0]),
-            solve(&l, &inv_diag, &j_hand[1]),
-        ]
-    } else {
-        [[zero; N]; 2]
-    };
+    if reconfig || p.needs.dynmanip >> (N - 1) & 1 == 1 {
+        sh.x_hand = [
+            solve(l, &sh.inv_diag, &j_hand[0]),
+            solve(l, &sh.inv_diag, &j_hand[1]),
+        ];
+    }
+    if reconfig {
+        sh.hand = gram_schmidt(&sh.x_hand[0], &sh.x_hand[1]);
+    }
+    if p.needs.y_kin != 0 {
+        sh.kin = gram_schmidt(&j_hand[0], &j_hand[1]);
+    }
+}
+
+/// Every requested index at one pack of configurations, from the cos and sin of the absolute
+/// link angles θᵢ. The twin of `evaluate` in `shaders/planar.wgsl`.
+#[inline(always)]
+pub fn evaluate<T: Scalar, const N: usize>(
+    p: &Params<T>,
+    cos: &Vector<T, N>,
+    sin: &Vector<T, N>,
+) -> PlanarResults<T> {
+    // The number of links as a constant, so that every loop unrolls (see `with_links`).
+    debug_assert_eq!(p.n, N);
+    let zero = Pack::splat(T::default());
+    let one = Pack::splat(T::of(1.0));
+    let tol = Pack::splat(singular_tol::<T>());
     let none = Basis {
         u1: [zero; N],
         u2: [zero; N],
         resid: one,
         norm: zero,
     };
-    let hand = if reconfig {
-        gram_schmidt(&x_hand[0], &x_hand[1], n)
-    } else {
-        none
-    };
-    let kin = if p.needs.y_kin != 0 {
-        gram_schmidt(&j_hand[0], &j_hand[1], n)
-    } else {
-        none
-    };
-    let sh = Shared {
-        oy,
-        oz,
-        inv_diag,
-        x_hand,
-        hand,
-        kin,
+    let mut sh = Shared {
+        oy: [zero; MAX_LINKS + 1],
+        oz: [zero; MAX_LINKS + 1],
+        inv_diag: [zero; N],
+        x_hand: [[zero; N]; 2],
+        hand: none,
+        kin: none,
     };
 
-    let mut out = Results {
-        drmm: [zero; MAX_LINKS],
-        rmm: [zero; MAX_LINKS],
-        reach: [zero; MAX_LINKS],
-        manip: [zero; MAX_LINKS],
-        dynmanip: [zero; MAX_LINKS],
-        drmsi: zero,
-    };
-    // Every link (the shader calls its `link_step` with each j a literal).
-    for j in 1..=n {
+    // 1. Joint origins oᵢ (docs/conventions.md#planar-arms) and link directions eᵢ = (−sin θᵢ, cos θᵢ).
+    for i in 0..N {
+        sh.oy[i + 1] = Pack::splat(p.length[i]).mul_add(-sin[i], sh.oy[i]);
+        sh.oz[i + 1] = Pack::splat(p.length[i]).mul_add(cos[i], sh.oz[i]);
+    }
+
+    // 2. The inertia matrix.
+    let m = crba(p, cos, sin, &sh.oy, &sh.oz);
+
+    // 3. Cholesky factor M = L Lᵀ (never invert M).
+    let mut l = [[zero; N]; N];
+    cholesky(&m, &mut l, &mut sh.inv_diag);
+
+    // 4. The hand.
+    hand(p, &l, &mut sh);
+
+    // 5. Every link (the shader calls its `link_step` with each j a literal).
+    let mut out = Results::zero();
+    for j in 1..=N {
         link_step(p, j, &l, &sh, &mut out);
     }
     out.drmsi = out.drmsi.nan_where_le(sh.hand.resid, tol * sh.hand.norm);
@@ -539,6 +439,60 @@ impl<T: Scalar> Tables<T> {
             offset: trig.offset,
             last_cos: link_major(0),
             last_sin: link_major(1),
+        }
+    }
+
+    /// cos θᵢ and sin θᵢ of the `valid` configurations from `grid` on, into the lanes of `cos`
+    /// and `sin` (the twin of `link_trig` in the shader). Padding lanes of the last pack keep
+    /// earlier values; their results are dropped.
+    #[inline(always)]
+    fn link_trig<const N: usize>(
+        &self,
+        slice: &crate::slice::Slice,
+        grid: &GridIndex,
+        valid: usize,
+        cos: &mut Vector<T, N>,
+        sin: &mut Vector<T, N>,
+    ) {
+        let n = N;
+        let idx = grid.idx;
+        let last = grid.last();
+        let steps = grid.dims()[last];
+        if valid == LANES && idx[last] + LANES <= steps {
+            // The lanes run along the last axis and share the others: the other axes' angle
+            // once, the last axis' as one vector load, one complex product.
+            for i in 0..n {
+                let (mut co, mut si) = (T::of(1.0), T::default());
+                for a in 0..last {
+                    let [tc, ts] = self.table[self.offset[a] + idx[a] * n + i];
+                    (co, si) = (co * tc - si * ts, si * tc + co * ts);
+                }
+                let at = i * steps + idx[last];
+                let mut tc = Pack::splat(T::default());
+                let mut ts = tc;
+                tc.0.copy_from_slice(&self.last_cos[at..at + LANES]);
+                ts.0.copy_from_slice(&self.last_sin[at..at + LANES]);
+                let (co, si) = (Pack::splat(co), Pack::splat(si));
+                cos[i] = co * tc - si * ts;
+                sin[i] = si * tc + co * ts;
+            }
+        } else {
+            let mut lane_grid = *grid;
+            for lane in 0..valid {
+                if lane > 0 {
+                    lane_grid.advance(1);
+                }
+                let lane_idx = lane_grid.idx;
+                for i in 0..n {
+                    let [mut co, mut si] = self.table[self.offset[0] + lane_idx[0] * n + i];
+                    for a in 1..slice.axes.len() {
+                        let [tc, ts] = self.table[self.offset[a] + lane_idx[a] * n + i];
+                        (co, si) = (co * tc - si * ts, si * tc + co * ts);
+                    }
+                    cos[i].0[lane] = co;
+                    sin[i].0[lane] = si;
+                }
+            }
         }
     }
 }
@@ -581,17 +535,8 @@ fn compute_tile_n<T: Scalar, const N: usize>(
     tile: Tile,
     out: &mut [T],
 ) {
-    let n = N;
     let slice = &job.slice;
-    let n_axes = slice.axes.len();
-    let mut per_chunk: Vec<Vec<&mut [T]>> =
-        (0..tile.len.div_ceil(CHUNK)).map(|_| Vec::new()).collect();
-    for block in out.chunks_mut(tile.len) {
-        for (c, part) in block.chunks_mut(CHUNK).enumerate() {
-            per_chunk[c].push(part);
-        }
-    }
-    per_chunk
+    chunks(out, tile.len)
         .into_par_iter()
         .enumerate()
         .for_each(|(chunk, mut blocks)| {
@@ -599,55 +544,15 @@ fn compute_tile_n<T: Scalar, const N: usize>(
             let count = blocks[0].len();
             // The grid index of the pack's first configuration (C order).
             let mut grid = GridIndex::new(slice, tile.start + first as u64);
-            let last = grid.last();
-            let steps = grid.dims()[last];
             let zero = Pack::splat(T::default());
             let (mut cos, mut sin) = ([zero; N], [zero; N]);
             for base in (0..count).step_by(LANES) {
                 let valid = LANES.min(count - base);
-                let idx = grid.idx;
-                if valid == LANES && idx[last] + LANES <= steps {
-                    // The lanes run along the last axis and share the others: the other axes'
-                    // angle once, the last axis' as one vector load, one complex product.
-                    for i in 0..n {
-                        let (mut co, mut si) = (T::of(1.0), T::default());
-                        for a in 0..last {
-                            let [tc, ts] = tables.table[tables.offset[a] + idx[a] * n + i];
-                            (co, si) = (co * tc - si * ts, si * tc + co * ts);
-                        }
-                        let at = i * steps + idx[last];
-                        let mut tc = zero;
-                        let mut ts = zero;
-                        tc.0.copy_from_slice(&tables.last_cos[at..at + LANES]);
-                        ts.0.copy_from_slice(&tables.last_sin[at..at + LANES]);
-                        let (co, si) = (Pack::splat(co), Pack::splat(si));
-                        cos[i] = co * tc - si * ts;
-                        sin[i] = si * tc + co * ts;
-                    }
-                } else {
-                    // Padding lanes of the last pack keep earlier values; their results are dropped.
-                    let mut lane_grid = grid;
-                    for lane in 0..valid {
-                        if lane > 0 {
-                            lane_grid.advance(1);
-                        }
-                        let lane_idx = lane_grid.idx;
-                        for i in 0..n {
-                            let [mut co, mut si] =
-                                tables.table[tables.offset[0] + lane_idx[0] * n + i];
-                            for a in 1..n_axes {
-                                let [tc, ts] = tables.table[tables.offset[a] + lane_idx[a] * n + i];
-                                (co, si) = (co * tc - si * ts, si * tc + co * ts);
-                            }
-                            cos[i].0[lane] = co;
-                            sin[i].0[lane] = si;
-                        }
-                    }
-                }
+                tables.link_trig(slice, &grid, valid, &mut cos, &mut sin);
                 grid.advance(valid);
-                let res = eval_pack::<T, N>(params, &cos, &sin);
-                for (q, qty) in job.quantities.iter().enumerate() {
-                    let v = res.get(qty.kind, qty.link);
+                let res = evaluate::<T, N>(params, &cos, &sin);
+                for (q, &qty) in job.quantities.iter().enumerate() {
+                    let v = res.get(qty);
                     blocks[q][base..base + valid].copy_from_slice(&v.0[..valid]);
                 }
             }
@@ -684,11 +589,10 @@ fn evaluate_configs_n<T: Scalar, const N: usize>(
                 sin[i].0[lane] = T::of(theta.sin());
             }
         }
-        let res = eval_pack::<T, N>(params, &cos, &sin);
+        let res = evaluate::<T, N>(params, &cos, &sin);
         let valid = LANES.min(len - base);
-        for (q, qty) in job.quantities.iter().enumerate() {
-            out[q * len + base..q * len + base + valid]
-                .copy_from_slice(&res.get(qty.kind, qty.link).0[..valid]);
+        for (q, &qty) in job.quantities.iter().enumerate() {
+            out[q * len + base..q * len + base + valid].copy_from_slice(&res.get(qty).0[..valid]);
         }
     }
     out

@@ -72,6 +72,64 @@ fn preference(info: &wgpu::AdapterInfo) -> (u8, u8) {
     (kind, api)
 }
 
+/// `llvmpipe (LLVM 15.0.6, 256 bits) (vulkan)`: an adapter's name and API.
+fn adapter_name(a: &wgpu::Adapter) -> String {
+    let info = a.get_info();
+    format!("{} ({})", info.name, info.backend)
+}
+
+/// The adapter [`GpuContext::new`] takes: one that can run compute shaders, narrowed by the name
+/// and API of `select` or the environment, real GPUs before software ones.
+fn choose_adapter(select: &GpuSelect) -> Result<wgpu::Adapter> {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    if let Some(backends) = select.backend {
+        desc.backends = backends;
+    }
+    let backends = desc.backends;
+    let name = select
+        .name
+        .clone()
+        .or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok())
+        .filter(|s| !s.is_empty());
+    let instance = wgpu::Instance::new(desc);
+    let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+    if adapters.is_empty() {
+        return Err(Error::NoAdapter(format!(
+            "none found on {backends:?}; install a GPU driver (mesa-vulkan-drivers gives the \
+             software Vulkan GPU lavapipe) or use --backend cpu"
+        )));
+    }
+    let available: Vec<String> = adapters.iter().map(adapter_name).collect();
+    let mut candidates: Vec<wgpu::Adapter> = adapters
+        .into_iter()
+        .filter(|a| {
+            a.get_downlevel_capabilities()
+                .flags
+                .contains(wgpu::DownlevelFlags::COMPUTE_SHADERS)
+        })
+        .filter(|a| match &name {
+            Some(want) => a
+                .get_info()
+                .name
+                .to_lowercase()
+                .contains(&want.to_lowercase()),
+            None => true,
+        })
+        .collect();
+    candidates.sort_by_key(|a| preference(&a.get_info()));
+    let Some(adapter) = candidates.into_iter().next() else {
+        let wanted = match name {
+            Some(n) => format!("none with compute shaders is named like '{n}'"),
+            None => "none can run compute shaders".into(),
+        };
+        return Err(Error::NoAdapter(format!(
+            "{wanted}; found: {}",
+            available.join(", ")
+        )));
+    };
+    Ok(adapter)
+}
+
 impl GpuContext {
     /// Chooses an adapter that can run compute shaders (a name or API in `select` or the
     /// environment narrows the choice; otherwise discrete before integrated before software)
@@ -84,56 +142,7 @@ impl GpuContext {
         // CPU twin runs and as WGSL lets a GPU run (unflushed, lavapipe's f32 ran at half its
         // f64 speed on pose tasks). The mode of this thread is restored on return.
         let _flush = crate::engine::cpu::subnormal::FlushSubnormals::on_this_thread();
-        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
-        if let Some(backends) = select.backend {
-            desc.backends = backends;
-        }
-        let backends = desc.backends;
-        let name = select
-            .name
-            .clone()
-            .or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok())
-            .filter(|s| !s.is_empty());
-        let instance = wgpu::Instance::new(desc);
-        let adapters = pollster::block_on(instance.enumerate_adapters(backends));
-        let describe = |a: &wgpu::Adapter| {
-            let info = a.get_info();
-            format!("{} ({})", info.name, info.backend)
-        };
-        if adapters.is_empty() {
-            return Err(Error::NoAdapter(format!(
-                "none found on {backends:?}; install a GPU driver (mesa-vulkan-drivers gives the \
-                 software Vulkan GPU lavapipe) or use --backend cpu"
-            )));
-        }
-        let available: Vec<String> = adapters.iter().map(describe).collect();
-        let mut candidates: Vec<wgpu::Adapter> = adapters
-            .into_iter()
-            .filter(|a| {
-                a.get_downlevel_capabilities()
-                    .flags
-                    .contains(wgpu::DownlevelFlags::COMPUTE_SHADERS)
-            })
-            .filter(|a| match &name {
-                Some(want) => a
-                    .get_info()
-                    .name
-                    .to_lowercase()
-                    .contains(&want.to_lowercase()),
-                None => true,
-            })
-            .collect();
-        candidates.sort_by_key(|a| preference(&a.get_info()));
-        let Some(adapter) = candidates.into_iter().next() else {
-            let wanted = match name {
-                Some(n) => format!("none with compute shaders is named like '{n}'"),
-                None => "none can run compute shaders".into(),
-            };
-            return Err(Error::NoAdapter(format!(
-                "{wanted}; found: {}",
-                available.join(", ")
-            )));
-        };
+        let adapter = choose_adapter(select)?;
         let info = adapter.get_info();
         let limits = adapter.limits();
         let mut features = wgpu::Features::empty();
@@ -157,7 +166,7 @@ impl GpuContext {
             memory_hints: wgpu::MemoryHints::Performance,
             ..Default::default()
         }))
-        .map_err(|e| Error::Device(format!("{}: {e}", describe(&adapter))))?;
+        .map_err(|e| Error::Device(format!("{}: {e}", adapter_name(&adapter))))?;
         let errors: ErrorLog = Arc::default();
         let log = errors.clone();
         device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {

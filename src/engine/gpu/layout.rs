@@ -4,9 +4,10 @@
 //! packing of the trig tables.
 
 use super::super::cpu::TileScalar;
+use super::super::cpu::common::singular_tol;
 use super::super::cpu::lanes::Scalar;
-use super::super::cpu::planar::{Params, singular_tol};
-use super::super::cpu::spatial::{self, ChainParams};
+use super::super::cpu::planar::Params;
+use super::super::cpu::spatial::ChainParams;
 use super::super::{GridIndex, Job, Kind, Tile, TrigTables, kind_index};
 use crate::error::{Error, Result};
 use crate::model::MAX_JOINTS;
@@ -281,7 +282,7 @@ macro_rules! gpu_chain {
             pub tip: [$t; 3],
             /// [`ChainParams::reach_dir`].
             pub reach_dir: [$t; 3],
-            /// 64 ε: [`spatial::singular_tol`].
+            /// 64 ε: [`singular_tol`].
             pub tol: $t,
         }
 
@@ -311,7 +312,7 @@ macro_rules! gpu_chain {
                     upper: limit(1),
                     tip: p.tip,
                     reach_dir: p.reach_dir,
-                    tol: spatial::singular_tol::<$t>(),
+                    tol: singular_tol::<$t>(),
                 }
             }
         }

@@ -23,7 +23,7 @@ pub use layout::{
     NO_SLOT, PairedTrig, SLOTS, divide, kind_code, reciprocal, slot_index,
 };
 pub use pipeline::{
-    CHAIN, CHAIN_JOINTS_LINE, CHAIN_SHADER, ChainShape, LINKS_LINE, PLANAR, PipelineShape,
+    CHAIN, CHAIN_JOINTS_LINE, CHAIN_SHADER, COMMON, ChainShape, LINKS_LINE, PLANAR, PipelineShape,
     REAL_ALIAS_F32, REAL_ALIAS_F64, SHADER, ShaderText, Shape, shader_source,
 };
 pub use run::{
@@ -32,7 +32,9 @@ pub use run::{
 
 use super::cpu::planar::Params;
 use super::cpu::spatial::ChainParams;
-use super::{Backend, BackendInfo, Job, Precision, Tile, TileData, TrigTables, check_closed_form};
+use super::{
+    Backend, BackendInfo, Job, Precision, Sink, Tile, TileData, TrigTables, check_closed_form,
+};
 use crate::error::{Error, Result};
 use context::ErrorLog;
 use pipeline::Pipelines;
@@ -133,7 +135,7 @@ impl GpuBackend {
         &mut self,
         job: &Job,
         tiles: &[Tile],
-        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
+        sink: &mut Sink<'_>,
     ) -> Result<()> {
         let started = Instant::now();
         let Some(longest) = self.begin(job, tiles)? else {
@@ -147,18 +149,9 @@ impl GpuBackend {
             .planar
             .get(&self.device, self.precision, Shape::of(job))?;
         let inputs = [
-            Input {
-                label: "params",
-                bytes: bytemuck::bytes_of(&params),
-            },
-            Input {
-                label: "reals",
-                bytes: bytemuck::bytes_of(&reals),
-            },
-            Input {
-                label: "trig",
-                bytes: bytemuck::cast_slice(&table),
-            },
+            Input::new("params", bytemuck::bytes_of(&params)),
+            Input::new("reals", bytemuck::bytes_of(&reals)),
+            Input::new("trig", bytemuck::cast_slice(&table)),
         ];
         self.run_tiles::<T>(job, tiles, longest, started, &pipeline, &inputs, sink)
     }
@@ -169,7 +162,7 @@ impl GpuBackend {
         &mut self,
         job: &Job,
         tiles: &[Tile],
-        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
+        sink: &mut Sink<'_>,
     ) -> Result<()> {
         let started = Instant::now();
         let constants = ChainParams::<T>::new(job)?;
@@ -184,18 +177,9 @@ impl GpuBackend {
             self.chain
                 .get(&self.device, self.precision, ChainShape::of(job, &tables))?;
         let inputs = [
-            Input {
-                label: "params",
-                bytes: bytemuck::bytes_of(&params),
-            },
-            Input {
-                label: "chain",
-                bytes: bytemuck::bytes_of(&chain),
-            },
-            Input {
-                label: "joints",
-                bytes: bytemuck::cast_slice(&table),
-            },
+            Input::new("params", bytemuck::bytes_of(&params)),
+            Input::new("chain", bytemuck::bytes_of(&chain)),
+            Input::new("joints", bytemuck::cast_slice(&table)),
         ];
         self.run_tiles::<T>(job, tiles, longest, started, &pipeline, &inputs, sink)
     }
@@ -223,12 +207,7 @@ impl Backend for GpuBackend {
         self.tile_len.map_or(max, |n| n.min(max))
     }
 
-    fn run(
-        &mut self,
-        job: &Job,
-        tiles: &[Tile],
-        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
-    ) -> Result<()> {
+    fn run(&mut self, job: &Job, tiles: &[Tile], sink: &mut Sink<'_>) -> Result<()> {
         // A planar arm without limits on the planar shader, every other chain on the spatial one.
         let spatial = job.planar.is_none();
         if !spatial {

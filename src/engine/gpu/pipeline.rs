@@ -1,7 +1,8 @@
 //! The shaders as text and as pipelines: each shader is one WGSL text for every arm size and
 //! both precisions ([`ShaderText::source`] swaps its `const N` line and its `alias real` line),
-//! and one pipeline per job shape ([`PipelineShape`]: the shader's `override` constants),
-//! compiled on first use and kept ([`Pipelines`]).
+//! made of [`COMMON`] (`shaders/common.wgsl`, what both need) and its own file, and one pipeline
+//! per job shape ([`PipelineShape`]: the shader's `override` constants), compiled on first use
+//! and kept ([`Pipelines`]).
 
 use super::super::{Job, Kind, Needs, Precision, kind_index};
 use super::context::scoped;
@@ -11,9 +12,17 @@ use crate::model::JointKind;
 use crate::model::planar::MAX_LINKS;
 use crate::slice::MAX_AXES;
 
-/// The planar shader's text, f32 variant (`alias real = f32;`) for arms of 4 links
-/// (`const N: u32 = 4u;`).
-pub const SHADER: &str = include_str!("../../../shaders/planar.wgsl");
+/// What both shaders need, written once: `shaders/common.wgsl`, put before each shader's own
+/// text (the job's integer constants, the tile, the output slots, `emit`, `divide`, `dot`,
+/// `axpy`, `cholesky`, `solve`, and the `alias real` line).
+pub const COMMON: &str = include_str!("../../../shaders/common.wgsl");
+
+/// The planar shader's text, [`COMMON`] then `shaders/planar.wgsl`: the f32 variant
+/// (`alias real = f32;`) for arms of 4 links (`const N: u32 = 4u;`).
+pub const SHADER: &str = concat!(
+    include_str!("../../../shaders/common.wgsl"),
+    include_str!("../../../shaders/planar.wgsl")
+);
 
 /// The one line of [`SHADER`] that sets the number of links.
 pub const LINKS_LINE: &str = "const N: u32 = 4u;";
@@ -32,7 +41,7 @@ pub const REAL_ALIAS_F64: &str = "alias real = f64;";
 pub struct ShaderText {
     /// Where it lives, for messages (`shaders/planar.wgsl`).
     pub label: &'static str,
-    /// The text.
+    /// The text: [`COMMON`], then the shader's own file.
     pub text: &'static str,
     /// Its `const N: u32 = …u;` line.
     pub links_line: &'static str,
@@ -60,8 +69,12 @@ impl ShaderText {
     }
 }
 
-/// The spatial shader's text, f32 variant for chains of 7 joints (`const N: u32 = 7u;`).
-pub const CHAIN_SHADER: &str = include_str!("../../../shaders/spatial.wgsl");
+/// The spatial shader's text, [`COMMON`] then `shaders/spatial.wgsl`: the f32 variant for chains
+/// of 7 joints (`const N: u32 = 7u;`).
+pub const CHAIN_SHADER: &str = concat!(
+    include_str!("../../../shaders/common.wgsl"),
+    include_str!("../../../shaders/spatial.wgsl")
+);
 
 /// The one line of [`CHAIN_SHADER`] that sets the number of joints.
 pub const CHAIN_JOINTS_LINE: &str = "const N: u32 = 7u;";

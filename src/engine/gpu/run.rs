@@ -7,7 +7,7 @@
 use super::context::{scoped, take_errors};
 use super::layout::{GpuScalar, GpuTile};
 use super::{GpuBackend, WORKGROUP_SIZE};
-use crate::engine::{Job, Tile, TileData};
+use crate::engine::{Job, Sink, Tile, TileData};
 use crate::error::{Error, Result};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
@@ -40,6 +40,14 @@ pub(super) struct Input<'a> {
     /// Its contents.
     pub bytes: &'a [u8],
 }
+
+impl<'a> Input<'a> {
+    /// The buffer `label` holding `bytes`.
+    pub fn new(label: &'static str, bytes: &'a [u8]) -> Input<'a> {
+        Input { label, bytes }
+    }
+}
+
 /// Where the time of the last [`Backend::run`] went (wall clock, on the CPU side).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct GpuTimings {
@@ -116,6 +124,86 @@ impl Slot {
     /// The buffer the host maps to read the results.
     fn readable(&self) -> &wgpu::Buffer {
         self.staging.as_ref().unwrap_or(&self.output)
+    }
+
+    /// The two slots of a run of `pipeline`: its constant `inputs`, made once and bound at 0,
+    /// 1, … in both, then each slot's results (`out_bytes`, mapped where they lie if
+    /// `in_place`, else copied to a staging buffer) and its tile's place.
+    fn pair(
+        device: &wgpu::Device,
+        pipeline: &wgpu::ComputePipeline,
+        inputs: &[Input<'_>],
+        out_bytes: u64,
+        in_place: bool,
+    ) -> [Slot; 2] {
+        let constants: Vec<wgpu::Buffer> = inputs
+            .iter()
+            .map(|input| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(input.label),
+                    contents: input.bytes,
+                    usage: wgpu::BufferUsages::STORAGE,
+                })
+            })
+            .collect();
+        let layout = pipeline.get_bind_group_layout(0);
+        let timed = device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let slot = |k: usize| {
+            let tile = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(["tile 0", "tile 1"][k]),
+                size: std::mem::size_of::<GpuTile>() as u64,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let output = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(["output 0", "output 1"][k]),
+                size: out_bytes,
+                usage: wgpu::BufferUsages::STORAGE
+                    | if in_place {
+                        wgpu::BufferUsages::MAP_READ
+                    } else {
+                        wgpu::BufferUsages::COPY_SRC
+                    },
+                mapped_at_creation: false,
+            });
+            let staging = (!in_place).then(|| {
+                device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(["staging 0", "staging 1"][k]),
+                    size: out_bytes,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            });
+            let mut entries: Vec<wgpu::BindGroupEntry<'_>> = constants
+                .iter()
+                .enumerate()
+                .map(|(b, buffer)| wgpu::BindGroupEntry {
+                    binding: b as u32,
+                    resource: buffer.as_entire_binding(),
+                })
+                .collect();
+            entries.push(wgpu::BindGroupEntry {
+                binding: constants.len() as u32,
+                resource: output.as_entire_binding(),
+            });
+            entries.push(wgpu::BindGroupEntry {
+                binding: constants.len() as u32 + 1,
+                resource: tile.as_entire_binding(),
+            });
+            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("job"),
+                layout: &layout,
+                entries: &entries,
+            });
+            Slot {
+                tile,
+                output,
+                staging,
+                timer: timed.then(|| Timer::new(device)),
+                bind_group,
+            }
+        };
+        [slot(0), slot(1)]
     }
 }
 
@@ -274,7 +362,7 @@ impl GpuBackend {
         tile: Tile,
         bytes: u64,
         host: &mut Vec<T>,
-        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
+        sink: &mut Sink<'_>,
     ) -> Result<()> {
         let started = Instant::now();
         let result = {
@@ -331,86 +419,19 @@ impl GpuBackend {
         started: Instant,
         pipeline: &wgpu::ComputePipeline,
         inputs: &[Input<'_>],
-        sink: &mut dyn FnMut(Tile, TileData<'_>) -> Result<()>,
+        sink: &mut Sink<'_>,
     ) -> Result<()> {
         let nq = job.quantities.len();
         let out_bytes = (nq * longest * self.precision.bytes()) as u64;
-        let device = &self.device;
         // Where the device allows it (software adapters: GpuContext::new), the host maps the
         // shader's output itself.
         let in_place = !self.staged
-            && device
+            && self
+                .device
                 .features()
                 .contains(wgpu::Features::MAPPABLE_PRIMARY_BUFFERS);
-        let timed = device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
-        let slots = scoped(device, "creating the buffers", || {
-            let constants: Vec<wgpu::Buffer> = inputs
-                .iter()
-                .map(|input| {
-                    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some(input.label),
-                        contents: input.bytes,
-                        usage: wgpu::BufferUsages::STORAGE,
-                    })
-                })
-                .collect();
-            let layout = pipeline.get_bind_group_layout(0);
-            let slot = |k: usize| {
-                let tile = device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(["tile 0", "tile 1"][k]),
-                    size: std::mem::size_of::<GpuTile>() as u64,
-                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                });
-                let output = device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(["output 0", "output 1"][k]),
-                    size: out_bytes,
-                    usage: wgpu::BufferUsages::STORAGE
-                        | if in_place {
-                            wgpu::BufferUsages::MAP_READ
-                        } else {
-                            wgpu::BufferUsages::COPY_SRC
-                        },
-                    mapped_at_creation: false,
-                });
-                let staging = (!in_place).then(|| {
-                    device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some(["staging 0", "staging 1"][k]),
-                        size: out_bytes,
-                        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                        mapped_at_creation: false,
-                    })
-                });
-                let mut entries: Vec<wgpu::BindGroupEntry<'_>> = constants
-                    .iter()
-                    .enumerate()
-                    .map(|(b, buffer)| wgpu::BindGroupEntry {
-                        binding: b as u32,
-                        resource: buffer.as_entire_binding(),
-                    })
-                    .collect();
-                entries.push(wgpu::BindGroupEntry {
-                    binding: constants.len() as u32,
-                    resource: output.as_entire_binding(),
-                });
-                entries.push(wgpu::BindGroupEntry {
-                    binding: constants.len() as u32 + 1,
-                    resource: tile.as_entire_binding(),
-                });
-                let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("job"),
-                    layout: &layout,
-                    entries: &entries,
-                });
-                Slot {
-                    tile,
-                    output,
-                    staging,
-                    timer: timed.then(|| Timer::new(device)),
-                    bind_group,
-                }
-            };
-            [slot(0), slot(1)]
+        let slots = scoped(&self.device, "creating the buffers", || {
+            Slot::pair(&self.device, pipeline, inputs, out_bytes, in_place)
         })?;
         self.timings.setup = started.elapsed();
         self.timings.staged = !in_place;
