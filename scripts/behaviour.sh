@@ -83,6 +83,14 @@ run panda-map map --preset panda --axis panda_joint2=-100:100:101 --axis q4=-170
     --out panda-map
 run panda-ref map --preset panda --axis q2=-100:100:17 --axis q4=-170:-10:13 --task pose \
     --backend reference --out panda-ref
+# The twin's other instances (src/engine/cpu/common.rs, `with_size`): the Panda with
+# its hand at link 6 (6 joints, an instance of its own) and at link 5 (5 joints, the padded
+# instance).
+run panda6-map map --preset panda --tip panda_link6 --axis q2=-100:100:33 --axis q4=-170:-10:29 \
+    --index drmm,rmm,manip,dynmanip,drmsi --backend cpu --out panda6-map
+run panda5-map map --preset panda --tip panda_link5 --axis q2=-100:100:33 \
+    --axis q4=-170:-10:29 --index drmm,rmm,manip,dynmanip,drmsi,reach --backend cpu --precision f64 \
+    --out panda5-map
 # eval of the paper arm, the Panda and the URDF example.
 run eval-paper eval --preset paper --configs "$ex/configs.csv" --out eval-paper.csv
 run eval-panda eval --preset panda --configs "$ex/panda-configs.csv" --out eval-panda.csv

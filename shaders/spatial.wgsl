@@ -1,6 +1,6 @@
 // spatial.wgsl — the spatial closed form of docs/closed-form.md#spatial-arms for a serial chain
 // of revolute and prismatic joints: every requested index of one configuration per invocation.
-// The twin of `evaluate` and `link_step` in src/engine/cpu/spatial.rs: the same steps (`frames`,
+// The twin of `evaluate` and `link_step` in src/engine/cpu/spatial/mod.rs: the same steps (`frames`,
 // `crba`, `cholesky`, `hand`, then one `link_step` per link), in the same order, with the same
 // names; keep the two in sync. Joint frames are aligned as there: each joint's axis is its
 // frame's +z, so a revolute joint mixes two columns by cos and sin and a prismatic one shifts
@@ -57,7 +57,7 @@ override DEPENDS_2: u32;
 override LIMITED: u32;
 
 // The real constants of the chain and the job, in the kernel's precision: the twin of the real
-// fields of `ChainParams` in src/engine/cpu/spatial.rs, as `GpuChain32`/`GpuChain64` in
+// fields of `ChainParams` in src/engine/cpu/spatial/params.rs, as `GpuChain32`/`GpuChain64` in
 // src/engine/gpu/layout.rs lay them out (keep in sync). Index i is joint i, which moves body i.
 struct Chain {
     // Joint i's frame at qᵢ = 0 in joint i − 1's aligned frame: rotation, row-major.
@@ -105,14 +105,14 @@ alias Jac = array<Vector, 3>;
 // Up to six rows (the task Jacobian's), or the columns of an n×6 matrix.
 alias Rows = array<Vector, MAX_ROWS>;
 // The joints' positions at this configuration: cos and sin of a revolute joint's angle, the
-// displacement of a prismatic one (`JointValues` in src/engine/cpu/spatial.rs).
+// displacement of a prismatic one (`JointValues` in src/engine/cpu/spatial/mod.rs).
 struct JointValues {
     cos: Vector,
     sin: Vector,
     disp: Vector,
 }
 
-// The pieces of one configuration every link shares (`Shared` in src/engine/cpu/spatial.rs).
+// The pieces of one configuration every link shares (`Shared` in src/engine/cpu/spatial/mod.rs).
 struct Shared {
     axis: array<V3, N>,
     origin: array<V3, N>,
@@ -151,7 +151,7 @@ fn depends(a: u32, i: u32) -> bool {
     return ((bits >> i) & 1u) == 1u;
 }
 
-// `cross3` in src/engine/cpu/spatial.rs (WGSL's own `cross` takes no f64).
+// `cross3` in src/engine/cpu/spatial/mod.rs (WGSL's own `cross` takes no f64).
 fn cross3(a: V3, b: V3) -> V3 {
     return V3(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
 }
@@ -203,8 +203,8 @@ fn ratio(a: real, b: real) -> real {
 }
 
 // An orthonormal basis of the span of `rows` columns by Gram–Schmidt (`gram_schmidt` in
-// src/engine/cpu/spatial.rs): a column adds its direction while fewer than `rank` are kept and it keeps more than
-// the tolerance of the largest column's norm.
+// src/engine/cpu/spatial/basis.rs): a column adds its direction while fewer than `rank` are
+// kept and it keeps more than the tolerance of the largest column's norm.
 fn gram_schmidt(columns: Rows, rows: u32, rank: u32) -> GramSchmidt {
     let one: real = 1.0;
     var largest: real = 0.0;
@@ -263,7 +263,7 @@ fn reflect(y: Vector, v: Vector, tau: real) -> Vector {
 
 // The null space's Z (`count` slots) by Householder reflections of the kinematic basis
 // `sh.basis_kin`, R by Gram–Schmidt of M Z, and W = Z R⁻¹ into `sh.null_w`; returns the
-// product of R's diagonal (`null_space` in src/engine/cpu/spatial.rs, see there why).
+// product of R's diagonal (`null_space` in src/engine/cpu/spatial/basis.rs, see there why).
 fn null_space(m: ptr<function, Matrix>, rows: u32, count: u32) -> real {
     let one: real = 1.0;
     var reflector: Rows;
@@ -356,7 +356,7 @@ fn null_space(m: ptr<function, Matrix>, rows: u32, count: u32) -> real {
 }
 
 // Ỹ's column for a column of Jⱼᵀ that is zero from `len` on: Wᵀ col over the `count` slots
-// (`null_project` in src/engine/cpu/spatial.rs).
+// (`null_project` in src/engine/cpu/spatial/basis.rs).
 fn null_project(col: Vector, count: u32, len: u32) -> Vector {
     var y = Vector();
     for (var k = 0u; k < N; k++) {
@@ -431,7 +431,7 @@ fn point_jacobian(point: V3, upto: u32) -> Jac {
 }
 
 // Link j = jj + 1's DRMM, its DRMSI term and its reach from Ỹⱼ, whose columns have `len` =
-// N − r entries, emitted (`dynamic_indices` in src/engine/cpu/spatial.rs).
+// N − r entries, emitted (`dynamic_indices` in src/engine/cpu/spatial/mod.rs).
 fn dynamic_indices(y_link: Jac, len: u32, jj: u32, drmsi: ptr<function, real>) {
     let link = jj + 1u;
     let drmm = product(y_link, rank_of(RANK_DRMM, jj), len);
@@ -452,7 +452,7 @@ fn dynamic_indices(y_link: Jac, len: u32, jj: u32, drmsi: ptr<function, real>) {
 }
 
 // Link j = jj + 1: Jⱼ, Ỹⱼ = R⁻ᵀZᵀJⱼᵀ, Jⱼ − U UᵀJⱼ and M⁻¹Jⱼᵀ, and the indices from them,
-// emitted; its DRMSI term added to `drmsi` (`link_step` in src/engine/cpu/spatial.rs, whose `s` is `sh` here).
+// emitted; its DRMSI term added to `drmsi` (`link_step` in src/engine/cpu/spatial/mod.rs, whose `s` is `sh` here).
 fn link_step(jj: u32, drmsi: ptr<function, real>) {
     let bit = 1u << jj;
     let y_dyn = (NEEDS_Y_DYN & bit) != 0u;
@@ -500,7 +500,7 @@ struct Bodies {
     inertia: array<array<real, 6>, N>,
 }
 
-// Entry (a, b) of (R I) Rᵀ (the `entry` closure in src/engine/cpu/spatial.rs).
+// Entry (a, b) of (R I) Rᵀ (the `entry` closure in src/engine/cpu/spatial/mod.rs).
 fn entry(ri: M3, r: M3, a: u32, b: u32) -> real {
     let s = ri[a][0] * r[b][0];
     let s1 = fma(ri[a][1], r[b][1], s);
@@ -510,7 +510,7 @@ fn entry(ri: M3, r: M3, a: u32, b: u32) -> real {
 // 1. Frames: joint i's frame is joint i−1's aligned frame times its constant placement
 // (rot, shift), then its motion about or along z. Its axis is that frame's third column, link
 // i's point is its origin (i ≥ 1), body i's centre and inertia follow it. Writes `sh.axis`,
-// `sh.origin` and `sh.point` (`frames` in src/engine/cpu/spatial.rs).
+// `sh.origin` and `sh.point` (`frames` in src/engine/cpu/spatial/mod.rs).
 fn frames(q: JointValues) -> Bodies {
     let z: real = 0.0;
     let one: real = 1.0;
@@ -582,7 +582,7 @@ fn frames(q: JointValues) -> Bodies {
 // 2. M by the composite-rigid-body algorithm, as src/algorithm/crba.rs: from the hand down, the
 // composite of bodies l…n−1 (centre cc, inertia about it kk) moved by a unit rate of joint l has
 // momentum (lin, ang about cc); M_kl is its generalised force on joint k ≤ l (`crba` in
-// src/engine/cpu/spatial.rs).
+// src/engine/cpu/spatial/mod.rs).
 fn crba(bodies: Bodies) -> Matrix {
     let z: real = 0.0;
     var m: Matrix;
@@ -643,7 +643,7 @@ fn crba(bodies: Bodies) -> Matrix {
 
 // 4. The hand: Jₙ's rows (linear, then angular for a pose task), the orthonormal basis of
 // span(Jₙᵀ) and, for the dynamic indices, Z and R of the null space; manip_n and dynmanip_n
-// emitted (`hand` in src/engine/cpu/spatial.rs).
+// emitted (`hand` in src/engine/cpu/spatial/mod.rs).
 fn hand(m: ptr<function, Matrix>) {
     let z: real = 0.0;
     let one: real = 1.0;
@@ -695,7 +695,7 @@ fn hand(m: ptr<function, Matrix>) {
 }
 
 // Every requested index at one configuration of the N-joint chain, emitted (`evaluate` in
-// src/engine/cpu/spatial.rs).
+// src/engine/cpu/spatial/mod.rs).
 fn evaluate(q: JointValues) {
     // 1. Frames.
     let bodies = frames(q);
@@ -722,7 +722,7 @@ fn evaluate(q: JointValues) {
 // (cos, sin) shares and the sum of its shares, of the axes along which it varies (the others'
 // factors are (1, 0), or sample 0's on axis 0, which holds the constant); the limits from the
 // tables' flags, or, for a joint that varies along several axes, tested on the sum: sets
-// `outside` (`joint_values` in src/engine/cpu/spatial.rs).
+// `outside` (the lane loop of `compute_tile_n` in src/engine/cpu/spatial/tile.rs).
 fn joint_values(idx: array<u32, MAX_AXES>) -> JointValues {
     var q: JointValues;
     outside = false;
@@ -757,7 +757,7 @@ fn joint_values(idx: array<u32, MAX_AXES>) -> JointValues {
 }
 
 // One invocation per configuration: c = its index in the tile (`compute_tile_n` in
-// src/engine/cpu/spatial.rs).
+// src/engine/cpu/spatial/tile.rs).
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let c = invocation(gid);

@@ -1,4 +1,4 @@
-//! The spatial closed form (the CPU twin `engine::chain`) against the f64 reference: presets and
+//! The spatial closed form (the CPU twin `engine::cpu::spatial`) against the f64 reference: presets and
 //! random chains of 3…12 joints, position and pose tasks, every index, 1–3-axis slices crossing
 //! the joint limits, tiles that do not divide the slice.
 

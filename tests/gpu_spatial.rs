@@ -1,4 +1,4 @@
-//! The spatial shader (`shaders/spatial.wgsl`, the twin of `engine::chain`): it validates for every
+//! The spatial shader (`shaders/spatial.wgsl`, the twin of `engine::cpu::spatial`): it validates for every
 //! chain length in both precisions and its structs match their Rust twins on any machine; its
 //! joint tables give every joint's position and the reference's limit test; on a GPU (lavapipe
 //! in CI) its maps meet docs/accuracy.md against the f64 reference on the presets and on random

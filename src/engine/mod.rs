@@ -96,15 +96,7 @@ impl JobBuilder {
                 slice.n
             )));
         }
-        if let Some(w) = &opts.weights
-            && w.len() != n - 1
-        {
-            return Err(Error::Argument(format!(
-                "{} DRMSI weights given, the arm has {} intermediate links",
-                w.len(),
-                n - 1
-            )));
-        }
+        opts.check_weights(n)?;
         let norm = reach_dir.iter().map(|x| x * x).sum::<f64>().sqrt();
         if !(norm > 0.0 && norm.is_finite()) {
             return Err(Error::Argument(format!(

@@ -31,6 +31,20 @@ pub struct Record {
     pub fields: Vec<Field>,
 }
 
+impl Record {
+    /// Where the record has not one field per column of the header, the message that says so.
+    pub fn width_error(&self, columns: usize) -> Option<String> {
+        (self.fields.len() != columns).then(|| {
+            format!(
+                "line {}: {} fields, but the header has {}",
+                self.line,
+                self.fields.len(),
+                columns
+            )
+        })
+    }
+}
+
 /// Splits CSV text into records. Errors name the line (and column) of the fault.
 pub fn parse_records(text: &str) -> std::result::Result<Vec<Record>, String> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
@@ -299,13 +313,8 @@ fn config_row(
     q_col: &[usize],
     err: &dyn Fn(String) -> Error,
 ) -> Result<ConfigRow> {
-    if record.fields.len() != names.len() {
-        return Err(err(format!(
-            "line {}: {} fields, but the header has {}",
-            record.line,
-            record.fields.len(),
-            names.len()
-        )));
+    if let Some(message) = record.width_error(names.len()) {
+        return Err(err(message));
     }
     let mut q_deg = Vec::with_capacity(q_col.len());
     for &c in q_col {

@@ -43,6 +43,18 @@ impl IndexOptions {
     pub fn weight(&self, j: usize) -> f64 {
         self.weights.as_ref().map_or(1.0, |w| w[j - 1])
     }
+
+    /// The DRMSI weights, where given, are one per intermediate link of an arm of n joints.
+    pub fn check_weights(&self, n: usize) -> Result<()> {
+        match &self.weights {
+            Some(w) if w.len() != n - 1 => Err(Error::Argument(format!(
+                "{} DRMSI weights given, the arm has {} intermediate links",
+                w.len(),
+                n - 1
+            ))),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// A family of indices (docs/indices.md).

@@ -1,6 +1,6 @@
 //! ∇w(q): the exact gradient of an index with respect to the joint positions
 //! (docs/tracking.md#gradients), by forward-mode dual numbers ([`Dual`]) through the spatial
-//! closed form of the map engine ([`spatial::evaluate_n`]) — the same code that computes maps,
+//! closed form of the map engine ([`spatial::evaluate`]) — the same code that computes maps,
 //! run on numbers that carry their derivatives. Planar arms go through it as chains too. Used by
 //! `eval --gradient` ([`super::eval::gradients`]) and by the trackers of
 //! [`crate::analysis::track`].
@@ -42,42 +42,28 @@ fn joint_values<const K: usize>(model: &Model, q: &[f64], seeded: bool) -> Joint
     v
 }
 
-/// Calls `f::<K>(…)` with K = `n` (2…[`MAX_JOINTS`]) as a constant.
-macro_rules! with_inputs {
-    ($n:expr, $f:ident ($($arg:expr),*)) => {
-        match $n {
-            2 => $f::<2>($($arg),*),
-            3 => $f::<3>($($arg),*),
-            4 => $f::<4>($($arg),*),
-            5 => $f::<5>($($arg),*),
-            6 => $f::<6>($($arg),*),
-            7 => $f::<7>($($arg),*),
-            8 => $f::<8>($($arg),*),
-            9 => $f::<9>($($arg),*),
-            10 => $f::<10>($($arg),*),
-            11 => $f::<11>($($arg),*),
-            _ => $f::<12>($($arg),*),
-        }
-    };
-}
-
-/// Every quantity's value and gradient at q, through the closed form with K-input duals
-/// (K = n: one instance of the closed form per arm size).
-fn differentiate<const K: usize>(g: &Gradient, q: &[f64]) -> Vec<(f64, Vec<f64>)> {
-    let res = spatial::evaluate_n::<Dual<K>, K>(&g.params, &joint_values::<K>(g.model, q, true));
+/// Every quantity's value and gradient at q, through the closed form with duals of
+/// [`MAX_JOINTS`] inputs ([`spatial::evaluate_any`]: one instance of the closed form for every
+/// arm, the inputs past n left at 0 and out of the result). An arm of n joints pays for
+/// MAX_JOINTS derivatives rather than n; a gradient is one configuration, not a map, and this
+/// keeps the library's build from compiling the closed form once per arm size.
+fn differentiate(g: &Gradient, q: &[f64]) -> Vec<(f64, Vec<f64>)> {
+    let n = g.model.n();
+    let values = joint_values::<MAX_JOINTS>(g.model, q, true);
+    let res = spatial::evaluate_any::<Dual<MAX_JOINTS>>(&g.params, &values);
     g.quantities
         .iter()
         .map(|&qty| {
             let d = res.get(qty);
-            (d.re, d.du.to_vec())
+            (d.re, d.du[..n].to_vec())
         })
         .collect()
 }
 
 /// The first quantity's value at q through the closed form, on plain numbers (duals without
-/// inputs) in an N-joint instance.
-fn value_of<const N: usize>(g: &Gradient, q: &[f64]) -> f64 {
-    let res = spatial::evaluate_n::<Dual<0>, N>(&g.params, &joint_values::<0>(g.model, q, false));
+/// inputs).
+fn value_of(g: &Gradient, q: &[f64]) -> f64 {
+    let res = spatial::evaluate_any::<Dual<0>>(&g.params, &joint_values::<0>(g.model, q, false));
     res.get(g.quantities[0]).re
 }
 
@@ -98,7 +84,7 @@ impl<'a> Gradient<'a> {
 
     /// w(q) (rad or m) of the first quantity; NaN where it is undefined.
     pub fn value(&self, q: &[f64]) -> f64 {
-        with_inputs!(self.model.n(), value_of(self, q))
+        value_of(self, q)
     }
 
     /// w(q) and ∂w/∂qₖ (per rad or per m) of the first quantity.
@@ -109,7 +95,7 @@ impl<'a> Gradient<'a> {
     /// Every quantity's value and gradient at q, in the order given.
     pub fn all(&self, q: &[f64]) -> Vec<(f64, Vec<f64>)> {
         assert_eq!(q.len(), self.model.n(), "one value per joint");
-        with_inputs!(self.model.n(), differentiate(self, q))
+        differentiate(self, q)
     }
 }
 

@@ -4,7 +4,7 @@
 use crate::engine::Job;
 use crate::engine::cpu::lanes::{LANES, Pack, Scalar};
 use crate::engine::cpu::planar::{self, Params};
-use crate::engine::cpu::spatial::{ChainParams, JointValues, evaluate};
+use crate::engine::cpu::spatial::{ChainParams, JointValues, evaluate_any};
 use crate::error::Result;
 use crate::model::MAX_JOINTS;
 use crate::model::planar::MAX_LINKS;
@@ -83,26 +83,11 @@ pub fn operations_per_configuration(job: &Job) -> Result<f64> {
         sin[i] = Pack::splat(Counted(theta.sin()));
     }
     OPERATIONS.with(|c| c.set(0));
-    macro_rules! run {
-        ($n:literal) => {{
-            let c: [Pack<Counted>; $n] = std::array::from_fn(|i| cos[i]);
-            let s: [Pack<Counted>; $n] = std::array::from_fn(|i| sin[i]);
-            std::hint::black_box(planar::evaluate::<Counted, $n>(&params, &c, &s));
-        }};
-    }
-    match params.n {
-        2 => run!(2),
-        3 => run!(3),
-        4 => run!(4),
-        5 => run!(5),
-        6 => run!(6),
-        7 => run!(7),
-        _ => run!(8),
-    }
+    std::hint::black_box(planar::evaluate_any(&params, &cos, &sin));
     Ok(OPERATIONS.with(|c| c.get()) as f64 / LANES as f64)
 }
 
-/// [`operations_per_configuration`] for the spatial kernel (`engine::chain`), at the middle
+/// [`operations_per_configuration`] for the spatial kernel (`engine::cpu::spatial`), at the middle
 /// cell of the slice.
 fn chain_operations(job: &Job) -> Result<f64> {
     let params = ChainParams::<Counted>::new(job)?;
@@ -120,7 +105,7 @@ fn chain_operations(job: &Job) -> Result<f64> {
         q.disp[i] = Pack::splat(Counted(value));
     }
     OPERATIONS.with(|c| c.set(0));
-    std::hint::black_box(evaluate(&params, &q));
+    std::hint::black_box(evaluate_any(&params, &q));
     Ok(OPERATIONS.with(|c| c.get()) as f64 / LANES as f64)
 }
 

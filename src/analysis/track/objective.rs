@@ -79,15 +79,7 @@ impl Objective {
         if kind.per_link() && !ranks.has(kind, link) {
             return Err(bad(ranks.why_not(kind, link)));
         }
-        if let Some(w) = &opts.weights
-            && w.len() != n - 1
-        {
-            return Err(Error::Argument(format!(
-                "{} DRMSI weights given, the arm has {} intermediate links",
-                w.len(),
-                n - 1
-            )));
-        }
+        opts.check_weights(n)?;
         Ok(Objective {
             quantity: Quantity { kind, link },
             opts,

@@ -153,13 +153,8 @@ impl HandPath {
         let mut points = Vec::with_capacity(body.len());
         let mut lines = Vec::with_capacity(body.len());
         for record in body {
-            if record.fields.len() != names.len() {
-                return Err(err(format!(
-                    "line {}: {} fields, but the header has {}",
-                    record.line,
-                    record.fields.len(),
-                    names.len()
-                )));
+            if let Some(message) = record.width_error(names.len()) {
+                return Err(err(message));
             }
             let mut v = [0.0; 4];
             for (slot, &c) in cols.iter().enumerate() {

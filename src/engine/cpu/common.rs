@@ -5,7 +5,24 @@
 #![allow(clippy::needless_range_loop)] // index loops keep the code comparable to the shaders
 
 use super::lanes::{Real, Scalar};
+
+/// Calls `f::<T, K, true>(…)` where `n` is one of the listed sizes K, whose instance knows n
+/// as the constant K (every loop over the joints unrolls), and `f::<T, LAST, false>(…)` for any
+/// other n, whose instance reads n at run time in arrays of LAST ≥ n
+/// (`with_size!(n, [6, 7], 12, f::<T>(x))`): how a twin's map entry point chooses its
+/// instance. The exact sizes are the arms users map most (the paper's 4 links; 6- and 7-joint
+/// arms); the padded instance serves the rest, so that the library is not compiled once per
+/// arm size.
+macro_rules! with_size {
+    ($n:expr, [$($k:literal),*], $last:literal, $f:ident :: <$t:ty> $args:tt) => {
+        match $n {
+            $($k => $f::<$t, $k, true> $args,)*
+            _ => $f::<$t, $last, false> $args,
+        }
+    };
+}
 use crate::indices::{Kind, Quantity};
+pub(crate) use with_size;
 
 /// Configurations a worker takes at a time (a multiple of every pack's width).
 pub const CHUNK: usize = 1024;
@@ -30,41 +47,43 @@ pub fn zero<L: Real>() -> L {
     L::splat(L::Scalar::default())
 }
 
-/// a · b over N entries.
+/// a · b over the first n entries.
 #[inline(always)]
-pub fn dot<L: Real, const N: usize>(a: &[L; N], b: &[L; N]) -> L {
+pub fn dot<L: Real, const N: usize>(a: &[L; N], b: &[L; N], n: usize) -> L {
     let mut s = a[0] * b[0];
-    for i in 1..N {
+    for i in 1..n {
         s = a[i].mul_add(b[i], s);
     }
     s
 }
 
-/// y − α x.
+/// y − α x over the first n entries (y beyond them).
 #[inline(always)]
-pub fn axpy<L: Real, const N: usize>(y: &[L; N], alpha: L, x: &[L; N]) -> [L; N] {
+pub fn axpy<L: Real, const N: usize>(y: &[L; N], alpha: L, x: &[L; N], n: usize) -> [L; N] {
     let mut out = *y;
-    for i in 0..N {
+    for i in 0..n {
         out[i] = (-alpha).mul_add(x[i], y[i]);
     }
     out
 }
 
-/// The Cholesky factor L (lower) of a symmetric positive definite M into `l`, the inverses of
-/// its diagonal into `inv_diag` (both zero on entry, and neither is copied); M is read in its
-/// upper triangle (the planar twin fills no other). The loops run over all N entries with a
-/// test rather than over shorter ranges, so that they unroll fully into straight-line code
-/// whose independent chains the CPU overlaps.
+/// The Cholesky factor L (lower) of a symmetric positive definite n×n M into `l`, the inverses
+/// of its diagonal into `inv_diag` (both zero on entry, and neither is copied); M is read in its
+/// upper triangle (the planar twin fills no other). The loops run over all n entries with a
+/// test rather than over shorter ranges, so that where n is a constant they unroll fully into
+/// straight-line code whose independent chains the CPU overlaps (the shader's loops have the
+/// same form for its unroller).
 #[inline(always)]
 pub fn cholesky<L: Real, const N: usize>(
     m: &[[L; N]; N],
     l: &mut [[L; N]; N],
     inv_diag: &mut [L; N],
+    n: usize,
 ) {
     let one = c::<L>(L::Scalar::of(1.0));
-    for j in 0..N {
+    for j in 0..n {
         let mut d = m[j][j];
-        for q in 0..N {
+        for q in 0..n {
             if q < j {
                 d = (-l[j][q]).mul_add(l[j][q], d);
             }
@@ -72,10 +91,10 @@ pub fn cholesky<L: Real, const N: usize>(
         let ljj = d.sqrt();
         l[j][j] = ljj;
         inv_diag[j] = one / ljj;
-        for i in 0..N {
+        for i in 0..n {
             if i > j {
                 let mut s = m[j][i];
-                for q in 0..N {
+                for q in 0..n {
                     if q < j {
                         s = (-l[i][q]).mul_add(l[j][q], s);
                     }
@@ -89,21 +108,26 @@ pub fn cholesky<L: Real, const N: usize>(
 /// Solves M x = v with M's Cholesky factor L and its inverse diagonal: two triangular solves, M
 /// never inverted.
 #[inline(always)]
-pub fn solve<L: Real, const N: usize>(l: &[[L; N]; N], inv_diag: &[L; N], v: &[L; N]) -> [L; N] {
+pub fn solve<L: Real, const N: usize>(
+    l: &[[L; N]; N],
+    inv_diag: &[L; N],
+    v: &[L; N],
+    n: usize,
+) -> [L; N] {
     let mut y = *v;
-    for i in 0..N {
+    for i in 0..n {
         let mut s = v[i];
-        for q in 0..N {
+        for q in 0..n {
             if q < i {
                 s = (-l[i][q]).mul_add(y[q], s);
             }
         }
         y[i] = s * inv_diag[i];
     }
-    for k in 0..N {
-        let i = N - 1 - k;
+    for k in 0..n {
+        let i = n - 1 - k;
         let mut s = y[i];
-        for q in 0..N {
+        for q in 0..n {
             if q > i {
                 s = (-l[q][i]).mul_add(y[q], s);
             }

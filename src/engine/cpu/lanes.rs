@@ -34,39 +34,29 @@ pub trait Scalar:
     fn mul_add(self, a: Self, b: Self) -> Self;
 }
 
-impl Scalar for f32 {
-    const EPSILON: f32 = f32::EPSILON;
-    const NAN: f32 = f32::NAN;
-    #[inline(always)]
-    fn of(x: f64) -> f32 {
-        x as f32
-    }
-    #[inline(always)]
-    fn sqrt(self) -> f32 {
-        f32::sqrt(self)
-    }
-    #[inline(always)]
-    fn mul_add(self, a: f32, b: f32) -> f32 {
-        f32::mul_add(self, a, b)
-    }
+macro_rules! scalar {
+    ($t:ident) => {
+        impl Scalar for $t {
+            const EPSILON: $t = $t::EPSILON;
+            const NAN: $t = $t::NAN;
+            #[inline(always)]
+            fn of(x: f64) -> $t {
+                x as $t
+            }
+            #[inline(always)]
+            fn sqrt(self) -> $t {
+                $t::sqrt(self)
+            }
+            #[inline(always)]
+            fn mul_add(self, a: $t, b: $t) -> $t {
+                $t::mul_add(self, a, b)
+            }
+        }
+    };
 }
 
-impl Scalar for f64 {
-    const EPSILON: f64 = f64::EPSILON;
-    const NAN: f64 = f64::NAN;
-    #[inline(always)]
-    fn of(x: f64) -> f64 {
-        x
-    }
-    #[inline(always)]
-    fn sqrt(self) -> f64 {
-        f64::sqrt(self)
-    }
-    #[inline(always)]
-    fn mul_add(self, a: f64, b: f64) -> f64 {
-        f64::mul_add(self, a, b)
-    }
-}
+scalar!(f32);
+scalar!(f64);
 
 /// W values of one variable, one per configuration ([`LANES`] unless a kernel picks its width).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -8,7 +8,7 @@
 //! with rayon.
 #![allow(clippy::needless_range_loop)] // index loops keep the code comparable to the shader
 
-use super::common::{CHUNK, Results, axpy, cholesky, chunks, dot, singular_tol, solve};
+use super::common::{CHUNK, Results, axpy, cholesky, chunks, dot, singular_tol, solve, with_size};
 use super::lanes::{LANES, Pack, Scalar};
 use crate::engine::{GridIndex, Job, Kind, Needs, Tile, TrigTables};
 use crate::error::Result;
@@ -90,7 +90,8 @@ impl<T: Scalar> Params<T> {
     }
 }
 
-/// An n-vector per configuration (n = N links, a constant so that loops unroll).
+/// An n-vector per configuration, in an array of N ≥ n (the map engine's N = n, a constant, so
+/// that loops unroll).
 type Vector<T, const N: usize> = [Pack<T>; N];
 
 /// The product of the first `rank` singular values of the 2×n matrix whose rows are a and b
@@ -101,20 +102,21 @@ fn sigma_product<T: Scalar, const N: usize>(
     a: &Vector<T, N>,
     b: &Vector<T, N>,
     rank: u32,
+    n: usize,
 ) -> Pack<T> {
     match rank {
         0 => Pack::splat(T::default()),
         1 => {
-            let (s00, s01, s11) = (dot(a, a), dot(a, b), dot(b, b));
+            let (s00, s01, s11) = (dot(a, a, n), dot(a, b, n), dot(b, b, n));
             let half = Pack::splat(T::of(0.5));
             let mean = half * (s00 + s11);
             let diff = half * (s00 - s11);
             (mean + (diff * diff + s01 * s01).sqrt()).sqrt()
         }
         _ => {
-            let n0 = dot(a, a);
-            let r = axpy(b, dot(a, b) / n0, a);
-            (n0 * dot(&r, &r)).sqrt()
+            let n0 = dot(a, a, n);
+            let r = axpy(b, dot(a, b, n) / n0, a, n);
+            (n0 * dot(&r, &r, n)).sqrt()
         }
     }
 }
@@ -126,10 +128,11 @@ fn tip_jacobian<T: Scalar, const N: usize>(
     oy: &[Pack<T>; MAX_LINKS + 1],
     oz: &[Pack<T>; MAX_LINKS + 1],
     j: usize,
+    n: usize,
 ) -> [Vector<T, N>; 2] {
     let zero = Pack::splat(T::default());
     let mut jac = [[zero; N]; 2];
-    for i in 0..N {
+    for i in 0..n {
         if i < j {
             jac[0][i] = -(oz[j] - oz[i]);
             jac[1][i] = oy[j] - oy[i];
@@ -141,25 +144,29 @@ fn tip_jacobian<T: Scalar, const N: usize>(
 /// Orthonormal basis (u₁, u₂) of span(a, b) by Gram–Schmidt, with ‖b̂‖ and ‖b‖: where ‖b̂‖ is
 /// tiny against ‖b‖, b is (numerically) parallel to a and the basis is undefined.
 #[inline(always)]
-fn gram_schmidt<T: Scalar, const N: usize>(a: &Vector<T, N>, b: &Vector<T, N>) -> Basis<T, N> {
+fn gram_schmidt<T: Scalar, const N: usize>(
+    a: &Vector<T, N>,
+    b: &Vector<T, N>,
+    n: usize,
+) -> Basis<T, N> {
     let one = Pack::splat(T::of(1.0));
-    let inv_a = one / dot(a, a).sqrt();
+    let inv_a = one / dot(a, a, n).sqrt();
     let mut u1 = *a;
-    for i in 0..N {
+    for i in 0..n {
         u1[i] = a[i] * inv_a;
     }
-    let b_hat = axpy(b, dot(&u1, b), &u1);
-    let norm_b_hat = dot(&b_hat, &b_hat).sqrt();
+    let b_hat = axpy(b, dot(&u1, b, n), &u1, n);
+    let norm_b_hat = dot(&b_hat, &b_hat, n).sqrt();
     let inv_b = one / norm_b_hat;
     let mut u2 = b_hat;
-    for i in 0..N {
+    for i in 0..n {
         u2[i] = b_hat[i] * inv_b;
     }
     Basis {
         u1,
         u2,
         resid: norm_b_hat,
-        norm: dot(b, b).sqrt(),
+        norm: dot(b, b, n).sqrt(),
     }
 }
 
@@ -169,9 +176,10 @@ fn project_out<T: Scalar, const N: usize>(
     x: &Vector<T, N>,
     u1: &Vector<T, N>,
     u2: &Vector<T, N>,
+    n: usize,
 ) -> Vector<T, N> {
-    let x1 = axpy(x, dot(u1, x), u1);
-    axpy(&x1, dot(u2, &x1), u2)
+    let x1 = axpy(x, dot(u1, x, n), u1, n);
+    axpy(&x1, dot(u2, &x1, n), u2, n)
 }
 
 /// Orthonormal basis (u₁, u₂) of span(a, b), ‖b̂‖ and ‖b‖ ([`gram_schmidt`]; `Basis` in the
@@ -198,7 +206,7 @@ struct Shared<T, const N: usize> {
 /// Every index of a planar arm at one pack of configurations.
 pub type PlanarResults<T> = Results<Pack<T>, MAX_LINKS>;
 
-/// Every requested index of link j (1 ≤ j ≤ N) into `out`, its DRMSI term added to
+/// Every requested index of link j (1 ≤ j ≤ n) into `out`, its DRMSI term added to
 /// `out.drmsi`: the twin of `link_step` in `shaders/planar.wgsl`, step for step.
 #[inline(always)]
 fn link_step<T: Scalar, const N: usize>(
@@ -207,14 +215,14 @@ fn link_step<T: Scalar, const N: usize>(
     l: &[Vector<T, N>; N],
     sh: &Shared<T, N>,
     out: &mut PlanarResults<T>,
+    n: usize,
 ) {
-    let n = N;
     let zero = Pack::splat(T::default());
     let bit = 1u32 << (j - 1);
-    let j_link = tip_jacobian::<T, N>(&sh.oy, &sh.oz, j);
+    let j_link = tip_jacobian::<T, N>(&sh.oy, &sh.oz, j, n);
     let full_rank = 2.min(j) as u32;
     if p.needs.manip & bit != 0 {
-        out.manip[j - 1] = sigma_product(&j_link[0], &j_link[1], full_rank);
+        out.manip[j - 1] = sigma_product(&j_link[0], &j_link[1], full_rank, n);
     }
     let dyn_needed = p.needs.dynmanip & bit != 0 || (j < n && p.needs.y_dyn & bit != 0);
     let kin_needed = j < n && p.needs.y_kin & bit != 0;
@@ -226,14 +234,14 @@ fn link_step<T: Scalar, const N: usize>(
         sh.x_hand
     } else if dyn_needed {
         [
-            solve(l, &sh.inv_diag, &j_link[0]),
-            solve(l, &sh.inv_diag, &j_link[1]),
+            solve(l, &sh.inv_diag, &j_link[0], n),
+            solve(l, &sh.inv_diag, &j_link[1], n),
         ]
     } else {
         [[zero; N]; 2]
     };
     if p.needs.dynmanip & bit != 0 {
-        out.dynmanip[j - 1] = sigma_product(&x_link[0], &x_link[1], full_rank);
+        out.dynmanip[j - 1] = sigma_product(&x_link[0], &x_link[1], full_rank, n);
     }
     if j == n {
         return;
@@ -249,20 +257,20 @@ fn link_step<T: Scalar, const N: usize>(
             norm,
         } = &sh.hand;
         let y_link = [
-            project_out(&x_link[0], u1, u2),
-            project_out(&x_link[1], u1, u2),
+            project_out(&x_link[0], u1, u2, n),
+            project_out(&x_link[1], u1, u2, n),
         ];
         // DRMM (paper Eq. 23): σ₁⋯σ_r of Λⱼ.
-        let w = sigma_product(&y_link[0], &y_link[1], rank);
+        let w = sigma_product(&y_link[0], &y_link[1], rank, n);
         out.drmm[j - 1] = w.nan_where_le(*resid, tol * *norm);
         // Where reach is not requested the twin skips its three dot products (in the shader
         // they compile away).
         if p.needs.requested(Kind::Reach) & bit != 0 {
             // s_link = Sⱼ, for reach_j(u) = √(uᵀ Sⱼ u).
             let s_link = [
-                dot(&y_link[0], &y_link[0]),
-                dot(&y_link[0], &y_link[1]),
-                dot(&y_link[1], &y_link[1]),
+                dot(&y_link[0], &y_link[0], n),
+                dot(&y_link[0], &y_link[1], n),
+                dot(&y_link[1], &y_link[1], n),
             ];
             let (uy, uz) = (Pack::splat(p.reach_dir[0]), Pack::splat(p.reach_dir[1]));
             let two = Pack::splat(T::of(2.0));
@@ -287,11 +295,11 @@ fn link_step<T: Scalar, const N: usize>(
         // The kinematic twin (M = I): Yᵏⱼ = Jⱼᵀ − K Kᵀ Jⱼᵀ.
         let Basis { u1: k1, u2: k2, .. } = &sh.kin;
         let y_kin = [
-            project_out(&j_link[0], k1, k2),
-            project_out(&j_link[1], k1, k2),
+            project_out(&j_link[0], k1, k2, n),
+            project_out(&j_link[1], k1, k2, n),
         ];
-        out.rmm[j - 1] =
-            sigma_product(&y_kin[0], &y_kin[1], rank).nan_where_le(sh.kin.resid, tol * sh.kin.norm);
+        out.rmm[j - 1] = sigma_product(&y_kin[0], &y_kin[1], rank, n)
+            .nan_where_le(sh.kin.resid, tol * sh.kin.norm);
     }
 }
 
@@ -315,12 +323,13 @@ fn crba<T: Scalar, const N: usize>(
     sin: &Vector<T, N>,
     oy: &[Pack<T>; MAX_LINKS + 1],
     oz: &[Pack<T>; MAX_LINKS + 1],
+    n: usize,
 ) -> [Vector<T, N>; N] {
     let zero = Pack::splat(T::default());
     let mut m = [[zero; N]; N];
     let (mut ey_sum, mut ez_sum, mut d_sum) = (zero, zero, zero);
-    for k in 0..N {
-        let i = N - 1 - k;
+    for k in 0..n {
+        let i = n - 1 - k;
         let (ey, ez) = (-sin[i], cos[i]);
         let along = ey.mul_add(ey_sum, ez * ez_sum);
         let twice_len = Pack::splat(T::of(2.0) * p.length[i]);
@@ -329,7 +338,7 @@ fn crba<T: Scalar, const N: usize>(
         ey_sum = arm.mul_add(ey, ey_sum);
         ez_sum = arm.mul_add(ez, ez_sum);
         m[i][i] = d_sum;
-        for r in 0..N {
+        for r in 0..n {
             if r < i {
                 m[r][i] = (oy[i] - oy[r]).mul_add(ey_sum, (oz[i] - oz[r]).mul_add(ez_sum, d_sum));
             }
@@ -341,33 +350,52 @@ fn crba<T: Scalar, const N: usize>(
 /// Step 4 of [`evaluate`], the hand: Xₙ = M⁻¹Jₙᵀ and an orthonormal basis U of its span (the row space of Jₙ M⁻¹),
 /// and the basis K of span(Jₙᵀ) for the kinematic indices, into `sh` (`hand` in the shader).
 #[inline(always)]
-fn hand<T: Scalar, const N: usize>(p: &Params<T>, l: &[Vector<T, N>; N], sh: &mut Shared<T, N>) {
-    let j_hand = tip_jacobian::<T, N>(&sh.oy, &sh.oz, N);
+fn hand<T: Scalar, const N: usize>(
+    p: &Params<T>,
+    l: &[Vector<T, N>; N],
+    sh: &mut Shared<T, N>,
+    n: usize,
+) {
+    let j_hand = tip_jacobian::<T, N>(&sh.oy, &sh.oz, n, n);
     let reconfig = p.needs.y_dyn != 0;
-    if reconfig || p.needs.dynmanip >> (N - 1) & 1 == 1 {
+    if reconfig || p.needs.dynmanip >> (n - 1) & 1 == 1 {
         sh.x_hand = [
-            solve(l, &sh.inv_diag, &j_hand[0]),
-            solve(l, &sh.inv_diag, &j_hand[1]),
+            solve(l, &sh.inv_diag, &j_hand[0], n),
+            solve(l, &sh.inv_diag, &j_hand[1], n),
         ];
     }
     if reconfig {
-        sh.hand = gram_schmidt(&sh.x_hand[0], &sh.x_hand[1]);
+        sh.hand = gram_schmidt(&sh.x_hand[0], &sh.x_hand[1], n);
     }
     if p.needs.y_kin != 0 {
-        sh.kin = gram_schmidt(&j_hand[0], &j_hand[1]);
+        sh.kin = gram_schmidt(&j_hand[0], &j_hand[1], n);
     }
 }
 
-/// Every requested index at one pack of configurations, from the cos and sin of the absolute
-/// link angles θᵢ. The twin of `evaluate` in `shaders/planar.wgsl`.
+/// [`evaluate`] for an arm of any number of links, in arrays of [`MAX_LINKS`]: one instance of
+/// the closed form for every arm, for what needs no map's speed (an operation count).
+#[inline(never)]
+pub fn evaluate_any<T: Scalar>(
+    p: &Params<T>,
+    cos: &Vector<T, MAX_LINKS>,
+    sin: &Vector<T, MAX_LINKS>,
+) -> PlanarResults<T> {
+    evaluate::<T, MAX_LINKS>(p, cos, sin, p.n)
+}
+
+/// Every requested index at one pack of configurations of an arm of n links, in arrays of
+/// N ≥ n, from the cos and sin of the absolute link angles θᵢ. The twin of `evaluate` in
+/// `shaders/planar.wgsl`. The map engine's instance for the paper's arm calls it with n = N, a
+/// constant, so that every loop unrolls (see `with_size`).
 #[inline(always)]
 pub fn evaluate<T: Scalar, const N: usize>(
     p: &Params<T>,
     cos: &Vector<T, N>,
     sin: &Vector<T, N>,
+    n: usize,
 ) -> PlanarResults<T> {
-    // The number of links as a constant, so that every loop unrolls (see `with_links`).
-    debug_assert_eq!(p.n, N);
+    assert!((2..=N).contains(&n), "{n} links in arrays of {N}");
+    debug_assert_eq!(n, p.n);
     let zero = Pack::splat(T::default());
     let one = Pack::splat(T::of(1.0));
     let tol = Pack::splat(singular_tol::<T>());
@@ -387,25 +415,25 @@ pub fn evaluate<T: Scalar, const N: usize>(
     };
 
     // 1. Joint origins oᵢ (docs/conventions.md#planar-arms) and link directions eᵢ = (−sin θᵢ, cos θᵢ).
-    for i in 0..N {
+    for i in 0..n {
         sh.oy[i + 1] = Pack::splat(p.length[i]).mul_add(-sin[i], sh.oy[i]);
         sh.oz[i + 1] = Pack::splat(p.length[i]).mul_add(cos[i], sh.oz[i]);
     }
 
     // 2. The inertia matrix.
-    let m = crba(p, cos, sin, &sh.oy, &sh.oz);
+    let m = crba(p, cos, sin, &sh.oy, &sh.oz, n);
 
     // 3. Cholesky factor M = L Lᵀ (never invert M).
     let mut l = [[zero; N]; N];
-    cholesky(&m, &mut l, &mut sh.inv_diag);
+    cholesky(&m, &mut l, &mut sh.inv_diag, n);
 
     // 4. The hand.
-    hand(p, &l, &mut sh);
+    hand(p, &l, &mut sh, n);
 
     // 5. Every link (the shader calls its `link_step` with each j a literal).
     let mut out = Results::zero();
-    for j in 1..=N {
-        link_step(p, j, &l, &sh, &mut out);
+    for j in 1..=n {
+        link_step(p, j, &l, &sh, &mut out, n);
     }
     out.drmsi = out.drmsi.nan_where_le(sh.hand.resid, tol * sh.hand.norm);
     out
@@ -453,8 +481,8 @@ impl<T: Scalar> Tables<T> {
         valid: usize,
         cos: &mut Vector<T, N>,
         sin: &mut Vector<T, N>,
+        n: usize,
     ) {
-        let n = N;
         let idx = grid.idx;
         let last = grid.last();
         let steps = grid.dims()[last];
@@ -497,23 +525,10 @@ impl<T: Scalar> Tables<T> {
     }
 }
 
-/// Calls `f::<N>()` with the number of links `n` as a constant (2…8).
-macro_rules! with_links {
-    ($n:expr, $f:ident :: <$t:ty>($($arg:expr),*)) => {
-        match $n {
-            2 => $f::<$t, 2>($($arg),*),
-            3 => $f::<$t, 3>($($arg),*),
-            4 => $f::<$t, 4>($($arg),*),
-            5 => $f::<$t, 5>($($arg),*),
-            6 => $f::<$t, 6>($($arg),*),
-            7 => $f::<$t, 7>($($arg),*),
-            _ => $f::<$t, 8>($($arg),*),
-        }
-    };
-}
-
 /// Computes the configurations of `tile` into `out` (quantity-major: quantity after quantity),
-/// in parallel.
+/// in parallel: on the instance of 4 links (the paper's arm) where the arm has 4, and on the one
+/// in arrays of [`MAX_LINKS`] that reads the number of links at run time for any other
+/// (`with_size`).
 pub fn compute_tile<T: Scalar>(
     job: &Job,
     params: &Params<T>,
@@ -521,14 +536,16 @@ pub fn compute_tile<T: Scalar>(
     tile: Tile,
     out: &mut [T],
 ) {
-    with_links!(
+    with_size!(
         params.n,
+        [4],
+        8,
         compute_tile_n::<T>(job, params, tables, tile, out)
     )
 }
 
-/// [`compute_tile`] for an arm of N links.
-fn compute_tile_n<T: Scalar, const N: usize>(
+/// [`compute_tile`] in arrays of N ≥ n links; n = N, a constant, where `EXACT`.
+fn compute_tile_n<T: Scalar, const N: usize, const EXACT: bool>(
     job: &Job,
     params: &Params<T>,
     tables: &Tables<T>,
@@ -540,6 +557,9 @@ fn compute_tile_n<T: Scalar, const N: usize>(
         .into_par_iter()
         .enumerate()
         .for_each(|(chunk, mut blocks)| {
+            // In the closure, which rayon calls through a pointer: a captured n would be a load
+            // there, not the constant N.
+            let n = if EXACT { N } else { params.n };
             let first = chunk * CHUNK;
             let count = blocks[0].len();
             // The grid index of the pack's first configuration (C order).
@@ -548,9 +568,9 @@ fn compute_tile_n<T: Scalar, const N: usize>(
             let (mut cos, mut sin) = ([zero; N], [zero; N]);
             for base in (0..count).step_by(LANES) {
                 let valid = LANES.min(count - base);
-                tables.link_trig(slice, &grid, valid, &mut cos, &mut sin);
+                tables.link_trig(slice, &grid, valid, &mut cos, &mut sin, n);
                 grid.advance(valid);
-                let res = evaluate::<T, N>(params, &cos, &sin);
+                let res = evaluate::<T, N>(params, &cos, &sin, n);
                 for (q, &qty) in job.quantities.iter().enumerate() {
                     let v = res.get(qty);
                     blocks[q][base..base + valid].copy_from_slice(&v.0[..valid]);
@@ -559,27 +579,16 @@ fn compute_tile_n<T: Scalar, const N: usize>(
         });
 }
 
-/// Every quantity of `job` at explicit configurations `q` (rad), quantity-major (for `drmap eval`).
+/// Every quantity of `job` at explicit configurations `q` (rad), quantity-major (for `drmap
+/// eval`): on [`evaluate_any`], the one instance for every arm, as eval needs no map's speed.
 pub fn evaluate_configs<T: Scalar>(job: &Job, configs: &[Vec<f64>]) -> Result<Vec<T>> {
     let params = Params::<T>::new(job)?;
-    Ok(with_links!(
-        params.n,
-        evaluate_configs_n::<T>(job, &params, configs)
-    ))
-}
-
-/// [`evaluate_configs`] for an arm of N links.
-fn evaluate_configs_n<T: Scalar, const N: usize>(
-    job: &Job,
-    params: &Params<T>,
-    configs: &[Vec<f64>],
-) -> Vec<T> {
     let len = configs.len();
     let nq = job.quantities.len();
     let mut out = vec![T::default(); nq * len];
     let zero = Pack::splat(T::default());
     for base in (0..len).step_by(LANES) {
-        let (mut cos, mut sin) = ([zero; N], [zero; N]);
+        let (mut cos, mut sin) = ([zero; MAX_LINKS], [zero; MAX_LINKS]);
         for lane in 0..LANES {
             let q = &configs[(base + lane).min(len - 1)];
             let mut theta = 0.0;
@@ -589,11 +598,11 @@ fn evaluate_configs_n<T: Scalar, const N: usize>(
                 sin[i].0[lane] = T::of(theta.sin());
             }
         }
-        let res = evaluate::<T, N>(params, &cos, &sin);
+        let res = evaluate_any(&params, &cos, &sin);
         let valid = LANES.min(len - base);
         for (q, &qty) in job.quantities.iter().enumerate() {
             out[q * len + base..q * len + base + valid].copy_from_slice(&res.get(qty).0[..valid]);
         }
     }
-    out
+    Ok(out)
 }

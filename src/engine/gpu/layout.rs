@@ -423,24 +423,20 @@ pub trait GpuScalar: Scalar + TileScalar {
     fn chain(p: &ChainParams<Self>) -> Self::Chain;
 }
 
-impl GpuScalar for f32 {
-    type Reals = GpuReals32;
-    type Chain = GpuChain32;
-    fn reals(p: &Params<f32>) -> GpuReals32 {
-        GpuReals32::new(p)
-    }
-    fn chain(p: &ChainParams<f32>) -> GpuChain32 {
-        GpuChain32::new(p)
-    }
+macro_rules! gpu_scalar {
+    ($t:ty, $reals:ident, $chain:ident) => {
+        impl GpuScalar for $t {
+            type Reals = $reals;
+            type Chain = $chain;
+            fn reals(p: &Params<$t>) -> $reals {
+                $reals::new(p)
+            }
+            fn chain(p: &ChainParams<$t>) -> $chain {
+                $chain::new(p)
+            }
+        }
+    };
 }
 
-impl GpuScalar for f64 {
-    type Reals = GpuReals64;
-    type Chain = GpuChain64;
-    fn reals(p: &Params<f64>) -> GpuReals64 {
-        GpuReals64::new(p)
-    }
-    fn chain(p: &ChainParams<f64>) -> GpuChain64 {
-        GpuChain64::new(p)
-    }
-}
+gpu_scalar!(f32, GpuReals32, GpuChain32);
+gpu_scalar!(f64, GpuReals64, GpuChain64);

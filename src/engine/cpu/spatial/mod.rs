@@ -1,7 +1,7 @@
 //! The spatial fast path: the closed form of docs/closed-form.md#spatial-arms for any serial chain
 //! of revolute and prismatic joints, the CPU twin of `shaders/spatial.wgsl`.
 //!
-//! [`evaluate_n`] is one pass per configuration, in the steps and with the names the shader
+//! [`evaluate`] is one pass per configuration, in the steps and with the names the shader
 //! uses: [`frames`] (forward kinematics in aligned joint frames), [`crba`] (the
 //! composite-rigid-body M), `cholesky`, [`hand`] (the orthonormal basis of span(Jₙᵀ), and the
 //! null space Z of Jₙ with the R of M Z = Q R), then [`link_step`] once per link. It is generic
@@ -16,32 +16,15 @@
 //! joint's a shift along z.
 #![allow(clippy::needless_range_loop)] // index loops keep the code comparable to the shader
 
-/// Calls `f::<T, N>(…)` with the number of joints `n` as a constant (2…12).
-macro_rules! with_joints {
-    ($n:expr, $f:ident :: <$t:ty>($($arg:expr),*)) => {
-        match $n {
-            2 => $f::<$t, 2>($($arg),*),
-            3 => $f::<$t, 3>($($arg),*),
-            4 => $f::<$t, 4>($($arg),*),
-            5 => $f::<$t, 5>($($arg),*),
-            6 => $f::<$t, 6>($($arg),*),
-            7 => $f::<$t, 7>($($arg),*),
-            8 => $f::<$t, 8>($($arg),*),
-            9 => $f::<$t, 9>($($arg),*),
-            10 => $f::<$t, 10>($($arg),*),
-            11 => $f::<$t, 11>($($arg),*),
-            _ => $f::<$t, 12>($($arg),*),
-        }
-    };
-}
-
+pub mod basis;
 pub mod params;
 pub mod tile;
 
+use basis::{gram_schmidt, null_project, null_space, project_out};
 pub use params::{ChainParams, check};
 pub use tile::{JointTables, compute_tile};
 
-use super::common::{Results, axpy, c, cholesky, dot, singular_tol, solve, zero};
+use super::common::{Results, c, cholesky, solve, zero};
 use super::lanes::{Real, Scalar};
 use crate::indices::Kind;
 use crate::model::MAX_JOINTS;
@@ -95,11 +78,12 @@ fn affine<L: Real>(a: &V3<L>, r: &[[L; 3]; 3], x: &[L::Scalar; 3]) -> V3<L> {
     out
 }
 
-/// a · b over the first `len` ≥ 1 entries (vectors that are zero past them: Ỹⱼ's columns).
+/// a · b over the first `len` ≥ 1 of n entries (vectors that are zero past them: Ỹⱼ's
+/// columns).
 #[inline(always)]
-fn dot_to<L: Real, const N: usize>(a: &[L; N], b: &[L; N], len: usize) -> L {
+fn dot_to<L: Real, const N: usize>(a: &[L; N], b: &[L; N], len: usize, n: usize) -> L {
     let mut s = a[0] * b[0];
-    for i in 1..N {
+    for i in 1..n {
         if i < len {
             s = a[i].mul_add(b[i], s);
         }
@@ -107,11 +91,17 @@ fn dot_to<L: Real, const N: usize>(a: &[L; N], b: &[L; N], len: usize) -> L {
     s
 }
 
-/// y − α x over the first `len` entries, y beyond them.
+/// y − α x over the first `len` of n entries, y beyond them.
 #[inline(always)]
-fn axpy_to<L: Real, const N: usize>(y: &[L; N], alpha: L, x: &[L; N], len: usize) -> [L; N] {
+fn axpy_to<L: Real, const N: usize>(
+    y: &[L; N],
+    alpha: L,
+    x: &[L; N],
+    len: usize,
+    n: usize,
+) -> [L; N] {
     let mut out = *y;
-    for i in 0..N {
+    for i in 0..n {
         if i < len {
             out[i] = (-alpha).mul_add(x[i], y[i]);
         }
@@ -125,227 +115,12 @@ fn ratio<L: Real>(a: L, b: L) -> L {
     L::select_gt(b, zero(), a / b, zero())
 }
 
-/// An orthonormal basis of the span of `rows` columns by Gram–Schmidt: a column adds its
-/// direction while fewer than `rank` are kept and it keeps more than the tolerance of the
-/// largest column's norm; the others leave a zero vector. Writes the basis into `basis` (zero
-/// on entry); returns the mask (0, or NaN where fewer than `rank` directions were found: the
-/// hand is singular) and the Gram volume (the product of every column's norm after the earlier
-/// directions are removed).
-#[inline(always)]
-fn gram_schmidt<L: Real, const N: usize>(
-    columns: &[[L; N]; MAX_ROWS],
-    rows: usize,
-    rank: usize,
-    basis: &mut [[L; N]; MAX_ROWS],
-) -> (L, L) {
-    let one = c::<L>(L::Scalar::of(1.0));
-    let mut largest = zero::<L>();
-    for k in 0..MAX_ROWS {
-        if k < rows {
-            let norm = dot(&columns[k], &columns[k]).sqrt();
-            largest = L::select_gt(norm, largest, norm, largest);
-        }
-    }
-    let floor = c::<L>(singular_tol::<L::Scalar>()) * largest;
-    let wanted = c::<L>(L::Scalar::of(rank as f64 - 0.5));
-    let mut kept = zero::<L>();
-    let mut volume = one;
-    for k in 0..MAX_ROWS {
-        if k < rows {
-            // Twice: one pass leaves v off orthogonal to the basis by ε times the ratio of
-            // the column's norm to v's, which a pose task's nearly dependent columns make large.
-            let mut v = columns[k];
-            for _pass in 0..2 {
-                for b in 0..MAX_ROWS {
-                    if b < k {
-                        v = axpy(&v, dot(&basis[b], &v), &basis[b]);
-                    }
-                }
-            }
-            let norm = dot(&v, &v).sqrt();
-            volume = volume * norm;
-            let room = L::select_gt(wanted, kept, one, zero());
-            let keep = L::select_gt(norm, floor, room, zero());
-            let scale = L::select_gt(keep, zero(), one / norm, zero());
-            for i in 0..N {
-                basis[k][i] = v[i] * scale;
-            }
-            kept = kept + keep;
-        }
-    }
-    let nan = c::<L>(L::Scalar::NAN);
-    let mask = L::select_gt(wanted, kept, nan, zero());
-    (mask, volume)
-}
-
-/// x − U Uᵀ x for the basis of [`gram_schmidt`] (its zero vectors remove nothing).
-#[inline(always)]
-fn project_out<L: Real, const N: usize>(
-    x: &[L; N],
-    basis: &[[L; N]; MAX_ROWS],
-    rows: usize,
-) -> [L; N] {
-    let mut y = *x;
-    for b in 0..MAX_ROWS {
-        if b < rows {
-            y = axpy(&y, dot(&basis[b], &y), &basis[b]);
-        }
-    }
-    y
-}
-
-/// y − τ (vᵀy) v: the Householder reflection I − τ v vᵀ applied to y.
-#[inline(always)]
-fn reflect<L: Real, const N: usize>(y: &[L; N], v: &[L; N], tau: L) -> [L; N] {
-    axpy(y, tau * dot(v, y), v)
-}
-
-/// The dynamic problem in the null space (docs/closed-form.md#the-null-space-form). With Z an
-/// orthonormal basis of null(Jₙ), the torques that leave the hand alone are range(M Z), so
-/// Sⱼ = YⱼᵀYⱼ = ỸⱼᵀỸⱼ with Ỹⱼ = R⁻ᵀ ZᵀJⱼᵀ, where M Z = Q R: no M⁻¹, and no span of M⁻¹Jₙᵀ,
-/// whose last directions come out of cancellation where the task leaves few (a pose task on a
-/// 7-joint arm with a light wrist: that form erred by up to 16 % of the largest DRMM in f32).
-///
-/// Z comes from Householder reflections of `basis` (span(Jₙᵀ), orthonormal, with zero vectors
-/// where Gram–Schmidt dropped a column): reflection b takes basis vector b onto ±e_t, t the
-/// number of vectors kept before it (a zero vector leaves no reflection and t as it was), so
-/// that Q = H₀H₁… has span(Jₙᵀ) in its first r columns and null(Jₙ) in the other `count` =
-/// n − r: zₛ = Q e_{r+s}, slots s < `count` (LAPACK's orgqr, column by column). R is
-/// Gram–Schmidt's, twice, of M Z. Writes W = Z R⁻¹ into `w_out` (zero on entry; slots from
-/// `count` on stay zero), so that every link's Ỹⱼ is Wᵀ Jⱼᵀ (see [`null_project`]), and
-/// returns the product of R's diagonal (√det(ZᵀM²Z)).
-#[inline(always)]
-fn null_space<L: Real, const N: usize>(
-    m: &[[L; N]; N],
-    basis: &[[L; N]; MAX_ROWS],
-    rows: usize,
-    count: usize,
-    w_out: &mut [[L; N]; N],
-) -> L {
-    let one = c::<L>(L::Scalar::of(1.0));
-    let two = c::<L>(L::Scalar::of(2.0));
-    let half = c::<L>(L::Scalar::of(0.5));
-    let mut reflector = [[zero::<L>(); N]; MAX_ROWS];
-    let mut tau = [zero::<L>(); MAX_ROWS];
-    // Vectors kept so far: the row each reflection targets (the same in every lane unless the
-    // hand is singular there, or the task's rank is below its rows).
-    let mut t = zero::<L>();
-    for b in 0..MAX_ROWS {
-        if b < rows {
-            let mut x = basis[b];
-            for a in 0..MAX_ROWS {
-                if a < b {
-                    x = reflect(&x, &reflector[a], tau[a]);
-                }
-            }
-            // Rows below t hold x's components along the earlier vectors (rounding: the basis
-            // is orthonormal) and are left out; e_t is where x is reflected to.
-            let mut onto = [zero::<L>(); N];
-            let mut head = zero::<L>();
-            for i in 0..N {
-                let from_t = L::select_gt(c(L::Scalar::of(i as f64 + 0.5)), t, one, zero());
-                let past_t = L::select_gt(c(L::Scalar::of(i as f64 - 0.5)), t, one, zero());
-                onto[i] = from_t - past_t;
-                x[i] = x[i] * from_t;
-                head = onto[i].mul_add(x[i], head);
-            }
-            // v = x + sign(x_t)‖x‖ e_t: no cancellation in v_t.
-            let norm = dot(&x, &x).sqrt();
-            let alpha = L::select_gt(zero(), head, -norm, norm);
-            for i in 0..N {
-                x[i] = alpha.mul_add(onto[i], x[i]);
-            }
-            tau[b] = ratio(two, dot(&x, &x));
-            reflector[b] = x;
-            // A kept basis vector has unit length, a dropped one zero.
-            t = t + L::select_gt(norm, half, one, zero());
-        }
-    }
-    let mut z = [[zero::<L>(); N]; N];
-    for s in 0..N {
-        if s < count {
-            let mut y = [zero::<L>(); N];
-            y[N - count + s] = one;
-            for k in 0..MAX_ROWS {
-                let b = MAX_ROWS - 1 - k;
-                if b < rows {
-                    y = reflect(&y, &reflector[b], tau[b]);
-                }
-            }
-            z[s] = y;
-        }
-    }
-    let mut q = [[zero::<L>(); N]; N];
-    let mut r = [[zero::<L>(); N]; N];
-    let mut volume = one;
-    for k in 0..N {
-        if k < count {
-            // M is symmetric: (M zₖ)ᵢ = Σₗ Mᵢₗ zₖₗ.
-            let mut w = [zero::<L>(); N];
-            for i in 0..N {
-                let mut s = zero::<L>();
-                for l in 0..N {
-                    s = m[i][l].mul_add(z[k][l], s);
-                }
-                w[i] = s;
-            }
-            for _pass in 0..2 {
-                for b in 0..N {
-                    if b < k {
-                        let d = dot(&q[b], &w);
-                        r[b][k] = r[b][k] + d;
-                        w = axpy(&w, d, &q[b]);
-                    }
-                }
-            }
-            let norm = dot(&w, &w).sqrt();
-            volume = volume * L::select_gt(norm, zero(), norm, one);
-            let inv = ratio(one, norm);
-            for i in 0..N {
-                q[k][i] = w[i] * inv;
-            }
-            // W R = Z, column k: wₖ = (zₖ − Σ_{b<k} w_b R_bk) / R_kk (0 where R_kk is).
-            let mut col = z[k];
-            for b in 0..N {
-                if b < k {
-                    col = axpy(&col, r[b][k], &w_out[b]);
-                }
-            }
-            for i in 0..N {
-                w_out[k][i] = col[i] * inv;
-            }
-        }
-    }
-    volume
-}
-
-/// Ỹ's column for a column `col` of Jⱼᵀ, whose entries from `len` on are zero (the joints
-/// past link j): R⁻ᵀ Zᵀ col = Wᵀ col over the `count` slots of W = Z R⁻¹ (see
-/// [`null_space`]); the others stay zero. One dot product of `len` entries per slot: forward
-/// substitution on Zᵀ col would cost `count` dots of all n entries, a triangle and `count`
-/// divisions for each of the three columns of each link.
-#[inline(always)]
-fn null_project<L: Real, const N: usize>(
-    w: &[[L; N]; N],
-    count: usize,
-    col: &[L; N],
-    len: usize,
-) -> [L; N] {
-    let mut y = [zero::<L>(); N];
-    for k in 0..N {
-        if k < count {
-            y[k] = dot_to(&w[k], col, len);
-        }
-    }
-    y
-}
-
 /// The squared area ‖a‖²‖b − proj_a b‖² of the parallelogram a, b.
 #[inline(always)]
-fn area2<L: Real, const N: usize>(a: &[L; N], b: &[L; N], len: usize) -> L {
-    let aa = dot_to(a, a, len);
-    let perp = axpy_to(b, ratio(dot_to(a, b, len), aa), a, len);
-    aa * dot_to(&perp, &perp, len)
+fn area2<L: Real, const N: usize>(a: &[L; N], b: &[L; N], len: usize, n: usize) -> L {
+    let aa = dot_to(a, a, len, n);
+    let perp = axpy_to(b, ratio(dot_to(a, b, len, n), aa), a, len, n);
+    aa * dot_to(&perp, &perp, len, n)
 }
 
 /// Newton steps on the characteristic polynomial in [`product`]: quadratic convergence where
@@ -378,21 +153,33 @@ fn eigenvalue<L: Real>(e1: L, e2: L, e3: L, start: L) -> L {
 /// than the matrix has (an arm whose wrist weighs 10⁻⁴ of its shoulder: σ₂ falls under the
 /// rule's 10⁻⁴ cut but is not zero), the roots keep the product the r largest singular values'.
 #[inline(always)]
-fn product<L: Real, const N: usize>(y: &[[L; N]; 3], rank: u32, len: usize) -> L {
+fn product<L: Real, const N: usize>(y: &[[L; N]; 3], rank: u32, len: usize, n: usize) -> L {
     if rank == 0 {
         return zero();
     }
-    let aa = dot_to(&y[0], &y[0], len);
-    let b = axpy_to(&y[1], ratio(dot_to(&y[0], &y[1], len), aa), &y[0], len);
-    let c1 = axpy_to(&y[2], ratio(dot_to(&y[0], &y[2], len), aa), &y[0], len);
-    let bb = dot_to(&b, &b, len);
-    let c2 = axpy_to(&c1, ratio(dot_to(&b, &c1, len), bb), &b, len);
-    let e3 = aa * bb * dot_to(&c2, &c2, len);
+    let aa = dot_to(&y[0], &y[0], len, n);
+    let b = axpy_to(
+        &y[1],
+        ratio(dot_to(&y[0], &y[1], len, n), aa),
+        &y[0],
+        len,
+        n,
+    );
+    let c1 = axpy_to(
+        &y[2],
+        ratio(dot_to(&y[0], &y[2], len, n), aa),
+        &y[0],
+        len,
+        n,
+    );
+    let bb = dot_to(&b, &b, len, n);
+    let c2 = axpy_to(&c1, ratio(dot_to(&b, &c1, len, n), bb), &b, len, n);
+    let e3 = aa * bb * dot_to(&c2, &c2, len, n);
     if rank >= 3 {
         return e3.sqrt();
     }
-    let e2 = aa * bb + aa * dot_to(&c1, &c1, len) + area2(&y[1], &y[2], len);
-    let e1 = aa + dot_to(&y[1], &y[1], len) + dot_to(&y[2], &y[2], len);
+    let e2 = aa * bb + aa * dot_to(&c1, &c1, len, n) + area2(&y[1], &y[2], len, n);
+    let e1 = aa + dot_to(&y[1], &y[1], len, n) + dot_to(&y[2], &y[2], len, n);
     if rank == 2 {
         let lowest = eigenvalue(e1, e2, e3, zero());
         return lowest.mul_add(lowest - e1, e2).sqrt();
@@ -409,9 +196,10 @@ fn point_jacobian<L: Real, const N: usize>(
     origin: &[V3<L>; N],
     point: &V3<L>,
     upto: usize,
+    n: usize,
 ) -> [[L; N]; 3] {
     let mut jac = [[zero(); N]; 3];
-    for k in 0..N {
+    for k in 0..n {
         if k < upto {
             let column = if p.is_prismatic(k) {
                 axis[k]
@@ -454,7 +242,7 @@ struct Bodies<L, const N: usize> {
 /// Every index of a chain at one pack of configurations.
 pub type ChainResults<L> = Results<L, MAX_JOINTS>;
 
-/// Step 1 of [`evaluate_n`], frames: joint i's frame is joint i−1's aligned frame times its constant placement
+/// Step 1 of [`evaluate`], frames: joint i's frame is joint i−1's aligned frame times its constant placement
 /// (rot, shift), then its motion about or along z. Its axis is that frame's third column, link
 /// i's point is its origin (i ≥ 1), body i's centre and inertia follow it. Writes `sh.axis`,
 /// `sh.origin` and `sh.point` (`frames` in the shader).
@@ -463,6 +251,7 @@ fn frames<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,
     q: &JointValues<L>,
     sh: &mut Shared<L, N>,
+    n: usize,
 ) -> Bodies<L, N> {
     let z = zero::<L>();
     let one = c::<L>(L::Scalar::of(1.0));
@@ -475,7 +264,7 @@ fn frames<L: Real, const N: usize>(
         com: [[z; 3]; N],
         inertia: [[z; 6]; N],
     };
-    for i in 0..N {
+    for i in 0..n {
         let at = affine(&o, &r, &p.shift[i]);
         let mut fixed = [[z; 3]; 3];
         for row in 0..3 {
@@ -532,11 +321,11 @@ fn frames<L: Real, const N: usize>(
             entry(1, 2),
         ];
     }
-    sh.point[N - 1] = affine(&o, &r, &p.tip);
+    sh.point[n - 1] = affine(&o, &r, &p.tip);
     bodies
 }
 
-/// Step 2 of [`evaluate_n`]: M by the composite-rigid-body algorithm, as src/algorithm/crba.rs: from the hand down, the
+/// Step 2 of [`evaluate`]: M by the composite-rigid-body algorithm, as src/algorithm/crba.rs: from the hand down, the
 /// composite of bodies l…n−1 (centre cc, inertia about it kk) moved by a unit rate of joint l
 /// has momentum (lin, ang about cc); M_kl is its generalised force on joint k ≤ l (`crba` in
 /// the shader).
@@ -545,13 +334,14 @@ fn crba<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,
     sh: &Shared<L, N>,
     bodies: &Bodies<L, N>,
+    n: usize,
 ) -> [[L; N]; N] {
     let z = zero::<L>();
     let mut m = [[z; N]; N];
     let mut cc = [z; 3];
     let mut kk = [z; 6];
-    for step in 0..N {
-        let l = N - 1 - step;
+    for step in 0..n {
+        let l = n - 1 - step;
         let d = sub3(&bodies.com[l], &cc);
         let share = c::<L>(p.share[l]);
         cc = [
@@ -584,7 +374,7 @@ fn crba<L: Real, const N: usize>(
             ];
             ([total * arm[0], total * arm[1], total * arm[2]], ang)
         };
-        for k in 0..N {
+        for k in 0..n {
             if k <= l {
                 let f = if p.is_prismatic(k) {
                     dot3(&sh.axis[k], &lin)
@@ -603,7 +393,7 @@ fn crba<L: Real, const N: usize>(
     m
 }
 
-/// Step 4 of [`evaluate_n`], the hand: Jₙ's rows (linear, then angular for a pose task), the orthonormal basis of
+/// Step 4 of [`evaluate`], the hand: Jₙ's rows (linear, then angular for a pose task), the orthonormal basis of
 /// span(Jₙᵀ) and, for the dynamic indices, Z and R of the null space into `sh`; manip_n and
 /// dynmanip_n into `res` (`hand` in the shader).
 #[inline(always)]
@@ -612,12 +402,13 @@ fn hand<L: Real, const N: usize>(
     m: &[[L; N]; N],
     sh: &mut Shared<L, N>,
     res: &mut ChainResults<L>,
+    n: usize,
 ) {
     let z = zero::<L>();
     let one = c::<L>(L::Scalar::of(1.0));
-    let lin = point_jacobian(p, &sh.axis, &sh.origin, &sh.point[N - 1], N);
+    let lin = point_jacobian(p, &sh.axis, &sh.origin, &sh.point[n - 1], n, n);
     let mut jac_hand = [[z; N]; MAX_ROWS];
-    for k in 0..N {
+    for k in 0..n {
         for row in 0..3 {
             jac_hand[row][k] = lin[row][k];
             if !p.is_prismatic(k) {
@@ -626,7 +417,7 @@ fn hand<L: Real, const N: usize>(
         }
     }
     let rows = p.rows;
-    let last = N - 1;
+    let last = n - 1;
     let needs = p.needs;
     let links = (1u32 << last) - 1;
     let dyn_links = needs.y_dyn & links != 0;
@@ -635,13 +426,14 @@ fn hand<L: Real, const N: usize>(
     let dynamic = dyn_links || hand_dynmanip;
     let mut volume_kin = z;
     if needs.y_kin & links != 0 || hand_manip || dynamic {
-        (sh.mask, volume_kin) = gram_schmidt(&jac_hand, rows, p.task_rank, &mut sh.basis_kin);
+        (sh.mask, volume_kin) = gram_schmidt(&jac_hand, rows, p.task_rank, &mut sh.basis_kin, n);
         // manip_n, alone or as a factor of dynmanip_n.
         if rows == 3 && (hand_manip || hand_dynmanip) {
             volume_kin = product(
                 &[jac_hand[0], jac_hand[1], jac_hand[2]],
                 p.rank_manip[last],
-                N,
+                n,
+                n,
             );
         }
         if hand_manip {
@@ -652,9 +444,10 @@ fn hand<L: Real, const N: usize>(
     if dynamic {
         // The hand is singular where Jₙ is (M is invertible); det(Jₙ M⁻² Jₙᵀ) factors into
         // manip_n², det(ZᵀM²Z) and det(M)⁻², none of them from M⁻¹Jₙᵀ.
-        let volume_null = null_space(m, &sh.basis_kin, rows, N - p.task_rank, &mut sh.null_w);
+        let count = n - p.task_rank;
+        let volume_null = null_space(m, &sh.basis_kin, rows, count, &mut sh.null_w, n);
         let mut det_inv = one;
-        for i in 0..N {
+        for i in 0..n {
             det_inv = det_inv * sh.inv_diag[i] * sh.inv_diag[i];
         }
         volume_dyn = volume_kin * volume_null * det_inv;
@@ -664,14 +457,25 @@ fn hand<L: Real, const N: usize>(
     }
 }
 
-/// Every requested index at one pack of configurations of an N-joint chain: the twin of
-/// `evaluate` in the shader, step for step.
+/// [`evaluate`] for a chain of any length, in arrays of [`MAX_JOINTS`]: one instance of the
+/// closed form for every chain, for what needs no map's speed (a value on dual numbers, an
+/// operation count).
+#[inline(never)]
+pub fn evaluate_any<L: Real>(p: &ChainParams<L::Scalar>, q: &JointValues<L>) -> ChainResults<L> {
+    evaluate::<L, MAX_JOINTS>(p, q, p.n)
+}
+
+/// Every requested index at one pack of configurations of an n-joint chain, in arrays of N ≥ n
+/// entries: the twin of `evaluate` in the shader, step for step. Every loop over the joints
+/// runs over 0..n, with a test where the shader has one, so that one instance serves every
+/// chain up to N joints (the map engine has three a precision: N = n = 6 and 7, and N = 12 for any other n: [`compute_tile`]).
 #[inline(always)]
-pub fn evaluate_n<L: Real, const N: usize>(
+pub fn evaluate<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,
     q: &JointValues<L>,
+    n: usize,
 ) -> ChainResults<L> {
-    debug_assert_eq!(p.n, N);
+    assert!((2..=N).contains(&n), "{n} joints in arrays of {N}");
     let z = zero::<L>();
     // Everything the links share is written where they read it.
     let mut sh = Shared {
@@ -685,18 +489,18 @@ pub fn evaluate_n<L: Real, const N: usize>(
         null_w: [[z; N]; N],
     };
     // 1. Frames.
-    let bodies = frames(p, q, &mut sh);
+    let bodies = frames(p, q, &mut sh, n);
     // 2. M.
-    let m = crba(p, &sh, &bodies);
+    let m = crba(p, &sh, &bodies, n);
     // 3. Cholesky M = L Lᵀ.
-    cholesky(&m, &mut sh.chol, &mut sh.inv_diag);
+    cholesky(&m, &mut sh.chol, &mut sh.inv_diag, n);
     // 4. The hand.
     let mut res = Results::zero();
-    hand(p, &m, &mut sh, &mut res);
+    hand(p, &m, &mut sh, &mut res, n);
     // 5. Each link, one at a time.
-    for jj in 0..N {
-        if jj < N - 1 {
-            link_step(p, &sh, jj, &mut res);
+    for jj in 0..n {
+        if jj < n - 1 {
+            link_step(p, &sh, jj, &mut res, n);
         }
     }
     res.drmsi = res.drmsi + sh.mask;
@@ -711,6 +515,7 @@ fn link_step<L: Real, const N: usize>(
     s: &Shared<L, N>,
     jj: usize,
     res: &mut ChainResults<L>,
+    n: usize,
 ) {
     let needs = p.needs;
     let bit = |mask: u32| mask >> jj & 1 == 1;
@@ -718,30 +523,30 @@ fn link_step<L: Real, const N: usize>(
         return;
     }
     let rows = p.rows;
-    let jac = point_jacobian(p, &s.axis, &s.origin, &s.point[jj], jj + 1);
+    let jac = point_jacobian(p, &s.axis, &s.origin, &s.point[jj], jj + 1, n);
     if bit(needs.manip) {
-        res.manip[jj] = product(&jac, p.rank_manip[jj], N);
+        res.manip[jj] = product(&jac, p.rank_manip[jj], n, n);
     }
     if bit(needs.dynmanip) {
-        let x_link = [0, 1, 2].map(|r| solve(&s.chol, &s.inv_diag, &jac[r]));
-        res.dynmanip[jj] = product(&x_link, p.rank_dynmanip[jj], N);
+        let x_link = [0, 1, 2].map(|r| solve(&s.chol, &s.inv_diag, &jac[r], n));
+        res.dynmanip[jj] = product(&x_link, p.rank_dynmanip[jj], n, n);
     }
     if bit(needs.y_dyn) {
-        let count = N - p.task_rank;
+        let count = n - p.task_rank;
         let mut y_link = [[zero::<L>(); N]; 3];
         for (y, col) in y_link.iter_mut().zip(&jac) {
-            *y = null_project(&s.null_w, count, col, jj + 1);
+            *y = null_project(&s.null_w, count, col, jj + 1, n);
         }
-        dynamic_indices(p, &y_link, count, s.mask, jj, res);
+        dynamic_indices(p, &y_link, count, s.mask, jj, res, n);
     }
     if bit(needs.y_kin) {
-        let y_kin = jac.map(|x| project_out(&x, &s.basis_kin, rows));
-        res.rmm[jj] = product(&y_kin, p.rank_rmm[jj], N) + s.mask;
+        let y_kin = jac.map(|x| project_out(&x, &s.basis_kin, rows, n));
+        res.rmm[jj] = product(&y_kin, p.rank_rmm[jj], n, n) + s.mask;
     }
 }
 
 /// Link j's DRMM, its DRMSI term and its reach from Ỹⱼ (whose ỸⱼᵀỸⱼ is Sⱼ; its columns have
-/// `len` = N − r entries, the null space's dimensions), masked NaN where the hand is singular.
+/// `len` = n − r entries, the null space's dimensions), masked NaN where the hand is singular.
 #[inline(always)]
 fn dynamic_indices<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,
@@ -750,8 +555,9 @@ fn dynamic_indices<L: Real, const N: usize>(
     mask: L,
     jj: usize,
     res: &mut ChainResults<L>,
+    n: usize,
 ) {
-    let drmm = product(y_link, p.rank_drmm[jj], len);
+    let drmm = product(y_link, p.rank_drmm[jj], len, n);
     res.drmm[jj] = drmm + mask;
     if p.needs.requested(Kind::Drmsi) != 0 {
         res.drmsi = c::<L>(p.drmsi_coef[jj]).mul_add(drmm, res.drmsi);
@@ -759,7 +565,7 @@ fn dynamic_indices<L: Real, const N: usize>(
     if p.needs.requested(Kind::Reach) >> jj & 1 == 1 {
         let u = p.reach_dir.map(c::<L>);
         let mut along = [zero::<L>(); N];
-        for i in 0..N {
+        for i in 0..n {
             if i < len {
                 along[i] = u[2].mul_add(
                     y_link[2][i],
@@ -767,11 +573,6 @@ fn dynamic_indices<L: Real, const N: usize>(
                 );
             }
         }
-        res.reach[jj] = dot_to(&along, &along, len).sqrt() + mask;
+        res.reach[jj] = dot_to(&along, &along, len, n).sqrt() + mask;
     }
-}
-
-/// Every requested index at one set of joint values, the number of joints chosen at run time.
-pub fn evaluate<L: Real>(p: &ChainParams<L::Scalar>, q: &JointValues<L>) -> ChainResults<L> {
-    with_joints!(p.n, evaluate_n::<L>(p, q))
 }

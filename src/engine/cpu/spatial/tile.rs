@@ -1,9 +1,9 @@
 //! The spatial twin's tile loop, the twin of the shader's `main` and `joint_values`: the
 //! joints' positions per configuration from per-axis tables ([`JointTables`]), the joint-limit
-//! test, and [`super::evaluate_n`] over packs of configurations in parallel.
+//! test, and [`super::evaluate`] over packs of configurations in parallel.
 
-use super::{ChainParams, JointValues, evaluate_n};
-use crate::engine::cpu::common::{CHUNK, chunks};
+use super::{ChainParams, JointValues, evaluate};
+use crate::engine::cpu::common::{CHUNK, chunks, with_size};
 use crate::engine::cpu::lanes::{Lanes, Real, Wide};
 use crate::engine::cpu::subnormal::FlushSubnormals;
 use crate::engine::{GridIndex, Job, Tile};
@@ -59,7 +59,11 @@ impl JointTables {
     }
 }
 
-/// Computes the configurations of `tile` into `out` (quantity after quantity), in parallel.
+/// Computes the configurations of `tile` into `out` (quantity after quantity), in parallel: on
+/// the instance of 6 or 7 joints where the chain has that many, and for any other chain on the
+/// one in arrays of [`MAX_JOINTS`] that reads the number of joints at run time
+/// ([`super::evaluate`], `with_size`): three instances a precision rather than one per chain
+/// length.
 pub fn compute_tile<T: Wide>(
     job: &Job,
     params: &ChainParams<T>,
@@ -67,13 +71,16 @@ pub fn compute_tile<T: Wide>(
     tile: Tile,
     out: &mut [T],
 ) {
-    with_joints!(
+    with_size!(
         params.n,
+        [6, 7],
+        12,
         compute_tile_n::<T>(job, params, tables, tile, out)
     )
 }
 
-fn compute_tile_n<T: Wide, const N: usize>(
+/// [`compute_tile`] in arrays of N ≥ n joints; n = N, a constant, where `EXACT`.
+fn compute_tile_n<T: Wide, const N: usize, const EXACT: bool>(
     job: &Job,
     params: &ChainParams<T>,
     tables: &JointTables,
@@ -81,17 +88,21 @@ fn compute_tile_n<T: Wide, const N: usize>(
     out: &mut [T],
 ) {
     let slice = &job.slice;
+    let n = if EXACT { N } else { params.n };
     let last = slice.axes.len() - 1;
     // Axis 0's table holds the joints' constants, so where it is the only axis every joint
     // takes its entry.
     let moved_by_last: [bool; N] =
-        std::array::from_fn(|i| last == 0 || slice.joints[i].gain[last] != 0.0);
+        std::array::from_fn(|i| i < n && (last == 0 || slice.joints[i].gain[last] != 0.0));
     let model = &job.model;
     let check_limits = !job.ignore_limits && model.joints.iter().any(|j| j.limits.is_some());
     chunks(out, tile.len)
         .into_par_iter()
         .enumerate()
         .for_each(|(chunk, mut planes)| {
+            // Again in the closure, which rayon calls through a pointer: a captured n would be
+            // a load there, not the constant N.
+            let n = if EXACT { N } else { params.n };
             let _flush = FlushSubnormals::on_this_thread();
             let first = chunk * CHUNK;
             let count = planes[0].len();
@@ -115,12 +126,12 @@ fn compute_tile_n<T: Wide, const N: usize>(
                     let idx = grid.idx;
                     if first_lane || idx[last] == 0 {
                         first_lane = false;
-                        for (i, share) in row.iter_mut().enumerate() {
+                        for (i, share) in row.iter_mut().enumerate().take(n) {
                             *share =
                                 (0..last).fold((1.0, 0.0, 0.0), |s, a| tables.add(s, a, idx[a], i));
                         }
                     }
-                    for i in 0..N {
+                    for i in 0..n {
                         // A joint the last axis does not move keeps its row's share (its entry
                         // there is cos 0 = 1, sin 0 = 0 and 0, unless the constant is in it).
                         let (co, si, sum) = if moved_by_last[i] {
@@ -140,7 +151,7 @@ fn compute_tile_n<T: Wide, const N: usize>(
                     }
                     grid.advance(1);
                 }
-                let res = evaluate_n::<T::Pack, N>(params, &q);
+                let res = evaluate::<T::Pack, N>(params, &q, n);
                 for (k, &qty) in job.quantities.iter().enumerate() {
                     let v = res.get(qty);
                     for lane in 0..valid {
