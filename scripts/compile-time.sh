@@ -6,8 +6,9 @@
 #
 #   scripts/compile-time.sh OLD_CHECKOUT NEW_CHECKOUT [ROUNDS]
 #
-# Each checkout builds in its own target folder (CARGO_TARGET_DIR, or its target/); build each
-# once before, so that only the library is compiled. Nothing else should run meanwhile.
+# Each checkout builds in its own target folder: its target/, or OLD_TARGET_DIR and
+# NEW_TARGET_DIR. Build each once before, so that only the library is compiled. Nothing else
+# should run meanwhile.
 set -euo pipefail
 old=$(realpath "$1") new=$(realpath "$2") rounds=${3:-2}
 
@@ -23,9 +24,7 @@ EOF
 
 for k in $(seq "$rounds"); do
   for tree in "$old" "$new"; do
-    target=${CARGO_TARGET_DIR:-$tree/target}
-    [ "$tree" = "$new" ] && [ -n "${NEW_TARGET_DIR:-}" ] && target=$NEW_TARGET_DIR
-    [ "$tree" = "$old" ] && [ -n "${OLD_TARGET_DIR:-}" ] && target=$OLD_TARGET_DIR
+    if [ "$tree" = "$old" ]; then target=${OLD_TARGET_DIR:-$old/target}; else target=${NEW_TARGET_DIR:-$new/target}; fi
     touch "$tree/src/lib.rs"
     (cd "$tree" && CARGO_TARGET_DIR=$target cargo build --release --timings --quiet 2>/dev/null)
     echo "round $k  $(basename "$tree")  $(git -C "$tree" rev-parse --short HEAD)  library $(lib_seconds "$target/cargo-timings") s"

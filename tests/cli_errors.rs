@@ -1,6 +1,8 @@
 //! Bad input to `drmap map` ends in a one-line error naming what is wrong, exit code 1, no panic
 //! and no output; an interrupted map leaves nothing that looks complete.
 
+mod common;
+
 use assert_cmd::Command;
 use std::path::Path;
 
@@ -21,19 +23,7 @@ fn results_in(dir: &Path) -> Vec<String> {
 fn refused(args: &[&str], needle: &str) -> String {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let output = Command::cargo_bin("drmap")
-        .unwrap()
-        .args(args)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(1), "{args:?}: {stderr}");
-    assert!(
-        stderr.starts_with("Error:") && stderr.trim_end().lines().count() == 1,
-        "{args:?}: {stderr}"
-    );
+    let stderr = common::refusal(args, &out);
     assert!(
         stderr.contains(needle),
         "{args:?}: {needle:?} not in {stderr}"
@@ -44,7 +34,7 @@ fn refused(args: &[&str], needle: &str) -> String {
         "{args:?} wrote {:?}",
         results_in(&out)
     );
-    stderr.into_owned()
+    stderr
 }
 
 #[test]

@@ -3,6 +3,8 @@
 //! refused MJCF input ends in one `Error:` line naming the file, the line and the element, exit
 //! code 1, no file written. (MuJoCo itself is the oracle in python/tests/test_mujoco.py.)
 
+mod common;
+
 use assert_cmd::Command;
 use std::path::Path;
 
@@ -84,19 +86,9 @@ fn refused(text: &str, args: &[&str], needles: &[&str]) {
     let file = write(dir.path(), "arm.xml", text);
     let q = configs(dir.path());
     let out = dir.path().join("out.csv");
-    let output = drmap()
-        .args(["eval", "--mjcf", &file, "--configs", &q])
-        .args(args)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(1), "{needles:?}: {stderr}");
-    assert!(
-        stderr.starts_with("Error:") && stderr.trim_end().lines().count() == 1,
-        "{needles:?}: {stderr}"
-    );
+    let mut all = vec!["eval", "--mjcf", file.as_str(), "--configs", q.as_str()];
+    all.extend(args);
+    let stderr = common::refusal(&all, &out);
     for needle in needles {
         assert!(stderr.contains(needle), "{needle:?} not in {stderr}");
     }

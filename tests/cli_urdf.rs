@@ -1,6 +1,8 @@
 //! URDF arms through the real binary: the presets and a file evaluate, simulate and map; every
 //! class of bad URDF input ends in one `Error:` line naming the culprit, exit code 1, no file.
 
+mod common;
+
 use assert_cmd::Command;
 use std::path::Path;
 
@@ -61,19 +63,7 @@ fn write(dir: &Path, name: &str, text: &str) -> String {
 fn refused(args: &[&str], needles: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.csv");
-    let output = Command::cargo_bin("drmap")
-        .unwrap()
-        .args(args)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(1), "{args:?}: {stderr}");
-    assert!(
-        stderr.starts_with("Error:") && stderr.trim_end().lines().count() == 1,
-        "{args:?}: {stderr}"
-    );
+    let stderr = common::refusal(args, &out);
     for needle in needles {
         assert!(
             stderr.contains(needle),

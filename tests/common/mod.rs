@@ -6,6 +6,7 @@ use drmap::indices::{Kind, Quantity};
 use drmap::model::{Model, Task};
 use drmap::slice::Slice;
 use rand::Rng;
+use std::path::Path;
 
 /// Every quantity the arm has, on every link that has it, less what only the reference
 /// computes: the hand's manip and dynmanip under a pose task below rank 6.
@@ -55,4 +56,24 @@ pub fn random_slice(rng: &mut impl Rng, model: &Model, axes: usize, steps: usize
         })
         .collect::<Vec<_>>();
     Slice::parse(n, &spec, &set).unwrap()
+}
+
+/// Runs drmap with `args` and `--out out`, and asserts a refusal: exit status 1 and one line of
+/// standard error that starts `Error:`. Returns that standard error, for the caller's own
+/// checks (what it names, that nothing was written).
+pub fn refusal(args: &[&str], out: &Path) -> String {
+    let output = assert_cmd::Command::cargo_bin("drmap")
+        .unwrap()
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert_eq!(output.status.code(), Some(1), "{args:?}: {stderr}");
+    assert!(
+        stderr.starts_with("Error:") && stderr.trim_end().lines().count() == 1,
+        "{args:?}: {stderr}"
+    );
+    stderr
 }
