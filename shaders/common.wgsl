@@ -29,6 +29,14 @@ override REQUESTED_DRMSI: u32;
 override REQUESTED_MANIP: u32;
 override REQUESTED_DYNMANIP: u32;
 override REQUESTED_REACH: u32;
+override REQUESTED_DRMM_MINSV: u32;
+override REQUESTED_DRMM_INVCOND: u32;
+override REQUESTED_RMM_MINSV: u32;
+override REQUESTED_RMM_INVCOND: u32;
+override REQUESTED_MANIP_MINSV: u32;
+override REQUESTED_MANIP_INVCOND: u32;
+override REQUESTED_DYNMANIP_MINSV: u32;
+override REQUESTED_DYNMANIP_INVCOND: u32;
 
 // Output kinds: the order of `Kind::ALL` (`kind_code` in src/engine/gpu/layout.rs).
 const KIND_DRMM: u32 = 0u;
@@ -37,6 +45,18 @@ const KIND_DRMSI: u32 = 2u;
 const KIND_MANIP: u32 = 3u;
 const KIND_DYNMANIP: u32 = 4u;
 const KIND_REACH: u32 = 5u;
+const KIND_DRMM_MINSV: u32 = 6u;
+const KIND_DRMM_INVCOND: u32 = 7u;
+const KIND_RMM_MINSV: u32 = 8u;
+const KIND_RMM_INVCOND: u32 = 9u;
+const KIND_MANIP_MINSV: u32 = 10u;
+const KIND_MANIP_INVCOND: u32 = 11u;
+const KIND_DYNMANIP_MINSV: u32 = 12u;
+const KIND_DYNMANIP_INVCOND: u32 = 13u;
+
+// (10⁻³)²: under this share of ‖x‖²_F, x the matrix before a projection, a projected matrix's
+// σ_max² makes its invcond NaN (`INVCOND_FLOOR2` in src/engine/cpu/common.rs).
+const INVCOND_FLOOR2: real = 1e-6;
 
 // The integer constants of a job. Twin of `GpuParams` in src/engine/gpu/layout.rs (keep in sync).
 // A storage buffer like the others: software drivers (lavapipe) recompile a shader on the values
@@ -50,7 +70,7 @@ struct Params {
     offset: vec4<u32>,
     // The output slot of each requested (kind, link) (the others are never read): entry
     // k = kind · MAX_JOINTS + link − 1 at [k / 4][k % 4] (drmsi at link 1's place).
-    slot_of: array<vec4<u32>, 18>,
+    slot_of: array<vec4<u32>, 42>,
     // 0x7fc00000, a quiet NaN's bits: read at run time (WGSL has no NaN constant).
     nan_bits: u32,
     pad0: u32,
@@ -102,7 +122,15 @@ fn requested(kind: u32, link: u32) -> bool {
         | select(0u, REQUESTED_DRMSI, kind == KIND_DRMSI)
         | select(0u, REQUESTED_MANIP, kind == KIND_MANIP)
         | select(0u, REQUESTED_DYNMANIP, kind == KIND_DYNMANIP)
-        | select(0u, REQUESTED_REACH, kind == KIND_REACH);
+        | select(0u, REQUESTED_REACH, kind == KIND_REACH)
+        | select(0u, REQUESTED_DRMM_MINSV, kind == KIND_DRMM_MINSV)
+        | select(0u, REQUESTED_DRMM_INVCOND, kind == KIND_DRMM_INVCOND)
+        | select(0u, REQUESTED_RMM_MINSV, kind == KIND_RMM_MINSV)
+        | select(0u, REQUESTED_RMM_INVCOND, kind == KIND_RMM_INVCOND)
+        | select(0u, REQUESTED_MANIP_MINSV, kind == KIND_MANIP_MINSV)
+        | select(0u, REQUESTED_MANIP_INVCOND, kind == KIND_MANIP_INVCOND)
+        | select(0u, REQUESTED_DYNMANIP_MINSV, kind == KIND_DYNMANIP_MINSV)
+        | select(0u, REQUESTED_DYNMANIP_INVCOND, kind == KIND_DYNMANIP_INVCOND);
     return ((bits >> (link - 1u)) & 1u) == 1u;
 }
 

@@ -118,6 +118,34 @@ fn sigma_product(a: Vector, b: Vector, rank: u32) -> real {
     }
 }
 
+// σ_min and σ_min/σ_max of the `rank` largest singular values of the 2×n matrix with rows a
+// and b, given their product w, and λ_max = σ_max²: the twin of `sigma_spread` in
+// src/engine/cpu/planar.rs.
+fn sigma_spread(a: Vector, b: Vector, rank: u32, w: real) -> vec3<real> {
+    if rank < 2u {
+        return vec3<real>(w, 1.0, w * w);
+    }
+    let s00 = dot(a, a);
+    let s01 = dot(a, b);
+    let s11 = dot(b, b);
+    let half: real = 0.5;
+    let mean = half * (s00 + s11);
+    let diff = half * (s00 - s11);
+    let lambda_max = mean + sqrt(diff * diff + s01 * s01);
+    return vec3<real>(w / sqrt(lambda_max), w / lambda_max, lambda_max);
+}
+
+// Emits σ_min and σ_min/σ_max of the projected rows y (`spread` of them) as the kinds `minsv`
+// and `invcond` of link j, each only if requested: NaN where the hand's basis is singular
+// (resid ≤ limit), and the ratio NaN also where σ_max² ≤ INVCOND_FLOOR2 of ‖x‖²_F, x the rows
+// before the projection (`projected_spread` in src/engine/cpu/planar.rs).
+fn projected_spread(minsv: u32, invcond: u32, j: u32, spread: vec3<real>, x: Pair, resid: real, limit: real) {
+    let floor = INVCOND_FLOOR2 * (dot(x[0], x[0]) + dot(x[1], x[1]));
+    let ratio = select(nan_value, spread.y, spread.z > floor);
+    emit(minsv, j, nan_where_le(spread.x, resid, limit));
+    emit(invcond, j, nan_where_le(ratio, resid, limit));
+}
+
 // The rows (y, z) of the 2×n Jacobian Jⱼ of link j's tip: column i < j is
 // (−(p − oᵢ)_z, (p − oᵢ)_y), columns i ≥ j are zero.
 fn tip_jacobian(oy: Points, oz: Points, j: u32) -> Pair {
@@ -164,7 +192,11 @@ fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, drmsi:
     let j_link = tip_jacobian((*sh).oy, (*sh).oz, j);
     let full_rank = min(2u, j);
     if (NEEDS_MANIP & bit) != 0u {
-        emit(KIND_MANIP, j, sigma_product(j_link[0], j_link[1], full_rank));
+        let w = sigma_product(j_link[0], j_link[1], full_rank);
+        emit(KIND_MANIP, j, w);
+        let spread = sigma_spread(j_link[0], j_link[1], full_rank, w);
+        emit(KIND_MANIP_MINSV, j, spread.x);
+        emit(KIND_MANIP_INVCOND, j, spread.y);
     }
     let dyn_needed = (NEEDS_DYNMANIP & bit) != 0u || (j < N && (NEEDS_Y_DYN & bit) != 0u);
     let kin_needed = j < N && (NEEDS_Y_KIN & bit) != 0u;
@@ -182,7 +214,11 @@ fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, drmsi:
         );
     }
     if (NEEDS_DYNMANIP & bit) != 0u {
-        emit(KIND_DYNMANIP, j, sigma_product(x_link[0], x_link[1], full_rank));
+        let w = sigma_product(x_link[0], x_link[1], full_rank);
+        emit(KIND_DYNMANIP, j, w);
+        let spread = sigma_spread(x_link[0], x_link[1], full_rank, w);
+        emit(KIND_DYNMANIP_MINSV, j, spread.x);
+        emit(KIND_DYNMANIP_INVCOND, j, spread.y);
     }
     if j == N {
         return;
@@ -199,6 +235,8 @@ fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, drmsi:
         // DRMM (paper Eq. 23): σ₁⋯σ_r of Λⱼ.
         let w = sigma_product(y_link[0], y_link[1], rank);
         emit(KIND_DRMM, j, nan_where_le(w, resid, tol * norm));
+        let spread = sigma_spread(y_link[0], y_link[1], rank, w);
+        projected_spread(KIND_DRMM_MINSV, KIND_DRMM_INVCOND, j, spread, x_link, resid, tol * norm);
         // s_link = Sⱼ, for reach_j(u) = √(uᵀ Sⱼ u).
         let s_link = array<real, 3>(
             dot(y_link[0], y_link[0]),
@@ -231,6 +269,8 @@ fn link_step(j: u32, l: ptr<function, Matrix>, sh: ptr<function, Shared>, drmsi:
         let y_kin = Pair(project_out(j_link[0], k1, k2), project_out(j_link[1], k1, k2));
         let rmm = sigma_product(y_kin[0], y_kin[1], rank);
         emit(KIND_RMM, j, nan_where_le(rmm, (*sh).kin.resid, tol * (*sh).kin.norm));
+        let spread = sigma_spread(y_kin[0], y_kin[1], rank, rmm);
+        projected_spread(KIND_RMM_MINSV, KIND_RMM_INVCOND, j, spread, j_link, (*sh).kin.resid, tol * (*sh).kin.norm);
     }
 }
 

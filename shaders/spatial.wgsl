@@ -48,6 +48,9 @@ override RANK_DRMM: u32;
 override RANK_RMM: u32;
 override RANK_MANIP: u32;
 override RANK_DYNMANIP: u32;
+// Which rows of a pose task the hand's own indices take: 0 the task's, 1 the linear three, 2 the
+// angular three (`ChainParams::hand_axes`).
+override HAND_AXES: u32;
 // Per axis, bit i: joint i's position varies along it.
 override DEPENDS_0: u32;
 override DEPENDS_1: u32;
@@ -367,51 +370,6 @@ fn null_project(col: Vector, count: u32, len: u32) -> Vector {
     return y;
 }
 
-// The squared area ‖a‖²‖b − proj_a b‖².
-fn area2(a: Vector, b: Vector, len: u32) -> real {
-    let aa = dot_to(a, a, len);
-    let perp = axpy_to(b, ratio(dot_to(a, b, len), aa), a, len);
-    return aa * dot_to(perp, perp, len);
-}
-
-// Newton steps of `eigenvalue` (twin of NEWTON_STEPS).
-const NEWTON_STEPS: u32 = 12u;
-
-// A root of λ³ − e₁λ² + e₂λ − e₃ by Newton's method from `start` (twin of `eigenvalue`).
-fn eigenvalue(e1: real, e2: real, e3: real, start: real) -> real {
-    var x = start;
-    for (var step = 0u; step < NEWTON_STEPS; step++) {
-        let f = ((x - e1) * x + e2) * x - e3;
-        let slope = (3.0 * x - 2.0 * e1) * x + e2;
-        x = x - select(0.0, f / slope, slope > 0.0);
-    }
-    return x;
-}
-
-// The product of the `rank` largest singular values of the n×3 matrix with columns y, from e₁, e₂,
-// e₃ of YᵀY without forming it (twin of `product`): rank 3 √e₃; rank 2 √(e₂ − λ₃(e₁ − λ₃)); rank 1 √λ₁.
-fn product(y: Jac, rank: u32, len: u32) -> real {
-    if rank == 0u {
-        return 0.0;
-    }
-    let aa = dot_to(y[0], y[0], len);
-    let b = axpy_to(y[1], ratio(dot_to(y[0], y[1], len), aa), y[0], len);
-    let c1 = axpy_to(y[2], ratio(dot_to(y[0], y[2], len), aa), y[0], len);
-    let bb = dot_to(b, b, len);
-    let c2 = axpy_to(c1, ratio(dot_to(b, c1, len), bb), b, len);
-    let e3 = aa * bb * dot_to(c2, c2, len);
-    if rank >= 3u {
-        return sqrt(e3);
-    }
-    let e2 = aa * bb + aa * dot_to(c1, c1, len) + area2(y[1], y[2], len);
-    let e1 = aa + dot_to(y[1], y[1], len) + dot_to(y[2], y[2], len);
-    if rank == 2u {
-        let lowest = eigenvalue(e1, e2, e3, 0.0);
-        return sqrt(fma(lowest, lowest - e1, e2));
-    }
-    return sqrt(eigenvalue(e1, e2, e3, e1));
-}
-
 fn point_jacobian(point: V3, upto: u32) -> Jac {
     var jac: Jac;
     for (var k = 0u; k < N; k++) {
@@ -431,8 +389,9 @@ fn point_jacobian(point: V3, upto: u32) -> Jac {
 }
 
 // Link j = jj + 1's DRMM, its DRMSI term and its reach from Ỹⱼ, whose columns have `len` =
-// N − r entries, emitted (`dynamic_indices` in src/engine/cpu/spatial/mod.rs).
-fn dynamic_indices(y_link: Jac, len: u32, jj: u32, drmsi: ptr<function, real>) {
+// N − r entries, emitted; returns the DRMM unmasked (`dynamic_indices` in
+// src/engine/cpu/spatial/mod.rs).
+fn dynamic_indices(y_link: Jac, len: u32, jj: u32, drmsi: ptr<function, real>) -> real {
     let link = jj + 1u;
     let drmm = product(y_link, rank_of(RANK_DRMM, jj), len);
     emit(KIND_DRMM, link, drmm + sh.mask);
@@ -449,6 +408,37 @@ fn dynamic_indices(y_link: Jac, len: u32, jj: u32, drmsi: ptr<function, real>) {
         }
         emit(KIND_REACH, link, sqrt(dot_to(along, along, len)) + sh.mask);
     }
+    return drmm;
+}
+
+// Whether σ_min or σ_min/σ_max of (`minsv`, `invcond`) is requested for `link`.
+fn spread_wanted(minsv: u32, invcond: u32, link: u32) -> bool {
+    return requested(minsv, link) || requested(invcond, link);
+}
+
+// The product of the `rank` largest singular values of an unprojected Y (Jⱼᵀ or M⁻¹Jⱼᵀ), emitted
+// as `kind` of `link`, with σ_min and σ_min/σ_max as `kind + 1`… (`unprojected` in
+// src/engine/cpu/spatial/mod.rs).
+fn unprojected(kind: u32, minsv: u32, invcond: u32, link: u32, y: Jac, rank: u32) -> real {
+    let w = product(y, rank, N);
+    emit(kind, link, w);
+    if spread_wanted(minsv, invcond, link) {
+        let sp = spread(y, rank, w, N);
+        emit(minsv, link, sp.x);
+        emit(invcond, link, sp.y);
+    }
+    return w;
+}
+
+// σ_min and σ_min/σ_max of a projected Y (columns of `len` entries) emitted, plus the mask; the
+// ratio NaN where σ_max² ≤ INVCOND_FLOOR2 of ‖x‖²_F, x the matrix before the projection
+// (`projected_spread` in src/engine/cpu/spatial/mod.rs).
+fn projected_spread(minsv: u32, invcond: u32, link: u32, y: Jac, len: u32, x: Jac, rank: u32, w: real) {
+    let sp = spread(y, rank, w, len);
+    let size = dot(x[0], x[0]) + dot(x[1], x[1]) + dot(x[2], x[2]);
+    let ratio = select(nan_value, sp.y, sp.z > INVCOND_FLOOR2 * size);
+    emit(minsv, link, sp.x + sh.mask);
+    emit(invcond, link, ratio + sh.mask);
 }
 
 // Link j = jj + 1: Jⱼ, Ỹⱼ = R⁻ᵀZᵀJⱼᵀ, Jⱼ − U UᵀJⱼ and M⁻¹Jⱼᵀ, and the indices from them,
@@ -466,21 +456,21 @@ fn link_step(jj: u32, drmsi: ptr<function, real>) {
     let link = jj + 1u;
     let jac = point_jacobian(sh.point[jj], jj + 1u);
     if manip {
-        emit(KIND_MANIP, link, product(jac, rank_of(RANK_MANIP, jj), N));
+        unprojected(KIND_MANIP, KIND_MANIP_MINSV, KIND_MANIP_INVCOND, link, jac, rank_of(RANK_MANIP, jj));
     }
     if dynmanip {
-        let x_link = Jac(
-            solve(sh.chol, sh.inv_diag, jac[0]),
-            solve(sh.chol, sh.inv_diag, jac[1]),
-            solve(sh.chol, sh.inv_diag, jac[2]),
-        );
-        emit(KIND_DYNMANIP, link, product(x_link, rank_of(RANK_DYNMANIP, jj), N));
+        let x_link = solve3(jac);
+        unprojected(KIND_DYNMANIP, KIND_DYNMANIP_MINSV, KIND_DYNMANIP_INVCOND, link, x_link, rank_of(RANK_DYNMANIP, jj));
     }
     if y_dyn {
         let count = N - TASK_RANK;
         let len = jj + 1u;
         let y_link = Jac(null_project(jac[0], count, len), null_project(jac[1], count, len), null_project(jac[2], count, len));
-        dynamic_indices(y_link, count, jj, drmsi);
+        let drmm = dynamic_indices(y_link, count, jj, drmsi);
+        if spread_wanted(KIND_DRMM_MINSV, KIND_DRMM_INVCOND, link) {
+            // The floor of invcond is relative to ‖M⁻¹Jⱼᵀ‖_F.
+            projected_spread(KIND_DRMM_MINSV, KIND_DRMM_INVCOND, link, y_link, count, solve3(jac), rank_of(RANK_DRMM, jj), drmm);
+        }
     }
     if y_kin {
         let y_kin_link = Jac(
@@ -488,8 +478,17 @@ fn link_step(jj: u32, drmsi: ptr<function, real>) {
             project_out(jac[1], sh.basis_kin, rows),
             project_out(jac[2], sh.basis_kin, rows),
         );
-        emit(KIND_RMM, link, product(y_kin_link, rank_of(RANK_RMM, jj), N) + sh.mask);
+        let w = product(y_kin_link, rank_of(RANK_RMM, jj), N);
+        emit(KIND_RMM, link, w + sh.mask);
+        if spread_wanted(KIND_RMM_MINSV, KIND_RMM_INVCOND, link) {
+            projected_spread(KIND_RMM_MINSV, KIND_RMM_INVCOND, link, y_kin_link, N, jac, rank_of(RANK_RMM, jj), w);
+        }
     }
+}
+
+// M⁻¹ applied to each of three columns.
+fn solve3(y: Jac) -> Jac {
+    return Jac(solve(sh.chol, sh.inv_diag, y[0]), solve(sh.chol, sh.inv_diag, y[1]), solve(sh.chol, sh.inv_diag, y[2]));
 }
 
 // The bodies in the world frame at one configuration: what `frames` finds for `crba`.
@@ -663,19 +662,30 @@ fn hand(m: ptr<function, Matrix>) {
     let dyn_links = (NEEDS_Y_DYN & links) != 0u;
     let hand_manip = ((NEEDS_MANIP >> last) & 1u) == 1u;
     let hand_dynmanip = ((NEEDS_DYNMANIP >> last) & 1u) == 1u;
-    let dynamic = dyn_links || hand_dynmanip;
+    // `--axes trans|rot`: the hand's indices take three of a pose task's rows.
+    let split = HAND_AXES != 0u;
+    var jac3 = Jac(jac_hand[0], jac_hand[1], jac_hand[2]);
+    if HAND_AXES == 2u {
+        jac3 = Jac(jac_hand[3], jac_hand[4], jac_hand[5]);
+    }
+    let dynamic = dyn_links || (hand_dynmanip && !split);
     sh.mask = z;
     var volume_kin = z;
-    if (NEEDS_Y_KIN & links) != 0u || hand_manip || dynamic {
+    if (NEEDS_Y_KIN & links) != 0u || (hand_manip && !split) || dynamic {
         let gs = gram_schmidt(jac_hand, rows, TASK_RANK);
         sh.basis_kin = gs.basis;
         sh.mask = gs.mask;
         volume_kin = gs.volume;
         // manip_n, alone or as a factor of dynmanip_n.
         if rows == 3u && (hand_manip || hand_dynmanip) {
-            volume_kin = product(Jac(jac_hand[0], jac_hand[1], jac_hand[2]), rank_of(RANK_MANIP, last), N);
+            volume_kin = product(jac3, rank_of(RANK_MANIP, last), N);
         }
-        if hand_manip {
+    }
+    let three = rows == 3u || split;
+    if hand_manip {
+        if three {
+            unprojected(KIND_MANIP, KIND_MANIP_MINSV, KIND_MANIP_INVCOND, N, jac3, rank_of(RANK_MANIP, last));
+        } else {
             emit(KIND_MANIP, N, volume_kin);
         }
     }
@@ -690,7 +700,19 @@ fn hand(m: ptr<function, Matrix>) {
         volume_dyn = volume_kin * volume_null * det_inv;
     }
     if hand_dynmanip {
-        emit(KIND_DYNMANIP, N, volume_dyn);
+        let rank = rank_of(RANK_DYNMANIP, last);
+        if split {
+            unprojected(KIND_DYNMANIP, KIND_DYNMANIP_MINSV, KIND_DYNMANIP_INVCOND, N, solve3(jac3), rank);
+        } else {
+            emit(KIND_DYNMANIP, N, volume_dyn);
+            if three && spread_wanted(KIND_DYNMANIP_MINSV, KIND_DYNMANIP_INVCOND, N) {
+                // σ_min needs the columns of M⁻¹Jₙᵀ (the factored volume does without them).
+                let x3 = solve3(jac3);
+                let sp = spread(x3, rank, product(x3, rank, N), N);
+                emit(KIND_DYNMANIP_MINSV, N, sp.x);
+                emit(KIND_DYNMANIP_INVCOND, N, sp.y);
+            }
+        }
     }
 }
 

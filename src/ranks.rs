@@ -20,6 +20,10 @@ pub struct Ranks {
     pub manip: Vec<usize>,
     /// Rank of Jⱼ M⁻¹, links 1…n (n: the task Jacobian).
     pub dynmanip: Vec<usize>,
+    /// Under a pose task, the rank of the hand Jacobian's linear rows and of its angular rows
+    /// (and of each times M⁻¹): the hand's ranks under `--axes trans` and `--axes rot`.
+    #[serde(default)]
+    pub hand_axes: [usize; 2],
 }
 
 impl Ranks {
@@ -35,6 +39,21 @@ impl Ranks {
             rmm: reconf,
             manip: manip.clone(),
             dynmanip: manip,
+            hand_axes: [2, 0],
         }
+    }
+
+    /// These ranks with the hand's manip and dynmanip ranks those of the rows `axes` takes.
+    pub fn for_axes(&self, axes: crate::model::HandAxes) -> Ranks {
+        let mut ranks = self.clone();
+        let rank = match axes {
+            crate::model::HandAxes::All => return ranks,
+            crate::model::HandAxes::Trans => self.hand_axes[0],
+            crate::model::HandAxes::Rot => self.hand_axes[1],
+        };
+        if let (Some(m), Some(d)) = (ranks.manip.last_mut(), ranks.dynmanip.last_mut()) {
+            (*m, *d) = (rank, rank);
+        }
+        ranks
     }
 }

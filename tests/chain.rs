@@ -173,3 +173,53 @@ fn a_light_wrist_meets_the_contract_in_f32() {
         meets_contract(&job(&model, slice), &format!("light wrist {n} {task:?}"));
     }
 }
+
+/// `--axes trans|rot`: the hand's indices of a pose task's linear or angular rows, and their
+/// minsv and invcond, on presets and random chains (the reference takes the rows of its own
+/// task Jacobian; the twin its hand's three rows).
+#[test]
+fn the_hands_parts_of_a_pose_task_meet_the_contract() {
+    use drmap::indices::{IndexOptions, Kind, Measure, Quantity};
+    use drmap::model::HandAxes;
+    let mut rng = StdRng::seed_from_u64(25);
+    let mut models: Vec<Model> = ["pa10", "panda"]
+        .iter()
+        .map(|name| {
+            let opts = ChainOptions {
+                task: Task::Pose,
+                ..ChainOptions::default()
+            };
+            Model::preset(name, &opts).unwrap()
+        })
+        .collect();
+    models.extend((4..=9).map(|n| random_chain(&mut rng, n, Task::Pose)));
+    for model in &models {
+        let n = model.n();
+        for hand_axes in [HandAxes::Trans, HandAxes::Rot] {
+            if model.ranks().for_axes(hand_axes).manip[n - 1] == 0 {
+                continue;
+            }
+            let quantities: Vec<Quantity> = [Kind::Manip, Kind::Dynmanip]
+                .into_iter()
+                .flat_map(|k| {
+                    [
+                        k,
+                        Kind::of(k, Measure::Minsv),
+                        Kind::of(k, Measure::Invcond),
+                    ]
+                })
+                .map(|kind| Quantity { kind, link: n })
+                .collect();
+            let slice = common::random_slice(&mut rng, model, 2, 13);
+            let job = Job::builder(model.clone(), slice)
+                .quantities(quantities)
+                .options(IndexOptions {
+                    hand_axes,
+                    ..IndexOptions::default()
+                })
+                .build()
+                .unwrap();
+            meets_contract(&job, &format!("{} {hand_axes:?}", model.name));
+        }
+    }
+}

@@ -33,13 +33,22 @@ fn expected(robot: &Robot, q_deg: &[f64], opts: &IndexOptions, u: Vector2<f64>) 
     let i = indices::reference(&model, &q, opts).unwrap();
     let u = nalgebra::Vector3::new(0.0, u.x, u.y);
     let reach = (1..robot.n()).map(|j| indices::reach(&model, &q, j, u).unwrap());
+    let (low, ratio) = (&i.minsv, &i.invcond);
     [
-        i.drmm,
-        i.rmm,
+        i.drmm.clone(),
+        i.rmm.clone(),
         vec![i.drmsi],
-        i.manip,
-        i.dynmanip,
+        i.manip.clone(),
+        i.dynmanip.clone(),
         reach.collect(),
+        low.drmm.clone(),
+        ratio.drmm.clone(),
+        low.rmm.clone(),
+        ratio.rmm.clone(),
+        low.manip.clone(),
+        ratio.manip.clone(),
+        low.dynmanip.clone(),
+        ratio.dynmanip.clone(),
     ]
     .concat()
 }
@@ -153,6 +162,7 @@ fn options_reach_the_indices_and_stdout_is_the_default() {
         rank: RankRule::Numerical { tol: 1e-9 },
         scale: 100.0,
         weights: Some(vec![1.0, 0.5, 2.0]),
+        ..IndexOptions::default()
     };
     let u = Vector2::new(0.6, -0.8);
     let stdout = String::from_utf8(output.stdout).unwrap();

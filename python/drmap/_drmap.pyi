@@ -107,6 +107,7 @@ class Arm:
         rank: Literal["generic", "numerical"] = "generic",
         rank_tol: float = 1e-9,
         reach_dir: Optional[_Numbers] = None,
+        hand_axes: Literal["all", "trans", "rot"] = "all",
         progress: _Progress = None,
     ) -> dict[str, npt.NDArray[Any]]:
         """Every index of every link that has it at the configurations ``q`` (shape (..., n),
@@ -116,9 +117,11 @@ class Arm:
         ``reach_j`` (and ``within_limits``, bool, for URDF arms) to float64 arrays of shape
         ``q.shape[:-1]``, NaN where an index is undefined. ``scale`` and ``weights`` shape the
         DRMSI; ``rank`` "generic" or "numerical" (with ``rank_tol``); ``reach_dir`` the
-        direction of reach_j (x, y, z; or y, z for a planar arm, default +z). ``progress`` as
-        for ``map`` (by default a bar only for more than 4096 rows). Raises ValueError for a
-        wrong shape or a non-finite position."""
+        direction of reach_j (x, y, z; or y, z for a planar arm, default +z); ``hand_axes``
+        which rows of a pose task the hand's own indices take ("all", "trans" or "rot", as
+        ``drmap eval --axes``). The products' ``_minsv_j`` and ``_invcond_j`` follow them.
+        ``progress`` as for ``map`` (by default a bar only for more than 4096 rows). Raises
+        ValueError for a wrong shape or a non-finite position."""
     def map(
         self,
         axes: Optional[Mapping[str, _Range]] = None,
@@ -134,6 +137,7 @@ class Arm:
         weights: Optional[_Numbers] = None,
         rank: Literal["generic", "numerical"] = "generic",
         reach_dir: Optional[_Numbers] = None,
+        hand_axes: Literal["all", "trans", "rot"] = "all",
         ignore_limits: bool = False,
         adapter: Optional[str] = None,
         progress: _Progress = None,
@@ -144,7 +148,8 @@ class Arm:
         ``qK`` or by their own (URDF) names, in degrees or metres, sampled like numpy.linspace; ``set`` {joint: expression} fixes the others or
         sets them to linear expressions of the axes ("-q2/2", 30); joints neither swept nor set
         are 0. ``slice`` names a built-in slice ("paper") or a slice file (TOML) instead, whose
-        axes ``axes`` may replace. ``index``: drmm, rmm, drmsi, manip, dynmanip, reach (default
+        axes ``axes`` may replace. ``index``: drmm, rmm, drmsi, manip, dynmanip, reach, and the menu beside each
+        product (``drmm_minsv``, ``drmm_invcond``, ``manip_minsv``, …; docs/indices.md) (default
         drmm); ``links``: their links (default every link each exists for). ``backend``: "auto"
         (a GPU if there is a hardware one, else the CPU fast path), "gpu", "cpu" or
         "reference" (the literal f64 formulas); ``precision`` of gpu and cpu (the reference

@@ -191,8 +191,10 @@ impl Arm {
     /// `within_limits` for URDF arms) to float64 arrays of shape q.shape[:-1], NaN where an index
     /// is undefined. `scale` and `weights` shape the DRMSI, `rank` is "generic" or "numerical"
     /// (with `rank_tol`), `reach_dir` the direction of reach_j (x, y, z; or y, z for a planar
-    /// arm). `progress` as for `map` (by default a bar only for more than 4096 rows).
-    #[pyo3(signature = (q, *, scale=1.0, weights=None, rank="generic", rank_tol=1e-9, reach_dir=None, progress=None))]
+    /// arm), `hand_axes` which rows of a pose task the hand's own indices take ("all", "trans",
+    /// "rot": `drmap eval --axes`). `progress` as for `map` (by default a bar only for more than
+    /// 4096 rows).
+    #[pyo3(signature = (q, *, scale=1.0, weights=None, rank="generic", rank_tol=1e-9, reach_dir=None, hand_axes="all", progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn eval<'py>(
         &self,
@@ -203,6 +205,7 @@ impl Arm {
         rank: &str,
         rank_tol: f64,
         reach_dir: Option<&Bound<'py, PyAny>>,
+        hand_axes: &str,
         progress: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let args = EvalArgs {
@@ -210,6 +213,7 @@ impl Arm {
             weights,
             rank,
             rank_tol,
+            hand_axes,
             reach_dir,
             progress,
         };
@@ -222,8 +226,10 @@ impl Arm {
     /// or by their own (URDF) names, in degrees or metres (numpy.linspace sampling); `set` {joint: expression} fixes the others or sets
     /// them to linear expressions of the axes ("-q2/2", 30); joints neither swept nor set are 0.
     /// `slice` names a built-in slice ("paper") or a slice file (TOML) instead, whose axes
-    /// `axes` may replace. `index` the indices (drmm, rmm, drmsi, manip, dynmanip, reach),
-    /// `links` their links (default every link each exists for). `backend` "auto", "gpu",
+    /// `axes` may replace. `index` the indices (drmm, rmm, drmsi, manip, dynmanip, reach, and
+    /// each product's `_minsv` and `_invcond`), `links` their links (default every link each
+    /// exists for); `hand_axes` which rows of a pose task the hand's own indices take ("all",
+    /// "trans", "rot": `drmap map --axes`). `backend` "auto", "gpu",
     /// "cpu" or "reference"; `precision` "f32" or "f64" (the reference computes in f64).
     /// `shard` "K/N" or (K, N) computes part K of N of the grid (a 1-D array of its cells).
     /// `progress`: None (the default) or True draws a tqdm bar where tqdm is installed, once the
@@ -233,7 +239,7 @@ impl Arm {
     /// Returns a `Map`: a mapping from names (`drmm_2`, …) to arrays of the grid's shape
     /// (float32 or float64, NaN where undefined), with `.axes` (each axis' sample values) and
     /// `.meta` (what map.json holds).
-    #[pyo3(signature = (axes=None, *, set=None, slice=None, index=None, links=None, backend="auto", precision="f32", shard=None, scale=1.0, weights=None, rank="generic", reach_dir=None, ignore_limits=false, adapter=None, progress=None))]
+    #[pyo3(signature = (axes=None, *, set=None, slice=None, index=None, links=None, backend="auto", precision="f32", shard=None, scale=1.0, weights=None, rank="generic", reach_dir=None, hand_axes="all", ignore_limits=false, adapter=None, progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn map(
         &self,
@@ -250,6 +256,7 @@ impl Arm {
         weights: Option<&Bound<'_, PyAny>>,
         rank: &str,
         reach_dir: Option<&Bound<'_, PyAny>>,
+        hand_axes: &str,
         ignore_limits: bool,
         adapter: Option<String>,
         progress: Option<&Bound<'_, PyAny>>,
@@ -267,6 +274,7 @@ impl Arm {
             weights,
             rank,
             reach_dir,
+            hand_axes,
             ignore_limits,
             adapter,
             progress,

@@ -21,6 +21,7 @@ pub struct EvalArgs<'a, 'py> {
     pub weights: Option<&'a Bound<'py, PyAny>>,
     pub rank: &'a str,
     pub rank_tol: f64,
+    pub hand_axes: &'a str,
     pub reach_dir: Option<&'a Bound<'py, PyAny>>,
     pub progress: Option<&'a Bound<'py, PyAny>>,
 }
@@ -38,7 +39,9 @@ pub fn eval<'py>(
     let rows: Vec<&[f64]> = flat.chunks(n).collect();
     let weights = args.weights.map(|w| numbers(w, "--weights")).transpose()?;
     let rank = rank_rule(args.rank, args.rank_tol)?;
-    let opts = drmap::run::eval::index_options(args.scale, weights, rank, n).map_err(py_err)?;
+    let hand_axes = drmap::model::HandAxes::parse(args.hand_axes).map_err(py_err)?;
+    let opts = drmap::run::eval::index_options(args.scale, weights, rank, hand_axes, model)
+        .map_err(py_err)?;
     let dir = match args.reach_dir {
         Some(d) => drmap::run::eval::direction(&numbers(d, "--reach-dir")?, model)
             .map_err(|e| value_error(format!("--reach-dir: {e}")))?,

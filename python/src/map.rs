@@ -29,6 +29,7 @@ pub struct MapArgs<'a, 'py> {
     pub weights: Option<&'a Bound<'py, PyAny>>,
     pub rank: &'a str,
     pub reach_dir: Option<&'a Bound<'py, PyAny>>,
+    pub hand_axes: &'a str,
     pub ignore_limits: bool,
     pub adapter: Option<String>,
     pub progress: Option<&'a Bound<'py, PyAny>>,
@@ -68,6 +69,7 @@ fn job_spec(args: &MapArgs<'_, '_>) -> PyResult<JobSpec> {
         slice: args.slice.map(text).transpose()?,
         scale: args.scale,
         rank: rank_rule(args.rank, 1e-9)?,
+        hand_axes: drmap::model::HandAxes::parse(args.hand_axes).map_err(py_err)?,
         ignore_limits: args.ignore_limits,
         ..JobSpec::default()
     };

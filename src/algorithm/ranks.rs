@@ -5,7 +5,7 @@ use super::checks::sample_configs;
 use super::svd::singular_values;
 use super::workspace::Workspace;
 use super::{Frames, task_jacobian};
-use crate::model::{Model, Ranks};
+use crate::model::{Model, Ranks, Task};
 
 /// Relative cut of the generic rank rule: singular values above this fraction of the largest
 /// singular value of the unprojected matrix count.
@@ -48,6 +48,7 @@ pub fn generic_ranks(model: &Model) -> Ranks {
         rmm: vec![0; n - 1],
         manip: vec![0; n],
         dynmanip: vec![0; n],
+        hand_axes: [0; 2],
     };
     for (w, ts) in &samples {
         if task == 0 || numerical_rank(ts, ts[0]) < task {
@@ -59,6 +60,14 @@ pub fn generic_ranks(model: &Model) -> Ranks {
         let s_dyn: Vec<Vec<f64>> = dynj.iter().map(singular_values).collect();
         let top = |s: &[Vec<f64>], extra: f64| s.iter().map(|v| v[0]).fold(extra, f64::max);
         let s_hand = singular_values(&w.jacobian(n));
+        if model.task == Task::Pose {
+            let hand = w.task();
+            for (slot, first) in r.hand_axes.iter_mut().zip([0, 3]) {
+                let rows = hand.rows(first, 3).into_owned();
+                let s = singular_values(&rows);
+                *slot = (*slot).max(numerical_rank(&s, s[0]));
+            }
+        }
         let s_hand_dyn = singular_values(&(w.jacobian(n) * &w.m_inv));
         let (jac_top, dyn_top) = (top(&s_jac, s_hand[0]), top(&s_dyn, s_hand_dyn[0]));
         for j in 1..n {
@@ -72,5 +81,8 @@ pub fn generic_ranks(model: &Model) -> Ranks {
     }
     r.manip[n - 1] = task;
     r.dynmanip[n - 1] = task;
+    if model.task == Task::Position {
+        r.hand_axes = [task, 0];
+    }
     r
 }

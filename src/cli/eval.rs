@@ -41,6 +41,10 @@ pub struct EvalArgs {
     /// `numerical` counts those above --rank-tol times σ₁ of the unprojected matrix.
     #[arg(long, value_enum, default_value_t = Rank::Generic)]
     rank: Rank,
+    /// Under a pose task, which rows of the hand's Jacobian its own indices take: all, trans or
+    /// rot (as `drmap map --axes`).
+    #[arg(long = "axes", value_name = "all|trans|rot", default_value = "all", value_parser = super::select::parse_hand_axes)]
+    hand_axes: drmap::model::HandAxes,
     /// Relative tolerance of `--rank numerical`.
     #[arg(long, value_name = "TOL", default_value_t = 1e-9)]
     rank_tol: f64,
@@ -88,9 +92,8 @@ impl Backend {
 /// Runs `drmap eval`.
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let model = args.robot.load()?;
-    let n = model.n();
     let backend = Backend::parse(&args.backend)?;
-    let opts = index_options(&args, n)?;
+    let opts = index_options(&args, &model)?;
     let dir = match &args.reach_dir {
         Some(text) => parse_dir(text, &model).context("--reach-dir")?,
         None => Vector3::z(),
@@ -137,7 +140,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
 }
 
 /// The DRMSI weights and scale and the rank rule, checked against the arm.
-fn index_options(args: &EvalArgs, n: usize) -> anyhow::Result<IndexOptions> {
+fn index_options(args: &EvalArgs, model: &drmap::model::Model) -> anyhow::Result<IndexOptions> {
     let weights = match &args.weights {
         None => None,
         Some(text) => {
@@ -149,7 +152,11 @@ fn index_options(args: &EvalArgs, n: usize) -> anyhow::Result<IndexOptions> {
         Rank::Numerical => RankRule::Numerical { tol: args.rank_tol },
     };
     Ok(drmap::run::eval::index_options(
-        args.scale, weights, rank, n,
+        args.scale,
+        weights,
+        rank,
+        args.hand_axes,
+        model,
     )?)
 }
 

@@ -2,6 +2,7 @@
 
 use super::RobotArgs;
 use drmap::indices::RankRule;
+use drmap::model::HandAxes;
 use drmap::run::select::{BackendChoice as Choice, BackendSpec, JobSpec};
 use drmap::run::{Backend, Job, Precision};
 
@@ -62,7 +63,9 @@ pub struct JobArgs {
     /// Joints neither swept nor set are 0°.
     #[arg(long = "set", value_name = "qK=EXPR", allow_hyphen_values = true)]
     pub set: Vec<String>,
-    /// Indices to compute, comma-separated: drmm, rmm, drmsi, manip, dynmanip, reach.
+    /// Indices to compute, comma-separated: drmm, rmm, drmsi, manip, dynmanip, reach, and beside
+    /// each product its smallest singular value and inverse condition number (drmm_minsv,
+    /// drmm_invcond, rmm_…, manip_…, dynmanip_…).
     #[arg(long, value_delimiter = ',', default_value = "drmm")]
     pub index: Vec<String>,
     /// Links (1-based), comma-separated; default every link each index exists for.
@@ -77,6 +80,11 @@ pub struct JobArgs {
     /// Rank rule of the reconfiguration products.
     #[arg(long, value_enum, default_value_t = RankChoice::Generic)]
     pub rank: RankChoice,
+    /// Under a pose task, which rows of the hand's Jacobian its own indices (manip, dynmanip of
+    /// the hand and their minsv, invcond) take: all six, the linear three (`trans`) or the
+    /// angular three (`rot`), as Robotics Toolbox's `axes=`. Not the slice's `--axis`.
+    #[arg(long = "axes", value_name = "all|trans|rot", default_value = "all", value_parser = parse_hand_axes)]
+    pub hand_axes: HandAxes,
     /// Direction u of reach_j(u): X,Y,Z (or Y,Z for a planar arm), normalised [default: z].
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub reach_dir: Option<String>,
@@ -100,6 +108,7 @@ impl JobArgs {
                 RankChoice::Generic => RankRule::Generic,
                 RankChoice::Numerical => RankRule::Numerical { tol: 1e-9 },
             },
+            hand_axes: self.hand_axes,
             reach_dir: self.reach_dir.clone(),
             ignore_limits: self.ignore_limits,
         }
@@ -166,4 +175,9 @@ impl BackendArgs {
             other => Ok(other?),
         }
     }
+}
+
+/// `--axes` as clap reads it.
+pub fn parse_hand_axes(text: &str) -> Result<HandAxes, String> {
+    HandAxes::parse(text).map_err(|e| e.to_string())
 }

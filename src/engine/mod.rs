@@ -8,7 +8,7 @@ pub mod gpu;
 pub mod reference;
 
 use crate::error::{Error, Result};
-use crate::indices::{IndexOptions, RankRule};
+use crate::indices::{IndexOptions, Measure, RankRule};
 pub use crate::indices::{Kind, Quantity};
 use crate::model::Model;
 use crate::model::planar::Robot;
@@ -85,7 +85,7 @@ impl JobBuilder {
             ignore_limits,
         } = self;
         let n = model.n();
-        let ranks = model.ranks().clone();
+        let ranks = model.ranks().for_axes(opts.hand_axes);
         let quantities = match quantities {
             Some(q) => q,
             None => Quantity::select(&ranks, &[Kind::Drmm], &[])?,
@@ -97,6 +97,7 @@ impl JobBuilder {
             )));
         }
         opts.check_weights(n)?;
+        opts.check_hand_axes(model.task)?;
         let norm = reach_dir.iter().map(|x| x * x).sum::<f64>().sqrt();
         if !(norm > 0.0 && norm.is_finite()) {
             return Err(Error::Argument(format!(
@@ -345,6 +346,9 @@ pub struct Needs {
     /// Per kind, in [`Kind::ALL`] order ([`Needs::requested`]): link j is requested (`drmsi`:
     /// bit 0).
     pub requested: [u32; Kind::ALL.len()],
+    /// Per product (drmm, rmm, manip, dynmanip: `cpu::common::family`): link j needs σ_min or
+    /// σ_min/σ_max of its singular values.
+    pub spread: [u32; 4],
 }
 
 impl Needs {
@@ -354,12 +358,15 @@ impl Needs {
         for q in quantities {
             let bit = 1u32 << q.link.saturating_sub(1);
             needs.requested[kind_index(q.kind)] |= bit;
-            match q.kind {
+            if q.kind.measure() != Measure::Product {
+                needs.spread[cpu::common::family(q.kind)] |= bit;
+            }
+            match q.kind.family() {
                 Kind::Drmm | Kind::Reach => needs.y_dyn |= bit,
                 Kind::Drmsi => needs.y_dyn |= (1 << (n - 1)) - 1,
                 Kind::Rmm => needs.y_kin |= bit,
                 Kind::Manip => needs.manip |= bit,
-                Kind::Dynmanip => needs.dynmanip |= bit,
+                _ => needs.dynmanip |= bit,
             }
         }
         needs
@@ -373,6 +380,12 @@ impl Needs {
     /// Bit j−1: (kind, link j) is requested (`drmsi`: bit 0).
     pub fn requested(&self, kind: Kind) -> u32 {
         self.requested[kind_index(kind)]
+    }
+
+    /// Whether link jj + 1 needs σ_min or σ_min/σ_max of `product`'s singular values.
+    #[inline(always)]
+    pub fn spread(&self, product: Kind, jj: usize) -> bool {
+        self.spread[cpu::common::family(product)] >> jj & 1 == 1
     }
 }
 

@@ -182,7 +182,8 @@ impl Explorer {
     /// The index options of every map and evaluation, checked against `model`.
     pub fn index_options(&self, model: &Model) -> Result<IndexOptions> {
         let job = &self.options.job;
-        crate::run::eval::index_options(job.scale, job.weights.clone(), job.rank, model.n())
+        let weights = job.weights.clone();
+        crate::run::eval::index_options(job.scale, weights, job.rank, job.hand_axes, model)
     }
 
     /// Binds `bind:port` (port 0: a free one) and returns the listener and the URL to print.

@@ -26,14 +26,17 @@ pub struct Figure {
     pub caption: String,
 }
 
-/// The unit of a map named `drmm_2`, `rmm_1`, `manip_3`, `reach_2`, … on an n-link arm (torques in
-/// N m, lengths in m; a product of r singular values carries the r-th power). Empty for `drmsi`,
-/// whose terms mix areas and lengths.
+/// The unit of a map named `drmm_2`, `rmm_1`, `manip_3`, `reach_2`, `manip_minsv_7`, … on an
+/// n-link arm (torques in N m, lengths in m; a product of r singular values carries the r-th
+/// power, one singular value the first, their ratio none). Empty for `drmsi`, whose terms mix
+/// areas and lengths.
 pub fn unit_of(name: &str, ranks: &Ranks) -> String {
-    let (kind, link) = match name.split_once('_') {
-        Some((k, l)) => (k, l.parse::<usize>().unwrap_or(1)),
-        None => (name, 0),
+    let (kind, link) = match name.rsplit_once('_') {
+        Some((k, l)) if l.parse::<usize>().is_ok() => (k, l.parse::<usize>().unwrap_or(1)),
+        _ => (name, 0),
     };
+    // `drmm_minsv` is one of the DRMM's singular values, `drmm_invcond` a ratio of two.
+    let (kind, measure) = kind.split_once('_').unwrap_or((kind, ""));
     let acc = "m s⁻²/(N m)";
     // r as a superscript (m³, not (m)^3).
     let raised = |r: usize| -> String {
@@ -49,7 +52,11 @@ pub fn unit_of(name: &str, ranks: &Ranks) -> String {
         r => format!("({base}){}", raised(r)),
     };
     // The rank of this link's index (0 where there is none).
-    let rank = |of: &[usize]| of.get(link.wrapping_sub(1)).copied().unwrap_or(0);
+    let rank = |of: &[usize]| match measure {
+        "minsv" => 1,
+        "invcond" => 0,
+        _ => of.get(link.wrapping_sub(1)).copied().unwrap_or(0),
+    };
     match kind {
         "drmm" => power(acc, rank(&ranks.drmm)),
         "rmm" => power("m", rank(&ranks.rmm)),
@@ -276,6 +283,7 @@ mod tests {
             rmm: vec![0, 2, 3, 3, 3, 3],
             manip: vec![1, 2, 3, 3, 3, 3, 3],
             dynmanip: vec![1, 2, 3, 3, 3, 3, 3],
+            hand_axes: [3, 3],
         };
         assert_eq!(unit_of("manip_1", &ranks), "m");
         assert_eq!(unit_of("manip_2", &ranks), "m²");
@@ -284,5 +292,8 @@ mod tests {
         assert_eq!(unit_of("drmm_2", &ranks), "(m s⁻²/(N m))²");
         assert_eq!(unit_of("reach_2", &ranks), "m s⁻²/(N m)");
         assert_eq!(unit_of("drmsi", &ranks), "");
+        assert_eq!(unit_of("drmm_minsv_3", &ranks), "m s⁻²/(N m)");
+        assert_eq!(unit_of("manip_minsv_5", &ranks), "m");
+        assert_eq!(unit_of("manip_invcond_5", &ranks), "1");
     }
 }

@@ -2,7 +2,7 @@
 //! generic rank of each ([`Ranks`]) — how many singular values its product takes on a given arm.
 
 use crate::error::{Error, Result};
-use crate::model::Ranks;
+use crate::model::{HandAxes, Ranks, Task};
 
 /// How many singular values enter the products `drmm_j` and `rmm_j`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -26,6 +26,8 @@ pub struct IndexOptions {
     pub scale: f64,
     /// Weights aⱼ of the DRMSI, one per intermediate link; `None` is all ones.
     pub weights: Option<Vec<f64>>,
+    /// Which rows of a pose task's Jacobian the hand's own indices take (`--axes`).
+    pub hand_axes: HandAxes,
 }
 
 impl Default for IndexOptions {
@@ -34,6 +36,7 @@ impl Default for IndexOptions {
             rank: RankRule::Generic,
             scale: 1.0,
             weights: None,
+            hand_axes: HandAxes::All,
         }
     }
 }
@@ -42,6 +45,18 @@ impl IndexOptions {
     /// Weight aⱼ of link j (1-based).
     pub fn weight(&self, j: usize) -> f64 {
         self.weights.as_ref().map_or(1.0, |w| w[j - 1])
+    }
+
+    /// `--axes trans|rot` takes rows of a pose task: refused for a position task.
+    pub fn check_hand_axes(&self, task: Task) -> Result<()> {
+        if self.hand_axes != HandAxes::All && task != Task::Pose {
+            return Err(Error::Argument(format!(
+                "--axes {}: the hand's translational and rotational parts are those of a pose \
+                 task (--task pose); this arm's task is position",
+                self.hand_axes.name()
+            )));
+        }
+        Ok(())
     }
 
     /// The DRMSI weights, where given, are one per intermediate link of an arm of n joints.
@@ -73,17 +88,62 @@ pub enum Kind {
     Dynmanip,
     /// `reach_j(u)`, links 1…n−1.
     Reach,
+    /// `drmm_minsv_j`: the smallest of the rⱼ singular values the DRMM multiplies.
+    #[serde(rename = "drmm_minsv")]
+    DrmmMinsv,
+    /// `drmm_invcond_j`: the smallest of those over the largest (the DRME's isotropy, 0…1).
+    #[serde(rename = "drmm_invcond")]
+    DrmmInvcond,
+    /// `rmm_minsv_j`.
+    #[serde(rename = "rmm_minsv")]
+    RmmMinsv,
+    /// `rmm_invcond_j`.
+    #[serde(rename = "rmm_invcond")]
+    RmmInvcond,
+    /// `manip_minsv_j` (Robotics Toolbox's `minsingular`).
+    #[serde(rename = "manip_minsv")]
+    ManipMinsv,
+    /// `manip_invcond_j` (Robotics Toolbox's `invcondition`).
+    #[serde(rename = "manip_invcond")]
+    ManipInvcond,
+    /// `dynmanip_minsv_j`.
+    #[serde(rename = "dynmanip_minsv")]
+    DynmanipMinsv,
+    /// `dynmanip_invcond_j`.
+    #[serde(rename = "dynmanip_invcond")]
+    DynmanipInvcond,
+}
+
+/// How a kind sums up the singular values of its family's matrix (the r largest, r its generic
+/// rank): their product, the smallest, or the smallest over the largest.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Measure {
+    /// σ₁⋯σ_r (and the kinds that are no product of singular values: `drmsi`, `reach`).
+    Product,
+    /// σ_r.
+    Minsv,
+    /// σ_r / σ₁.
+    Invcond,
 }
 
 impl Kind {
-    /// Every kind, in output order.
-    pub const ALL: [Kind; 6] = [
+    /// Every kind, in output order: the products and the paper's indices, then the smallest
+    /// singular values and inverse condition numbers.
+    pub const ALL: [Kind; 14] = [
         Kind::Drmm,
         Kind::Rmm,
         Kind::Drmsi,
         Kind::Manip,
         Kind::Dynmanip,
         Kind::Reach,
+        Kind::DrmmMinsv,
+        Kind::DrmmInvcond,
+        Kind::RmmMinsv,
+        Kind::RmmInvcond,
+        Kind::ManipMinsv,
+        Kind::ManipInvcond,
+        Kind::DynmanipMinsv,
+        Kind::DynmanipInvcond,
     ];
 
     /// The name used on the command line and in file names.
@@ -95,6 +155,14 @@ impl Kind {
             Kind::Manip => "manip",
             Kind::Dynmanip => "dynmanip",
             Kind::Reach => "reach",
+            Kind::DrmmMinsv => "drmm_minsv",
+            Kind::DrmmInvcond => "drmm_invcond",
+            Kind::RmmMinsv => "rmm_minsv",
+            Kind::RmmInvcond => "rmm_invcond",
+            Kind::ManipMinsv => "manip_minsv",
+            Kind::ManipInvcond => "manip_invcond",
+            Kind::DynmanipMinsv => "dynmanip_minsv",
+            Kind::DynmanipInvcond => "dynmanip_invcond",
         }
     }
 
@@ -104,8 +172,10 @@ impl Kind {
             .into_iter()
             .find(|k| k.name() == name)
             .ok_or_else(|| {
+                let known: Vec<&str> = Kind::ALL.iter().map(|k| k.name()).collect();
                 Error::Argument(format!(
-                    "unknown index '{name}' (known: drmm, rmm, drmsi, manip, dynmanip, reach)"
+                    "unknown index '{name}' (known: {})",
+                    known.join(", ")
                 ))
             })
     }
@@ -113,6 +183,39 @@ impl Kind {
     /// Whether the kind is of one link (all but the whole-arm `drmsi`).
     pub fn per_link(self) -> bool {
         self != Kind::Drmsi
+    }
+
+    /// The product whose singular values this kind reads (itself for the products, `drmsi` and
+    /// `reach`): `drmm_minsv` → `drmm`.
+    pub fn family(self) -> Kind {
+        match self {
+            Kind::DrmmMinsv | Kind::DrmmInvcond => Kind::Drmm,
+            Kind::RmmMinsv | Kind::RmmInvcond => Kind::Rmm,
+            Kind::ManipMinsv | Kind::ManipInvcond => Kind::Manip,
+            Kind::DynmanipMinsv | Kind::DynmanipInvcond => Kind::Dynmanip,
+            k => k,
+        }
+    }
+
+    /// How the kind sums up its family's singular values.
+    pub fn measure(self) -> Measure {
+        match self {
+            Kind::DrmmMinsv | Kind::RmmMinsv | Kind::ManipMinsv | Kind::DynmanipMinsv => {
+                Measure::Minsv
+            }
+            Kind::DrmmInvcond | Kind::RmmInvcond | Kind::ManipInvcond | Kind::DynmanipInvcond => {
+                Measure::Invcond
+            }
+            _ => Measure::Product,
+        }
+    }
+
+    /// The kind of `family` (a product) that takes `measure`.
+    pub fn of(family: Kind, measure: Measure) -> Kind {
+        Kind::ALL
+            .into_iter()
+            .find(|k| k.family() == family.family() && k.measure() == measure)
+            .unwrap_or(family)
     }
 }
 
@@ -193,12 +296,12 @@ impl Ranks {
     /// The rank of `kind` for `link` (for `drmsi`, whether any link has a DRMM: 1 or 0).
     pub fn of(&self, kind: Kind, link: usize) -> usize {
         let at = |v: &[usize]| v.get(link.wrapping_sub(1)).copied().unwrap_or(0);
-        match kind {
+        match kind.family() {
             Kind::Drmm | Kind::Reach => at(&self.drmm),
             Kind::Rmm => at(&self.rmm),
             Kind::Manip => at(&self.manip),
             Kind::Dynmanip => at(&self.dynmanip),
-            Kind::Drmsi => usize::from(self.drmm.iter().any(|&r| r > 0)),
+            _ => usize::from(self.drmm.iter().any(|&r| r > 0)),
         }
     }
 
@@ -221,7 +324,7 @@ impl Ranks {
         let name = Quantity { kind, link }.name();
         if link == 0 || link > n {
             format!("{name}: the arm has links 1…{n}")
-        } else if matches!(kind, Kind::Drmm | Kind::Rmm | Kind::Reach) && link == n {
+        } else if matches!(kind.family(), Kind::Drmm | Kind::Rmm | Kind::Reach) && link == n {
             format!(
                 "{name} does not exist: reconfiguration indices are of the intermediate links                  1…{}, link {n} is the hand",
                 n - 1

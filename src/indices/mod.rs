@@ -8,7 +8,7 @@ pub use crate::algorithm::svd::{pinv_of_rank, singular_values};
 pub use crate::algorithm::workspace::{HAND_SINGULAR_F64, Workspace};
 pub use crate::geometry::{Ellipse, Ellipsoid, Plane};
 pub use crate::ranks::Ranks;
-pub use catalogue::{IndexOptions, Kind, Quantity, RankRule};
+pub use catalogue::{IndexOptions, Kind, Measure, Quantity, RankRule};
 
 use crate::algorithm;
 use crate::error::{Error, Result};
@@ -29,6 +29,66 @@ pub struct Indices {
     pub manip: Vec<f64>,
     /// Yoshikawa's dynamic manipulability of links 1…n (paper Eq. 8).
     pub dynmanip: Vec<f64>,
+    /// The smallest of each product's singular values (`drmm_minsv_j`, …).
+    pub minsv: Spread,
+    /// The smallest over the largest (`drmm_invcond_j`, …).
+    pub invcond: Spread,
+}
+
+/// One number per link for each product's singular values (by link − 1, like the products).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Spread {
+    /// Of Λⱼ, links 1…n−1.
+    pub drmm: Vec<f64>,
+    /// Of Λᵏⱼ, links 1…n−1.
+    pub rmm: Vec<f64>,
+    /// Of Jⱼ, links 1…n.
+    pub manip: Vec<f64>,
+    /// Of Jⱼ M⁻¹, links 1…n.
+    pub dynmanip: Vec<f64>,
+}
+
+impl Spread {
+    /// The values of `family` (a product kind).
+    fn of(&self, family: Kind) -> &[f64] {
+        match family {
+            Kind::Drmm => &self.drmm,
+            Kind::Rmm => &self.rmm,
+            Kind::Manip => &self.manip,
+            _ => &self.dynmanip,
+        }
+    }
+
+    /// The values of `family`, to fill.
+    fn of_mut(&mut self, family: Kind) -> &mut Vec<f64> {
+        match family {
+            Kind::Drmm => &mut self.drmm,
+            Kind::Rmm => &mut self.rmm,
+            Kind::Manip => &mut self.manip,
+            _ => &mut self.dynmanip,
+        }
+    }
+}
+
+/// Under this share of the unprojected matrix's Frobenius norm (‖JⱼM⁻¹‖_F for Λⱼ, ‖Jⱼ‖_F for
+/// Λᵏⱼ), the projected matrix's largest singular value makes its `invcond` NaN, in every engine
+/// alike: where Λⱼ vanishes (link j's motion is the hand's), σ_r / σ₁ is rounding over rounding
+/// (docs/indices.md#minsv-and-invcond). `minsv` keeps its value there, as the product does.
+pub const INVCOND_FLOOR: f64 = 1e-3;
+
+/// σ_r and σ_r / σ₁ of the singular values `s` (largest first) for r of them: NaN for r = 0
+/// under the generic rule (no such index), 0 and 0 where the numerical rule counts none; the
+/// ratio NaN where σ₁ ≤ [`INVCOND_FLOOR`] · `frobenius` (0 for the unprojected matrices).
+fn spread(s: &[f64], r: usize, defined: bool, frobenius: f64) -> (f64, f64) {
+    if !defined {
+        (f64::NAN, f64::NAN)
+    } else if r == 0 {
+        (0.0, 0.0)
+    } else if s[0] * s[0] <= INVCOND_FLOOR * INVCOND_FLOOR * frobenius * frobenius {
+        (s[r - 1], f64::NAN)
+    } else {
+        (s[r - 1], s[r - 1] / s[0])
+    }
 }
 
 /// Product of the first `r` singular values; NaN for rank 0 (there is no such index, and an
@@ -92,6 +152,10 @@ impl Workspace<'_> {
             Kind::Manip => indices.manip[j - 1],
             Kind::Dynmanip => indices.dynmanip[j - 1],
             Kind::Reach => self.reach(j, u),
+            k => match k.measure() {
+                Measure::Minsv => indices.minsv.of(k.family())[j - 1],
+                _ => indices.invcond.of(k.family())[j - 1],
+            },
         }
     }
 }
@@ -103,57 +167,71 @@ fn indices_of(ws: &Workspace, opts: &IndexOptions) -> Indices {
     let undefined = ws.hand_singular();
     let mut drmm = Vec::with_capacity(n - 1);
     let mut rmm = Vec::with_capacity(n - 1);
+    let (mut minsv, mut invcond) = (Spread::default(), Spread::default());
+    let mut spreads = |family: Kind, s: &[f64], r: usize, defined: bool, frobenius: f64| {
+        let (low, ratio) = spread(s, r, defined, frobenius);
+        minsv.of_mut(family).push(low);
+        invcond.of_mut(family).push(ratio);
+    };
     let mut drmsi = 0.0;
     for j in 1..n {
         let jac = ws.jacobian(j);
         let s = singular_values(&ws.lambda(j));
-        let scale = singular_values(&(&jac * &ws.m_inv))[0];
+        let dynamic = &jac * &ws.m_inv;
+        let scale = singular_values(&dynamic)[0];
         let r = rank_of(opts.rank, ranks.drmm[j - 1], &s, scale);
-        drmm.push(if undefined || ranks.drmm[j - 1] == 0 {
+        let defined = !undefined && ranks.drmm[j - 1] > 0;
+        drmm.push(if !defined {
             f64::NAN
         } else if r == 0 {
             0.0
         } else {
             product(&s, r)
         });
+        spreads(Kind::Drmm, &s, r, defined, dynamic.norm());
         let sk = singular_values(&ws.lambda_kinematic(j));
         let rk = rank_of(opts.rank, ranks.rmm[j - 1], &sk, singular_values(&jac)[0]);
-        rmm.push(if undefined || ranks.rmm[j - 1] == 0 {
+        let defined = !undefined && ranks.rmm[j - 1] > 0;
+        rmm.push(if !defined {
             f64::NAN
         } else if rk == 0 {
             0.0
         } else {
             product(&sk, rk)
         });
+        spreads(Kind::Rmm, &sk, rk, defined, jac.norm());
         drmsi += opts.weight(j) * volume(&s, r, opts.scale);
     }
     if undefined {
         drmsi = f64::NAN;
     }
-    let unprojected = |j: usize| {
-        if j == n {
-            ws.task().clone()
-        } else {
-            ws.jacobian(j)
-        }
+    // The hand's own indices take the rows `--axes` names, with their generic rank.
+    let ranks = ranks.for_axes(opts.hand_axes);
+    let unprojected = |j: usize| match (j == n, opts.hand_axes.first_row()) {
+        (true, None) => ws.task().clone(),
+        (true, Some(first)) => ws.task().rows(first, 3).into_owned(),
+        (false, _) => ws.jacobian(j),
     };
-    let manip = (1..=n)
-        .map(|j| product(&singular_values(&unprojected(j)), ranks.manip[j - 1]))
-        .collect();
-    let dynmanip = (1..=n)
-        .map(|j| {
-            product(
-                &singular_values(&(unprojected(j) * &ws.m_inv)),
-                ranks.dynmanip[j - 1],
-            )
-        })
-        .collect();
+    let mut manip = Vec::with_capacity(n);
+    let mut dynmanip = Vec::with_capacity(n);
+    for j in 1..=n {
+        let s = singular_values(&unprojected(j));
+        let r = ranks.manip[j - 1];
+        manip.push(product(&s, r));
+        spreads(Kind::Manip, &s, r, r > 0, 0.0);
+        let s = singular_values(&(unprojected(j) * &ws.m_inv));
+        let r = ranks.dynmanip[j - 1];
+        dynmanip.push(product(&s, r));
+        spreads(Kind::Dynmanip, &s, r, r > 0, 0.0);
+    }
     Indices {
         drmm,
         rmm,
         drmsi,
         manip,
         dynmanip,
+        minsv,
+        invcond,
     }
 }
 

@@ -5,7 +5,7 @@
 
 use crate::error::{Error, Result};
 use crate::indices::{IndexOptions, Kind, Quantity, RankRule, Workspace};
-use crate::model::Model;
+use crate::model::{HandAxes, Model};
 use crate::run::Job;
 use crate::run::gradient::Gradient;
 use nalgebra::Vector3;
@@ -81,13 +81,16 @@ impl Columns {
     }
 }
 
-/// The DRMSI scale and weights and the rank rule, checked against an `n`-joint arm.
+/// The DRMSI scale and weights, the rank rule and the hand's rows (`--axes`), checked against
+/// the arm.
 pub fn index_options(
     scale: f64,
     weights: Option<Vec<f64>>,
     rank: RankRule,
-    n: usize,
+    hand_axes: HandAxes,
+    model: &Model,
 ) -> Result<IndexOptions> {
+    let n = model.n();
     if !(scale.is_finite() && scale > 0.0) {
         return Err(Error::Argument(format!(
             "--scale must be a finite number > 0, got {scale}"
@@ -109,11 +112,14 @@ pub fn index_options(
             "--rank-tol must be a finite number ≥ 0, got {tol}"
         )));
     }
-    Ok(IndexOptions {
+    let opts = IndexOptions {
         rank,
         scale,
         weights,
-    })
+        hand_axes,
+    };
+    opts.check_hand_axes(model.task)?;
+    Ok(opts)
 }
 
 /// A non-zero direction "X,Y,Z" (or "Y,Z" in the plane of a planar arm), normalised.
@@ -264,18 +270,38 @@ mod tests {
                 "dynmanip_2",
                 "dynmanip_3",
                 "reach_1",
-                "reach_2"
+                "reach_2",
+                "drmm_minsv_1",
+                "drmm_minsv_2",
+                "drmm_invcond_1",
+                "drmm_invcond_2",
+                "rmm_minsv_1",
+                "rmm_minsv_2",
+                "rmm_invcond_1",
+                "rmm_invcond_2",
+                "manip_minsv_1",
+                "manip_minsv_2",
+                "manip_minsv_3",
+                "manip_invcond_1",
+                "manip_invcond_2",
+                "manip_invcond_3",
+                "dynmanip_minsv_1",
+                "dynmanip_minsv_2",
+                "dynmanip_minsv_3",
+                "dynmanip_invcond_1",
+                "dynmanip_invcond_2",
+                "dynmanip_invcond_3"
             ]
         );
         assert!(columns.missing(&model).is_none());
         columns.gradient = true;
         let h = columns.header();
-        assert_eq!(h.len(), 13 + 13 * 3);
+        assert_eq!(h.len(), 33 + 33 * 3);
         assert_eq!(
-            &h[13..16],
+            &h[33..36],
             ["d_drmm_1_d_q1", "d_drmm_1_d_q2", "d_drmm_1_d_q3"]
         );
-        assert_eq!(h.last().unwrap(), "d_reach_2_d_q3");
+        assert_eq!(h.last().unwrap(), "d_dynmanip_invcond_3_d_q3");
     }
 
     #[test]

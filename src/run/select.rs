@@ -13,7 +13,7 @@ use crate::error::{Error, Result};
 use crate::indices::{IndexOptions, RankRule};
 use crate::load::urdf::ChainOptions;
 use crate::model::planar::Robot;
-use crate::model::{Model, Task};
+use crate::model::{HandAxes, Model, Task};
 use crate::slice::{Axis, Slice};
 use std::path::{Path, PathBuf};
 
@@ -158,6 +158,8 @@ pub struct JobSpec {
     pub weights: Option<Vec<f64>>,
     /// Rank rule of the reconfiguration products.
     pub rank: RankRule,
+    /// Which rows of a pose task's Jacobian the hand's own indices take.
+    pub hand_axes: HandAxes,
     /// Direction u of reach_j(u): `X,Y,Z` (or `Y,Z` for a planar arm) [default: z].
     pub reach_dir: Option<String>,
     /// Compute cells outside the URDF joint limits too (default: NaN there).
@@ -175,6 +177,7 @@ impl Default for JobSpec {
             scale: 1.0,
             weights: None,
             rank: RankRule::Generic,
+            hand_axes: HandAxes::All,
             reach_dir: None,
             ignore_limits: false,
         }
@@ -245,6 +248,7 @@ impl JobSpec {
             rank: self.rank,
             scale: self.scale,
             weights: self.weights.clone(),
+            hand_axes: self.hand_axes,
         };
         let reach_dir = match &self.reach_dir {
             Some(text) => crate::run::eval::parse_dir(text, &model)

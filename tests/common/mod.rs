@@ -2,14 +2,15 @@
 //! it, hence the allowance).
 #![allow(dead_code)]
 
-use drmap::indices::{Kind, Quantity};
+use drmap::indices::{Kind, Measure, Quantity};
 use drmap::model::{Model, Task};
 use drmap::slice::Slice;
 use rand::Rng;
 use std::path::Path;
 
 /// Every quantity the arm has, on every link that has it, less what only the reference
-/// computes: the hand's manip and dynmanip under a pose task below rank 6.
+/// computes: the hand's manip and dynmanip under a pose task below rank 6, and the hand's
+/// minsv and invcond under any pose task (six rows).
 pub fn fast_path_quantities(model: &Model) -> Vec<Quantity> {
     let ranks = model.ranks();
     let mut q: Vec<Quantity> = Kind::ALL
@@ -17,8 +18,12 @@ pub fn fast_path_quantities(model: &Model) -> Vec<Quantity> {
         .filter_map(|&k| Quantity::select(ranks, &[k], &[]).ok())
         .flatten()
         .collect();
-    if model.task == Task::Pose && ranks.task < 6 {
-        q.retain(|q| !(matches!(q.kind, Kind::Manip | Kind::Dynmanip) && q.link == model.n()));
+    if model.task == Task::Pose {
+        q.retain(|q| {
+            let hand =
+                matches!(q.kind.family(), Kind::Manip | Kind::Dynmanip) && q.link == model.n();
+            !(hand && (ranks.task < 6 || q.kind.measure() != Measure::Product))
+        });
     }
     q
 }

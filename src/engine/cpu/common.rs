@@ -21,7 +21,7 @@ macro_rules! with_size {
         }
     };
 }
-use crate::indices::{Kind, Quantity};
+use crate::indices::{Kind, Measure, Quantity};
 pub(crate) use with_size;
 
 /// Configurations a worker takes at a time (a multiple of every pack's width).
@@ -137,6 +137,24 @@ pub fn solve<L: Real, const N: usize>(
     y
 }
 
+/// Under this share of the unprojected matrix's Frobenius norm (‖JⱼM⁻¹‖_F for `drmm`, ‖Jⱼ‖_F for
+/// `rmm`), Λⱼ's largest singular value makes `…_invcond_j` NaN in every engine alike: the
+/// ellipse has shrunk to a point and its shape is rounding over rounding
+/// (docs/indices.md#minsv-and-invcond). Its square: the engines compare squared norms.
+pub const INVCOND_FLOOR2: f64 = crate::indices::INVCOND_FLOOR * crate::indices::INVCOND_FLOOR;
+
+/// The row of a product kind's family in [`Results`]' `minsv` and `invcond`: drmm, rmm, manip,
+/// dynmanip.
+#[inline(always)]
+pub fn family(kind: Kind) -> usize {
+    match kind.family() {
+        Kind::Drmm => 0,
+        Kind::Rmm => 1,
+        Kind::Manip => 2,
+        _ => 3,
+    }
+}
+
 /// Every index at one set of configurations (unrequested entries stay 0), by link − 1, for arms
 /// of up to `LINKS` links: what the shaders' `emit` stores.
 #[derive(Debug, Clone, Copy)]
@@ -153,6 +171,10 @@ pub struct Results<L, const LINKS: usize> {
     pub dynmanip: [L; LINKS],
     /// `drmsi`.
     pub drmsi: L,
+    /// `drmm_minsv_j`, `rmm_minsv_j`, `manip_minsv_j`, `dynmanip_minsv_j` (by [`family`]).
+    pub minsv: [[L; LINKS]; 4],
+    /// The `…_invcond_j`.
+    pub invcond: [[L; LINKS]; 4],
 }
 
 impl<L: Real, const LINKS: usize> Results<L, LINKS> {
@@ -167,6 +189,8 @@ impl<L: Real, const LINKS: usize> Results<L, LINKS> {
             manip: [z; LINKS],
             dynmanip: [z; LINKS],
             drmsi: z,
+            minsv: [[z; LINKS]; 4],
+            invcond: [[z; LINKS]; 4],
         }
     }
 }
@@ -183,7 +207,18 @@ impl<L: Copy, const LINKS: usize> Results<L, LINKS> {
             Kind::Manip => self.manip[j],
             Kind::Dynmanip => self.dynmanip[j],
             Kind::Drmsi => self.drmsi,
+            k => match k.measure() {
+                Measure::Minsv => self.minsv[family(k)][j],
+                _ => self.invcond[family(k)][j],
+            },
         }
+    }
+
+    /// Stores σ_min and σ_min/σ_max of `product`'s family for link jj + 1.
+    #[inline(always)]
+    pub fn put_spread(&mut self, product: Kind, jj: usize, (low, ratio): (L, L)) {
+        self.minsv[family(product)][jj] = low;
+        self.invcond[family(product)][jj] = ratio;
     }
 }
 

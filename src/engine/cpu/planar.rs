@@ -8,7 +8,9 @@
 //! with rayon.
 #![allow(clippy::needless_range_loop)] // index loops keep the code comparable to the shader
 
-use super::common::{CHUNK, Results, axpy, cholesky, chunks, dot, singular_tol, solve, with_size};
+use super::common::{
+    CHUNK, INVCOND_FLOOR2, Results, axpy, cholesky, chunks, dot, singular_tol, solve, with_size,
+};
 use super::lanes::{LANES, Pack, Scalar};
 use crate::engine::{GridIndex, Job, Kind, Needs, Tile, TrigTables};
 use crate::error::Result;
@@ -121,6 +123,58 @@ fn sigma_product<T: Scalar, const N: usize>(
     }
 }
 
+/// σ_min and σ_min/σ_max of the `rank` largest singular values of the 2×n matrix with rows a
+/// and b, given their product `w` ([`sigma_product`]), and λ_max = σ_max²: λ_max of S as in the
+/// rank-1 product; for rank 2, σ_min = w / σ_max and σ_min/σ_max = w / λ_max (no difference of
+/// nearly equal numbers); for rank 1 the one singular value, and 1 (`sigma_spread` in the
+/// shader).
+#[inline(always)]
+fn sigma_spread<T: Scalar, const N: usize>(
+    a: &Vector<T, N>,
+    b: &Vector<T, N>,
+    rank: u32,
+    w: Pack<T>,
+    n: usize,
+) -> [Pack<T>; 3] {
+    if rank < 2 {
+        return [w, Pack::splat(T::of(1.0)), w * w];
+    }
+    let (s00, s01, s11) = (dot(a, a, n), dot(a, b, n), dot(b, b, n));
+    let half = Pack::splat(T::of(0.5));
+    let mean = half * (s00 + s11);
+    let diff = half * (s00 - s11);
+    let lambda_max = mean + (diff * diff + s01 * s01).sqrt();
+    [w / lambda_max.sqrt(), w / lambda_max, lambda_max]
+}
+
+/// Link j's σ_min and σ_min/σ_max of Λⱼ (rows y) into `out` for `product` (drmm or rmm), NaN
+/// where the hand's basis is singular (`resid` ≤ `limit`) and the ratio NaN also where σ_max² is
+/// under [`INVCOND_FLOOR2`] of ‖x‖²_F, x the matrix before the projection (`emit_spread` in the
+/// shader).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn projected_spread<T: Scalar, const N: usize>(
+    out: &mut PlanarResults<T>,
+    product: Kind,
+    j: usize,
+    (y, x): (&[Vector<T, N>; 2], &[Vector<T, N>; 2]),
+    (rank, w): (u32, Pack<T>),
+    (resid, limit): (Pack<T>, Pack<T>),
+    n: usize,
+) {
+    let [low, ratio, lambda_max] = sigma_spread(&y[0], &y[1], rank, w, n);
+    let floor = Pack::splat(T::of(INVCOND_FLOOR2)) * (dot(&x[0], &x[0], n) + dot(&x[1], &x[1], n));
+    let ratio = ratio.nan_where_le(lambda_max, floor);
+    out.put_spread(
+        product,
+        j - 1,
+        (
+            low.nan_where_le(resid, limit),
+            ratio.nan_where_le(resid, limit),
+        ),
+    );
+}
+
 /// The rows (y, z) of the 2×n Jacobian Jⱼ of link j's tip: column i < j is
 /// (−(p − oᵢ)_z, (p − oᵢ)_y), columns i ≥ j are zero.
 #[inline(always)]
@@ -223,6 +277,11 @@ fn link_step<T: Scalar, const N: usize>(
     let full_rank = 2.min(j) as u32;
     if p.needs.manip & bit != 0 {
         out.manip[j - 1] = sigma_product(&j_link[0], &j_link[1], full_rank, n);
+        if p.needs.spread(Kind::Manip, j - 1) {
+            let [low, ratio, _] =
+                sigma_spread(&j_link[0], &j_link[1], full_rank, out.manip[j - 1], n);
+            out.put_spread(Kind::Manip, j - 1, (low, ratio));
+        }
     }
     let dyn_needed = p.needs.dynmanip & bit != 0 || (j < n && p.needs.y_dyn & bit != 0);
     let kin_needed = j < n && p.needs.y_kin & bit != 0;
@@ -242,6 +301,11 @@ fn link_step<T: Scalar, const N: usize>(
     };
     if p.needs.dynmanip & bit != 0 {
         out.dynmanip[j - 1] = sigma_product(&x_link[0], &x_link[1], full_rank, n);
+        if p.needs.spread(Kind::Dynmanip, j - 1) {
+            let [low, ratio, _] =
+                sigma_spread(&x_link[0], &x_link[1], full_rank, out.dynmanip[j - 1], n);
+            out.put_spread(Kind::Dynmanip, j - 1, (low, ratio));
+        }
     }
     if j == n {
         return;
@@ -263,6 +327,10 @@ fn link_step<T: Scalar, const N: usize>(
         // DRMM (paper Eq. 23): σ₁⋯σ_r of Λⱼ.
         let w = sigma_product(&y_link[0], &y_link[1], rank, n);
         out.drmm[j - 1] = w.nan_where_le(*resid, tol * *norm);
+        if p.needs.spread(Kind::Drmm, j - 1) {
+            let limits = (*resid, tol * *norm);
+            projected_spread(out, Kind::Drmm, j, (&y_link, &x_link), (rank, w), limits, n);
+        }
         // Where reach is not requested the twin skips its three dot products (in the shader
         // they compile away).
         if p.needs.requested(Kind::Reach) & bit != 0 {
@@ -298,8 +366,12 @@ fn link_step<T: Scalar, const N: usize>(
             project_out(&j_link[0], k1, k2, n),
             project_out(&j_link[1], k1, k2, n),
         ];
-        out.rmm[j - 1] = sigma_product(&y_kin[0], &y_kin[1], rank, n)
-            .nan_where_le(sh.kin.resid, tol * sh.kin.norm);
+        let w = sigma_product(&y_kin[0], &y_kin[1], rank, n);
+        out.rmm[j - 1] = w.nan_where_le(sh.kin.resid, tol * sh.kin.norm);
+        if p.needs.spread(Kind::Rmm, j - 1) {
+            let limits = (sh.kin.resid, tol * sh.kin.norm);
+            projected_spread(out, Kind::Rmm, j, (&y_kin, &j_link), (rank, w), limits, n);
+        }
     }
 }
 

@@ -69,11 +69,12 @@ impl ShaderText {
     }
 }
 
-/// The spatial shader's text, [`COMMON`] then `shaders/spatial.wgsl`: the f32 variant for chains
-/// of 7 joints (`const N: u32 = 7u;`).
+/// The spatial shader's text, [`COMMON`], `shaders/spatial.wgsl` and its singular values,
+/// `shaders/singular.wgsl`: the f32 variant for chains of 7 joints (`const N: u32 = 7u;`).
 pub const CHAIN_SHADER: &str = concat!(
     include_str!("../../../shaders/common.wgsl"),
-    include_str!("../../../shaders/spatial.wgsl")
+    include_str!("../../../shaders/spatial.wgsl"),
+    include_str!("../../../shaders/singular.wgsl")
 );
 
 /// The one line of [`CHAIN_SHADER`] that sets the number of joints.
@@ -198,6 +199,8 @@ pub struct ChainShape {
     pub depends: [u32; MAX_AXES],
     /// Bit i: the shader tests joint i's limits ([`ChainTables::tested_in_shader`]).
     pub limited: u32,
+    /// Which rows of a pose task the hand's own indices take (`HandAxes::code`).
+    pub hand_axes: u32,
 }
 
 /// Ranks by link − 1 as two bits each, capped at 3 (a link's Jacobian has three rows; the
@@ -213,7 +216,7 @@ impl ChainShape {
     /// The shape of a spatial job, whose tables are `tables`.
     pub fn of(job: &Job, tables: &ChainTables) -> ChainShape {
         let model = &job.model;
-        let ranks = model.ranks();
+        let ranks = model.ranks().for_axes(job.opts.hand_axes);
         let mut depends = [0; MAX_AXES];
         for i in 0..model.n() {
             let axes = joint_axes(job, i);
@@ -241,6 +244,7 @@ impl ChainShape {
             needs: job.needs,
             depends,
             limited: tables.tested_in_shader,
+            hand_axes: job.opts.hand_axes.code(),
         }
     }
 }
@@ -264,6 +268,7 @@ impl PipelineShape for ChainShape {
             ("RANK_MANIP".to_string(), manip.into()),
             ("RANK_DYNMANIP".to_string(), dynmanip.into()),
             ("LIMITED".to_string(), self.limited.into()),
+            ("HAND_AXES".to_string(), self.hand_axes.into()),
         ];
         for (a, bits) in self.depends.iter().enumerate() {
             constants.push((format!("DEPENDS_{a}"), (*bits).into()));

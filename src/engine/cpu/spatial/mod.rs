@@ -18,13 +18,15 @@
 
 pub mod basis;
 pub mod params;
+pub mod singular;
 pub mod tile;
 
 use basis::{gram_schmidt, null_project, null_space, project_out};
 pub use params::{ChainParams, check};
+use singular::{product, spread};
 pub use tile::{JointTables, compute_tile};
 
-use super::common::{Results, c, cholesky, solve, zero};
+use super::common::{INVCOND_FLOOR2, Results, c, cholesky, dot, solve, zero};
 use super::lanes::{Real, Scalar};
 use crate::indices::Kind;
 use crate::model::MAX_JOINTS;
@@ -113,78 +115,6 @@ fn axpy_to<L: Real, const N: usize>(
 #[inline(always)]
 fn ratio<L: Real>(a: L, b: L) -> L {
     L::select_gt(b, zero(), a / b, zero())
-}
-
-/// The squared area ‖a‖²‖b − proj_a b‖² of the parallelogram a, b.
-#[inline(always)]
-fn area2<L: Real, const N: usize>(a: &[L; N], b: &[L; N], len: usize, n: usize) -> L {
-    let aa = dot_to(a, a, len, n);
-    let perp = axpy_to(b, ratio(dot_to(a, b, len, n), aa), a, len, n);
-    aa * dot_to(&perp, &perp, len, n)
-}
-
-/// Newton steps on the characteristic polynomial in [`product`]: quadratic convergence where
-/// the root is simple, and enough where it is not (a double root halves the error each step).
-const NEWTON_STEPS: usize = 12;
-
-/// A root of λ³ − e₁λ² + e₂λ − e₃ (the characteristic polynomial of a 3×3 positive
-/// semi-definite S with eigenvalues λ₁ ≥ λ₂ ≥ λ₃) by Newton's method from `start`: from e₁ the
-/// iterates fall monotonically to λ₁, from 0 they rise to λ₃ (the polynomial is convex above e₁/3
-/// and concave below it, and λ₃ ≤ e₁/3 ≤ λ₁).
-#[inline(always)]
-fn eigenvalue<L: Real>(e1: L, e2: L, e3: L, start: L) -> L {
-    let (two, three) = (c::<L>(L::Scalar::of(2.0)), c::<L>(L::Scalar::of(3.0)));
-    let mut x = start;
-    for _ in 0..NEWTON_STEPS {
-        let f = ((x - e1) * x + e2) * x - e3;
-        let slope = (three * x - two * e1) * x + e2;
-        x = x - L::select_gt(slope, zero(), f / slope, zero());
-    }
-    x
-}
-
-/// The product of the `rank` largest singular values of the n×3 matrix Y with columns y
-/// (docs/closed-form.md#spatial-arms), from the elementary symmetric functions of the
-/// eigenvalues of S = YᵀY computed without forming S: e₁ = trace S = Σ‖yₖ‖², e₂ the sum of the
-/// three column pairs' squared areas (Cauchy–Binet), e₃ = det S the squared volume by
-/// Gram–Schmidt. Rank 3: √e₃. Rank 2: √(λ₁λ₂) = √(e₂ − λ₃(e₁ − λ₃)), which is √e₂ where
-/// λ₃ = 0. Rank 1: √λ₁, which is √e₁ where λ₂ = λ₃ = 0. The smaller eigenvalues vanish at
-/// generic configurations when the generic rank is right; where the rank rule counts fewer
-/// than the matrix has (an arm whose wrist weighs 10⁻⁴ of its shoulder: σ₂ falls under the
-/// rule's 10⁻⁴ cut but is not zero), the roots keep the product the r largest singular values'.
-#[inline(always)]
-fn product<L: Real, const N: usize>(y: &[[L; N]; 3], rank: u32, len: usize, n: usize) -> L {
-    if rank == 0 {
-        return zero();
-    }
-    let aa = dot_to(&y[0], &y[0], len, n);
-    let b = axpy_to(
-        &y[1],
-        ratio(dot_to(&y[0], &y[1], len, n), aa),
-        &y[0],
-        len,
-        n,
-    );
-    let c1 = axpy_to(
-        &y[2],
-        ratio(dot_to(&y[0], &y[2], len, n), aa),
-        &y[0],
-        len,
-        n,
-    );
-    let bb = dot_to(&b, &b, len, n);
-    let c2 = axpy_to(&c1, ratio(dot_to(&b, &c1, len, n), bb), &b, len, n);
-    let e3 = aa * bb * dot_to(&c2, &c2, len, n);
-    if rank >= 3 {
-        return e3.sqrt();
-    }
-    let e2 = aa * bb + aa * dot_to(&c1, &c1, len, n) + area2(&y[1], &y[2], len, n);
-    let e1 = aa + dot_to(&y[1], &y[1], len, n) + dot_to(&y[2], &y[2], len, n);
-    if rank == 2 {
-        let lowest = eigenvalue(e1, e2, e3, zero());
-        return lowest.mul_add(lowest - e1, e2).sqrt();
-    }
-    eigenvalue(e1, e2, e3, e1).sqrt()
 }
 
 /// Jacobian of a point p as three rows over the joints: column k < `upto` is aₖ × (p − oₖ)
@@ -393,9 +323,10 @@ fn crba<L: Real, const N: usize>(
     m
 }
 
-/// Step 4 of [`evaluate`], the hand: Jₙ's rows (linear, then angular for a pose task), the orthonormal basis of
-/// span(Jₙᵀ) and, for the dynamic indices, Z and R of the null space into `sh`; manip_n and
-/// dynmanip_n into `res` (`hand` in the shader).
+/// Step 4 of [`evaluate`], the hand: Jₙ's rows (linear, then angular for a pose task), the
+/// orthonormal basis of span(Jₙᵀ) and, for the dynamic indices, Z and R of the null space into
+/// `sh`; manip_n and dynmanip_n into `res`, of the task's rows or of the three `--axes` takes
+/// (`hand` in the shader).
 #[inline(always)]
 fn hand<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,
@@ -423,21 +354,37 @@ fn hand<L: Real, const N: usize>(
     let dyn_links = needs.y_dyn & links != 0;
     let hand_manip = needs.manip >> last & 1 == 1;
     let hand_dynmanip = needs.dynmanip >> last & 1 == 1;
-    let dynamic = dyn_links || hand_dynmanip;
+    // `--axes trans|rot`: the hand's indices take three of a pose task's rows.
+    let split = p.hand_axes != 0;
+    let first = if p.hand_axes == 2 { 3 } else { 0 };
+    let jac3 = [jac_hand[first], jac_hand[first + 1], jac_hand[first + 2]];
+    let dynamic = dyn_links || (hand_dynmanip && !split);
     let mut volume_kin = z;
-    if needs.y_kin & links != 0 || hand_manip || dynamic {
+    if needs.y_kin & links != 0 || (hand_manip && !split) || dynamic {
         (sh.mask, volume_kin) = gram_schmidt(&jac_hand, rows, p.task_rank, &mut sh.basis_kin, n);
         // manip_n, alone or as a factor of dynmanip_n.
         if rows == 3 && (hand_manip || hand_dynmanip) {
-            volume_kin = product(
-                &[jac_hand[0], jac_hand[1], jac_hand[2]],
-                p.rank_manip[last],
-                n,
-                n,
-            );
+            volume_kin = product(&jac3, p.rank_manip[last], n, n);
         }
-        if hand_manip {
-            res.manip[last] = volume_kin;
+    }
+    let three = rows == 3 || split;
+    if hand_manip {
+        let wanted = three && needs.spread(Kind::Manip, last);
+        res.manip[last] = if split {
+            unprojected(
+                res,
+                (Kind::Manip, last),
+                &jac3,
+                p.rank_manip[last],
+                wanted,
+                n,
+            )
+        } else {
+            volume_kin
+        };
+        if wanted && !split {
+            let [low, ratio, _] = spread(&jac3, p.rank_manip[last], volume_kin, n, n);
+            res.put_spread(Kind::Manip, last, (low, ratio));
         }
     }
     let mut volume_dyn = z;
@@ -453,6 +400,15 @@ fn hand<L: Real, const N: usize>(
         volume_dyn = volume_kin * volume_null * det_inv;
     }
     if hand_dynmanip {
+        let wanted = three && needs.spread(Kind::Dynmanip, last);
+        if split || wanted {
+            let x3 = [0, 1, 2].map(|r| solve(&sh.chol, &sh.inv_diag, &jac3[r], n));
+            let rank = p.rank_dynmanip[last];
+            let value = unprojected(res, (Kind::Dynmanip, last), &x3, rank, wanted, n);
+            if split {
+                volume_dyn = value;
+            }
+        }
         res.dynmanip[last] = volume_dyn;
     }
 }
@@ -525,11 +481,13 @@ fn link_step<L: Real, const N: usize>(
     let rows = p.rows;
     let jac = point_jacobian(p, &s.axis, &s.origin, &s.point[jj], jj + 1, n);
     if bit(needs.manip) {
-        res.manip[jj] = product(&jac, p.rank_manip[jj], n, n);
+        let wanted = needs.spread(Kind::Manip, jj);
+        res.manip[jj] = unprojected(res, (Kind::Manip, jj), &jac, p.rank_manip[jj], wanted, n);
     }
     if bit(needs.dynmanip) {
         let x_link = [0, 1, 2].map(|r| solve(&s.chol, &s.inv_diag, &jac[r], n));
-        res.dynmanip[jj] = product(&x_link, p.rank_dynmanip[jj], n, n);
+        let (rank, wanted) = (p.rank_dynmanip[jj], needs.spread(Kind::Dynmanip, jj));
+        res.dynmanip[jj] = unprojected(res, (Kind::Dynmanip, jj), &x_link, rank, wanted, n);
     }
     if bit(needs.y_dyn) {
         let count = n - p.task_rank;
@@ -537,16 +495,69 @@ fn link_step<L: Real, const N: usize>(
         for (y, col) in y_link.iter_mut().zip(&jac) {
             *y = null_project(&s.null_w, count, col, jj + 1, n);
         }
-        dynamic_indices(p, &y_link, count, s.mask, jj, res, n);
+        let drmm = dynamic_indices(p, &y_link, count, s.mask, jj, res, n);
+        if needs.spread(Kind::Drmm, jj) {
+            // The floor of invcond is relative to ‖M⁻¹Jⱼᵀ‖_F.
+            let x_link = [0, 1, 2].map(|r| solve(&s.chol, &s.inv_diag, &jac[r], n));
+            let y = (&y_link, count, &x_link);
+            projected_spread(res, Kind::Drmm, jj, y, (p.rank_drmm[jj], drmm), s.mask, n);
+        }
     }
     if bit(needs.y_kin) {
         let y_kin = jac.map(|x| project_out(&x, &s.basis_kin, rows, n));
-        res.rmm[jj] = product(&y_kin, p.rank_rmm[jj], n, n) + s.mask;
+        let w = product(&y_kin, p.rank_rmm[jj], n, n);
+        res.rmm[jj] = w + s.mask;
+        if needs.spread(Kind::Rmm, jj) {
+            let y = (&y_kin, n, &jac);
+            projected_spread(res, Kind::Rmm, jj, y, (p.rank_rmm[jj], w), s.mask, n);
+        }
     }
 }
 
+/// The product of the `rank` largest singular values of an unprojected Y (Jⱼᵀ or M⁻¹Jⱼᵀ, for
+/// `product_kind` manip or dynmanip of link jj + 1), and their σ_min and σ_min/σ_max into `res`
+/// where `wanted`.
+#[inline(always)]
+fn unprojected<L: Real, const N: usize>(
+    res: &mut ChainResults<L>,
+    (product_kind, jj): (Kind, usize),
+    y: &[[L; N]; 3],
+    rank: u32,
+    wanted: bool,
+    n: usize,
+) -> L {
+    let w = product(y, rank, n, n);
+    if wanted {
+        let [low, ratio, _] = spread(y, rank, w, n, n);
+        res.put_spread(product_kind, jj, (low, ratio));
+    }
+    w
+}
+
+/// σ_min and σ_min/σ_max of a projected Y (Ỹⱼ, whose columns have `len` entries, or the
+/// kinematic Yⱼ) for `product_kind` (drmm or rmm) of link jj + 1 into `res`, plus `mask`; the
+/// ratio NaN where σ_max² ≤ [`INVCOND_FLOOR2`] of ‖x‖²_F, x the matrix before the projection.
+#[inline(always)]
+fn projected_spread<L: Real, const N: usize>(
+    res: &mut ChainResults<L>,
+    product_kind: Kind,
+    jj: usize,
+    (y, len, x): (&[[L; N]; 3], usize, &[[L; N]; 3]),
+    (rank, w): (u32, L),
+    mask: L,
+    n: usize,
+) {
+    let [low, ratio, largest] = spread(y, rank, w, len, n);
+    let size = dot(&x[0], &x[0], n) + dot(&x[1], &x[1], n) + dot(&x[2], &x[2], n);
+    let floor = c::<L>(L::Scalar::of(INVCOND_FLOOR2)) * size;
+    let nan = c::<L>(L::Scalar::of(f64::NAN));
+    let ratio = L::select_gt(largest, floor, ratio, nan);
+    res.put_spread(product_kind, jj, (low + mask, ratio + mask));
+}
+
 /// Link j's DRMM, its DRMSI term and its reach from Ỹⱼ (whose ỸⱼᵀỸⱼ is Sⱼ; its columns have
-/// `len` = n − r entries, the null space's dimensions), masked NaN where the hand is singular.
+/// `len` = n − r entries, the null space's dimensions), masked NaN where the hand is singular;
+/// returns the DRMM unmasked.
 #[inline(always)]
 fn dynamic_indices<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,
@@ -556,7 +567,7 @@ fn dynamic_indices<L: Real, const N: usize>(
     jj: usize,
     res: &mut ChainResults<L>,
     n: usize,
-) {
+) -> L {
     let drmm = product(y_link, p.rank_drmm[jj], len, n);
     res.drmm[jj] = drmm + mask;
     if p.needs.requested(Kind::Drmsi) != 0 {
@@ -575,4 +586,5 @@ fn dynamic_indices<L: Real, const N: usize>(
         }
         res.reach[jj] = dot_to(&along, &along, len, n).sqrt() + mask;
     }
+    drmm
 }

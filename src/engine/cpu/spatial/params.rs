@@ -6,8 +6,8 @@ use super::MAX_ROWS;
 use crate::engine::cpu::lanes::Scalar;
 use crate::engine::{Job, Needs};
 use crate::error::{Error, Result};
-use crate::indices::{IndexOptions, Kind, Quantity, RankRule};
-use crate::model::{JointKind, MAX_JOINTS, Model, Task};
+use crate::indices::{IndexOptions, Kind, Measure, Quantity, RankRule};
+use crate::model::{HandAxes, JointKind, MAX_JOINTS, Model, Task};
 use nalgebra::{Isometry3, Rotation3, UnitQuaternion, Vector3};
 
 /// The constants of an arm and a job in the kernel's precision: the twin of the shader's
@@ -50,6 +50,9 @@ pub struct ChainParams<S> {
     pub rank_dynmanip: [u32; MAX_JOINTS],
     /// What each link needs.
     pub needs: Needs,
+    /// Which rows of a pose task the hand's own indices take: 0 the task's, 1 the linear three,
+    /// 2 the angular three (`HAND_AXES` in the shader).
+    pub hand_axes: u32,
     /// aⱼ times the DRMSI volume's constant for link j's rank (4/3 π s³, π s² or 2 s).
     pub drmsi_coef: [S; MAX_JOINTS],
     /// Joint i's armature, added to Mᵢᵢ.
@@ -105,6 +108,7 @@ impl<S: Scalar> ChainParams<S> {
             rank_manip: [0; MAX_JOINTS],
             rank_dynmanip: [0; MAX_JOINTS],
             needs: Needs::new(n, quantities),
+            hand_axes: opts.hand_axes.code(),
             drmsi_coef: [zero; MAX_JOINTS],
             armature: [zero; MAX_JOINTS],
             reach_dir: reach_dir.map(S::of),
@@ -158,7 +162,7 @@ impl<S: Scalar> ChainParams<S> {
             }
             outer = total;
         }
-        let ranks = model.ranks();
+        let ranks = model.ranks().for_axes(opts.hand_axes);
         let to_u32 = |v: &[usize], out: &mut [u32; MAX_JOINTS]| {
             for (o, &r) in out.iter_mut().zip(v) {
                 *o = r as u32;
@@ -201,11 +205,12 @@ fn supported(model: &Model, quantities: &[Quantity], opts: &IndexOptions) -> Res
     }
     let n = model.n();
     let ranks = model.ranks();
-    if model.task == Task::Pose
+    let whole_pose = model.task == Task::Pose && opts.hand_axes == HandAxes::All;
+    if whole_pose
         && ranks.task < MAX_ROWS
         && let Some(q) = quantities
             .iter()
-            .find(|q| matches!(q.kind, Kind::Manip | Kind::Dynmanip) && q.link == n)
+            .find(|q| matches!(q.kind.family(), Kind::Manip | Kind::Dynmanip) && q.link == n)
     {
         return Err(Error::Argument(format!(
             "{}: the pose task of '{}' has generic rank {} < 6, whose product of singular values \
@@ -213,6 +218,17 @@ fn supported(model: &Model, quantities: &[Quantity], opts: &IndexOptions) -> Res
             q.name(),
             model.name,
             ranks.task
+        )));
+    }
+    if whole_pose
+        && let Some(q) = quantities
+            .iter()
+            .find(|q| q.link == n && q.kind.measure() != Measure::Product)
+    {
+        return Err(Error::Argument(format!(
+            "{}: the smallest singular value of a pose task's six rows has no closed form on the \
+             fast paths (use --backend reference, or --axes trans or rot)",
+            q.name()
         )));
     }
     Ok(())
