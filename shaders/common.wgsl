@@ -54,9 +54,9 @@ const KIND_MANIP_INVCOND: u32 = 11u;
 const KIND_DYNMANIP_MINSV: u32 = 12u;
 const KIND_DYNMANIP_INVCOND: u32 = 13u;
 
-// (10⁻³)²: under this share of ‖x‖²_F, x the matrix before a projection, a projected matrix's
+// (10⁻²)²: under this share of ‖x‖²_F, x the matrix before a projection, a projected matrix's
 // σ_max² makes its invcond NaN (`INVCOND_FLOOR2` in src/engine/cpu/common.rs).
-const INVCOND_FLOOR2: real = 1e-6;
+const INVCOND_FLOOR2: real = 1e-4;
 
 // The integer constants of a job. Twin of `GpuParams` in src/engine/gpu/layout.rs (keep in sync).
 // A storage buffer like the others: software drivers (lavapipe) recompile a shader on the values

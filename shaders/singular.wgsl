@@ -50,56 +50,46 @@ fn product(y: Jac, rank: u32, len: u32) -> real {
     return sqrt(eigenvalue(e1, e2, e3, e1));
 }
 
-// Cyclic sweeps of `eigenvalues` (twin of JACOBI_SWEEPS).
+// Cyclic sweeps of `orthogonalize` (twin of JACOBI_SWEEPS).
 const JACOBI_SWEEPS: u32 = 5u;
 
-// The eigenvalues of the symmetric 3×3 `a` by cyclic Jacobi rotations, t = tan θ =
-// sign(d) 2a_pq / (|d| + √(d² + 4a_pq²)), d = a_qq − a_pp (twin of `eigenvalues`). The pairs
-// (p, q, r) are constants of the unrolled k: (0, 1, 2), (0, 2, 1), (1, 2, 0).
-fn eigenvalues(m: M3) -> V3 {
-    var a = m;
+// The squared singular values of the n×3 matrix with columns y (entries past `len` zero), by
+// one-sided Jacobi rotations of the columns, t = tan θ = sign(d) 2γ / (|d| + √(d² + 4γ²)) (twin
+// of `orthogonalize`). The pairs (p, q) are constants of the unrolled k: (0, 1), (0, 2), (1, 2).
+fn orthogonalize(columns: Jac, len: u32) -> V3 {
+    var y = columns;
     for (var sweep = 0u; sweep < JACOBI_SWEEPS; sweep++) {
         for (var k = 0u; k < 3u; k++) {
             const p = select(0u, 1u, k == 2u);
             const q = select(1u, 2u, k >= 1u);
-            const r = 2u - k;
-            let apq = a[p][q];
-            let d = a[q][q] - a[p][p];
-            let root = sqrt(fma(d, d, 4.0 * apq * apq));
+            let gamma = dot_to(y[p], y[q], len);
+            let d = dot_to(y[q], y[q], len) - dot_to(y[p], y[p], len);
+            let root = sqrt(fma(d, d, 4.0 * gamma * gamma));
             let size = max(d, -d) + root;
-            let signed = select(apq, -apq, 0.0 > d);
+            let signed = select(gamma, -gamma, 0.0 > d);
             let t = ratio(2.0 * signed, size);
             let cs = 1.0 / sqrt(fma(t, t, 1.0));
             let sn = t * cs;
-            a[p][p] = fma(-t, apq, a[p][p]);
-            a[q][q] = fma(t, apq, a[q][q]);
-            a[p][q] = 0.0;
-            a[q][p] = 0.0;
-            let arp = a[r][p];
-            let arq = a[r][q];
-            a[r][p] = fma(cs, arp, -(sn * arq));
-            a[p][r] = a[r][p];
-            a[r][q] = fma(sn, arp, cs * arq);
-            a[q][r] = a[r][q];
+            for (var i = 0u; i < N; i++) {
+                if i < len {
+                    let a = y[p][i];
+                    let b = y[q][i];
+                    y[p][i] = fma(cs, a, -(sn * b));
+                    y[q][i] = fma(sn, a, cs * b);
+                }
+            }
         }
     }
-    return V3(a[0][0], a[1][1], a[2][2]);
+    return V3(dot_to(y[0], y[0], len), dot_to(y[1], y[1], len), dot_to(y[2], y[2], len));
 }
 
 // σ_min and σ_min/σ_max of the `rank` largest singular values of Y, given their product w, and
-// λ₁ = σ_max² (twin of `spread`): rank 2 σ₂ = w / √λ₁, rank 3 σ₃ = w / √(λ₁λ₂).
+// λ₁ = σ_max² (twin of `spread`): rank 2 σ₂ = w / σ₁, rank 3 σ₃ = w / (σ₁σ₂).
 fn spread(y: Jac, rank: u32, w: real, len: u32) -> V3 {
     if rank < 2u {
         return V3(w, 1.0, w * w);
     }
-    let g01 = dot_to(y[0], y[1], len);
-    let g02 = dot_to(y[0], y[2], len);
-    let g12 = dot_to(y[1], y[2], len);
-    let e = eigenvalues(M3(
-        V3(dot_to(y[0], y[0], len), g01, g02),
-        V3(g01, dot_to(y[1], y[1], len), g12),
-        V3(g02, g12, dot_to(y[2], y[2], len)),
-    ));
+    let e = orthogonalize(y, len);
     let largest = max(max(e.x, e.y), e.z);
     let middle = max(min(e.x, e.y), min(max(e.x, e.y), e.z));
     var low: real;

@@ -22,6 +22,14 @@ fn index_names(n: usize) -> Vec<String> {
         links("manip", n),
         links("dynmanip", n),
         links("reach", n - 1),
+        links("drmm_minsv", n - 1),
+        links("drmm_invcond", n - 1),
+        links("rmm_minsv", n - 1),
+        links("rmm_invcond", n - 1),
+        links("manip_minsv", n),
+        links("manip_invcond", n),
+        links("dynmanip_minsv", n),
+        links("dynmanip_invcond", n),
     ]
     .concat()
 }
@@ -102,7 +110,9 @@ fn output_is_the_input_then_every_index_equal_to_the_reference() {
     let names = index_names(4);
     wanted.extend(names.iter().map(String::as_str));
     assert_eq!(header, wanted);
-    assert_eq!(header.len(), 6 + 3 + 3 + 1 + 4 + 4 + 3);
+    // the six carried columns, drmm, rmm, drmsi, manip, dynmanip, reach, then minsv and invcond
+    // of drmm, rmm (three links each), manip and dynmanip (four)
+    assert_eq!(header.len(), 6 + 3 + 3 + 1 + 4 + 4 + 3 + 4 * 3 + 4 * 4);
     let mut rows = 0;
     for (k, (line, q)) in lines.zip(&qs).enumerate() {
         let prefix = format!("{k},{},{},{},{},\"r{k}, ok\",", q[1], q[0], q[2], q[3]);

@@ -14,7 +14,7 @@ use drmap::engine::gpu::{
 };
 use drmap::engine::reference::ReferenceBackend;
 use drmap::engine::{Backend, Job, Kind, Needs, Precision, collect};
-use drmap::indices::singular_values;
+use drmap::indices::{Measure, singular_values};
 use drmap::model::planar::{MAX_LINKS, Robot};
 use drmap::slice::{MAX_AXES, Slice};
 use drmap::testing::{job, random_robot};
@@ -505,6 +505,10 @@ fn assert_contract(label: &str, job: &Job, want: &[Vec<f64>], got: &[Vec<f64>]) 
             .fold(0.0f64, |m, c| m.max(w[c].abs()));
         let mut worst = (0.0f64, 0);
         for c in (0..w.len()).filter(|&c| mask[c]) {
+            // invcond is NaN in every engine where Λⱼ has vanished (docs/indices.md).
+            if w[c].is_nan() && g[c].is_nan() && qty.kind.measure() == Measure::Invcond {
+                continue;
+            }
             assert!(
                 w[c].is_finite() && g[c].is_finite(),
                 "{label} {}: cell {c}: reference {} GPU {}",

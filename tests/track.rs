@@ -32,6 +32,7 @@ fn deg(v: &[f64]) -> Vec<f64> {
 /// Every index of every link that has it (reach along an oblique direction).
 fn every_quantity(model: &Model) -> Vec<Quantity> {
     let ranks = model.ranks();
+    let opts = IndexOptions::default();
     Kind::ALL
         .into_iter()
         .flat_map(|kind| {
@@ -42,6 +43,8 @@ fn every_quantity(model: &Model) -> Vec<Quantity> {
             };
             links.into_iter().map(move |link| Quantity { kind, link })
         })
+        // not the hand's minsv of a pose task's six rows, which has no closed form
+        .filter(|&q| drmap::engine::cpu::spatial::computes(model, q, &opts))
         .collect()
 }
 

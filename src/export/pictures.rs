@@ -28,8 +28,8 @@ pub struct Figure {
 
 /// The unit of a map named `drmm_2`, `rmm_1`, `manip_3`, `reach_2`, `manip_minsv_7`, … on an
 /// n-link arm (torques in N m, lengths in m; a product of r singular values carries the r-th
-/// power, one singular value the first, their ratio none). Empty for `drmsi`, whose terms mix
-/// areas and lengths.
+/// power, one singular value the first). Empty for `drmsi`, whose terms mix areas and lengths,
+/// and for an `invcond`, a ratio of two singular values.
 pub fn unit_of(name: &str, ranks: &Ranks) -> String {
     let (kind, link) = match name.rsplit_once('_') {
         Some((k, l)) if l.parse::<usize>().is_ok() => (k, l.parse::<usize>().unwrap_or(1)),
@@ -37,6 +37,9 @@ pub fn unit_of(name: &str, ranks: &Ranks) -> String {
     };
     // `drmm_minsv` is one of the DRMM's singular values, `drmm_invcond` a ratio of two.
     let (kind, measure) = kind.split_once('_').unwrap_or((kind, ""));
+    if measure == "invcond" {
+        return String::new();
+    }
     let acc = "m s⁻²/(N m)";
     // r as a superscript (m³, not (m)^3).
     let raised = |r: usize| -> String {
@@ -54,7 +57,6 @@ pub fn unit_of(name: &str, ranks: &Ranks) -> String {
     // The rank of this link's index (0 where there is none).
     let rank = |of: &[usize]| match measure {
         "minsv" => 1,
-        "invcond" => 0,
         _ => of.get(link.wrapping_sub(1)).copied().unwrap_or(0),
     };
     match kind {
@@ -294,6 +296,6 @@ mod tests {
         assert_eq!(unit_of("drmsi", &ranks), "");
         assert_eq!(unit_of("drmm_minsv_3", &ranks), "m s⁻²/(N m)");
         assert_eq!(unit_of("manip_minsv_5", &ranks), "m");
-        assert_eq!(unit_of("manip_invcond_5", &ranks), "1");
+        assert_eq!(unit_of("manip_invcond_5", &ranks), "");
     }
 }

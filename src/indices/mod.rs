@@ -74,7 +74,9 @@ impl Spread {
 /// Λᵏⱼ), the projected matrix's largest singular value makes its `invcond` NaN, in every engine
 /// alike: where Λⱼ vanishes (link j's motion is the hand's), σ_r / σ₁ is rounding over rounding
 /// (docs/indices.md#minsv-and-invcond). `minsv` keeps its value there, as the product does.
-pub const INVCOND_FLOOR: f64 = 1e-3;
+/// 10⁻² rather than less: below it an f32 engine's ratio carries the projection's rounding
+/// divided by σ₁, more than the accuracy contract's 10⁻³ near a nearly singular hand.
+pub const INVCOND_FLOOR: f64 = 1e-2;
 
 /// σ_r and σ_r / σ₁ of the singular values `s` (largest first) for r of them: NaN for r = 0
 /// under the generic rule (no such index), 0 and 0 where the numerical rule counts none; the

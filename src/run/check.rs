@@ -91,7 +91,20 @@ pub fn compare(
         .iter()
         .zip(want.iter().zip(got))
         .map(|(q, (w, g))| {
-            let compared = |i: usize| mask.as_ref().is_none_or(|m| m[i]);
+            // An f32 invcond is compared where the reference's is at least INVCOND_FLOOR: below
+            // it σ_r is the f32 rounding of the null-space projection (ε κ(M) of σ₁: 6·10⁻⁴ on
+            // pa10, docs/indices.md#minsv-and-invcond), which no ratio of it can undo.
+            // And an f32 minsv or invcond, whose values lie far below σ₁ of their matrix (where
+            // the f32 rounding of the matrix, ε σ₁, is a relative error ε σ₁ / σ_r), has its
+            // peak where the reference at the f32 peak is within twice the map's largest error
+            // of the reference's peak: two far cells within it trade places.
+            let menu_f32 =
+                precision == Precision::F32 && q.kind.measure() != crate::indices::Measure::Product;
+            let ratio_floor = menu_f32 && q.kind.measure() == crate::indices::Measure::Invcond;
+            let compared = |i: usize| {
+                mask.as_ref().is_none_or(|m| m[i])
+                    && !(ratio_floor && w[i].abs() < crate::indices::INVCOND_FLOOR)
+            };
             let max_ref = (0..w.len())
                 .filter(|&i| compared(i) && w[i].is_finite())
                 .fold(0.0f64, |m, i| m.max(w[i].abs()));
@@ -130,6 +143,7 @@ pub fn compare(
                         || (neighbours(&job.slice, a, b)
                             && (w[b as usize] - w[a as usize]).abs()
                                 <= PEAK_NEIGHBOUR * w[a as usize].abs())
+                        || (menu_f32 && (w[b as usize] - w[a as usize]).abs() <= 2.0 * abs)
                 }
                 (None, None) => true,
                 _ => false,

@@ -216,18 +216,31 @@ pub fn gradients(
                 .into(),
         ));
     }
-    let grad = Gradient::of(model, &columns.quantities, opts, (*dir).into())?;
+    // What the closed form does not compute (the hand's minsv of a pose task's six rows) has NaN
+    // gradients.
+    let computed: Vec<bool> = columns
+        .quantities
+        .iter()
+        .map(|&q| crate::engine::cpu::spatial::computes(model, q, opts))
+        .collect();
+    let kept: Vec<Quantity> = (columns.quantities.iter().zip(&computed))
+        .filter_map(|(&q, &yes)| yes.then_some(q))
+        .collect();
+    let grad = Gradient::of(model, &kept, opts, (*dir).into())?;
     Ok(rows
         .par_iter()
         .map(|row| {
-            grad.all(&model_units(model, row))
-                .into_iter()
-                .flat_map(|(_, g)| {
-                    g.into_iter()
+            let mut each = grad.all(&model_units(model, row)).into_iter();
+            computed
+                .iter()
+                .flat_map(|&yes| match yes.then(|| each.next()).flatten() {
+                    Some((_, g)) => g
+                        .into_iter()
                         .zip(&model.joints)
                         // ∂w/∂q_user = ∂w/∂q · ∂q/∂q_user
                         .map(|(d, joint)| d * joint.from_user(1.0))
-                        .collect::<Vec<_>>()
+                        .collect::<Vec<_>>(),
+                    None => vec![f64::NAN; model.n()],
                 })
                 .collect()
         })

@@ -22,7 +22,7 @@ pub mod singular;
 pub mod tile;
 
 use basis::{gram_schmidt, null_project, null_space, project_out};
-pub use params::{ChainParams, check};
+pub use params::{ChainParams, check, computes};
 use singular::{product, spread};
 pub use tile::{JointTables, compute_tile};
 

@@ -196,6 +196,15 @@ impl<S: Scalar> ChainParams<S> {
 /// Refuses what the spatial closed form does not compute: the numerical rank rule, and the
 /// manipulability of a 6-row task whose generic rank is below 6 (its product of singular values
 /// would need every subset of the task's rows).
+/// Whether the spatial closed form computes `q` on `model`: not the hand's manip or dynmanip of a
+/// whole pose task below rank 6, nor the hand's minsv or invcond of a whole pose task's six rows
+/// (`--axes trans|rot` takes three rows, which it computes).
+pub fn computes(model: &Model, q: Quantity, opts: &IndexOptions) -> bool {
+    let whole_pose = model.task == Task::Pose && opts.hand_axes == HandAxes::All;
+    let hand = matches!(q.kind.family(), Kind::Manip | Kind::Dynmanip) && q.link == model.n();
+    !(whole_pose && hand && (model.ranks().task < MAX_ROWS || q.kind.measure() != Measure::Product))
+}
+
 fn supported(model: &Model, quantities: &[Quantity], opts: &IndexOptions) -> Result<()> {
     if let RankRule::Numerical { .. } = opts.rank {
         return Err(Error::Argument(
@@ -203,33 +212,23 @@ fn supported(model: &Model, quantities: &[Quantity], opts: &IndexOptions) -> Res
                 .into(),
         ));
     }
-    let n = model.n();
     let ranks = model.ranks();
-    let whole_pose = model.task == Task::Pose && opts.hand_axes == HandAxes::All;
-    if whole_pose
-        && ranks.task < MAX_ROWS
-        && let Some(q) = quantities
-            .iter()
-            .find(|q| matches!(q.kind.family(), Kind::Manip | Kind::Dynmanip) && q.link == n)
-    {
-        return Err(Error::Argument(format!(
-            "{}: the pose task of '{}' has generic rank {} < 6, whose product of singular values \
-             the closed form does not compute (use --backend reference)",
-            q.name(),
-            model.name,
-            ranks.task
-        )));
-    }
-    if whole_pose
-        && let Some(q) = quantities
-            .iter()
-            .find(|q| q.link == n && q.kind.measure() != Measure::Product)
-    {
-        return Err(Error::Argument(format!(
-            "{}: the smallest singular value of a pose task's six rows has no closed form on the \
-             fast paths (use --backend reference, or --axes trans or rot)",
-            q.name()
-        )));
+    if let Some(q) = quantities.iter().find(|&&q| !computes(model, q, opts)) {
+        return Err(Error::Argument(if q.kind.measure() == Measure::Product {
+            format!(
+                "{}: the pose task of '{}' has generic rank {} < 6, whose product of singular \
+                 values the closed form does not compute (use --backend reference)",
+                q.name(),
+                model.name,
+                ranks.task
+            )
+        } else {
+            format!(
+                "{}: the smallest singular value of a pose task's six rows has no closed form \
+                 on the fast paths (use --backend reference, or --axes trans or rot)",
+                q.name()
+            )
+        }));
     }
     Ok(())
 }

@@ -79,8 +79,9 @@ pub fn product<L: Real, const N: usize>(y: &[[L; N]; 3], rank: u32, len: usize, 
     eigenvalue(e1, e2, e3, e1).sqrt()
 }
 
-/// Cyclic sweeps of [`eigenvalues`]: each squares the off-diagonal's size once it is small (a
-/// 3×3 matrix is at its precision's rounding after three or four; five leave a margin).
+/// Cyclic sweeps of [`orthogonalize`]: each squares the columns' largest cosine once it is small
+/// (three columns are orthogonal to their precision's rounding after three or four; five leave
+/// a margin).
 const JACOBI_SWEEPS: usize = 5;
 
 #[inline(always)]
@@ -93,45 +94,44 @@ fn min<L: Real>(a: L, b: L) -> L {
     L::select_gt(a, b, b, a)
 }
 
-/// The eigenvalues of the symmetric 3×3 `a` by cyclic Jacobi rotations (Golub and Van Loan,
-/// *Matrix Computations*, §8.5): each rotation zeroes one off-diagonal entry with
-/// t = tan θ = sign(d) 2a_pq / (|d| + √(d² + 4a_pq²)), d = a_qq − a_pp, which has no difference of
-/// nearly equal numbers and is 0 where a_pq is. Unlike Newton on the characteristic polynomial
-/// ([`eigenvalue`]), it converges as fast at a double eigenvalue as at a simple one.
+/// The squared singular values of the n×3 matrix with columns y (entries past `len` zero), by
+/// one-sided Jacobi rotations of the columns (Demmel and Veselić, 1992): each rotation makes one
+/// pair orthogonal with t = tan θ = sign(d) 2γ / (|d| + √(d² + 4γ²)), γ their dot product and d
+/// the difference of their squared norms, which is 0 where γ is; the squared norms of the
+/// orthogonal columns are then the σᵢ². Rotating Y itself rather than diagonalising YᵀY finds
+/// each σᵢ to a few ε of itself, not to ε σ₁ (a light wrist's σ₂, σ₃ ≪ σ₁).
 #[inline(always)]
-fn eigenvalues<L: Real>(mut a: [[L; 3]; 3]) -> [L; 3] {
+fn orthogonalize<L: Real, const N: usize>(y: &[[L; N]; 3], len: usize, n: usize) -> [L; 3] {
     let one = c::<L>(L::Scalar::of(1.0));
     let two = c::<L>(L::Scalar::of(2.0));
+    let mut y = *y;
     for _ in 0..JACOBI_SWEEPS {
-        for (p, q, r) in [(0, 1, 2), (0, 2, 1), (1, 2, 0)] {
-            let apq = a[p][q];
-            let d = a[q][q] - a[p][p];
-            let root = d.mul_add(d, two * two * apq * apq).sqrt();
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            let gamma = dot_to(&y[p], &y[q], len, n);
+            let d = dot_to(&y[q], &y[q], len, n) - dot_to(&y[p], &y[p], len, n);
+            let root = d.mul_add(d, two * two * gamma * gamma).sqrt();
             let size = max(d, -d) + root;
-            let signed = L::select_gt(zero(), d, -apq, apq);
+            let signed = L::select_gt(zero(), d, -gamma, gamma);
             let t = ratio(two * signed, size);
             let cos = one / t.mul_add(t, one).sqrt();
             let sin = t * cos;
-            a[p][p] = (-t).mul_add(apq, a[p][p]);
-            a[q][q] = t.mul_add(apq, a[q][q]);
-            a[p][q] = zero();
-            a[q][p] = zero();
-            let (arp, arq) = (a[r][p], a[r][q]);
-            a[r][p] = cos.mul_add(arp, -(sin * arq));
-            a[p][r] = a[r][p];
-            a[r][q] = sin.mul_add(arp, cos * arq);
-            a[q][r] = a[r][q];
+            for i in 0..n {
+                if i < len {
+                    let (a, b) = (y[p][i], y[q][i]);
+                    y[p][i] = cos.mul_add(a, -(sin * b));
+                    y[q][i] = sin.mul_add(a, cos * b);
+                }
+            }
         }
     }
-    [a[0][0], a[1][1], a[2][2]]
+    [0, 1, 2].map(|k| dot_to(&y[k], &y[k], len, n))
 }
 
 /// σ_min and σ_min/σ_max of the `rank` largest singular values of the n×3 matrix Y with columns
 /// y (entries past `len` zero), given their product `w` ([`product`]), and λ₁ = σ_max²: λ₁ ≥ λ₂
-/// from the Jacobi eigenvalues of YᵀY; rank 2: σ₂ = w / √λ₁, rank 3: σ₃ = w / √(λ₁λ₂), each
-/// relative to the accurate product rather than a small eigenvalue found to ε λ₁; rank 1: σ₁,
-/// and 1. Called only where a minsv or invcond is requested, out of line: the map's instances
-/// do not grow by it.
+/// from [`orthogonalize`]; rank 2: σ₂ = w / σ₁, rank 3: σ₃ = w / (σ₁σ₂); rank 1: σ₁, and 1.
+/// Called only where a minsv or invcond is requested, out of line: the map's instances do not
+/// grow by it.
 #[inline(never)]
 pub fn spread<L: Real, const N: usize>(
     y: &[[L; N]; 3],
@@ -144,13 +144,7 @@ pub fn spread<L: Real, const N: usize>(
     if rank < 2 {
         return [w, one, w * w];
     }
-    let g = |i: usize, k: usize| dot_to(&y[i], &y[k], len, n);
-    let (g01, g02, g12) = (g(0, 1), g(0, 2), g(1, 2));
-    let [a, b, d] = eigenvalues([
-        [g(0, 0), g01, g02],
-        [g01, g(1, 1), g12],
-        [g02, g12, g(2, 2)],
-    ]);
+    let [a, b, d] = orthogonalize(y, len, n);
     let largest = max(max(a, b), d);
     let middle = max(min(a, b), min(max(a, b), d));
     let low = if rank == 2 {
