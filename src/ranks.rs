@@ -1,8 +1,9 @@
 //! The generic rank of every index on an arm: how many singular values its product takes. A word
 //! of the ground: the model keeps its ranks, map.json records them, the pictures derive units from
 //! them. The planar arms have a closed form; any other arm's ranks are sampled by the loader
-//! (`algorithm::ranks`). What the ranks mean for each index (`of`, `links`, `why_not`) is the
-//! catalogue's (`indices::catalogue`).
+//! (`algorithm::ranks`). [`HandAxes`] says which rows of a pose task the hand's own indices
+//! take (`--axes`), each with its rank. What the ranks mean for each index (`of`, `links`,
+//! `why_not`) is the catalogue's (`indices::catalogue`).
 
 /// The generic rank of every index of an arm: the largest numerical rank over the
 /// configurations `algorithm::sample_configs` draws. Vectors are indexed by link − 1.
@@ -44,16 +45,68 @@ impl Ranks {
     }
 
     /// These ranks with the hand's manip and dynmanip ranks those of the rows `axes` takes.
-    pub fn for_axes(&self, axes: crate::model::HandAxes) -> Ranks {
+    pub fn for_axes(&self, axes: HandAxes) -> Ranks {
         let mut ranks = self.clone();
         let rank = match axes {
-            crate::model::HandAxes::All => return ranks,
-            crate::model::HandAxes::Trans => self.hand_axes[0],
-            crate::model::HandAxes::Rot => self.hand_axes[1],
+            HandAxes::All => return ranks,
+            HandAxes::Trans => self.hand_axes[0],
+            HandAxes::Rot => self.hand_axes[1],
         };
         if let (Some(m), Some(d)) = (ranks.manip.last_mut(), ranks.dynmanip.last_mut()) {
             (*m, *d) = (rank, rank);
         }
         ranks
+    }
+}
+
+/// Which rows of a pose task's Jacobian the hand's own indices (`manip_n`, `dynmanip_n` and their
+/// `minsv`, `invcond`) take (`--axes`, Robotics Toolbox's `axes=`): all six, the linear three
+/// or the angular three. The task that the null space keeps is the whole pose in every case.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum HandAxes {
+    /// The task's rows.
+    #[default]
+    All,
+    /// The linear rows 0…2.
+    Trans,
+    /// The angular rows 3…5.
+    Rot,
+}
+
+impl HandAxes {
+    /// Parses `all`, `trans` or `rot`.
+    pub fn parse(text: &str) -> crate::error::Result<HandAxes> {
+        match text {
+            "all" => Ok(HandAxes::All),
+            "trans" => Ok(HandAxes::Trans),
+            "rot" => Ok(HandAxes::Rot),
+            other => Err(crate::error::Error::Argument(format!(
+                "--axes '{other}': expected all, trans or rot"
+            ))),
+        }
+    }
+
+    /// `all`, `trans` or `rot`.
+    pub fn name(self) -> &'static str {
+        match self {
+            HandAxes::All => "all",
+            HandAxes::Trans => "trans",
+            HandAxes::Rot => "rot",
+        }
+    }
+
+    /// The first of the three rows taken, where three are (`None`: all of the task's).
+    pub fn first_row(self) -> Option<usize> {
+        match self {
+            HandAxes::All => None,
+            HandAxes::Trans => Some(0),
+            HandAxes::Rot => Some(3),
+        }
+    }
+
+    /// The code the spatial shader and its twin read: 0 all, 1 trans, 2 rot.
+    pub fn code(self) -> u32 {
+        self as u32
     }
 }

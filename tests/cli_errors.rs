@@ -184,3 +184,33 @@ fn a_map_killed_part_way_leaves_nothing_that_looks_complete() {
     );
     assert!(results_in(&out).is_empty(), "left {:?}", results_in(&out));
 }
+
+#[test]
+fn the_index_menu_is_refused_where_it_has_no_meaning_or_no_closed_form() {
+    // --axes takes rows of a pose task: the paper arm's task is a planar position
+    refused(
+        &[
+            "map", "--preset", "paper", "--slice", "paper", "--index", "manip", "--axes", "rot",
+        ],
+        "pose task",
+    );
+    // the smallest singular value of six rows: the reference's only, and the way out named
+    let pose = [
+        "map",
+        "--preset",
+        "panda",
+        "--task",
+        "pose",
+        "--axis",
+        "q2=0:10:3",
+    ];
+    let stderr = refused(
+        &[
+            &pose[..],
+            &["--index", "manip_minsv", "--link", "7", "--backend", "cpu"],
+        ]
+        .concat(),
+        "six rows",
+    );
+    assert!(stderr.contains("--axes trans or rot"), "{stderr}");
+}

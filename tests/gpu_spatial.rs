@@ -623,7 +623,13 @@ fn the_hands_parts_of_a_pose_task_meet_the_contract_on_the_gpu() {
             }
             let quantities: Vec<Quantity> = [Kind::Manip, Kind::Dynmanip]
                 .into_iter()
-                .flat_map(|k| [k, Kind::of(k, Measure::Minsv), Kind::of(k, Measure::Invcond)])
+                .flat_map(|k| {
+                    [
+                        k,
+                        Kind::of(k, Measure::Minsv),
+                        Kind::of(k, Measure::Invcond),
+                    ]
+                })
                 .map(|kind| Quantity { kind, link: n })
                 .collect();
             let slice = random_slice(&mut rng, model, 2, 13, true);

@@ -36,9 +36,12 @@ def panda_configurations(count, seed):
      ("pose", "rot", "rot")],
 )
 def test_the_hands_menu_is_robotics_toolboxs_manipulability_on_its_panda(task, axes, hand_axes):
-    # Robotics Toolbox's Panda (its franka_description xacro) ends at panda_link8, the flange;
-    # drmap's ends at panda_hand, fixed to the flange with a turn about z and no offset: the
-    # same point, the same world-frame Jacobian.
+    # Robotics Toolbox's Panda (its franka_description xacro) ends at panda_link8, the flange,
+    # and its manipulability() takes by default the gripper's tool point 0.1034 m beyond it;
+    # drmap's panda ends at panda_hand, fixed to the flange with a turn about z and no offset.
+    # So the Jacobian given to Robotics Toolbox is its own jacob0 at panda_link8: the same
+    # point, the same world-frame Jacobian. (manipulability(end="panda_link8") gives 0 in
+    # Robotics Toolbox 1.5.)
     robot = rtb.models.Panda()
     arm = drmap.Arm.preset("panda", task=task)
     q = panda_configurations(25, seed=5)
@@ -46,7 +49,8 @@ def test_the_hands_menu_is_robotics_toolboxs_manipulability_on_its_panda(task, a
     n = arm.n
     for name, method in METHODS.items():
         theirs = np.array(
-            [robot.manipulability(np.radians(qi), method=method, axes=axes) for qi in q]
+            [robot.manipulability(J=robot.jacob0(np.radians(qi), end="panda_link8"),
+                                  method=method, axes=axes) for qi in q]
         )
         got = ours[f"{name}_{n}"]
         np.testing.assert_allclose(

@@ -286,6 +286,23 @@ def volume(s, r, scale=1.0):
     return 0.0
 
 
+INVCOND_FLOOR = 1e-2  # docs/indices.md#minsv-and-invcond
+
+
+def menu(out, ok, family, j, s, r, verdict, unprojected=None):
+    """minsv and invcond of a product (σ_r and σ_r / σ₁ of the same r): the invcond of a
+    projected matrix NaN where its σ₁ is at most INVCOND_FLOOR of the unprojected matrix's
+    Frobenius norm; cells within a factor 2 of that floor are not compared."""
+    out[f"{family}_minsv_{j}"], ok[f"{family}_minsv_{j}"] = float(s[r - 1]), verdict
+    ratio, near = float(s[r - 1] / s[0]), False
+    if unprojected is not None:
+        floor = INVCOND_FLOOR * np.linalg.norm(unprojected)
+        near = floor / 2 < s[0] < 2 * floor
+        if s[0] <= floor:
+            ratio = float("nan")
+    out[f"{family}_invcond_{j}"], ok[f"{family}_invcond_{j}"] = ratio, verdict and not near
+
+
 def recompute(oracle, q, ranks, reach_dir):
     """Every index of eval at q (model units), with a conditioning verdict per index."""
     L = lambdas(oracle, q, ranks["task"])
@@ -309,6 +326,7 @@ def recompute(oracle, q, ranks, reach_dir):
         if r > 0:
             v, s = prod_sv(L["lam"][j - 1], r)
             out[f"drmm_{j}"], ok[f"drmm_{j}"] = v, hand_ok and cond(s, r)
+            menu(out, ok, "drmm", j, s, r, ok[f"drmm_{j}"], L["jac"][j - 1] @ L["minv"])
             drmsi += volume(s, r)
             drmsi_ok = drmsi_ok and ok[f"drmm_{j}"]
             reach = float(np.linalg.norm(L["lam"][j - 1].T @ u))
@@ -318,6 +336,7 @@ def recompute(oracle, q, ranks, reach_dir):
         if rk > 0:
             v, s = prod_sv(L["lamk"][j - 1], rk)
             out[f"rmm_{j}"], ok[f"rmm_{j}"] = v, hand_ok and cond(s, rk)
+            menu(out, ok, "rmm", j, s, rk, ok[f"rmm_{j}"], L["jac"][j - 1])
     if any(ranks["drmm"]):  # no link with a DRMM: no drmsi column (an empty sum)
         out["drmsi"], ok["drmsi"] = drmsi, drmsi_ok
     for j in range(1, n + 1):
@@ -327,6 +346,7 @@ def recompute(oracle, q, ranks, reach_dir):
             if r > 0:
                 v, s = prod_sv(mat, r)
                 out[f"{name}_{j}"], ok[f"{name}_{j}"] = v, cond(s, r)
+                menu(out, ok, name, j, s, r, ok[f"{name}_{j}"])
     return out, ok, L
 
 
@@ -871,6 +891,9 @@ def test_every_index_of_eval_is_the_papers_formula_on_pinocchios_m_and_j(all_arm
                     continue
                 compared += 1
                 got = base[c][i]
+                if want[c] != want[c]:  # an invcond under the floor: NaN in drmap too
+                    assert got != got, f"{label} row {i} {c}: drmap {got!r}, Pinocchio+numpy NaN"
+                    continue
                 e = abs(got - want[c]) / abs(want[c])
                 note("index " + c.split("_")[0], e)
                 assert e <= TOL_INDEX, f"{label} row {i} {c}: drmap {got!r}, Pinocchio+numpy {want[c]!r} ({e:.2e})"

@@ -162,6 +162,18 @@ impl Workspace<'_> {
     }
 }
 
+/// A reconfiguration product of the r largest of `s`: NaN where it is not `defined` (the hand
+/// is singular, or the link has no such index), 0 where the numerical rule counts none.
+fn reconfiguration(s: &[f64], r: usize, defined: bool) -> f64 {
+    if !defined {
+        f64::NAN
+    } else if r == 0 {
+        0.0
+    } else {
+        product(s, r)
+    }
+}
+
 fn indices_of(ws: &Workspace, opts: &IndexOptions) -> Indices {
     let model = ws.model;
     let ranks = model.ranks();
@@ -183,24 +195,12 @@ fn indices_of(ws: &Workspace, opts: &IndexOptions) -> Indices {
         let scale = singular_values(&dynamic)[0];
         let r = rank_of(opts.rank, ranks.drmm[j - 1], &s, scale);
         let defined = !undefined && ranks.drmm[j - 1] > 0;
-        drmm.push(if !defined {
-            f64::NAN
-        } else if r == 0 {
-            0.0
-        } else {
-            product(&s, r)
-        });
+        drmm.push(reconfiguration(&s, r, defined));
         spreads(Kind::Drmm, &s, r, defined, dynamic.norm());
         let sk = singular_values(&ws.lambda_kinematic(j));
         let rk = rank_of(opts.rank, ranks.rmm[j - 1], &sk, singular_values(&jac)[0]);
         let defined = !undefined && ranks.rmm[j - 1] > 0;
-        rmm.push(if !defined {
-            f64::NAN
-        } else if rk == 0 {
-            0.0
-        } else {
-            product(&sk, rk)
-        });
+        rmm.push(reconfiguration(&sk, rk, defined));
         spreads(Kind::Rmm, &sk, rk, defined, jac.norm());
         drmsi += opts.weight(j) * volume(&s, r, opts.scale);
     }

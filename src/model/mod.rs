@@ -8,7 +8,7 @@
 pub mod inertia;
 pub mod planar;
 
-pub use crate::ranks::Ranks;
+pub use crate::ranks::{HandAxes, Ranks};
 pub use inertia::Inertia;
 pub use planar::Robot;
 
@@ -95,58 +95,6 @@ pub enum Task {
     Position,
     /// Hold the hand's position and orientation (6 rows: linear, then angular, world axes).
     Pose,
-}
-
-/// Which rows of a pose task's Jacobian the hand's own indices (`manip_n`, `dynmanip_n` and their
-/// `minsv`, `invcond`) take (`--axes`, Robotics Toolbox's `axes=`): all six, the linear three
-/// or the angular three. The task that the null space keeps is the whole pose in every case.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum HandAxes {
-    /// The task's rows.
-    #[default]
-    All,
-    /// The linear rows 0…2.
-    Trans,
-    /// The angular rows 3…5.
-    Rot,
-}
-
-impl HandAxes {
-    /// Parses `all`, `trans` or `rot`.
-    pub fn parse(text: &str) -> Result<HandAxes> {
-        match text {
-            "all" => Ok(HandAxes::All),
-            "trans" => Ok(HandAxes::Trans),
-            "rot" => Ok(HandAxes::Rot),
-            other => Err(Error::Argument(format!(
-                "--axes '{other}': expected all, trans or rot"
-            ))),
-        }
-    }
-
-    /// `all`, `trans` or `rot`.
-    pub fn name(self) -> &'static str {
-        match self {
-            HandAxes::All => "all",
-            HandAxes::Trans => "trans",
-            HandAxes::Rot => "rot",
-        }
-    }
-
-    /// The first of the three rows taken, where three are (`None`: all of the task's).
-    pub fn first_row(self) -> Option<usize> {
-        match self {
-            HandAxes::All => None,
-            HandAxes::Trans => Some(0),
-            HandAxes::Rot => Some(3),
-        }
-    }
-
-    /// The code the spatial shader and its twin read: 0 all, 1 trans, 2 rot.
-    pub fn code(self) -> u32 {
-        self as u32
-    }
 }
 
 impl Task {

@@ -353,7 +353,8 @@ pub fn describe(job: &Job, info: &BackendInfo, shard: Option<Shard>) -> MapMeta 
         outside_limits,
         drmap_version: env!("CARGO_PKG_VERSION").into(),
         robot: describe_model(&job.model),
-        ranks: Some(job.model.ranks().clone()),
+        // The hand's ranks those of the rows `--axes` takes (the units of its maps follow).
+        ranks: Some(job.model.ranks().for_axes(job.opts.hand_axes)),
         axes,
         slice: job.slice.clone(),
         shape: job.slice.dims().iter().map(|&d| d as u64).collect(),

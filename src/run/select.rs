@@ -310,8 +310,12 @@ pub struct BackendSpec {
 impl BackendSpec {
     /// Opens the backend for `job`; `note` receives messages such as why `auto` fell back to
     /// the CPU. Planar and spatial arms alike: each backend runs the planar or the spatial
-    /// closed form.
-    pub fn open(&self, _job: &Job, note: &mut dyn FnMut(String)) -> Result<Box<dyn Backend>> {
+    /// closed form. What a closed form does not compute (the numerical rank rule, the hand's
+    /// minsv of a pose task's six rows) is refused here, before anything is computed or said.
+    pub fn open(&self, job: &Job, note: &mut dyn FnMut(String)) -> Result<Box<dyn Backend>> {
+        if self.choice != BackendChoice::Reference && job.planar.is_none() {
+            crate::engine::cpu::spatial::ChainParams::<f64>::new(job)?;
+        }
         self.open_planar(note)
     }
 
