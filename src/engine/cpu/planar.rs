@@ -128,7 +128,7 @@ fn sigma_product<T: Scalar, const N: usize>(
 /// rank-1 product; for rank 2, σ_min = w / σ_max and σ_min/σ_max = w / λ_max (no difference of
 /// nearly equal numbers); for rank 1 the one singular value, and 1 (`sigma_spread` in the
 /// shader).
-#[inline(always)]
+#[inline(never)]
 fn sigma_spread<T: Scalar, const N: usize>(
     a: &Vector<T, N>,
     b: &Vector<T, N>,
@@ -151,7 +151,7 @@ fn sigma_spread<T: Scalar, const N: usize>(
 /// where the hand's basis is singular (`resid` ≤ `limit`) and the ratio NaN also where σ_max² is
 /// under [`INVCOND_FLOOR2`] of ‖x‖²_F, x the matrix before the projection (`emit_spread` in the
 /// shader).
-#[inline(always)]
+#[inline(never)]
 #[allow(clippy::too_many_arguments)]
 fn projected_spread<T: Scalar, const N: usize>(
     out: &mut PlanarResults<T>,
@@ -455,10 +455,7 @@ pub fn evaluate_any<T: Scalar>(
     evaluate::<T, MAX_LINKS>(p, cos, sin, p.n)
 }
 
-/// Every requested index at one pack of configurations of an arm of n links, in arrays of
-/// N ≥ n, from the cos and sin of the absolute link angles θᵢ. The twin of `evaluate` in
-/// `shaders/planar.wgsl`. The map engine's instance for the paper's arm calls it with n = N, a
-/// constant, so that every loop unrolls (see `with_size`).
+/// [`evaluate_into`] a [`Results`] of zeros.
 #[inline(always)]
 pub fn evaluate<T: Scalar, const N: usize>(
     p: &Params<T>,
@@ -466,6 +463,25 @@ pub fn evaluate<T: Scalar, const N: usize>(
     sin: &Vector<T, N>,
     n: usize,
 ) -> PlanarResults<T> {
+    let mut out = Results::zero();
+    evaluate_into(p, cos, sin, n, &mut out);
+    out
+}
+
+/// Every requested index at one pack of configurations of an arm of n links, in arrays of
+/// N ≥ n, from the cos and sin of the absolute link angles θᵢ, into `out`: each requested
+/// entry is written, the others keep what they held (the tile loop zeroes `out` once a chunk,
+/// not a 3 kB struct a pack). The twin of `evaluate` in `shaders/planar.wgsl`. The map
+/// engine's instance for the paper's arm calls it with n = N, a constant, so that every loop
+/// unrolls (see `with_size`).
+#[inline(always)]
+pub fn evaluate_into<T: Scalar, const N: usize>(
+    p: &Params<T>,
+    cos: &Vector<T, N>,
+    sin: &Vector<T, N>,
+    n: usize,
+    out: &mut PlanarResults<T>,
+) {
     assert!((2..=N).contains(&n), "{n} links in arrays of {N}");
     debug_assert_eq!(n, p.n);
     let zero = Pack::splat(T::default());
@@ -502,13 +518,13 @@ pub fn evaluate<T: Scalar, const N: usize>(
     // 4. The hand.
     hand(p, &l, &mut sh, n);
 
-    // 5. Every link (the shader calls its `link_step` with each j a literal).
-    let mut out = Results::zero();
+    // 5. Every link (the shader calls its `link_step` with each j a literal); the DRMSI sums
+    // over them.
+    out.drmsi = zero;
     for j in 1..=n {
-        link_step(p, j, &l, &sh, &mut out, n);
+        link_step(p, j, &l, &sh, out, n);
     }
     out.drmsi = out.drmsi.nan_where_le(sh.hand.resid, tol * sh.hand.norm);
-    out
 }
 
 /// The trig tables in the kernel's precision.
@@ -638,11 +654,12 @@ fn compute_tile_n<T: Scalar, const N: usize, const EXACT: bool>(
             let mut grid = GridIndex::new(slice, tile.start + first as u64);
             let zero = Pack::splat(T::default());
             let (mut cos, mut sin) = ([zero; N], [zero; N]);
+            let mut res = Results::zero();
             for base in (0..count).step_by(LANES) {
                 let valid = LANES.min(count - base);
                 tables.link_trig(slice, &grid, valid, &mut cos, &mut sin, n);
                 grid.advance(valid);
-                let res = evaluate::<T, N>(params, &cos, &sin, n);
+                evaluate_into::<T, N>(params, &cos, &sin, n, &mut res);
                 for (q, &qty) in job.quantities.iter().enumerate() {
                     let v = res.get(qty);
                     blocks[q][base..base + valid].copy_from_slice(&v.0[..valid]);

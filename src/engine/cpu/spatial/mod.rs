@@ -421,16 +421,31 @@ pub fn evaluate_any<L: Real>(p: &ChainParams<L::Scalar>, q: &JointValues<L>) -> 
     evaluate::<L, MAX_JOINTS>(p, q, p.n)
 }
 
-/// Every requested index at one pack of configurations of an n-joint chain, in arrays of N ≥ n
-/// entries: the twin of `evaluate` in the shader, step for step. Every loop over the joints
-/// runs over 0..n, with a test where the shader has one, so that one instance serves every
-/// chain up to N joints (the map engine has three a precision: N = n = 6 and 7, and N = 12 for any other n: [`compute_tile`]).
+/// [`evaluate_into`] a [`Results`] of zeros.
 #[inline(always)]
 pub fn evaluate<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,
     q: &JointValues<L>,
     n: usize,
 ) -> ChainResults<L> {
+    let mut res = Results::zero();
+    evaluate_into::<L, N>(p, q, n, &mut res);
+    res
+}
+
+/// Every requested index at one pack of configurations of an n-joint chain, in arrays of N ≥ n
+/// entries, into `res`: each requested entry is written, the others keep what they held (the
+/// tile loop zeroes `res` once a chunk, not a 6 kB struct a pack). The twin of `evaluate` in the
+/// shader, step for step. Every loop over the joints
+/// runs over 0..n, with a test where the shader has one, so that one instance serves every
+/// chain up to N joints (the map engine has three a precision: N = n = 6 and 7, and N = 12 for any other n: [`compute_tile`]).
+#[inline(always)]
+pub fn evaluate_into<L: Real, const N: usize>(
+    p: &ChainParams<L::Scalar>,
+    q: &JointValues<L>,
+    n: usize,
+    res: &mut ChainResults<L>,
+) {
     assert!((2..=N).contains(&n), "{n} joints in arrays of {N}");
     let z = zero::<L>();
     // Everything the links share is written where they read it.
@@ -451,16 +466,15 @@ pub fn evaluate<L: Real, const N: usize>(
     // 3. Cholesky M = L Lᵀ.
     cholesky(&m, &mut sh.chol, &mut sh.inv_diag, n);
     // 4. The hand.
-    let mut res = Results::zero();
-    hand(p, &m, &mut sh, &mut res, n);
-    // 5. Each link, one at a time.
+    hand(p, &m, &mut sh, res, n);
+    // 5. Each link, one at a time; the DRMSI sums over them.
+    res.drmsi = z;
     for jj in 0..n {
         if jj < n - 1 {
-            link_step(p, &sh, jj, &mut res, n);
+            link_step(p, &sh, jj, res, n);
         }
     }
     res.drmsi = res.drmsi + sh.mask;
-    res
 }
 
 /// Link j = jj + 1: Jⱼ, Ỹⱼ = R⁻ᵀZᵀJⱼᵀ (dynamic), Jⱼ − U UᵀJⱼ (kinematic), M⁻¹Jⱼᵀ (dynmanip),
@@ -537,7 +551,7 @@ fn unprojected<L: Real, const N: usize>(
 /// σ_min and σ_min/σ_max of a projected Y (Ỹⱼ, whose columns have `len` entries, or the
 /// kinematic Yⱼ) for `product_kind` (drmm or rmm) of link jj + 1 into `res`, plus `mask`; the
 /// ratio NaN where σ_max² ≤ [`INVCOND_FLOOR2`] of ‖x‖²_F, x the matrix before the projection.
-#[inline(always)]
+#[inline(never)]
 fn projected_spread<L: Real, const N: usize>(
     res: &mut ChainResults<L>,
     product_kind: Kind,
