@@ -68,7 +68,8 @@ pub fn axpy<L: Real, const N: usize>(y: &[L; N], alpha: L, x: &[L; N], n: usize)
 }
 
 /// The Cholesky factor L (lower) of a symmetric positive definite n×n M into `l`, the inverses
-/// of its diagonal into `inv_diag` (both zero on entry, and neither is copied); M is read in its
+/// of its diagonal into `inv_diag` (neither is copied; `l`'s upper triangle is never written and
+/// must be zero, its lower one may hold a previous factor); M is read in its
 /// upper triangle (the planar twin fills no other). The loops run over all n entries with a
 /// test rather than over shorter ranges, so that where n is a constant they unroll fully into
 /// straight-line code whose independent chains the CPU overlaps (the shader's loops have the

@@ -181,8 +181,9 @@ fn frames<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,
     q: &JointValues<L>,
     sh: &mut Shared<L, N>,
+    bodies: &mut Bodies<L, N>,
     n: usize,
-) -> Bodies<L, N> {
+) {
     let z = zero::<L>();
     let one = c::<L>(L::Scalar::of(1.0));
     let mut r = [[z; 3]; 3];
@@ -190,10 +191,6 @@ fn frames<L: Real, const N: usize>(
         r[k][k] = one;
     }
     let mut o = [z; 3];
-    let mut bodies = Bodies {
-        com: [[z; 3]; N],
-        inertia: [[z; 6]; N],
-    };
     for i in 0..n {
         let at = affine(&o, &r, &p.shift[i]);
         let mut fixed = [[z; 3]; 3];
@@ -252,7 +249,6 @@ fn frames<L: Real, const N: usize>(
         ];
     }
     sh.point[n - 1] = affine(&o, &r, &p.tip);
-    bodies
 }
 
 /// Step 2 of [`evaluate`]: M by the composite-rigid-body algorithm, as src/algorithm/crba.rs: from the hand down, the
@@ -264,10 +260,10 @@ fn crba<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,
     sh: &Shared<L, N>,
     bodies: &Bodies<L, N>,
+    m: &mut [[L; N]; N],
     n: usize,
-) -> [[L; N]; N] {
+) {
     let z = zero::<L>();
-    let mut m = [[z; N]; N];
     let mut cc = [z; 3];
     let mut kk = [z; 6];
     for step in 0..n {
@@ -320,7 +316,6 @@ fn crba<L: Real, const N: usize>(
         // Joint l's armature on its own diagonal entry.
         m[l][l] = m[l][l] + c::<L>(p.armature[l]);
     }
-    m
 }
 
 /// Step 4 of [`evaluate`], the hand: Jₙ's rows (linear, then angular for a pose task), the
@@ -421,22 +416,66 @@ pub fn evaluate_any<L: Real>(p: &ChainParams<L::Scalar>, q: &JointValues<L>) -> 
     evaluate::<L, MAX_JOINTS>(p, q, p.n)
 }
 
-/// [`evaluate_into`] a [`Results`] of zeros.
+/// What [`evaluate_into`] writes: the pieces the links share and the results, made once and
+/// reused from one pack of configurations to the next (the tile loop makes one a chunk: zeroing
+/// some 8 kB a pack cost more than a position task's DRMM).
+pub struct Scratch<L, const N: usize> {
+    sh: Shared<L, N>,
+    bodies: Bodies<L, N>,
+    m: [[L; N]; N],
+    /// The results of the last evaluation: each requested entry; the others as they were.
+    pub res: ChainResults<L>,
+}
+
+impl<L: Real, const N: usize> Scratch<L, N> {
+    /// Every entry 0.
+    pub fn new() -> Self {
+        let z = zero::<L>();
+        Scratch {
+            sh: Shared {
+                axis: [[z; 3]; N],
+                origin: [[z; 3]; N],
+                point: [[z; 3]; N],
+                chol: [[z; N]; N],
+                inv_diag: [z; N],
+                basis_kin: [[z; N]; MAX_ROWS],
+                mask: z,
+                null_w: [[z; N]; N],
+            },
+            bodies: Bodies {
+                com: [[z; 3]; N],
+                inertia: [[z; 6]; N],
+            },
+            m: [[z; N]; N],
+            res: Results::zero(),
+        }
+    }
+}
+
+impl<L: Real, const N: usize> Default for Scratch<L, N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// [`evaluate_into`] a new [`Scratch`].
 #[inline(always)]
 pub fn evaluate<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,
     q: &JointValues<L>,
     n: usize,
 ) -> ChainResults<L> {
-    let mut res = Results::zero();
-    evaluate_into::<L, N>(p, q, n, &mut res);
-    res
+    let mut scratch = Scratch::<L, N>::new();
+    evaluate_into::<L, N>(p, q, n, &mut scratch);
+    scratch.res
 }
 
 /// Every requested index at one pack of configurations of an n-joint chain, in arrays of N ≥ n
-/// entries, into `res`: each requested entry is written, the others keep what they held (the
-/// tile loop zeroes `res` once a chunk, not a 6 kB struct a pack). The twin of `evaluate` in the
-/// shader, step for step. Every loop over the joints
+/// entries, into `scratch.res`: each requested entry is written, the others keep what they held.
+/// Every entry of the shared pieces that a step reads is written by an earlier step of the same
+/// evaluation (each step writes its entries below n, or below the task's rows, for every pack
+/// alike), so `scratch` needs no zeroing between packs. The twin of `evaluate` in the shader,
+/// step for step. Every loop over the joints
 /// runs over 0..n, with a test where the shader has one, so that one instance serves every
 /// chain up to N joints (the map engine has three a precision: N = n = 6 and 7, and N = 12 for any other n: [`compute_tile`]).
 #[inline(always)]
@@ -444,34 +483,25 @@ pub fn evaluate_into<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,
     q: &JointValues<L>,
     n: usize,
-    res: &mut ChainResults<L>,
+    scratch: &mut Scratch<L, N>,
 ) {
     assert!((2..=N).contains(&n), "{n} joints in arrays of {N}");
     let z = zero::<L>();
-    // Everything the links share is written where they read it.
-    let mut sh = Shared {
-        axis: [[z; 3]; N],
-        origin: [[z; 3]; N],
-        point: [[z; 3]; N],
-        chol: [[z; N]; N],
-        inv_diag: [z; N],
-        basis_kin: [[z; N]; MAX_ROWS],
-        mask: z,
-        null_w: [[z; N]; N],
-    };
+    let Scratch { sh, bodies, m, res } = scratch;
+    sh.mask = z;
     // 1. Frames.
-    let bodies = frames(p, q, &mut sh, n);
+    frames(p, q, sh, bodies, n);
     // 2. M.
-    let m = crba(p, &sh, &bodies, n);
+    crba(p, sh, bodies, m, n);
     // 3. Cholesky M = L Lᵀ.
-    cholesky(&m, &mut sh.chol, &mut sh.inv_diag, n);
+    cholesky(m, &mut sh.chol, &mut sh.inv_diag, n);
     // 4. The hand.
-    hand(p, &m, &mut sh, res, n);
+    hand(p, m, sh, res, n);
     // 5. Each link, one at a time; the DRMSI sums over them.
     res.drmsi = z;
     for jj in 0..n {
         if jj < n - 1 {
-            link_step(p, &sh, jj, res, n);
+            link_step(p, sh, jj, res, n);
         }
     }
     res.drmsi = res.drmsi + sh.mask;

@@ -2,7 +2,7 @@
 //! joints' positions per configuration from per-axis tables ([`JointTables`]), the joint-limit
 //! test, and [`super::evaluate`] over packs of configurations in parallel.
 
-use super::{ChainParams, ChainResults, JointValues, evaluate_into};
+use super::{ChainParams, JointValues, Scratch, evaluate_into};
 use crate::engine::cpu::common::{CHUNK, chunks, with_size};
 use crate::engine::cpu::lanes::{Lanes, Real, Wide};
 use crate::engine::cpu::subnormal::FlushSubnormals;
@@ -119,7 +119,7 @@ fn compute_tile_n<T: Wide, const N: usize, const EXACT: bool>(
             // lane starts a row (the grid moves on in C order).
             let mut row: [Share; N] = [(1.0, 0.0, 0.0); N];
             let mut first_lane = true;
-            let mut res = ChainResults::<T::Pack>::zero();
+            let mut scratch = Scratch::<T::Pack, N>::new();
             for base in (0..count).step_by(width) {
                 let valid = width.min(count - base);
                 let mut outside = [false; 64];
@@ -152,7 +152,8 @@ fn compute_tile_n<T: Wide, const N: usize, const EXACT: bool>(
                     }
                     grid.advance(1);
                 }
-                evaluate_into::<T::Pack, N>(params, &q, n, &mut res);
+                evaluate_into::<T::Pack, N>(params, &q, n, &mut scratch);
+                let res = &scratch.res;
                 for (k, &qty) in job.quantities.iter().enumerate() {
                     let v = res.get(qty);
                     for lane in 0..valid {
