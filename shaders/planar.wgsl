@@ -102,13 +102,7 @@ fn sigma_product(a: Vector, b: Vector, rank: u32) -> real {
             return 0.0;
         }
         case 1u: {
-            let s00 = dot(a, a);
-            let s01 = dot(a, b);
-            let s11 = dot(b, b);
-            let half: real = 0.5;
-            let mean = half * (s00 + s11);
-            let diff = half * (s00 - s11);
-            return sqrt(mean + sqrt(diff * diff + s01 * s01));
+            return sqrt(lambda_max(a, b));
         }
         default: {
             let n0 = dot(a, a);
@@ -125,14 +119,20 @@ fn sigma_spread(a: Vector, b: Vector, rank: u32, w: real) -> vec3<real> {
     if rank < 2u {
         return vec3<real>(w, 1.0, w * w);
     }
+    let largest = lambda_max(a, b);
+    return vec3<real>(w / sqrt(largest), w / largest, largest);
+}
+
+// The larger eigenvalue of S = [a·a a·b; a·b b·b], σ_max² of the 2×n matrix with rows a and b
+// (twin of `lambda_max`).
+fn lambda_max(a: Vector, b: Vector) -> real {
     let s00 = dot(a, a);
     let s01 = dot(a, b);
     let s11 = dot(b, b);
     let half: real = 0.5;
     let mean = half * (s00 + s11);
     let diff = half * (s00 - s11);
-    let lambda_max = mean + sqrt(diff * diff + s01 * s01);
-    return vec3<real>(w / sqrt(lambda_max), w / lambda_max, lambda_max);
+    return mean + sqrt(diff * diff + s01 * s01);
 }
 
 // Emits σ_min and σ_min/σ_max of the projected rows y (`spread` of them) as the kinds `minsv`

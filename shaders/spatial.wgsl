@@ -458,8 +458,13 @@ fn link_step(jj: u32, drmsi: ptr<function, real>) {
     if manip {
         unprojected(KIND_MANIP, KIND_MANIP_MINSV, KIND_MANIP_INVCOND, link, jac, rank_of(RANK_MANIP, jj));
     }
+    // M⁻¹Jⱼᵀ, for dynmanip and for the floor of drmm's invcond (relative to ‖M⁻¹Jⱼᵀ‖_F).
+    let drmm_spread = y_dyn && spread_wanted(KIND_DRMM_MINSV, KIND_DRMM_INVCOND, link);
+    var x_link: Jac;
+    if dynmanip || drmm_spread {
+        x_link = solve3(jac);
+    }
     if dynmanip {
-        let x_link = solve3(jac);
         unprojected(KIND_DYNMANIP, KIND_DYNMANIP_MINSV, KIND_DYNMANIP_INVCOND, link, x_link, rank_of(RANK_DYNMANIP, jj));
     }
     if y_dyn {
@@ -467,9 +472,8 @@ fn link_step(jj: u32, drmsi: ptr<function, real>) {
         let len = jj + 1u;
         let y_link = Jac(null_project(jac[0], count, len), null_project(jac[1], count, len), null_project(jac[2], count, len));
         let drmm = dynamic_indices(y_link, count, jj, drmsi);
-        if spread_wanted(KIND_DRMM_MINSV, KIND_DRMM_INVCOND, link) {
-            // The floor of invcond is relative to ‖M⁻¹Jⱼᵀ‖_F.
-            projected_spread(KIND_DRMM_MINSV, KIND_DRMM_INVCOND, link, y_link, count, solve3(jac), rank_of(RANK_DRMM, jj), drmm);
+        if drmm_spread {
+            projected_spread(KIND_DRMM_MINSV, KIND_DRMM_INVCOND, link, y_link, count, x_link, rank_of(RANK_DRMM, jj), drmm);
         }
     }
     if y_kin {

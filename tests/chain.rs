@@ -179,7 +179,7 @@ fn a_light_wrist_meets_the_contract_in_f32() {
 /// task Jacobian; the twin its hand's three rows).
 #[test]
 fn the_hands_parts_of_a_pose_task_meet_the_contract() {
-    use drmap::indices::{IndexOptions, Kind, Measure, Quantity};
+    use drmap::indices::IndexOptions;
     use drmap::model::HandAxes;
     let mut rng = StdRng::seed_from_u64(25);
     let mut models: Vec<Model> = ["pa10", "panda"]
@@ -194,22 +194,10 @@ fn the_hands_parts_of_a_pose_task_meet_the_contract() {
         .collect();
     models.extend((4..=9).map(|n| random_chain(&mut rng, n, Task::Pose)));
     for model in &models {
-        let n = model.n();
         for hand_axes in [HandAxes::Trans, HandAxes::Rot] {
-            if model.ranks().for_axes(hand_axes).manip[n - 1] == 0 {
+            let Some(quantities) = common::hand_menu(model, hand_axes) else {
                 continue;
-            }
-            let quantities: Vec<Quantity> = [Kind::Manip, Kind::Dynmanip]
-                .into_iter()
-                .flat_map(|k| {
-                    [
-                        k,
-                        Kind::of(k, Measure::Minsv),
-                        Kind::of(k, Measure::Invcond),
-                    ]
-                })
-                .map(|kind| Quantity { kind, link: n })
-                .collect();
+            };
             let slice = common::random_slice(&mut rng, model, 2, 13);
             let job = Job::builder(model.clone(), slice)
                 .quantities(quantities)

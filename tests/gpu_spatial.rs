@@ -609,29 +609,17 @@ fn a_refused_job_is_an_error_not_a_panic() {
 /// and their minsv and invcond (`HAND_AXES`), on presets and random pose chains.
 #[test]
 fn the_hands_parts_of_a_pose_task_meet_the_contract_on_the_gpu() {
-    use drmap::indices::{IndexOptions, Measure};
+    use drmap::indices::IndexOptions;
     use drmap::model::HandAxes;
     let Some(ctx) = gpu_or_skip() else { return };
     let mut rng = StdRng::seed_from_u64(26);
     let mut models = vec![preset("pa10", Task::Pose), preset("panda", Task::Pose)];
     models.extend([5, 7, 9].map(|n| random_chain(&mut rng, n, Task::Pose)));
     for model in &models {
-        let n = model.n();
         for hand_axes in [HandAxes::Trans, HandAxes::Rot] {
-            if model.ranks().for_axes(hand_axes).manip[n - 1] == 0 {
+            let Some(quantities) = common::hand_menu(model, hand_axes) else {
                 continue;
-            }
-            let quantities: Vec<Quantity> = [Kind::Manip, Kind::Dynmanip]
-                .into_iter()
-                .flat_map(|k| {
-                    [
-                        k,
-                        Kind::of(k, Measure::Minsv),
-                        Kind::of(k, Measure::Invcond),
-                    ]
-                })
-                .map(|kind| Quantity { kind, link: n })
-                .collect();
+            };
             let slice = random_slice(&mut rng, model, 2, 13, true);
             let job = Job::builder(model.clone(), slice)
                 .quantities(quantities)

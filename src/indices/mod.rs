@@ -217,11 +217,12 @@ fn indices_of(ws: &Workspace, opts: &IndexOptions) -> Indices {
     let mut manip = Vec::with_capacity(n);
     let mut dynmanip = Vec::with_capacity(n);
     for j in 1..=n {
-        let s = singular_values(&unprojected(j));
+        let jac = unprojected(j);
+        let s = singular_values(&jac);
         let r = ranks.manip[j - 1];
         manip.push(product(&s, r));
         spreads(Kind::Manip, &s, r, r > 0, 0.0);
-        let s = singular_values(&(unprojected(j) * &ws.m_inv));
+        let s = singular_values(&(jac * &ws.m_inv));
         let r = ranks.dynmanip[j - 1];
         dynmanip.push(product(&s, r));
         spreads(Kind::Dynmanip, &s, r, r > 0, 0.0);

@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use drmap::indices::{Kind, Measure, Quantity};
-use drmap::model::{Model, Task};
+use drmap::model::{HandAxes, Model, Task};
 use drmap::slice::Slice;
 use rand::Rng;
 use std::path::Path;
@@ -26,6 +26,23 @@ pub fn fast_path_quantities(model: &Model) -> Vec<Quantity> {
         });
     }
     q
+}
+
+/// The hand's manip and dynmanip and their minsv and invcond, of the rows `hand_axes` takes;
+/// None where that part has rank 0.
+pub fn hand_menu(model: &Model, hand_axes: HandAxes) -> Option<Vec<Quantity>> {
+    let n = model.n();
+    if model.ranks().for_axes(hand_axes).manip[n - 1] == 0 {
+        return None;
+    }
+    let kinds = [Kind::Manip, Kind::Dynmanip].into_iter().flat_map(|k| {
+        [
+            k,
+            Kind::of(k, Measure::Minsv),
+            Kind::of(k, Measure::Invcond),
+        ]
+    });
+    Some(kinds.map(|kind| Quantity { kind, link: n }).collect())
 }
 
 /// A slice over `axes` random joints (1…3), the ranges a little wider than the limits so that

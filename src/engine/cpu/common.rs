@@ -138,10 +138,8 @@ pub fn solve<L: Real, const N: usize>(
     y
 }
 
-/// Under this share of the unprojected matrix's Frobenius norm (‖JⱼM⁻¹‖_F for `drmm`, ‖Jⱼ‖_F for
-/// `rmm`), Λⱼ's largest singular value makes `…_invcond_j` NaN in every engine alike: the
-/// ellipse has shrunk to a point and its shape is rounding over rounding
-/// (docs/indices.md#minsv-and-invcond). Its square: the engines compare squared norms.
+/// The square of [`crate::indices::INVCOND_FLOOR`], the reference's rule for a NaN invcond: the
+/// twins and the shaders (`INVCOND_FLOOR2` there) compare squared norms.
 pub const INVCOND_FLOOR2: f64 = crate::indices::INVCOND_FLOOR * crate::indices::INVCOND_FLOOR;
 
 /// The row of a product kind's family in [`Results`]' `minsv` and `invcond`: drmm, rmm, manip,

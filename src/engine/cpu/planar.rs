@@ -108,13 +108,7 @@ fn sigma_product<T: Scalar, const N: usize>(
 ) -> Pack<T> {
     match rank {
         0 => Pack::splat(T::default()),
-        1 => {
-            let (s00, s01, s11) = (dot(a, a, n), dot(a, b, n), dot(b, b, n));
-            let half = Pack::splat(T::of(0.5));
-            let mean = half * (s00 + s11);
-            let diff = half * (s00 - s11);
-            (mean + (diff * diff + s01 * s01).sqrt()).sqrt()
-        }
+        1 => lambda_max(a, b, n).sqrt(),
         _ => {
             let n0 = dot(a, a, n);
             let r = axpy(b, dot(a, b, n) / n0, a, n);
@@ -139,12 +133,19 @@ fn sigma_spread<T: Scalar, const N: usize>(
     if rank < 2 {
         return [w, Pack::splat(T::of(1.0)), w * w];
     }
+    let lambda_max = lambda_max(a, b, n);
+    [w / lambda_max.sqrt(), w / lambda_max, lambda_max]
+}
+
+/// The larger eigenvalue of S = [a·a a·b; a·b b·b], σ_max² of the 2×n matrix with rows a and b
+/// (`lambda_max` in the shader).
+#[inline(always)]
+fn lambda_max<T: Scalar, const N: usize>(a: &Vector<T, N>, b: &Vector<T, N>, n: usize) -> Pack<T> {
     let (s00, s01, s11) = (dot(a, a, n), dot(a, b, n), dot(b, b, n));
     let half = Pack::splat(T::of(0.5));
     let mean = half * (s00 + s11);
     let diff = half * (s00 - s11);
-    let lambda_max = mean + (diff * diff + s01 * s01).sqrt();
-    [w / lambda_max.sqrt(), w / lambda_max, lambda_max]
+    mean + (diff * diff + s01 * s01).sqrt()
 }
 
 /// Link j's σ_min and σ_min/σ_max of Λⱼ (rows y) into `out` for `product` (drmm or rmm), NaN
@@ -152,7 +153,6 @@ fn sigma_spread<T: Scalar, const N: usize>(
 /// under [`INVCOND_FLOOR2`] of ‖x‖²_F, x the matrix before the projection (`emit_spread` in the
 /// shader).
 #[inline(never)]
-#[allow(clippy::too_many_arguments)]
 fn projected_spread<T: Scalar, const N: usize>(
     out: &mut PlanarResults<T>,
     product: Kind,

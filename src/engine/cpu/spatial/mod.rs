@@ -528,8 +528,14 @@ fn link_step<L: Real, const N: usize>(
         let wanted = needs.spread(Kind::Manip, jj);
         res.manip[jj] = unprojected(res, (Kind::Manip, jj), &jac, p.rank_manip[jj], wanted, n);
     }
+    // M⁻¹Jⱼᵀ, for dynmanip and for the floor of drmm's invcond (relative to ‖M⁻¹Jⱼᵀ‖_F).
+    let drmm_spread = bit(needs.y_dyn) && needs.spread(Kind::Drmm, jj);
+    let x_link = if bit(needs.dynmanip) || drmm_spread {
+        [0, 1, 2].map(|r| solve(&s.chol, &s.inv_diag, &jac[r], n))
+    } else {
+        [[zero::<L>(); N]; 3]
+    };
     if bit(needs.dynmanip) {
-        let x_link = [0, 1, 2].map(|r| solve(&s.chol, &s.inv_diag, &jac[r], n));
         let (rank, wanted) = (p.rank_dynmanip[jj], needs.spread(Kind::Dynmanip, jj));
         res.dynmanip[jj] = unprojected(res, (Kind::Dynmanip, jj), &x_link, rank, wanted, n);
     }
@@ -540,9 +546,7 @@ fn link_step<L: Real, const N: usize>(
             *y = null_project(&s.null_w, count, col, jj + 1, n);
         }
         let drmm = dynamic_indices(p, &y_link, count, s.mask, jj, res, n);
-        if needs.spread(Kind::Drmm, jj) {
-            // The floor of invcond is relative to ‖M⁻¹Jⱼᵀ‖_F.
-            let x_link = [0, 1, 2].map(|r| solve(&s.chol, &s.inv_diag, &jac[r], n));
+        if drmm_spread {
             let y = (&y_link, count, &x_link);
             projected_spread(res, Kind::Drmm, jj, y, (p.rank_drmm[jj], drmm), s.mask, n);
         }
