@@ -17,6 +17,10 @@ pub const F64_RELATIVE: f64 = 1e-9;
 pub const F32_OF_MAX: f64 = 1e-3;
 /// σ_min(Jₙ)/σ_max(Jₙ) under which f32 cells are not compared (the DRMM is discontinuous there).
 pub const WELL_CONDITIONED: f64 = 1e-3;
+/// σ_min(Jₙ)/σ_max(Jₙ) under which f32 invcond cells are not compared: a ratio of σ_r to σ₁ is
+/// as sensitive to the arm's geometry there as the f32 rounding of the joints' positions makes
+/// it (docs/accuracy.md#f32).
+pub const INVCOND_WELL_CONDITIONED: f64 = 1e-2;
 /// How close a neighbouring peak's reference value must be.
 pub const PEAK_NEIGHBOUR: f64 = 1e-5;
 /// How close a peak's reference value must be anywhere on the grid to tie (symmetric maps).
@@ -45,8 +49,9 @@ pub struct Comparison {
     pub pass: bool,
 }
 
-/// Whether each configuration of the slice is well-conditioned for f32 comparisons.
-pub fn well_conditioned(job: &Job) -> Vec<bool> {
+/// σ_r/σ₁ of the hand's task Jacobian Jₙ at each configuration of the slice (r the task's
+/// generic rank; 0 where it is 0).
+pub fn hand_conditioning(job: &Job) -> Vec<f64> {
     let model = &job.model;
     let r = model.ranks().task;
     (0..job.len())
@@ -55,8 +60,17 @@ pub fn well_conditioned(job: &Job) -> Vec<bool> {
             let q = crate::engine::reference::config(job, i);
             let frames = crate::algorithm::Frames::new(model, &q);
             let s = singular_values(&crate::algorithm::task_jacobian(model, &frames));
-            r > 0 && s[r - 1] >= WELL_CONDITIONED * s[0]
+            if r > 0 { s[r - 1] / s[0] } else { 0.0 }
         })
+        .collect()
+}
+
+/// Whether each configuration of the slice is well-conditioned for f32 comparisons
+/// ([`hand_conditioning`] at least [`WELL_CONDITIONED`]).
+pub fn well_conditioned(job: &Job) -> Vec<bool> {
+    hand_conditioning(job)
+        .into_iter()
+        .map(|c| c >= WELL_CONDITIONED)
         .collect()
 }
 
@@ -83,28 +97,28 @@ pub fn compare(
     got: &[Vec<f64>],
     precision: Precision,
 ) -> Vec<Comparison> {
-    let mask = match precision {
-        Precision::F32 => Some(well_conditioned(job)),
+    let hand = match precision {
+        Precision::F32 => Some(hand_conditioning(job)),
         Precision::F64 => None,
     };
     job.quantities
         .iter()
         .zip(want.iter().zip(got))
         .map(|(q, (w, g))| {
-            // An f32 invcond is compared where the reference's is at least INVCOND_FLOOR: below
-            // it σ_r is the f32 rounding of the null-space projection (ε κ(M) of σ₁: 6·10⁻⁴ on
-            // pa10, docs/indices.md#minsv-and-invcond), which no ratio of it can undo.
-            // And an f32 minsv or invcond, whose values lie far below σ₁ of their matrix (where
-            // the f32 rounding of the matrix, ε σ₁, is a relative error ε σ₁ / σ_r), has its
-            // peak where the reference at the f32 peak is within twice the map's largest error
-            // of the reference's peak: two far cells within it trade places.
+            // An f32 invcond is compared where the hand is ten times better conditioned than
+            // the other maps need (INVCOND_WELL_CONDITIONED). And an f32 minsv or invcond, whose
+            // values lie far below σ₁ of their matrix (where the f32 rounding of the matrix,
+            // ε σ₁, is a relative error ε σ₁ / σ_r), has its peak where the reference at the
+            // f32 peak is within twice the map's largest error of the reference's peak: two far
+            // cells within it trade places.
             let menu_f32 =
                 precision == Precision::F32 && q.kind.measure() != crate::indices::Measure::Product;
-            let ratio_floor = menu_f32 && q.kind.measure() == crate::indices::Measure::Invcond;
-            let compared = |i: usize| {
-                mask.as_ref().is_none_or(|m| m[i])
-                    && !(ratio_floor && w[i].abs() < crate::indices::INVCOND_FLOOR)
+            let floor = if menu_f32 && q.kind.measure() == crate::indices::Measure::Invcond {
+                INVCOND_WELL_CONDITIONED
+            } else {
+                WELL_CONDITIONED
             };
+            let compared = |i: usize| hand.as_ref().is_none_or(|h| h[i] >= floor);
             let max_ref = (0..w.len())
                 .filter(|&i| compared(i) && w[i].is_finite())
                 .fold(0.0f64, |m, i| m.max(w[i].abs()));
@@ -235,5 +249,49 @@ mod tests {
             compare(&job, &want, &nan, Precision::F64)[0].nan_mismatches,
             1
         );
+    }
+
+    /// f32 invcond: compared down to 0 where the hand is well conditioned, left out where
+    /// σ_r(Jₙ)/σ₁(Jₙ) is below INVCOND_WELL_CONDITIONED but not below WELL_CONDITIONED (where a
+    /// product is still compared).
+    #[test]
+    fn f32_invcond_is_compared_where_the_hand_is_ten_times_better_conditioned() {
+        use crate::engine::Kind;
+        let model = crate::model::planar::Robot::preset("paper")
+            .unwrap()
+            .model()
+            .unwrap();
+        let kinds = [Kind::Drmm, Kind::DrmmInvcond];
+        let q = crate::engine::Quantity::select(model.ranks(), &kinds, &[2]).unwrap();
+        let job = Job::builder(model, Slice::paper(64))
+            .quantities(q)
+            .build()
+            .unwrap();
+        let hand = hand_conditioning(&job);
+        let good = hand
+            .iter()
+            .position(|&h| h >= INVCOND_WELL_CONDITIONED)
+            .unwrap();
+        let band = hand
+            .iter()
+            .position(|&h| (WELL_CONDITIONED..INVCOND_WELL_CONDITIONED).contains(&h))
+            .expect("a cell between the two thresholds");
+        let want = vec![vec![0.5; job.len() as usize]; 2];
+        for cell in [good, band] {
+            let mut got = want.clone();
+            let mut small = want.clone();
+            // An invcond near 0 off by 2 % of the map's largest value.
+            small[1][cell] = 1e-3;
+            got[0][cell] += 0.01;
+            got[1][cell] = 1e-3 + 0.01;
+            let c = compare(&job, &small, &got, Precision::F32);
+            assert!(!c[0].pass, "the product at {cell} (hand {:e})", hand[cell]);
+            assert_eq!(
+                c[1].pass,
+                cell == band,
+                "invcond at {cell} (hand {:e})",
+                hand[cell]
+            );
+        }
     }
 }
