@@ -1,12 +1,19 @@
-//! Random robots and configurations for tests (also used by integration tests and benches).
+//! The shipped presets and random robots and configurations for tests (also used by integration
+//! tests and benches).
 
 use crate::engine::{Job, Kind, Quantity};
 use crate::indices::IndexOptions;
+use crate::load::urdf::ChainOptions;
 use crate::model::planar::{Link, Robot};
 use crate::model::{Inertia, Joint, JointKind, Model, Source, Task};
 use crate::slice::Slice;
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 use rand::Rng;
+
+/// A shipped preset as `--preset NAME` loads it with no other flag.
+pub fn preset(name: &str) -> Model {
+    Model::preset(name, &ChainOptions::default()).expect("a shipped preset loads")
+}
 
 /// A random arm of `n` links with plausible, well-conditioned parameters.
 pub fn random_robot(rng: &mut impl Rng, n: usize) -> Robot {

@@ -231,7 +231,7 @@ fn energy_is_conserved_without_torque_or_damping() {
 
 #[test]
 fn damping_dissipates_energy() {
-    let model = Model::preset("paper", &Default::default()).unwrap();
+    let model = crate::testing::preset("paper");
     let mut state = State {
         q: vec![0.3, -0.5, 0.8, 0.2],
         qd: vec![0.5, -1.0, 0.7, 1.5],
@@ -249,7 +249,7 @@ fn damping_dissipates_energy() {
 
 #[test]
 fn planar_kinematics_follow_the_conventions() {
-    let model = Model::preset("paper", &Default::default()).unwrap();
+    let model = crate::testing::preset("paper");
     let frames = Frames::new(&model, &[0.0; 4]);
     // at zero every link points up, and the hand is at 4 × 0.3 m
     assert!((frames.point(&model, 4) - Vector3::new(0.0, 0.0, 1.2)).norm() < 1e-15);

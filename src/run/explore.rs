@@ -220,11 +220,12 @@ mod tests {
     use super::*;
     use crate::engine::cpu::CpuBackend;
     use crate::run::map::run_map;
-    use crate::run::select::{ArmSource, ArmSpec, JobSpec};
+    use crate::run::select::JobSpec;
+    use crate::testing::preset;
     use crate::values::Precision;
 
     fn job(arm: &str, axes: &[&str], set: &[&str], link: usize) -> Job {
-        let model = ArmSpec::new(ArmSource::Preset(arm.into())).load().unwrap();
+        let model = preset(arm);
         JobSpec {
             axes: axes.iter().map(|s| s.to_string()).collect(),
             set: set.iter().map(|s| s.to_string()).collect(),
@@ -260,9 +261,7 @@ mod tests {
 
     #[test]
     fn several_maps_are_refused() {
-        let model = ArmSpec::new(ArmSource::Preset("paper".into()))
-            .load()
-            .unwrap();
+        let model = preset("paper");
         let job = JobSpec {
             axes: vec!["q2=1:179:5".into()],
             ..JobSpec::default()
@@ -281,9 +280,7 @@ mod tests {
 
     #[test]
     fn a_point_is_evals_row_and_the_drmes_span_the_reconfiguration_matrix() {
-        let model = ArmSpec::new(ArmSource::Preset("paper".into()))
-            .load()
-            .unwrap();
+        let model = preset("paper");
         let q = [-59.0, 118.0, -129.5, 141.0];
         let opts = IndexOptions::default();
         let dir = Vector3::z();

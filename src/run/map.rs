@@ -378,10 +378,8 @@ mod tests {
 
     #[test]
     fn the_outside_count_by_axes_is_the_count_cell_by_cell() {
-        use crate::run::select::{ArmSource, ArmSpec, JobSpec};
-        let model = ArmSpec::new(ArmSource::Preset("panda".into()))
-            .load()
-            .unwrap();
+        use crate::run::select::JobSpec;
+        let model = crate::testing::preset("panda");
         let cases: [(&[&str], &[&str]); 6] = [
             (&["q2=-10:10:5", "q4=-100:-90:4"], &["q6=90"]),
             (&["q2=-120:120:37", "q4=-190:10:23"], &["q6=90"]),

@@ -75,7 +75,7 @@ mod tests {
     #[test]
     fn spans_lie_within_the_limits_and_home_is_the_middle() {
         for name in ["pa10", "panda"] {
-            let model = Model::preset(name, &Default::default()).unwrap();
+            let model = crate::testing::preset(name);
             for k in 0..model.n() {
                 let (from, to) = axis_span(&model, k);
                 let joint = &model.joints[k];
@@ -92,7 +92,7 @@ mod tests {
                 .collect();
             assert!(model.within_limits(&home));
         }
-        let panda = Model::preset("panda", &Default::default()).unwrap();
+        let panda = crate::testing::preset("panda");
         let home = middle(&panda);
         // panda_joint4: −176…−4°, panda_joint6: −1…215°
         assert!((home[3] - (-3.0718 - 0.0698) / 2.0 * 180.0 / std::f64::consts::PI).abs() < 1e-9);

@@ -74,14 +74,12 @@ impl MapPlan {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::run::select::{ArmSource, ArmSpec, BackendChoice};
+    use crate::run::select::BackendChoice;
     use crate::values::{OwnedBlock, Precision};
 
     #[test]
     fn a_shard_of_a_plan_holds_its_part_of_the_grid_and_the_same_values() {
-        let model = ArmSpec::new(ArmSource::Preset("paper".into()))
-            .load()
-            .unwrap();
+        let model = crate::testing::preset("paper");
         let spec = JobSpec {
             axes: vec!["q2=1:179:4".into(), "q4=1:179:3".into()],
             ..JobSpec::default()

@@ -412,9 +412,7 @@ mod tests {
 
     #[test]
     fn a_job_spec_builds_the_clis_job() {
-        let model = ArmSpec::new(ArmSource::Preset("paper".into()))
-            .load()
-            .unwrap();
+        let model = crate::testing::preset("paper");
         let spec = JobSpec {
             axes: vec!["q2=1:179:5".into()],
             set: vec!["q1=-q2/2".into()],
@@ -453,9 +451,7 @@ mod tests {
             assert_eq!(BackendChoice::NAMES[choice as usize], *name, "{k}");
         }
         assert!(BackendChoice::parse("tpu").is_err());
-        let panda = ArmSpec::new(ArmSource::Preset("panda".into()))
-            .load()
-            .unwrap();
+        let panda = crate::testing::preset("panda");
         let job = JobSpec {
             axes: vec!["q2=0:10:2".into()],
             ..JobSpec::default()

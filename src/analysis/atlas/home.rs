@@ -120,7 +120,7 @@ mod tests {
 
     #[test]
     fn home_is_the_middle_or_the_given_values_within_the_limits() {
-        let panda = Model::preset("panda", &Default::default()).unwrap();
+        let panda = crate::testing::preset("panda");
         let middle_q = home(&panda, None, false).unwrap();
         assert_eq!(middle_q, middle(&panda));
         assert!(panda.within_limits(&model_q(&panda, &middle_q)));

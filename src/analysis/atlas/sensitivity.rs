@@ -216,7 +216,7 @@ mod tests {
     fn no_link_depends_on_the_first_joint() {
         // Turning the whole arm about joint 1's axis changes no singular value: its
         // sensitivity is zero to rounding (of the differences), and it is never chosen.
-        let model = Model::preset("panda", &Default::default()).unwrap();
+        let model = crate::testing::preset("panda");
         let s = sensitivities(&model, 16, 1).unwrap();
         assert!(s.well_conditioned > 8);
         for l in &s.links {
@@ -237,7 +237,7 @@ mod tests {
     fn the_drmms_are_the_references() {
         let mut rng = rand::rngs::StdRng::seed_from_u64(3);
         for name in ["panda", "pa10", "paper"] {
-            let model = Model::preset(name, &Default::default()).unwrap();
+            let model = crate::testing::preset(name);
             assert!(model.ranks().drmm.iter().any(|&r| r > 0));
             for q in crate::algorithm::sample_configs(&model).iter().take(8) {
                 let want = indices::reference(&model, q, &IndexOptions::default())

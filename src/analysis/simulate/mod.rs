@@ -286,10 +286,7 @@ pub fn simulate(
 mod tests {
     use super::motion::DesiredMotion;
     use super::*;
-
-    fn paper() -> Model {
-        Model::preset("paper", &Default::default()).unwrap()
-    }
+    use crate::testing::preset;
 
     fn paper_q0() -> Vec<f64> {
         let (q2, q4) = (90f64, 130f64);
@@ -306,7 +303,7 @@ mod tests {
         assert_eq!(step_count(0.0, 0.1).unwrap(), 0);
         assert!(step_count(1e3, 1e-5).is_err());
         // without friction (a step of 0.1 s is beyond RK4's bound for the paper arm's friction)
-        let mut robot = paper();
+        let mut robot = preset("paper");
         for j in &mut robot.joints {
             j.damping = 0.0;
         }
@@ -319,7 +316,7 @@ mod tests {
 
     #[test]
     fn hold_stays_and_free_falls() {
-        let robot = paper();
+        let robot = preset("paper");
         let q0 = paper_q0();
         let hold = simulate(&robot, &q0, &[0.0; 4], Policy::Hold, 0.1, 1e-3).unwrap();
         let last = &hold.samples.last().unwrap().state;
@@ -333,7 +330,7 @@ mod tests {
 
     #[test]
     fn drm_push_keeps_the_hand_and_raises_link_2() {
-        let robot = paper();
+        let robot = preset("paper");
         let q0 = paper_q0();
         let policy = Policy::DrmPush {
             link: 2,
@@ -349,7 +346,7 @@ mod tests {
 
     #[test]
     fn invalid_inputs_are_refused() {
-        let robot = paper();
+        let robot = preset("paper");
         let q0 = paper_q0();
         let z = Vector3::z();
         let push = |link, dir| Policy::DrmPush {
@@ -401,7 +398,7 @@ mod tests {
 
     #[test]
     fn a_step_beyond_rk4s_bound_for_the_damping_is_refused_with_the_bound() {
-        let robot = paper();
+        let robot = preset("paper");
         let bound = stable_step(&robot, &paper_q0()).unwrap();
         let e = Simulation::new(
             &robot,
@@ -469,7 +466,7 @@ mod tests {
     #[test]
     fn track_control_removes_an_initial_error_at_the_gains_rate() {
         // a desired motion at rest: the error obeys ë + K_d ė + K_p e = 0 (critically damped)
-        let robot = paper();
+        let robot = preset("paper");
         let q0 = paper_q0();
         let motion = DesiredMotion::new(0.0, 0.1, vec![q0.clone(); 3]).unwrap();
         let tracking = Tracking::new(motion);
@@ -500,7 +497,7 @@ mod tests {
 
     #[test]
     fn divergence_is_an_error_not_a_panic() {
-        let robot = paper();
+        let robot = preset("paper");
         let e = simulate(&robot, &paper_q0(), &[1e200; 4], Policy::Free, 0.1, 1e-2).unwrap_err();
         assert!(e.to_string().contains("diverged"), "{e}");
     }

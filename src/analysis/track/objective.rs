@@ -107,14 +107,11 @@ impl Objective {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn paper() -> Model {
-        Model::preset("paper", &Default::default()).unwrap()
-    }
+    use crate::testing::preset;
 
     #[test]
     fn objectives_parse_and_missing_links_are_named() {
-        let model = paper();
+        let model = preset("paper");
         let opts = IndexOptions::default();
         let o = Objective::parse("drmm:2", &model, opts.clone()).unwrap();
         assert_eq!(o.name(), "drmm_2");

@@ -231,17 +231,14 @@ impl HandPath {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn paper() -> Model {
-        Model::preset("paper", &Default::default()).unwrap()
-    }
+    use crate::testing::preset;
 
     #[test]
     fn a_planar_path_reads_in_any_column_order() {
         let p = HandPath::parse(
             "z, t,y,label\n0.5,0,0.1,a\n0.6,0.1,0.2,b\n",
             "p.csv",
-            &paper(),
+            &preset("paper"),
         )
         .unwrap();
         assert_eq!(p.t, [0.0, 0.1]);
@@ -270,7 +267,7 @@ mod tests {
             ("t,y,z\n0,0.1,0.2\n1,2\n", "line 3: 2 fields"),
         ];
         for (text, expected) in cases {
-            let e = HandPath::parse(text, "p.csv", &paper())
+            let e = HandPath::parse(text, "p.csv", &preset("paper"))
                 .unwrap_err()
                 .to_string();
             assert!(
@@ -286,7 +283,7 @@ mod tests {
 
     #[test]
     fn reach_is_checked_against_the_stretched_and_folded_arm() {
-        let model = paper();
+        let model = preset("paper");
         let points = vec![Vector3::new(0.0, 0.0, 1.1), Vector3::new(0.0, 0.0, 1.3)];
         let p = HandPath::new(vec![0.0, 1.0], points, "code").unwrap();
         let (k, why) = p.unreachable_planar(&model).unwrap();

@@ -217,11 +217,10 @@ fn draw_views(
 mod tests {
     use super::*;
     use crate::algorithm::Frames;
-    use crate::model::Model;
 
     #[test]
     fn one_scale_in_every_view_and_the_content_inside() {
-        let model = Model::preset("panda", &Default::default()).unwrap();
+        let model = crate::testing::preset("panda");
         let q = [0.0, -30.0, 0.0, -120.0, 0.0, 100.0, 45.0].map(f64::to_radians);
         let skeleton = Frames::new(&model, &q).skeleton(&model);
         let ranges = view_ranges(&skeleton, &[], 380.0, 18.0);
