@@ -93,6 +93,30 @@ pub struct Start {
     pub task: Task,
 }
 
+impl Start {
+    /// The view's map as `drmap map` takes it: its axes, settings, index and link, with
+    /// `base`'s other options.
+    pub fn job_spec(&self, base: &JobSpec) -> JobSpec {
+        JobSpec {
+            slice: None,
+            axes: self
+                .axes
+                .iter()
+                .map(|a| format!("q{}={}:{}:{}", a.joint + 1, a.from, a.to, a.steps))
+                .collect(),
+            set: self
+                .set
+                .iter()
+                .enumerate()
+                .filter_map(|(k, s)| s.as_ref().map(|s| format!("q{}={s}", k + 1)))
+                .collect(),
+            index: vec![self.index.clone()],
+            links: self.link.into_iter().collect(),
+            ..base.clone()
+        }
+    }
+}
+
 /// A prepared explorer: the arm, the starting view, the options.
 pub struct Explorer {
     origin: ArmOrigin,
@@ -305,24 +329,7 @@ fn start(model: &Model, options: &ExploreOptions) -> Result<Start> {
     for a in &axes {
         set[a.joint] = None;
     }
-    // The job must build as given: a bad link or index fails here, before anything is served.
-    let spec = JobSpec {
-        slice: None,
-        axes: axes
-            .iter()
-            .map(|a| format!("q{}={}:{}:{}", a.joint + 1, a.from, a.to, a.steps))
-            .collect(),
-        set: set
-            .iter()
-            .enumerate()
-            .filter_map(|(k, s)| s.as_ref().map(|s| format!("q{}={s}", k + 1)))
-            .collect(),
-        index: vec![kind.name().into()],
-        links: link.into_iter().collect(),
-        ..job.clone()
-    };
-    spec.job(model.clone())?;
-    Ok(Start {
+    let start = Start {
         axes,
         set,
         index: kind.name().into(),
@@ -330,7 +337,10 @@ fn start(model: &Model, options: &ExploreOptions) -> Result<Start> {
         backend: BackendChoice::NAMES[options.backend.choice as usize].into(),
         precision: options.backend.precision.name().into(),
         task: model.task,
-    })
+    };
+    // The job must build as given: a bad link or index fails here, before anything is served.
+    start.job_spec(job).job(model.clone())?;
+    Ok(start)
 }
 
 /// The slice explore opens with when none is given: the paper's (q2, q4 over 1…179°, q1 = −q2/2,

@@ -11,7 +11,6 @@ use crate::error::{Error, Result};
 use crate::export::pictures::{MapPictureOptions, map_picture};
 use crate::model::Model;
 use crate::run::explore::{Point, map_npy, point};
-use crate::run::select::JobSpec;
 use crate::slice::Slice;
 use rayon::prelude::*;
 use serde_json::json;
@@ -43,24 +42,7 @@ fn cell_bytes(columns: usize, skeleton: usize, drmes: usize) -> usize {
 pub fn snapshot(explorer: &mut Explorer) -> Result<String> {
     let start = explorer.start().clone();
     let model = explorer.model().clone();
-    let spec = JobSpec {
-        slice: None,
-        axes: start
-            .axes
-            .iter()
-            .map(|a| format!("q{}={}:{}:{}", a.joint + 1, a.from, a.to, a.steps))
-            .collect(),
-        set: start
-            .set
-            .iter()
-            .enumerate()
-            .filter_map(|(k, s)| s.as_ref().map(|s| format!("q{}={s}", k + 1)))
-            .collect(),
-        index: vec![start.index.clone()],
-        links: start.link.into_iter().collect(),
-        ..explorer.options().job.clone()
-    };
-    let job = spec.job(model.clone())?;
+    let job = start.job_spec(&explorer.options().job).job(model.clone())?;
     if job.len() > explorer.options().max_cells {
         return Err(Error::Argument(format!(
             "the map has {} cells, more than --max-cells {}",
