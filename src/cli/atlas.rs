@@ -6,6 +6,7 @@ use super::select::BackendArgs;
 use super::{Output, RobotArgs};
 use anyhow::Context;
 use drmap::analysis::atlas::{AtlasOptions, Step, Summary, atlas, probe_job};
+use drmap::export::plot::Colormap;
 use std::path::PathBuf;
 
 /// Arguments of `drmap atlas`.
@@ -57,7 +58,7 @@ pub fn run(args: AtlasArgs) -> anyhow::Result<()> {
         at,
         samples: args.samples,
         ignore_limits: args.ignore_limits,
-        colormap: super::colormap(args.colormap.as_deref())?,
+        colormap: Colormap::from_flag(args.colormap.as_deref())?,
     };
     // The backend is chosen for a map of this arm, as `drmap map` would choose it.
     let note = &mut |m: String| args.output.note(&m);

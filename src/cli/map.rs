@@ -4,6 +4,7 @@ use super::Output;
 use super::select::{BackendArgs, JobArgs};
 use drmap::analysis::paper::{MapPictureOptions, map_pictures};
 use drmap::export::map::{MapMeta, Shard};
+use drmap::export::plot::Colormap;
 use drmap::run::map::run_map;
 use std::path::PathBuf;
 
@@ -72,7 +73,7 @@ impl PngArgs {
                  (line plots) and 2-axis maps (heatmaps)"
             ),
         }
-        let colormap = super::colormap(self.colormap.as_deref())?;
+        let colormap = Colormap::from_flag(self.colormap.as_deref())?;
         let clip_percentiles = match self.clip.as_deref() {
             None => None,
             Some(&[lo, hi])

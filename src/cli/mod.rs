@@ -1,7 +1,6 @@
 //! Command-line parsing and the commands of the README's tour (README.md#a-tour-of-the-commands).
 
 use clap::{Args, Parser, Subcommand};
-use drmap::export::plot::{COLORMAPS, Colormap};
 use drmap::model::Model;
 use drmap::run::select::{ArmSource, ArmSpec, parse_lock};
 use std::path::PathBuf;
@@ -87,19 +86,6 @@ impl Output {
             .expect("valid template"),
         );
         bar
-    }
-}
-
-/// The colour map `--colormap NAME` names (viridis where none is given).
-pub fn colormap(name: Option<&str>) -> anyhow::Result<Colormap> {
-    match name {
-        None => Ok(Colormap::default()),
-        Some(name) => Colormap::from_name(name).ok_or_else(|| {
-            anyhow::anyhow!(
-                "--colormap {name}: unknown colour map (known: {})",
-                COLORMAPS.join(", ")
-            )
-        }),
     }
 }
 

@@ -265,20 +265,8 @@ impl Api {
                 "pictures of explore's maps have two axes".into(),
             ));
         }
-        let colormap = match &map_request.colormap {
-            None => Colormap::default(),
-            Some(name) => Colormap::from_name(name).ok_or_else(|| {
-                Failure(
-                    400,
-                    format!(
-                        "--colormap {name}: unknown colour map (known: {})",
-                        COLORMAPS.join(", ")
-                    ),
-                )
-            })?,
-        };
         let opts = MapPictureOptions {
-            colormap,
+            colormap: Colormap::from_flag(map_request.colormap.as_deref())?,
             log: map_request.log.unwrap_or(false),
             ..MapPictureOptions::default()
         };

@@ -43,6 +43,19 @@ impl Colormap {
         })
     }
 
+    /// The map `--colormap NAME` names (viridis where none is given).
+    pub fn from_flag(name: Option<&str>) -> Result<Colormap> {
+        match name {
+            None => Ok(Colormap::default()),
+            Some(name) => Colormap::from_name(name).ok_or_else(|| {
+                Error::Argument(format!(
+                    "--colormap {name}: unknown colour map (known: {})",
+                    COLORMAPS.join(", ")
+                ))
+            }),
+        }
+    }
+
     /// Its lower-case name.
     pub fn name(self) -> &'static str {
         match self {
@@ -98,6 +111,13 @@ mod tests {
         assert_eq!(Colormap::from_name("Viridis"), Some(Colormap::Viridis));
         let e = "jet".parse::<Colormap>().unwrap_err().to_string();
         assert!(e.contains("jet") && e.contains("viridis"), "{e}");
+        assert_eq!(Colormap::from_flag(None).unwrap(), Colormap::Viridis);
+        assert_eq!(Colormap::from_flag(Some("Magma")).unwrap(), Colormap::Magma);
+        let e = Colormap::from_flag(Some("jet")).unwrap_err().to_string();
+        assert!(
+            e.starts_with("--colormap jet: unknown colour map (known: viridis,"),
+            "{e}"
+        );
     }
 
     #[test]
