@@ -38,6 +38,28 @@ fn shifted(q: &[f64], k: usize, h: f64) -> Vec<f64> {
     q
 }
 
+/// Asserts that column `c` of the 3-row Jacobian `jac` is `fd`, its finite difference, within
+/// `tol`; `what` names the Jacobian in the message.
+fn assert_column(jac: &DMatrix<f64>, c: usize, fd: &Vector3<f64>, tol: f64, what: &str) {
+    let col = Vector3::new(jac[(0, c)], jac[(1, c)], jac[(2, c)]);
+    assert!((fd - col).norm() < tol, "{what} column {c}: {fd} {col}");
+}
+
+/// J̇q̇ = d/dt (J(q(t)) q̇) along q(t) = q + t q̇ at t = 0, by central differences of step `h`,
+/// of the Jacobian `jacobian` at a configuration.
+fn rate_along(
+    q: &[f64],
+    qd: &[f64],
+    h: f64,
+    jacobian: impl Fn(&[f64]) -> DMatrix<f64>,
+) -> DVector<f64> {
+    let along = |t: f64| {
+        let qt: Vec<f64> = q.iter().zip(qd).map(|(a, b)| a + t * b).collect();
+        jacobian(&qt) * DVector::from_column_slice(qd)
+    };
+    (along(h) - along(-h)) / (2.0 * h)
+}
+
 #[test]
 fn mass_matrix_is_spd_and_equals_inverse_dynamics_of_unit_accelerations() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(12);
@@ -91,20 +113,11 @@ fn jacobians_and_their_rates_match_finite_differences() {
                 let d = (Frames::new(&model, &shifted(&q, c, h)).point(&model, j)
                     - Frames::new(&model, &shifted(&q, c, -h)).point(&model, j))
                     / (2.0 * h);
-                let col = Vector3::new(jac[(0, c)], jac[(1, c)], jac[(2, c)]);
-                assert!(
-                    (d - col).norm() < 1e-8,
-                    "{} J{j} column {c}: {d} {col}",
-                    model.name
-                );
+                assert_column(&jac, c, &d, 1e-8, &format!("{} J{j}", model.name));
             }
-            // J̇q̇ = d/dt (J(q(t)) q̇) along q(t) = q + t q̇.
-            let along = |t: f64| {
-                let qt: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a + t * b).collect();
-                let f = Frames::new(&model, &qt);
-                link_jacobian(&model, &f, j) * DVector::from_column_slice(&qd)
-            };
-            let fd = (along(h) - along(-h)) / (2.0 * h);
+            let fd = rate_along(&q, &qd, h, |qt| {
+                link_jacobian(&model, &Frames::new(&model, qt), j)
+            });
             let bias = point_bias(&model, &frames, &qd, j - 1, &frames.point(&model, j));
             let fd = Vector3::new(fd[0], fd[1], fd[2]);
             assert!(
@@ -117,19 +130,12 @@ fn jacobians_and_their_rates_match_finite_differences() {
         for c in 0..n {
             let r = |s: f64| Frames::new(&model, &shifted(&q, c, s)).body[n - 1].rotation;
             let w: Vector3<f64> = (r(h) * r(-h).inverse()).scaled_axis() / (2.0 * h);
-            let col = Vector3::new(jw[(0, c)], jw[(1, c)], jw[(2, c)]);
-            assert!(
-                (w - col).norm() < 1e-7,
-                "{} Jω column {c}: {w} {col}",
-                model.name
-            );
+            assert_column(&jw, c, &w, 1e-7, &format!("{} Jω", model.name));
         }
         // The task's rate, both rows of a pose task.
-        let along = |t: f64| {
-            let qt: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a + t * b).collect();
-            task_jacobian(&model, &Frames::new(&model, &qt)) * DVector::from_column_slice(&qd)
-        };
-        let fd = (along(h) - along(-h)) / (2.0 * h);
+        let fd = rate_along(&q, &qd, h, |qt| {
+            task_jacobian(&model, &Frames::new(&model, qt))
+        });
         let bias = task_bias(&model, &frames, &qd);
         assert!(
             (&fd - &bias).norm() < 1e-6 * (1.0 + bias.norm()),
