@@ -1,12 +1,14 @@
 //! What the analyses that write a report folder ([`super::paper`], [`super::atlas`]) share: its
 //! pictures, written in order with their captions ([`Pictures`]), the round scale at which
-//! ellipses are drawn in them ([`nice_scale`]), and its summaries ([`write_summary`]).
+//! ellipses are drawn in them ([`nice_scale`]), and its summaries ([`write_figures`],
+//! [`write_summary`]).
 
 use crate::error::Result;
 use crate::export::atomic::write_bytes;
 use crate::export::pictures::Figure;
 use crate::export::plot::save_png;
 use image::RgbImage;
+use std::fmt::Write as _;
 use std::path::Path;
 
 /// Pictures written into one folder, in order, each checked for an interrupt first.
@@ -52,6 +54,17 @@ pub fn nice_scale(largest: f64, target: f64) -> f64 {
         .map(|m| m * base)
         .find(|&s| s <= raw)
         .unwrap_or(base)
+}
+
+/// The summary's list of pictures in Markdown, one line each: the file, its size, its caption.
+pub fn write_figures(s: &mut String, figures: &[Figure]) {
+    for f in figures {
+        let _ = writeln!(
+            s,
+            "- `{}` ({} × {} px): {}",
+            f.file, f.width, f.height, f.caption
+        );
+    }
 }
 
 /// Writes `summary.md` (`markdown`) and `summary.json` (`summary`) into `out`, after a last

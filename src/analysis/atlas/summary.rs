@@ -168,13 +168,7 @@ impl Summary {
     /// The list of pictures and the timings.
     fn write_pictures_and_timings(&self, s: &mut String) {
         let _ = writeln!(s, "## Pictures\n");
-        for f in &self.figures {
-            let _ = writeln!(
-                s,
-                "- `{}` ({} × {} px): {}",
-                f.file, f.width, f.height, f.caption
-            );
-        }
+        crate::analysis::report::write_figures(s, &self.figures);
         let t = &self.timings;
         let _ = writeln!(
             s,

@@ -143,13 +143,7 @@ impl Summary {
             t.total_s, t.maps_s, t.simulate_s, t.plots_s
         );
         let _ = writeln!(s, "## Figures\n");
-        for f in &self.figures {
-            let _ = writeln!(
-                s,
-                "- `{}` ({} × {} px): {}",
-                f.file, f.width, f.height, f.caption
-            );
-        }
+        crate::analysis::report::write_figures(s, &self.figures);
         let _ = writeln!(s, "\n## Data\n");
         for m in &self.maps {
             let _ = writeln!(s, "- `{m}/`: NPY maps with map.json");
