@@ -533,10 +533,7 @@ mod tests {
 
     #[test]
     fn paper_slice_keeps_tips_of_links_2_and_4_on_the_z_axis() {
-        let model = crate::model::planar::Robot::preset("paper")
-            .unwrap()
-            .model()
-            .unwrap();
+        let model = crate::testing::preset("paper");
         let slice = Slice::paper(7);
         assert_eq!(slice.len(), 49);
         for flat in 0..slice.len() {

@@ -21,10 +21,7 @@ mod tests {
 
     #[test]
     fn the_hand_of_a_stretched_planar_arm_is_its_length_up() {
-        let model = crate::model::planar::Robot::preset("paper")
-            .unwrap()
-            .model()
-            .unwrap();
+        let model = crate::testing::preset("paper");
         let points = link_points(&model, &[0.0; 4]);
         assert_eq!(points.len(), 4);
         let length: f64 = crate::model::planar::Robot::preset("paper")

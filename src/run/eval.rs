@@ -319,10 +319,7 @@ mod tests {
 
     #[test]
     fn directions_are_normalised_and_zero_is_refused() {
-        let model = crate::model::planar::Robot::preset("paper")
-            .unwrap()
-            .model()
-            .unwrap();
+        let model = crate::testing::preset("paper");
         assert_eq!(direction(&[3.0, 0.0], &model).unwrap(), Vector3::y());
         assert_eq!(direction(&[0.0, 3.0], &model).unwrap(), Vector3::z());
         assert_eq!(parse_dir("0,0,-2", &model).unwrap(), -Vector3::z());

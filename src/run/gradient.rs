@@ -107,10 +107,7 @@ mod tests {
 
     #[test]
     fn values_are_the_references_on_the_paper_arm() {
-        let model = crate::model::planar::Robot::preset("paper")
-            .unwrap()
-            .model()
-            .unwrap();
+        let model = crate::testing::preset("paper");
         let q = [-0.26, 0.52, -1.05, 1.75];
         let opts = IndexOptions::default();
         let ws = Workspace::new(&model, &q).unwrap();

@@ -410,12 +410,11 @@ mod tests {
     use crate::engine::cpu::CpuBackend;
     use crate::engine::reference::ReferenceBackend;
     use crate::export::map::Shard;
-    use crate::model::planar::Robot;
     use crate::slice::Slice;
 
     /// A map of drmm and rmm over `a` × `b` cells of the paper's slice.
     fn job(a: usize, b: usize) -> Job {
-        let model = Robot::preset("paper").unwrap().model().unwrap();
+        let model = crate::testing::preset("paper");
         let slice = Slice::parse(
             4,
             &[format!("q2=1:179:{a}"), format!("q4=-30:150:{b}")],

@@ -117,10 +117,7 @@ mod tests {
 
     #[test]
     fn counting_sees_more_work_for_more_indices_and_links() {
-        let model = crate::model::planar::Robot::preset("paper")
-            .unwrap()
-            .model()
-            .unwrap();
+        let model = crate::testing::preset("paper");
         let job = |kinds: &[Kind]| {
             let q = Quantity::select(model.ranks(), kinds, &[]).unwrap();
             Job::builder(model.clone(), Slice::paper(9))

@@ -125,10 +125,7 @@ mod tests {
 
     #[test]
     fn newton_puts_the_hand_on_a_point_and_the_projector_holds_it() {
-        let model = crate::model::planar::Robot::preset("paper")
-            .unwrap()
-            .model()
-            .unwrap();
+        let model = crate::testing::preset("paper");
         let hand = Hand::new(&model);
         let q = [-0.3, 0.6, -1.0, 1.7];
         let p = hand.position(&q);

@@ -379,11 +379,10 @@ mod tests {
     use super::*;
     use crate::algorithm::Frames;
     use crate::indices::Plane;
-    use crate::model::planar::Robot;
 
     #[test]
     fn the_arm_is_drawn_at_equal_scale_where_its_joints_are() {
-        let model = Robot::preset("paper").unwrap().model().unwrap();
+        let model = crate::testing::preset("paper");
         let q = [0.3, 0.6, -0.9, 1.2];
         let joints: Vec<Vector2<f64>> = Frames::new(&model, &q)
             .skeleton(&model)
@@ -452,7 +451,7 @@ mod tests {
 
     #[test]
     fn traces_draw_earlier_poses_and_the_hand_path_inside_the_shared_range() {
-        let model = Robot::preset("paper").unwrap().model().unwrap();
+        let model = crate::testing::preset("paper");
         let pose = |q: [f64; 4]| -> Vec<Vector2<f64>> {
             Frames::new(&model, &q)
                 .skeleton(&model)

@@ -64,7 +64,6 @@ mod tests {
     use crate::algorithm::Frames;
     use crate::indices;
     use crate::indices::Plane;
-    use crate::model::planar::Robot;
     use nalgebra::Vector2;
 
     #[test]
@@ -216,7 +215,7 @@ mod tests {
 
         // the paper arm at q = [−q2/2, q2, −(q2+q4)/2, q4], q4 = 130°, with the DRME and DME of
         // link 2 at its tip
-        let robot = Robot::preset("paper").unwrap().model().unwrap();
+        let robot = crate::testing::preset("paper");
         let q4 = 130f64.to_radians();
         let panels: Vec<ArmPanel> = [40.0f64, 80.0, 120.0]
             .iter()
