@@ -8,15 +8,20 @@ use crate::model::Model;
 /// The configurations the generic rank rule samples: 64 uniform draws within the limits,
 /// from a fixed seed.
 pub fn sample_configs(model: &Model) -> Vec<Vec<f64>> {
+    draw_configs(model, 64, 0x5eed_d2a0)
+}
+
+/// `samples` configurations drawn uniformly within the joints' sampling ranges from `seed`, q1
+/// first in each (a range that is a single value gives that value).
+pub fn draw_configs(model: &Model, samples: usize, seed: u64) -> Vec<Vec<f64>> {
     use rand::{Rng, SeedableRng};
-    let mut rng = rand::rngs::StdRng::seed_from_u64(0x5eed_d2a0);
-    (0..64)
+    let ranges: Vec<[f64; 2]> = model.joints.iter().map(|j| j.sample_range()).collect();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    (0..samples)
         .map(|_| {
-            model
-                .joints
+            ranges
                 .iter()
-                .map(|j| {
-                    let [lo, hi] = j.sample_range();
+                .map(|&[lo, hi]| {
                     if hi > lo {
                         rng.random_range(lo..=hi)
                     } else {

@@ -2,12 +2,11 @@
 //! say how), and the pair of joints each link is mapped over ([`choose_pair`]).
 
 use super::{STEP, WELL_CONDITIONED};
-use crate::algorithm::{Frames, task_jacobian};
+use crate::algorithm::{Frames, draw_configs, task_jacobian};
 use crate::error::Result;
 use crate::indices::{Kind, Workspace, singular_values};
 use crate::model::Model;
 use crate::run::pair::axis_span;
-use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -71,7 +70,7 @@ type Sample = (Vec<f64>, Vec<Vec<f64>>);
 /// `samples` configurations drawn uniformly within the joints' ranges with `seed`.
 pub fn sensitivities(model: &Model, samples: usize, seed: u64) -> Result<Sensitivities> {
     let ranges: Vec<[f64; 2]> = model.joints.iter().map(|j| j.sample_range()).collect();
-    let configs = draw(&ranges, samples, seed);
+    let configs = draw_configs(model, samples, seed);
     let derivatives: Vec<Option<Sample>> = configs
         .par_iter()
         .map(|q| differentiate(model, q))
@@ -96,26 +95,6 @@ pub fn sensitivities(model: &Model, samples: usize, seed: u64) -> Result<Sensiti
         seed,
         links,
     })
-}
-
-/// `samples` configurations drawn uniformly within `ranges` with `seed` (a range that is a
-/// single value gives that value).
-fn draw(ranges: &[[f64; 2]], samples: usize, seed: u64) -> Vec<Vec<f64>> {
-    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
-    (0..samples)
-        .map(|_| {
-            ranges
-                .iter()
-                .map(|&[lo, hi]| {
-                    if hi > lo {
-                        rng.random_range(lo..=hi)
-                    } else {
-                        lo
-                    }
-                })
-                .collect()
-        })
-        .collect()
 }
 
 /// Every link's DRMM at q and its central differences along every joint; `None` where the
@@ -211,6 +190,7 @@ pub fn choose_pair(model: &Model, per_joint: &[f64]) -> Option<[usize; 2]> {
 mod tests {
     use super::*;
     use crate::indices::{self, IndexOptions};
+    use rand::{Rng, SeedableRng};
 
     #[test]
     fn no_link_depends_on_the_first_joint() {
