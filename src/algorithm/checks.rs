@@ -33,6 +33,15 @@ pub fn draw_configs(model: &Model, samples: usize, seed: u64) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// The error of a configuration at which `model`'s inertia matrix M is singular (M⁻¹ or q̈ is
+/// asked for there).
+pub fn singular_inertia(model: &Model) -> Error {
+    Error::Model(format!(
+        "{}: the inertia matrix is singular at this configuration",
+        model.name
+    ))
+}
+
 /// Refuses a chain whose inertia matrix is singular, naming a joint that moves no mass.
 pub fn check_mass_matrix(model: &Model) -> Result<()> {
     let n = model.n();

@@ -20,7 +20,7 @@ pub mod rnea;
 pub mod svd;
 pub mod workspace;
 
-pub use checks::{check_mass_matrix, draw_configs, sample_configs};
+pub use checks::{check_mass_matrix, draw_configs, sample_configs, singular_inertia};
 pub use crba::crba;
 pub use forward::{State, energy, forward_dynamics, rk4_step};
 pub use jacobian::{

@@ -2,8 +2,8 @@
 //! M⁻¹, the task Jacobian, the two null-space projectors and the reconfiguration matrices Λⱼ.
 
 use super::svd::{pinv_of_rank, singular_values};
-use super::{Frames, crba, link_jacobian, task_jacobian};
-use crate::error::{Error, Result};
+use super::{Frames, crba, link_jacobian, singular_inertia, task_jacobian};
+use crate::error::Result;
 use crate::model::Model;
 use nalgebra::DMatrix;
 use std::cell::OnceCell;
@@ -41,12 +41,11 @@ impl<'a> Workspace<'a> {
     pub fn with_task_rank(model: &'a Model, q: &[f64], task_rank: usize) -> Result<Workspace<'a>> {
         let frames = Frames::new(model, q);
         let m = crba(model, &frames);
-        let m_inv = m.clone().cholesky().map(|c| c.inverse()).ok_or_else(|| {
-            Error::Model(format!(
-                "{}: the inertia matrix is singular at this configuration",
-                model.name
-            ))
-        })?;
+        let m_inv = m
+            .clone()
+            .cholesky()
+            .map(|c| c.inverse())
+            .ok_or_else(|| singular_inertia(model))?;
         let task = task_jacobian(model, &frames);
         Ok(Workspace {
             model,

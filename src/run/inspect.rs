@@ -4,7 +4,8 @@
 //! `Arm.kinematics` and `Arm.dynamics`.
 
 use crate::algorithm::{
-    Frames, coriolis, crba, damping, forward_dynamics, gravity, link_jacobian, task_jacobian,
+    Frames, coriolis, crba, damping, forward_dynamics, gravity, link_jacobian, singular_inertia,
+    task_jacobian,
 };
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -74,12 +75,8 @@ pub fn dynamics(model: &Model, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<Dyn
     check_len(model, "qd", qd)?;
     check_len(model, "tau", tau)?;
     let frames = Frames::new(model, q);
-    let acceleration = forward_dynamics(model, q, qd, tau).ok_or_else(|| {
-        Error::Model(format!(
-            "{}: the inertia matrix is singular at this configuration",
-            model.name
-        ))
-    })?;
+    let acceleration =
+        forward_dynamics(model, q, qd, tau).ok_or_else(|| singular_inertia(model))?;
     Ok(Dynamics {
         mass_matrix: rows(&crba(model, &frames)),
         coriolis: coriolis(model, &frames, qd).iter().copied().collect(),
