@@ -47,12 +47,18 @@ pub fn zero<L: Real>() -> L {
     L::splat(L::Scalar::default())
 }
 
-/// a · b over the first n entries.
+/// a · b over the first n entries. This loop and the others of the vector helpers run to N
+/// with a test of n (as the shaders' loops do), not to n: a bound that is a constant in the
+/// helper itself is unrolled before the helper is inlined, where n becomes one only in the
+/// tile loop. The Panda's position map (f32, q2 × q4 128²) ran 45.4M instructions in the
+/// spatial kernel with the loops to n, 39.6M with these.
 #[inline(always)]
 pub fn dot<L: Real, const N: usize>(a: &[L; N], b: &[L; N], n: usize) -> L {
     let mut s = a[0] * b[0];
-    for i in 1..n {
-        s = a[i].mul_add(b[i], s);
+    for i in 1..N {
+        if i < n {
+            s = a[i].mul_add(b[i], s);
+        }
     }
     s
 }
@@ -61,8 +67,10 @@ pub fn dot<L: Real, const N: usize>(a: &[L; N], b: &[L; N], n: usize) -> L {
 #[inline(always)]
 pub fn axpy<L: Real, const N: usize>(y: &[L; N], alpha: L, x: &[L; N], n: usize) -> [L; N] {
     let mut out = *y;
-    for i in 0..n {
-        out[i] = (-alpha).mul_add(x[i], y[i]);
+    for i in 0..N {
+        if i < n {
+            out[i] = (-alpha).mul_add(x[i], y[i]);
+        }
     }
     out
 }

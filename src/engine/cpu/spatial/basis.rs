@@ -219,8 +219,8 @@ pub(super) fn null_project<L: Real, const N: usize>(
     n: usize,
 ) -> [L; N] {
     let mut y = [zero::<L>(); N];
-    for k in 0..n {
-        if k < count {
+    for k in 0..N {
+        if k < count && k < n {
             y[k] = dot_to(&w[k], col, len, n);
         }
     }

@@ -85,8 +85,8 @@ fn affine<L: Real>(a: &V3<L>, r: &[[L; 3]; 3], x: &[L::Scalar; 3]) -> V3<L> {
 #[inline(always)]
 fn dot_to<L: Real, const N: usize>(a: &[L; N], b: &[L; N], len: usize, n: usize) -> L {
     let mut s = a[0] * b[0];
-    for i in 1..n {
-        if i < len {
+    for i in 1..N {
+        if i < len && i < n {
             s = a[i].mul_add(b[i], s);
         }
     }
@@ -103,8 +103,8 @@ fn axpy_to<L: Real, const N: usize>(
     n: usize,
 ) -> [L; N] {
     let mut out = *y;
-    for i in 0..n {
-        if i < len {
+    for i in 0..N {
+        if i < len && i < n {
             out[i] = (-alpha).mul_add(x[i], y[i]);
         }
     }
@@ -129,8 +129,8 @@ fn point_jacobian<L: Real, const N: usize>(
     n: usize,
 ) -> [[L; N]; 3] {
     let mut jac = [[zero(); N]; 3];
-    for k in 0..n {
-        if k < upto {
+    for k in 0..N {
+        if k < upto && k < n {
             let column = if p.is_prismatic(k) {
                 axis[k]
             } else {
