@@ -39,9 +39,9 @@ def drmm_invcond(oracle, q_user, link=3, rank=2, task_rank=3):
     """σ_rank / σ₁ of Λ_link = J_link M⁻¹ (I − (Jₙ M⁻¹)⁺ Jₙ M⁻¹), literally (paper Eq. 15),
     and the singular values of Jₙ. pa10's link 3 has a DRMM of generic rank 2."""
     _, jac, jn, mm = oracle.kinematics(oracle.to_model(q_user))
-    jnm = jn @ np.linalg.inv(mm)
-    rows = np.linalg.svd(jnm)[2][:task_rank]
-    lam = jac[link - 1] @ np.linalg.inv(mm) @ (np.eye(len(mm)) - rows.T @ rows)
+    minv = np.linalg.inv(mm)
+    rows = np.linalg.svd(jn @ minv)[2][:task_rank]
+    lam = jac[link - 1] @ minv @ (np.eye(len(mm)) - rows.T @ rows)
     s = np.linalg.svd(lam, compute_uv=False)
     return s[rank - 1] / s[0], np.linalg.svd(jn, compute_uv=False)
 

@@ -179,7 +179,6 @@ fn a_light_wrist_meets_the_contract_in_f32() {
 /// task Jacobian; the twin its hand's three rows).
 #[test]
 fn the_hands_parts_of_a_pose_task_meet_the_contract() {
-    use drmap::indices::IndexOptions;
     use drmap::model::HandAxes;
     let mut rng = StdRng::seed_from_u64(25);
     let mut models: Vec<Model> = ["pa10", "panda"]
@@ -199,14 +198,7 @@ fn the_hands_parts_of_a_pose_task_meet_the_contract() {
                 continue;
             };
             let slice = common::random_slice(&mut rng, model, 2, 13);
-            let job = Job::builder(model.clone(), slice)
-                .quantities(quantities)
-                .options(IndexOptions {
-                    hand_axes,
-                    ..IndexOptions::default()
-                })
-                .build()
-                .unwrap();
+            let job = common::hand_axes_job(model, slice, quantities, hand_axes);
             meets_contract(&job, &format!("{} {hand_axes:?}", model.name));
         }
     }

@@ -609,7 +609,6 @@ fn a_refused_job_is_an_error_not_a_panic() {
 /// and their minsv and invcond (`HAND_AXES`), on presets and random pose chains.
 #[test]
 fn the_hands_parts_of_a_pose_task_meet_the_contract_on_the_gpu() {
-    use drmap::indices::IndexOptions;
     use drmap::model::HandAxes;
     let Some(ctx) = gpu_or_skip() else { return };
     let mut rng = StdRng::seed_from_u64(26);
@@ -621,14 +620,7 @@ fn the_hands_parts_of_a_pose_task_meet_the_contract_on_the_gpu() {
                 continue;
             };
             let slice = random_slice(&mut rng, model, 2, 13, true);
-            let job = Job::builder(model.clone(), slice)
-                .quantities(quantities)
-                .options(IndexOptions {
-                    hand_axes,
-                    ..IndexOptions::default()
-                })
-                .build()
-                .unwrap();
+            let job = common::hand_axes_job(model, slice, quantities, hand_axes);
             meets_contract(&ctx, &job, &format!("{} {hand_axes:?}", model.name));
         }
     }

@@ -48,12 +48,19 @@ def binary(cli):
     return os.environ.get("DRMAP_BIN") or str(REPO / "target" / "release" / "drmap")
 
 
-def test_an_invcond_near_a_singular_hand_is_as_sensitive_as_the_text_says(text, binary):
+@pytest.fixture(scope="module")
+def twin_at_cell(binary):
+    """The f32 twin's errors on the failing cell's slice (both tests read them)."""
+    return script.f32_errors(binary, script.CELL[3], backends=("cpu",))["cpu"]
+
+
+def test_an_invcond_near_a_singular_hand_is_as_sensitive_as_the_text_says(
+        text, binary, twin_at_cell):
     ratio, exact, moved = script.sensitivity(script.CELL)
     assert exact < 1e-9  # drmm_invcond_3 is 0 at the cell
     assert_shown(ratio, text, "the hand's σ₃(Jₙ)/σ₁(Jₙ) =")
     assert_shown(moved, text, "moves the f64 reference's value by up to")
-    twin = script.f32_errors(binary, script.CELL[3], backends=("cpu",))["cpu"]
+    twin = twin_at_cell
     assert_shown(twin["invcond"], text, "The f32 CPU twin is off by")
     # The rule is needed: the twin is off by more than the 1e−3 of the map's largest value
     # (0.48) that the other maps are allowed.
@@ -65,8 +72,8 @@ def test_an_invcond_near_a_singular_hand_is_as_sensitive_as_the_text_says(text, 
     assert_shown(twin["invcond"], text, "and the twin is off by")
 
 
-def test_a_minsv_peak_moves_as_far_as_the_text_says(text, binary):
-    twin = script.f32_errors(binary, script.CELL[3], backends=("cpu",))["cpu"]
+def test_a_minsv_peak_moves_as_far_as_the_text_says(text, twin_at_cell):
+    twin = twin_at_cell
     assert_shown(twin["minsv_max"], text, "with values up to")
     assert_shown(twin["minsv_rel"], text, "the f32 twin's relative error is")
     want, got = twin["minsv_peaks"]

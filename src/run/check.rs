@@ -7,7 +7,7 @@
 //!   (symmetric maps); NaN in the same cells.
 
 use crate::engine::{Job, Precision};
-use crate::indices::singular_values;
+use crate::indices::{Measure, singular_values};
 use crate::slice::{Axis, Slice};
 use rayon::prelude::*;
 
@@ -19,7 +19,7 @@ pub const F32_OF_MAX: f64 = 1e-3;
 pub const WELL_CONDITIONED: f64 = 1e-3;
 /// σ_min(Jₙ)/σ_max(Jₙ) under which f32 invcond cells are not compared: a ratio of σ_r to σ₁ is
 /// as sensitive to the arm's geometry there as the f32 rounding of the joints' positions makes
-/// it (docs/accuracy.md#f32).
+/// it (docs/accuracy.md#invcond-in-f32).
 pub const INVCOND_WELL_CONDITIONED: f64 = 1e-2;
 /// How close a neighbouring peak's reference value must be.
 pub const PEAK_NEIGHBOUR: f64 = 1e-5;
@@ -111,9 +111,8 @@ pub fn compare(
             // ε σ₁, is a relative error ε σ₁ / σ_r), has its peak where the reference at the
             // f32 peak is within twice the map's largest error of the reference's peak: two far
             // cells within it trade places.
-            let menu_f32 =
-                precision == Precision::F32 && q.kind.measure() != crate::indices::Measure::Product;
-            let floor = if menu_f32 && q.kind.measure() == crate::indices::Measure::Invcond {
+            let menu_f32 = precision == Precision::F32 && q.kind.measure() != Measure::Product;
+            let floor = if menu_f32 && q.kind.measure() == Measure::Invcond {
                 INVCOND_WELL_CONDITIONED
             } else {
                 WELL_CONDITIONED
@@ -257,10 +256,7 @@ mod tests {
     #[test]
     fn f32_invcond_is_compared_where_the_hand_is_ten_times_better_conditioned() {
         use crate::engine::Kind;
-        let model = crate::model::planar::Robot::preset("paper")
-            .unwrap()
-            .model()
-            .unwrap();
+        let model = crate::testing::preset("paper");
         let kinds = [Kind::Drmm, Kind::DrmmInvcond];
         let q = crate::engine::Quantity::select(model.ranks(), &kinds, &[2]).unwrap();
         let job = Job::builder(model, Slice::paper(64))

@@ -233,14 +233,17 @@ pub fn gradients(
             let mut each = grad.all(&model_units(model, row)).into_iter();
             computed
                 .iter()
-                .flat_map(|&yes| match yes.then(|| each.next()).flatten() {
-                    Some((_, g)) => g
-                        .into_iter()
-                        .zip(&model.joints)
-                        // ∂w/∂q_user = ∂w/∂q · ∂q/∂q_user
-                        .map(|(d, joint)| d * joint.from_user(1.0))
-                        .collect::<Vec<_>>(),
-                    None => vec![f64::NAN; model.n()],
+                .flat_map(|&yes| {
+                    let gradient = if yes { each.next() } else { None };
+                    match gradient {
+                        Some((_, g)) => g
+                            .into_iter()
+                            .zip(&model.joints)
+                            // ∂w/∂q_user = ∂w/∂q · ∂q/∂q_user
+                            .map(|(d, joint)| d * joint.from_user(1.0))
+                            .collect::<Vec<_>>(),
+                        None => vec![f64::NAN; model.n()],
+                    }
                 })
                 .collect()
         })

@@ -2,7 +2,8 @@
 //! it, hence the allowance).
 #![allow(dead_code)]
 
-use drmap::indices::{Kind, Measure, Quantity};
+use drmap::engine::Job;
+use drmap::indices::{IndexOptions, Kind, Measure, Quantity};
 use drmap::model::{HandAxes, Model, Task};
 use drmap::slice::Slice;
 use rand::Rng;
@@ -43,6 +44,24 @@ pub fn hand_menu(model: &Model, hand_axes: HandAxes) -> Option<Vec<Quantity>> {
         ]
     });
     Some(kinds.map(|kind| Quantity { kind, link: n }).collect())
+}
+
+/// The job of `quantities` (a [`hand_menu`]) on `slice`, the hand's indices of the rows
+/// `hand_axes` takes.
+pub fn hand_axes_job(
+    model: &Model,
+    slice: Slice,
+    quantities: Vec<Quantity>,
+    hand_axes: HandAxes,
+) -> Job {
+    Job::builder(model.clone(), slice)
+        .quantities(quantities)
+        .options(IndexOptions {
+            hand_axes,
+            ..IndexOptions::default()
+        })
+        .build()
+        .unwrap()
 }
 
 /// A slice over `axes` random joints (1…3), the ranges a little wider than the limits so that

@@ -475,9 +475,9 @@ pub fn evaluate<L: Real, const N: usize>(
 /// Every entry of the shared pieces that a step reads is written by an earlier step of the same
 /// evaluation (each step writes its entries below n, or below the task's rows, for every pack
 /// alike), so `scratch` needs no zeroing between packs. The twin of `evaluate` in the shader,
-/// step for step. Every loop over the joints
-/// runs over 0..n, with a test where the shader has one, so that one instance serves every
-/// chain up to N joints (the map engine has three a precision: N = n = 6 and 7, and N = 12 for any other n: [`compute_tile`]).
+/// step for step. Every loop over the joints runs over 0..n, or to N with a test of n in the
+/// vector helpers ([`common::dot`](crate::engine::cpu::common::dot)), with a test where the shader
+/// has one, so that one instance serves every chain up to N joints (the map engine has three a precision: N = n = 6 and 7, and N = 12 for any other n: [`compute_tile`]).
 #[inline(always)]
 pub fn evaluate_into<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,

@@ -193,9 +193,6 @@ impl<S: Scalar> ChainParams<S> {
     }
 }
 
-/// Refuses what the spatial closed form does not compute: the numerical rank rule, and the
-/// manipulability of a 6-row task whose generic rank is below 6 (its product of singular values
-/// would need every subset of the task's rows).
 /// Whether the spatial closed form computes `q` on `model`: not the hand's manip or dynmanip of a
 /// whole pose task below rank 6, nor the hand's minsv or invcond of a whole pose task's six rows
 /// (`--axes trans|rot` takes three rows, which it computes).
@@ -205,6 +202,10 @@ pub fn computes(model: &Model, q: Quantity, opts: &IndexOptions) -> bool {
     !(whole_pose && hand && (model.ranks().task < MAX_ROWS || q.kind.measure() != Measure::Product))
 }
 
+/// Refuses what the spatial closed form does not compute: the numerical rank rule, and what
+/// [`computes`] says no to (the manipulability of a 6-row task whose generic rank is below 6,
+/// whose product of singular values would need every subset of the task's rows; the minsv and
+/// invcond of a pose task's six rows).
 fn supported(model: &Model, quantities: &[Quantity], opts: &IndexOptions) -> Result<()> {
     if let RankRule::Numerical { .. } = opts.rank {
         return Err(Error::Argument(
