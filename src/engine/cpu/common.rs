@@ -6,23 +6,7 @@
 
 use super::lanes::{Real, Scalar};
 
-/// Calls `f::<T, K, true>(…)` where `n` is one of the listed sizes K, whose instance knows n
-/// as the constant K (every loop over the joints unrolls), and `f::<T, LAST, false>(…)` for any
-/// other n, whose instance reads n at run time in arrays of LAST ≥ n
-/// (`with_size!(n, [6, 7], 12, f::<T>(x))`): how a twin's map entry point chooses its
-/// instance. The exact sizes are the arms users map most (the paper's 4 links; 6- and 7-joint
-/// arms); the padded instance serves the rest, so that the library is not compiled once per
-/// arm size.
-macro_rules! with_size {
-    ($n:expr, [$($k:literal),*], $last:literal, $f:ident :: <$t:ty> $args:tt) => {
-        match $n {
-            $($k => $f::<$t, $k, true> $args,)*
-            _ => $f::<$t, $last, false> $args,
-        }
-    };
-}
 use crate::indices::{Kind, Measure, Quantity};
-pub(crate) use with_size;
 
 /// Configurations a worker takes at a time (a multiple of every pack's width).
 pub const CHUNK: usize = 1024;

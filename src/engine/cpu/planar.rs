@@ -9,7 +9,7 @@
 #![allow(clippy::needless_range_loop)] // index loops keep the code comparable to the shader
 
 use super::common::{
-    CHUNK, INVCOND_FLOOR2, Results, axpy, cholesky, chunks, dot, singular_tol, solve, with_size,
+    CHUNK, INVCOND_FLOOR2, Results, axpy, cholesky, chunks, dot, singular_tol, solve,
 };
 use super::lanes::{LANES, Pack, Scalar};
 use crate::engine::{GridIndex, Job, Kind, Needs, Tile, TrigTables};
@@ -473,7 +473,7 @@ pub fn evaluate<T: Scalar, const N: usize>(
 /// entry is written, the others keep what they held (the tile loop zeroes `out` once a chunk,
 /// not a 3 kB struct a pack). The twin of `evaluate` in `shaders/planar.wgsl`. The map
 /// engine's instance for the paper's arm calls it with n = N, a constant, so that every loop
-/// unrolls (see `with_size`).
+/// unrolls (see [`compute_tile`]).
 #[inline(always)]
 pub fn evaluate_into<T: Scalar, const N: usize>(
     p: &Params<T>,
@@ -615,8 +615,8 @@ impl<T: Scalar> Tables<T> {
 
 /// Computes the configurations of `tile` into `out` (quantity-major: quantity after quantity),
 /// in parallel: on the instance of 4 links (the paper's arm) where the arm has 4, and on the one
-/// in arrays of [`MAX_LINKS`] that reads the number of links at run time for any other
-/// (`with_size`).
+/// in arrays of [`MAX_LINKS`] that reads the number of links at run time for any other. The
+/// instance of exactly 4 knows n as a constant, so every loop over the links unrolls.
 pub fn compute_tile<T: Scalar>(
     job: &Job,
     params: &Params<T>,
@@ -624,12 +624,11 @@ pub fn compute_tile<T: Scalar>(
     tile: Tile,
     out: &mut [T],
 ) {
-    with_size!(
-        params.n,
-        [4],
-        8,
-        compute_tile_n::<T>(job, params, tables, tile, out)
-    )
+    if params.n == 4 {
+        compute_tile_n::<T, 4, true>(job, params, tables, tile, out)
+    } else {
+        compute_tile_n::<T, MAX_LINKS, false>(job, params, tables, tile, out)
+    }
 }
 
 /// [`compute_tile`] in arrays of N ≥ n links; n = N, a constant, where `EXACT`.

@@ -477,7 +477,8 @@ pub fn evaluate<L: Real, const N: usize>(
 /// alike), so `scratch` needs no zeroing between packs. The twin of `evaluate` in the shader,
 /// step for step. Every loop over the joints runs over 0..n, or to N with a test of n in the
 /// vector helpers ([`common::dot`](crate::engine::cpu::common::dot)), with a test where the shader
-/// has one, so that one instance serves every chain up to N joints (the map engine has three a precision: N = n = 6 and 7, and N = 12 for any other n: [`compute_tile`]).
+/// has one, so that one instance serves every chain up to N joints (the map engine has two a
+/// precision, N = 7 and N = 12: [`compute_tile`]).
 #[inline(always)]
 pub fn evaluate_into<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,

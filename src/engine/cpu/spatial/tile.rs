@@ -3,7 +3,7 @@
 //! test, and [`super::evaluate`] over packs of configurations in parallel.
 
 use super::{ChainParams, JointValues, Scratch, evaluate_into};
-use crate::engine::cpu::common::{CHUNK, chunks, with_size};
+use crate::engine::cpu::common::{CHUNK, chunks};
 use crate::engine::cpu::lanes::{Lanes, Real, Wide};
 use crate::engine::cpu::subnormal::FlushSubnormals;
 use crate::engine::{GridIndex, Job, Tile};
@@ -59,11 +59,17 @@ impl JointTables {
     }
 }
 
-/// Computes the configurations of `tile` into `out` (quantity after quantity), in parallel: on
-/// the instance of 6 or 7 joints where the chain has that many, and for any other chain on the
-/// one in arrays of [`MAX_JOINTS`] that reads the number of joints at run time
-/// ([`super::evaluate`], `with_size`): three instances a precision rather than one per chain
-/// length.
+/// Chains of at most this many joints run in arrays of this size (the rest in arrays of
+/// [`MAX_JOINTS`]): 7, the most joints of the arms users map most (6 and 7).
+pub const BUCKET: usize = 7;
+
+/// Computes the configurations of `tile` into `out` (quantity after quantity), in parallel: in
+/// arrays of [`BUCKET`] for a chain of that many joints or fewer, of [`MAX_JOINTS`] for any
+/// other; each instance reads the number of joints at run time, its loops over the joints
+/// masked past it. Two instances a precision, not one per chain length: the library's build
+/// compiles each in about 6 s on two cores. An instance of exactly n joints, whose loops all
+/// unroll, ran 0.2–1.3 % fewer instructions than the bucket on the 7-joint bench shapes and
+/// 11–12 % fewer on a 6-joint chain (README.md#the-closed-form, `scripts/kernel-instructions.sh`).
 pub fn compute_tile<T: Wide>(
     job: &Job,
     params: &ChainParams<T>,
@@ -71,16 +77,15 @@ pub fn compute_tile<T: Wide>(
     tile: Tile,
     out: &mut [T],
 ) {
-    with_size!(
-        params.n,
-        [6, 7],
-        12,
-        compute_tile_n::<T>(job, params, tables, tile, out)
-    )
+    if params.n <= BUCKET {
+        compute_tile_n::<T, BUCKET>(job, params, tables, tile, out)
+    } else {
+        compute_tile_n::<T, MAX_JOINTS>(job, params, tables, tile, out)
+    }
 }
 
-/// [`compute_tile`] in arrays of N ≥ n joints; n = N, a constant, where `EXACT`.
-fn compute_tile_n<T: Wide, const N: usize, const EXACT: bool>(
+/// [`compute_tile`] in arrays of N ≥ n joints.
+fn compute_tile_n<T: Wide, const N: usize>(
     job: &Job,
     params: &ChainParams<T>,
     tables: &JointTables,
@@ -88,7 +93,7 @@ fn compute_tile_n<T: Wide, const N: usize, const EXACT: bool>(
     out: &mut [T],
 ) {
     let slice = &job.slice;
-    let n = if EXACT { N } else { params.n };
+    let n = params.n;
     let last = slice.axes.len() - 1;
     // Axis 0's table holds the joints' constants, so where it is the only axis every joint
     // takes its entry.
@@ -100,9 +105,6 @@ fn compute_tile_n<T: Wide, const N: usize, const EXACT: bool>(
         .into_par_iter()
         .enumerate()
         .for_each(|(chunk, mut planes)| {
-            // Again in the closure, which rayon calls through a pointer: a captured n would be
-            // a load there, not the constant N.
-            let n = if EXACT { N } else { params.n };
             let _flush = FlushSubnormals::on_this_thread();
             let first = chunk * CHUNK;
             let count = planes[0].len();
