@@ -94,6 +94,8 @@ run panda5-map map --preset panda --tip panda_link5 --axis q2=-100:100:33 \
 # eval of the paper arm, the Panda and the URDF example.
 run eval-paper eval --preset paper --configs "$ex/configs.csv" --out eval-paper.csv
 run eval-panda eval --preset panda --configs "$ex/panda-configs.csv" --out eval-panda.csv
+run eval-panda-gradient eval --preset panda --configs "$ex/panda-configs.csv" --gradient \
+    --out eval-panda-gradient.csv
 run eval-urdf eval --urdf "$ex/my_arm.urdf" --tip tool0 --task pose --lock finger_joint=0.02 \
     --configs "$ex/q.csv" --out eval-urdf.csv
 # track (every method) and simulate (a push and the tracked trajectory).

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# The spatial CPU twin's instructions, counted by callgrind, for two or more drmap binaries on
-# the same maps: `drmap map --preset ARM --task TASK` over q2 × q4 (−80°…80°, 128²), `--index
-# drmm --backend cpu`, limits ignored, in f32 and f64. The count is inclusive of everything the
-# tile loop's closures (`compute_tile_n`) call. Unlike a wall-clock bench, it is the same from
-# run to run whatever else the machine is doing.
+# The CPU twins' instructions, counted by callgrind, for two or more drmap binaries on the same
+# maps: `drmap map --preset ARM [--task TASK]` over q2 × q4 (−80°…80°, 128²), `--index drmm
+# --backend cpu`, limits ignored, in f32 and f64: the paper's planar arm and the spatial presets.
+# The count is the whole run's less that of the same map at 1 × 1 (loading the arm, sampling its
+# ranks, starting up): the tile loop and writing the NPY files. Unlike a wall-clock bench, it is
+# the same from run to run whatever else the machine is doing.
 #
 #   scripts/kernel-instructions.sh BINARY BINARY [MORE ...]
 #
@@ -15,15 +16,13 @@ set -euo pipefail
 [ $# -ge 2 ] || { echo "usage: $0 BINARY BINARY [MORE ...]" >&2; exit 2; }
 command -v valgrind >/dev/null || { echo "$0: valgrind is not installed" >&2; exit 2; }
 
-count() {
-  # Instructions of the tile loop for binary $1 and map options $2…
+instructions() {
+  # Instructions of binary $1 running `map` with options $2…
   local bin=$1 dir
   shift
   dir=$(mktemp -d)
-  if ! valgrind --tool=callgrind --callgrind-out-file="$dir/cg.out" \
-      --toggle-collect='*compute_tile_n*' "$bin" map "$@" \
-      --axis q2=-80:80:128 --axis q4=-80:80:128 --index drmm --backend cpu --ignore-limits \
-      --out "$dir/map" >/dev/null 2>"$dir/err"; then
+  if ! valgrind --tool=callgrind --callgrind-out-file="$dir/cg.out" "$bin" map "$@" \
+      --index drmm --backend cpu --ignore-limits --out "$dir/map" >/dev/null 2>"$dir/err"; then
     tail -3 "$dir/err" >&2
     rm -rf "$dir"
     return 1
@@ -32,13 +31,23 @@ count() {
   rm -rf "$dir"
 }
 
+count() {
+  # The map's instructions over q2 × q4 128² less those at 1 × 1, binary $1, options $2…
+  local bin=$1 big small
+  shift
+  big=$(instructions "$bin" "$@" --axis q2=-80:80:128 --axis q4=-80:80:128)
+  small=$(instructions "$bin" "$@" --axis q2=0:0:1 --axis q4=0:0:1)
+  echo $((big - small))
+}
+
 printf '%-28s %-4s' map prec
 for bin in "$@"; do printf ' %16s' "$(basename "$bin")"; done
 printf '  ratios to the first\n'
-maps=("pa10 position" "pa10 pose" "panda position" "panda pose" "pa10-6 position")
+maps=("paper -" "pa10 position" "pa10 pose" "panda position" "panda pose" "pa10-6 position")
 for m in "${maps[@]}"; do
   read -r arm task <<<"$m"
-  opts=(--preset "${arm%-6}" --task "$task")
+  opts=(--preset "${arm%-6}")
+  [ "$task" = - ] || opts+=(--task "$task")
   [ "$arm" = pa10-6 ] && opts+=(--tip pa10_link6)
   for prec in f32 f64; do
     counts=()

@@ -6,6 +6,7 @@
 //! [`crate::analysis::track`].
 
 use super::dual::Dual;
+use crate::engine::cpu::lanes::{Lanes, Wide};
 use crate::engine::cpu::spatial::{self, ChainParams, JointValues};
 use crate::error::Result;
 use crate::indices::Quantity;
@@ -19,9 +20,13 @@ pub struct Gradient<'a> {
     params: ChainParams<f64>,
 }
 
-/// The joint values of q as K-input duals: input k is joint k (its angle for cos and sin,
-/// its displacement for a prismatic joint).
-fn joint_values<const K: usize>(model: &Model, q: &[f64], seeded: bool) -> JointValues<Dual<K>> {
+/// Derivatives a pass of the closed form carries: the gradient of an n-joint arm takes ⌈n/4⌉
+/// passes, each with the joints of one group of four as its inputs.
+pub const INPUTS: usize = 4;
+
+/// The joint values of q as duals whose K inputs are joints `first`, `first` + 1, … (the angle
+/// for cos and sin, the displacement of a prismatic joint); the other joints are constants.
+fn joint_values<const K: usize>(model: &Model, q: &[f64], first: usize) -> JointValues<Dual<K>> {
     let zero = Dual::<K>::constant(0.0);
     let mut v = JointValues {
         cos: [zero; MAX_JOINTS],
@@ -29,42 +34,69 @@ fn joint_values<const K: usize>(model: &Model, q: &[f64], seeded: bool) -> Joint
         disp: [zero; MAX_JOINTS],
     };
     for (k, (joint, &x)) in model.joints.iter().zip(q).enumerate() {
-        match (joint.kind, seeded) {
-            (JointKind::Revolute, true) => (v.cos[k], v.sin[k]) = Dual::cos_sin(x, k),
-            (JointKind::Revolute, false) => {
+        let input = k.checked_sub(first).filter(|&i| i < K);
+        match (joint.kind, input) {
+            (JointKind::Revolute, Some(i)) => (v.cos[k], v.sin[k]) = Dual::cos_sin(x, i),
+            (JointKind::Revolute, None) => {
                 let (s, c) = x.sin_cos();
                 (v.cos[k], v.sin[k]) = (Dual::constant(c), Dual::constant(s));
             }
-            (JointKind::Prismatic, true) => v.disp[k] = Dual::input(x, k),
-            (JointKind::Prismatic, false) => v.disp[k] = Dual::constant(x),
+            (JointKind::Prismatic, Some(i)) => v.disp[k] = Dual::input(x, i),
+            (JointKind::Prismatic, None) => v.disp[k] = Dual::constant(x),
         }
     }
     v
 }
 
-/// Every quantity's value and gradient at q, through the closed form with duals of
-/// [`MAX_JOINTS`] inputs ([`spatial::evaluate_any`]: one instance of the closed form for every
-/// arm, the inputs past n left at 0 and out of the result). An arm of n joints pays for
-/// MAX_JOINTS derivatives rather than n; a gradient is one configuration, not a map, and this
-/// keeps the library's build from compiling the closed form once per arm size.
+/// Every quantity's value and gradient at q, through the closed form on duals of [`INPUTS`]
+/// inputs ([`spatial::evaluate_any`]: one instance for every arm), one pass per group of
+/// [`INPUTS`] joints. Each derivative is computed by the same operations whichever pass carries
+/// it, so the passes give the gradient one pass of n inputs would, bit for bit, and the value is
+/// the same in each. Four inputs fill one 256-bit register; the library's build compiled the
+/// closed form on duals of [`MAX_JOINTS`] inputs in about 6 s more.
 fn differentiate(g: &Gradient, q: &[f64]) -> Vec<(f64, Vec<f64>)> {
     let n = g.model.n();
-    let values = joint_values::<MAX_JOINTS>(g.model, q, true);
-    let res = spatial::evaluate_any::<Dual<MAX_JOINTS>>(&g.params, &values);
-    g.quantities
+    let mut out: Vec<(f64, Vec<f64>)> = g
+        .quantities
         .iter()
-        .map(|&qty| {
+        .map(|_| (f64::NAN, Vec::with_capacity(n)))
+        .collect();
+    for first in (0..n).step_by(INPUTS) {
+        let values = joint_values::<INPUTS>(g.model, q, first);
+        let res = spatial::evaluate_any::<Dual<INPUTS>>(&g.params, &values);
+        for (o, &qty) in out.iter_mut().zip(&g.quantities) {
             let d = res.get(qty);
-            (d.re, d.du[..n].to_vec())
-        })
-        .collect()
+            o.0 = d.re;
+            o.1.extend_from_slice(&d.du[..INPUTS.min(n - first)]);
+        }
+    }
+    out
 }
 
-/// The first quantity's value at q through the closed form, on plain numbers (duals without
-/// inputs).
+/// The first quantity's value at q through the closed form, on the f64 pack of the map
+/// engine (every lane the same configuration): the instance of [`MAX_JOINTS`] joints that maps
+/// longer chains, not one more of its own. A dual number's value is computed by the same
+/// operations on f64, so this is the value [`differentiate`] gives, bit for bit.
 fn value_of(g: &Gradient, q: &[f64]) -> f64 {
-    let res = spatial::evaluate_any::<Dual<0>>(&g.params, &joint_values::<0>(g.model, q, false));
-    res.get(g.quantities[0]).re
+    type P = <f64 as Wide>::Pack;
+    let zero = P::splat(0.0);
+    let mut v = JointValues {
+        cos: [zero; MAX_JOINTS],
+        sin: [zero; MAX_JOINTS],
+        disp: [zero; MAX_JOINTS],
+    };
+    for (k, (joint, &x)) in g.model.joints.iter().zip(q).enumerate() {
+        match joint.kind {
+            JointKind::Revolute => {
+                let (s, c) = x.sin_cos();
+                (v.cos[k], v.sin[k]) = (P::splat(c), P::splat(s));
+            }
+            JointKind::Prismatic => v.disp[k] = P::splat(x),
+        }
+    }
+    spatial::evaluate_any::<P>(&g.params, &v)
+        .get(g.quantities[0])
+        .lane(0)
 }
 
 impl<'a> Gradient<'a> {

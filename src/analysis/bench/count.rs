@@ -2,7 +2,7 @@
 //! the CPU twin run on numbers that count the arithmetic done on them ([`Counted`]).
 
 use crate::engine::Job;
-use crate::engine::cpu::lanes::{LANES, Pack, Scalar};
+use crate::engine::cpu::lanes::{LANES, Pack, Real, Scalar};
 use crate::engine::cpu::planar::{self, Params};
 use crate::engine::cpu::spatial::{ChainParams, JointValues, evaluate_any};
 use crate::error::Result;
@@ -50,7 +50,7 @@ impl Neg for Counted {
 }
 
 impl Scalar for Counted {
-    const EPSILON: Counted = Counted(f64::EPSILON);
+    const EPSILON: f64 = f64::EPSILON;
     const NAN: Counted = Counted(f64::NAN);
     fn of(x: f64) -> Counted {
         Counted(x)
@@ -63,6 +63,24 @@ impl Scalar for Counted {
         count();
         count();
         Counted(self.0.mul_add(a.0, b.0))
+    }
+}
+
+/// One counted number (the spatial closed form's [`Real`]): each operation counts as it does
+/// on [`Scalar`]; a comparison counts nothing, as on a [`Pack`].
+impl Real for Counted {
+    type Scalar = Counted;
+    fn splat(x: Counted) -> Counted {
+        x
+    }
+    fn sqrt(self) -> Counted {
+        Scalar::sqrt(self)
+    }
+    fn mul_add(self, a: Counted, b: Counted) -> Counted {
+        Scalar::mul_add(self, a, b)
+    }
+    fn select_gt(a: Counted, b: Counted, yes: Counted, no: Counted) -> Counted {
+        if a.0 > b.0 { yes } else { no }
     }
 }
 
@@ -88,25 +106,25 @@ pub fn operations_per_configuration(job: &Job) -> Result<f64> {
 }
 
 /// [`operations_per_configuration`] for the spatial kernel (`engine::cpu::spatial`), at the middle
-/// cell of the slice.
+/// cell of the slice. The spatial closed form is generic over [`Real`], so it runs on one
+/// counted number rather than a pack of them: the same operations, an eighth of the code.
 fn chain_operations(job: &Job) -> Result<f64> {
     let params = ChainParams::<Counted>::new(job)?;
     let user = job.slice.user_config(job.len() / 2);
-    let zero: Pack<Counted> = Pack::splat(Counted(0.0));
     let mut q = JointValues {
-        cos: [zero; MAX_JOINTS],
-        sin: [zero; MAX_JOINTS],
-        disp: [zero; MAX_JOINTS],
+        cos: [Counted(0.0); MAX_JOINTS],
+        sin: [Counted(0.0); MAX_JOINTS],
+        disp: [Counted(0.0); MAX_JOINTS],
     };
     for (i, joint) in job.model.joints.iter().enumerate() {
         let value = joint.from_user(user[i]);
-        q.cos[i] = Pack::splat(Counted(value.cos()));
-        q.sin[i] = Pack::splat(Counted(value.sin()));
-        q.disp[i] = Pack::splat(Counted(value));
+        q.cos[i] = Counted(value.cos());
+        q.sin[i] = Counted(value.sin());
+        q.disp[i] = Counted(value);
     }
     OPERATIONS.with(|c| c.set(0));
     std::hint::black_box(evaluate_any(&params, &q));
-    Ok(OPERATIONS.with(|c| c.get()) as f64 / LANES as f64)
+    Ok(OPERATIONS.with(|c| c.get()) as f64)
 }
 
 #[cfg(test)]

@@ -16,7 +16,7 @@ pub const CHUNK: usize = 1024;
 /// constants, `tol`). In the planar twin it bounds ‖x̂₂‖/‖x₂‖; in the spatial one, a column of
 /// Jₙᵀ that keeps no more than this share of the largest column's norm adds no direction.
 pub fn singular_tol<S: Scalar>() -> S {
-    S::of(64.0) * S::EPSILON
+    S::of(64.0 * S::EPSILON)
 }
 
 /// The constant x.

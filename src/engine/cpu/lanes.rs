@@ -22,8 +22,8 @@ pub trait Scalar:
     + bytemuck::Pod
     + 'static
 {
-    /// Machine epsilon.
-    const EPSILON: Self;
+    /// Machine epsilon, as an f64 (exact: a power of two).
+    const EPSILON: f64;
     /// Not a number.
     const NAN: Self;
     /// Rounds an f64 to this type.
@@ -37,7 +37,7 @@ pub trait Scalar:
 macro_rules! scalar {
     ($t:ident) => {
         impl Scalar for $t {
-            const EPSILON: $t = $t::EPSILON;
+            const EPSILON: f64 = $t::EPSILON as f64;
             const NAN: $t = $t::NAN;
             #[inline(always)]
             fn of(x: f64) -> $t {

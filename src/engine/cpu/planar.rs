@@ -445,7 +445,8 @@ fn hand<T: Scalar, const N: usize>(
 }
 
 /// [`evaluate`] for an arm of any number of links, in arrays of [`MAX_LINKS`]: one instance of
-/// the closed form for every arm, for what needs no map's speed (an operation count).
+/// the closed form for every arm, for what needs no map's speed (`eval` on the twin, an
+/// operation count).
 #[inline(never)]
 pub fn evaluate_any<T: Scalar>(
     p: &Params<T>,
@@ -455,7 +456,7 @@ pub fn evaluate_any<T: Scalar>(
     evaluate::<T, MAX_LINKS>(p, cos, sin, p.n)
 }
 
-/// [`evaluate_into`] a [`Results`] of zeros.
+/// [`evaluate_into_shared`] a [`Results`] of zeros.
 #[inline(always)]
 pub fn evaluate<T: Scalar, const N: usize>(
     p: &Params<T>,
@@ -464,7 +465,7 @@ pub fn evaluate<T: Scalar, const N: usize>(
     n: usize,
 ) -> PlanarResults<T> {
     let mut out = Results::zero();
-    evaluate_into(p, cos, sin, n, &mut out);
+    evaluate_into_shared(p, cos, sin, n, &mut out);
     out
 }
 
@@ -473,7 +474,7 @@ pub fn evaluate<T: Scalar, const N: usize>(
 /// entry is written, the others keep what they held (the tile loop zeroes `out` once a chunk,
 /// not a 3 kB struct a pack). The twin of `evaluate` in `shaders/planar.wgsl`. The map
 /// engine's instance for the paper's arm calls it with n = N, a constant, so that every loop
-/// unrolls (see [`compute_tile`]).
+/// unrolls (see [`compute_tile`]); the others call it through [`evaluate_into_shared`].
 #[inline(always)]
 pub fn evaluate_into<T: Scalar, const N: usize>(
     p: &Params<T>,
@@ -525,6 +526,21 @@ pub fn evaluate_into<T: Scalar, const N: usize>(
         link_step(p, j, &l, &sh, out, n);
     }
     out.drmsi = out.drmsi.nan_where_le(sh.hand.resid, tol * sh.hand.norm);
+}
+
+/// [`evaluate_into`], not inlined, where n is read at run time: one instance a number type and
+/// N, which the padded tile loop and [`evaluate_any`] share (one call a pack costs nothing beside
+/// the pack's hundreds of operations). The instance of exactly 4 links inlines
+/// [`evaluate_into`] itself, so that n is the constant N in it.
+#[inline(never)]
+pub fn evaluate_into_shared<T: Scalar, const N: usize>(
+    p: &Params<T>,
+    cos: &Vector<T, N>,
+    sin: &Vector<T, N>,
+    n: usize,
+    out: &mut PlanarResults<T>,
+) {
+    evaluate_into(p, cos, sin, n, out);
 }
 
 /// The trig tables in the kernel's precision.
@@ -658,7 +674,11 @@ fn compute_tile_n<T: Scalar, const N: usize, const EXACT: bool>(
                 let valid = LANES.min(count - base);
                 tables.link_trig(slice, &grid, valid, &mut cos, &mut sin, n);
                 grid.advance(valid);
-                evaluate_into::<T, N>(params, &cos, &sin, n, &mut res);
+                if EXACT {
+                    evaluate_into::<T, N>(params, &cos, &sin, n, &mut res);
+                } else {
+                    evaluate_into_shared::<T, N>(params, &cos, &sin, n, &mut res);
+                }
                 for (q, &qty) in job.quantities.iter().enumerate() {
                     let v = res.get(qty);
                     blocks[q][base..base + valid].copy_from_slice(&v.0[..valid]);

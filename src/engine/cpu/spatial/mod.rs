@@ -408,9 +408,9 @@ fn hand<L: Real, const N: usize>(
     }
 }
 
-/// [`evaluate`] for a chain of any length, in arrays of [`MAX_JOINTS`]: one instance of the
-/// closed form for every chain, for what needs no map's speed (a value on dual numbers, an
-/// operation count).
+/// [`evaluate`] for a chain of any length, in arrays of [`MAX_JOINTS`], for what needs no map's
+/// speed: the gradient's dual numbers, a value on the f64 pack (which shares the map engine's
+/// [`evaluate_into`] for long chains), an operation count.
 #[inline(never)]
 pub fn evaluate_any<L: Real>(p: &ChainParams<L::Scalar>, q: &JointValues<L>) -> ChainResults<L> {
     evaluate::<L, MAX_JOINTS>(p, q, p.n)
@@ -479,7 +479,11 @@ pub fn evaluate<L: Real, const N: usize>(
 /// vector helpers ([`common::dot`](crate::engine::cpu::common::dot)), with a test where the shader
 /// has one, so that one instance serves every chain up to N joints (the map engine has two a
 /// precision, N = 7 and N = 12: [`compute_tile`]).
-#[inline(always)]
+///
+/// Not inlined: one call a pack costs nothing beside the pack's thousands of operations, and
+/// each number type and N is then compiled once, for the tile loop and for [`evaluate_any`]
+/// alike (the library's release build: 65 s with it inlined, 60 s without, here).
+#[inline(never)]
 pub fn evaluate_into<L: Real, const N: usize>(
     p: &ChainParams<L::Scalar>,
     q: &JointValues<L>,
