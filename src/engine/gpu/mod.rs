@@ -130,56 +130,59 @@ impl GpuBackend {
         self.timings
     }
 
-    /// A planar job: the trig tables, the job's constants and the planar pipeline.
-    fn run_planar<T: GpuScalar>(
+    /// A job on its kind's pipeline: a planar arm on the planar shader (the trig tables and the
+    /// arm's constants), any other chain on `shaders/spatial.wgsl`, the twin of
+    /// [`super::cpu::spatial`] (the joint tables and the chain's constants).
+    fn run_job<T: GpuScalar>(
         &mut self,
         job: &Job,
         tiles: &[Tile],
         sink: &mut Sink<'_>,
     ) -> Result<()> {
         let started = Instant::now();
+        let chain = match job.planar {
+            Some(_) => None,
+            None => Some(ChainParams::<T>::new(job)?),
+        };
         let Some(longest) = self.begin(job, tiles)? else {
             return Ok(());
         };
-        let trig = PairedTrig::new(&TrigTables::new(&job.slice), job.planar()?.n());
-        let params = GpuParams::new(job, &trig.offset)?;
-        let table: Vec<[T; 4]> = trig.table.iter().map(|p| p.map(T::of)).collect();
-        let reals = T::reals(&Params::<T>::new(job)?);
-        let pipeline = self
-            .planar
-            .get(&self.device, self.precision, Shape::of(job))?;
-        let inputs = [
-            Input::new("params", bytemuck::bytes_of(&params)),
-            Input::new("reals", bytemuck::bytes_of(&reals)),
-            Input::new("trig", bytemuck::cast_slice(&table)),
-        ];
-        self.run_tiles::<T>(job, tiles, longest, started, &pipeline, &inputs, sink)
-    }
-
-    /// A spatial job (or a limited one): the joint tables, the chain's constants and the
-    /// spatial pipeline (`shaders/spatial.wgsl`, the twin of [`super::cpu::spatial`]).
-    fn run_chain<T: GpuScalar>(
-        &mut self,
-        job: &Job,
-        tiles: &[Tile],
-        sink: &mut Sink<'_>,
-    ) -> Result<()> {
-        let started = Instant::now();
-        let constants = ChainParams::<T>::new(job)?;
-        let Some(longest) = self.begin(job, tiles)? else {
-            return Ok(());
+        // The job's constants (bound as `reals` or `chain`), its per-axis table (`trig` or
+        // `joints`) and the pipeline.
+        let (params, constants, table, pipeline) = match &chain {
+            None => {
+                let trig = PairedTrig::new(&TrigTables::new(&job.slice), job.planar()?.n());
+                let reals = T::reals(&Params::<T>::new(job)?);
+                let pipeline = self
+                    .planar
+                    .get(&self.device, self.precision, Shape::of(job))?;
+                let constants = ("reals", bytemuck::bytes_of(&reals).to_vec());
+                (
+                    GpuParams::new(job, &trig.offset)?,
+                    constants,
+                    ("trig", trig.table),
+                    pipeline,
+                )
+            }
+            Some(constants) => {
+                let tables = ChainTables::new(job);
+                let shape = ChainShape::of(job, &tables);
+                let pipeline = self.chain.get(&self.device, self.precision, shape)?;
+                let constants = ("chain", bytemuck::bytes_of(&T::chain(constants)).to_vec());
+                (
+                    GpuParams::new(job, &tables.offset)?,
+                    constants,
+                    ("joints", tables.table),
+                    pipeline,
+                )
+            }
         };
-        let tables = ChainTables::new(job);
-        let params = GpuParams::new(job, &tables.offset)?;
-        let table: Vec<[T; 4]> = tables.table.iter().map(|e| e.map(T::of)).collect();
-        let chain = T::chain(&constants);
-        let pipeline =
-            self.chain
-                .get(&self.device, self.precision, ChainShape::of(job, &tables))?;
+        let (table_name, rows) = table;
+        let table: Vec<[T; 4]> = rows.iter().map(|e| e.map(T::of)).collect();
         let inputs = [
             Input::new("params", bytemuck::bytes_of(&params)),
-            Input::new("chain", bytemuck::bytes_of(&chain)),
-            Input::new("joints", bytemuck::cast_slice(&table)),
+            Input::new(constants.0, &constants.1),
+            Input::new(table_name, bytemuck::cast_slice(&table)),
         ];
         self.run_tiles::<T>(job, tiles, longest, started, &pipeline, &inputs, sink)
     }
@@ -209,8 +212,7 @@ impl Backend for GpuBackend {
 
     fn run(&mut self, job: &Job, tiles: &[Tile], sink: &mut Sink<'_>) -> Result<()> {
         // A planar arm without limits on the planar shader, every other chain on the spatial one.
-        let spatial = job.planar.is_none();
-        if !spatial {
+        if job.planar.is_some() {
             check_closed_form(job)?;
         }
         let mut handed = 0;
@@ -224,11 +226,9 @@ impl Backend for GpuBackend {
             handed += 1;
             sink(tile, data)
         };
-        match (self.precision, spatial) {
-            (Precision::F32, false) => self.run_planar::<f32>(job, tiles, &mut sink),
-            (Precision::F64, false) => self.run_planar::<f64>(job, tiles, &mut sink),
-            (Precision::F32, true) => self.run_chain::<f32>(job, tiles, &mut sink),
-            (Precision::F64, true) => self.run_chain::<f64>(job, tiles, &mut sink),
+        match self.precision {
+            Precision::F32 => self.run_job::<f32>(job, tiles, &mut sink),
+            Precision::F64 => self.run_job::<f64>(job, tiles, &mut sink),
         }
     }
 }
