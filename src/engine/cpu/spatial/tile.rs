@@ -67,9 +67,9 @@ pub const BUCKET: usize = 7;
 /// arrays of [`BUCKET`] for a chain of that many joints or fewer, of [`MAX_JOINTS`] for any
 /// other; each instance reads the number of joints at run time, its loops over the joints
 /// masked past it. Two instances a precision, not one per chain length: the library's build
-/// compiles each in about 6 s on two cores. An instance of exactly n joints, whose loops all
-/// unroll, ran 0.2–1.3 % fewer instructions than the bucket on the 7-joint bench shapes and
-/// 11–12 % fewer on a 6-joint chain (README.md#the-closed-form, `scripts/kernel-instructions.sh`).
+/// compiles each in about 6 s on two cores. Against instances of exactly 6 and 7 joints, the
+/// maps of 7-joint arms run 0.96–1.01× the instructions and those of 6-joint arms 1.09–1.13×
+/// (README.md#the-closed-form, `scripts/kernel-instructions.sh`).
 pub fn compute_tile<T: Wide>(
     job: &Job,
     params: &ChainParams<T>,
