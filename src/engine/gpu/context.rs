@@ -40,7 +40,7 @@ pub(super) fn take_errors(log: &ErrorLog) -> Option<String> {
     }
 }
 
-/// An adapter, its device and queue: what every [`GpuBackend`] on it shares.
+/// An adapter, its device and queue: what every [`GpuBackend`](super::GpuBackend) on it shares.
 #[derive(Debug, Clone)]
 pub struct GpuContext {
     /// The adapter chosen.

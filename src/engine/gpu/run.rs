@@ -48,7 +48,7 @@ impl<'a> Input<'a> {
     }
 }
 
-/// Where the time of the last [`Backend::run`] went (wall clock, on the CPU side).
+/// Where the time of the last [`Backend::run`](crate::engine::Backend::run) went (wall clock, on the CPU side).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct GpuTimings {
     /// Tiles computed.
