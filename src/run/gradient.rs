@@ -22,7 +22,7 @@ pub struct Gradient<'a> {
 
 /// Derivatives a pass of the closed form carries: the gradient of an n-joint arm takes ⌈n/4⌉
 /// passes, each with the joints of one group of four as its inputs.
-pub const INPUTS: usize = 4;
+const INPUTS: usize = 4;
 
 /// The joint values of q as duals whose K inputs are joints `first`, `first` + 1, … (the angle
 /// for cos and sin, the displacement of a prismatic joint); the other joints are constants.

@@ -107,7 +107,8 @@ pub fn operations_per_configuration(job: &Job) -> Result<f64> {
 
 /// [`operations_per_configuration`] for the spatial kernel (`engine::cpu::spatial`), at the middle
 /// cell of the slice. The spatial closed form is generic over [`Real`], so it runs on one
-/// counted number rather than a pack of them: the same operations, an eighth of the code.
+/// counted number rather than a pack of eight: the same operations, counted once rather than
+/// eight times, in a smaller instance to compile.
 fn chain_operations(job: &Job) -> Result<f64> {
     let params = ChainParams::<Counted>::new(job)?;
     let user = job.slice.user_config(job.len() / 2);
