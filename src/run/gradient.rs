@@ -6,11 +6,11 @@
 //! [`crate::analysis::track`].
 
 use super::dual::Dual;
-use crate::engine::cpu::lanes::{Lanes, Wide};
+use crate::engine::cpu::lanes::{Lanes, Real, Wide};
 use crate::engine::cpu::spatial::{self, ChainParams, JointValues};
 use crate::error::Result;
 use crate::indices::Quantity;
-use crate::model::{JointKind, MAX_JOINTS, Model};
+use crate::model::{JointKind, Model};
 
 /// The value and gradient of one or more indices on one arm.
 #[derive(Debug, Clone)]
@@ -24,25 +24,26 @@ pub struct Gradient<'a> {
 /// passes, each with the joints of one group of four as its inputs.
 const INPUTS: usize = 4;
 
+/// Joint k of kind `kind` at position `x` (rad or m) as a constant of `v`.
+fn set_constant<L: Real<Scalar = f64>>(v: &mut JointValues<L>, k: usize, kind: JointKind, x: f64) {
+    match kind {
+        JointKind::Revolute => {
+            let (s, c) = x.sin_cos();
+            (v.cos[k], v.sin[k]) = (L::splat(c), L::splat(s));
+        }
+        JointKind::Prismatic => v.disp[k] = L::splat(x),
+    }
+}
+
 /// The joint values of q as duals whose K inputs are joints `first`, `first` + 1, … (the angle
 /// for cos and sin, the displacement of a prismatic joint); the other joints are constants.
 fn joint_values<const K: usize>(model: &Model, q: &[f64], first: usize) -> JointValues<Dual<K>> {
-    let zero = Dual::<K>::constant(0.0);
-    let mut v = JointValues {
-        cos: [zero; MAX_JOINTS],
-        sin: [zero; MAX_JOINTS],
-        disp: [zero; MAX_JOINTS],
-    };
+    let mut v = JointValues::zero();
     for (k, (joint, &x)) in model.joints.iter().zip(q).enumerate() {
-        let input = k.checked_sub(first).filter(|&i| i < K);
-        match (joint.kind, input) {
+        match (joint.kind, k.checked_sub(first).filter(|&i| i < K)) {
             (JointKind::Revolute, Some(i)) => (v.cos[k], v.sin[k]) = Dual::cos_sin(x, i),
-            (JointKind::Revolute, None) => {
-                let (s, c) = x.sin_cos();
-                (v.cos[k], v.sin[k]) = (Dual::constant(c), Dual::constant(s));
-            }
             (JointKind::Prismatic, Some(i)) => v.disp[k] = Dual::input(x, i),
-            (JointKind::Prismatic, None) => v.disp[k] = Dual::constant(x),
+            (kind, None) => set_constant(&mut v, k, kind, x),
         }
     }
     v
@@ -53,7 +54,8 @@ fn joint_values<const K: usize>(model: &Model, q: &[f64], first: usize) -> Joint
 /// [`INPUTS`] joints. Each derivative is computed by the same operations whichever pass carries
 /// it, so the passes give the gradient one pass of n inputs would, bit for bit, and the value is
 /// the same in each. Four inputs fill one 256-bit register; the library's build compiled the
-/// closed form on duals of [`MAX_JOINTS`] inputs in about 6 s more.
+/// closed form on duals of [`MAX_JOINTS`](crate::model::MAX_JOINTS) inputs in about 6 s
+/// more.
 fn differentiate(g: &Gradient, q: &[f64]) -> Vec<(f64, Vec<f64>)> {
     let n = g.model.n();
     let mut out: Vec<(f64, Vec<f64>)> = g
@@ -74,25 +76,14 @@ fn differentiate(g: &Gradient, q: &[f64]) -> Vec<(f64, Vec<f64>)> {
 }
 
 /// The first quantity's value at q through the closed form, on the f64 pack of the map
-/// engine (every lane the same configuration): the instance of [`MAX_JOINTS`] joints that maps
-/// longer chains, not one more of its own. A dual number's value is computed by the same
+/// engine (every lane the same configuration): the instance of
+/// [`MAX_JOINTS`](crate::model::MAX_JOINTS) joints that maps longer chains, not one of its own. A dual number's value is computed by the same
 /// operations on f64, so this is the value [`differentiate`] gives, bit for bit.
 fn value_of(g: &Gradient, q: &[f64]) -> f64 {
     type P = <f64 as Wide>::Pack;
-    let zero = P::splat(0.0);
-    let mut v = JointValues {
-        cos: [zero; MAX_JOINTS],
-        sin: [zero; MAX_JOINTS],
-        disp: [zero; MAX_JOINTS],
-    };
+    let mut v = JointValues::<P>::zero();
     for (k, (joint, &x)) in g.model.joints.iter().zip(q).enumerate() {
-        match joint.kind {
-            JointKind::Revolute => {
-                let (s, c) = x.sin_cos();
-                (v.cos[k], v.sin[k]) = (P::splat(c), P::splat(s));
-            }
-            JointKind::Prismatic => v.disp[k] = P::splat(x),
-        }
+        set_constant(&mut v, k, joint.kind, x);
     }
     spatial::evaluate_any::<P>(&g.params, &v)
         .get(g.quantities[0])

@@ -6,7 +6,6 @@ use crate::engine::cpu::lanes::{LANES, Pack, Real, Scalar};
 use crate::engine::cpu::planar::{self, Params};
 use crate::engine::cpu::spatial::{ChainParams, JointValues, evaluate_any};
 use crate::error::Result;
-use crate::model::MAX_JOINTS;
 use crate::model::planar::MAX_LINKS;
 use std::cell::Cell;
 use std::ops::{Add, Div, Mul, Neg, Sub};
@@ -112,11 +111,7 @@ pub fn operations_per_configuration(job: &Job) -> Result<f64> {
 fn chain_operations(job: &Job) -> Result<f64> {
     let params = ChainParams::<Counted>::new(job)?;
     let user = job.slice.user_config(job.len() / 2);
-    let mut q = JointValues {
-        cos: [Counted(0.0); MAX_JOINTS],
-        sin: [Counted(0.0); MAX_JOINTS],
-        disp: [Counted(0.0); MAX_JOINTS],
-    };
+    let mut q = JointValues::<Counted>::zero();
     for (i, joint) in job.model.joints.iter().enumerate() {
         let value = joint.from_user(user[i]);
         q.cos[i] = Counted(value.cos());

@@ -46,6 +46,18 @@ pub struct JointValues<L> {
     pub disp: [L; MAX_JOINTS],
 }
 
+impl<L: Real> JointValues<L> {
+    /// Every entry 0.
+    pub fn zero() -> Self {
+        let z = zero::<L>();
+        JointValues {
+            cos: [z; MAX_JOINTS],
+            sin: [z; MAX_JOINTS],
+            disp: [z; MAX_JOINTS],
+        }
+    }
+}
+
 type V3<L> = [L; 3];
 
 /// a × b (`cross3` in the shader: WGSL's own `cross` takes no f64).

@@ -4,7 +4,7 @@
 
 use super::{ChainParams, JointValues, Scratch, evaluate_into};
 use crate::engine::cpu::common::{CHUNK, chunks};
-use crate::engine::cpu::lanes::{Lanes, Real, Wide};
+use crate::engine::cpu::lanes::{Lanes, Wide};
 use crate::engine::cpu::subnormal::FlushSubnormals;
 use crate::engine::{GridIndex, Job, Tile};
 use crate::model::MAX_JOINTS;
@@ -109,13 +109,8 @@ fn compute_tile_n<T: Wide, const N: usize>(
             let first = chunk * CHUNK;
             let count = planes[0].len();
             let mut grid = GridIndex::new(slice, tile.start + first as u64);
-            let zero = T::Pack::splat(T::default());
             let width = <T::Pack as Lanes>::WIDTH;
-            let mut q = JointValues {
-                cos: [zero; MAX_JOINTS],
-                sin: [zero; MAX_JOINTS],
-                disp: [zero; MAX_JOINTS],
-            };
+            let mut q = JointValues::<T::Pack>::zero();
             // Each joint's share of the axes before the last (cos, sin, user-unit sum) in the
             // grid row of the current lane: computed at the chunk's first lane and wherever a
             // lane starts a row (the grid moves on in C order).
