@@ -350,7 +350,7 @@ fn bad_input_is_refused_naming_it_and_nothing_is_written() {
     let cases: [(&[&str], &str); 8] = [
         (
             &["--preset", "panda", "--at=0,0,0"],
-            "--at: 3 values given, the arm has 7 joints",
+            "--at has 3 values; the arm 'panda' has 7 joints",
         ),
         (
             &["--preset", "panda", "--at=0,0,0,0,0,0,0"],
@@ -369,7 +369,7 @@ fn bad_input_is_refused_naming_it_and_nothing_is_written() {
         ),
         (
             &["--preset", "panda", "--task", "pose", "--at=1"],
-            "1 values given",
+            "--at has 1 values",
         ),
     ];
     for (k, (args, needle)) in cases.iter().enumerate() {

@@ -1,7 +1,6 @@
 //! `Arm.kinematics` and `Arm.dynamics`: the numbers drmap's indices are made of, at one state,
 //! for comparison with an outside library (Pinocchio, MuJoCo) — `drmap::run::inspect`.
 
-use drmap::analysis::simulate::from_user;
 use drmap::model::Model;
 use drmap::run::inspect;
 use pyo3::prelude::*;
@@ -18,7 +17,9 @@ fn matrix<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, PyAny>
 
 /// Positions (and rates) from the user's units (degrees or metres) into the model's.
 fn state(model: &Model, value: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
-    from_user(model, what, &numbers(value, what)?).map_err(py_err)
+    model
+        .checked_from_user(what, &numbers(value, what)?)
+        .map_err(py_err)
 }
 
 /// The link points and Jacobians at q.

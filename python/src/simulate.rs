@@ -1,7 +1,7 @@
 //! `Arm.simulate`: the arm's dynamics integrated under a policy, as `drmap simulate` does
 //! ([`drmap::analysis::simulate`]), the trajectory back as numpy arrays.
 
-use drmap::analysis::simulate::{Policy, Simulation, from_user};
+use drmap::analysis::simulate::{Policy, Simulation};
 use drmap::model::Model;
 use drmap::run::arm::link_points;
 use pyo3::prelude::*;
@@ -45,9 +45,13 @@ pub fn simulate<'py>(
     args: SimulateArgs<'_, 'py>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = model.n();
-    let q0 = from_user(model, "--q0", &numbers(q0, "--q0")?).map_err(py_err)?;
+    let q0 = model
+        .checked_from_user("--q0", &numbers(q0, "--q0")?)
+        .map_err(py_err)?;
     let qd0 = match args.qd0 {
-        Some(v) => from_user(model, "--qd0", &numbers(v, "--qd0")?).map_err(py_err)?,
+        Some(v) => model
+            .checked_from_user("--qd0", &numbers(v, "--qd0")?)
+            .map_err(py_err)?,
         None => vec![0.0; n],
     };
     let dir = args.dir.map(|d| numbers(d, "--dir")).transpose()?;

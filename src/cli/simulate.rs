@@ -3,7 +3,7 @@
 use super::RobotArgs;
 use anyhow::bail;
 use drmap::analysis::simulate::csv::{header, write_sample};
-use drmap::analysis::simulate::{Policy, Simulation, Tracking, from_user};
+use drmap::analysis::simulate::{Policy, Simulation, Tracking};
 use drmap::export::csv;
 use drmap::model::Model;
 use std::io::Write;
@@ -82,7 +82,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let n = model.n();
     let positions = |flag: &str, text: &str| -> anyhow::Result<Vec<f64>> {
         let v = csv::parse_numbers(text).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
-        Ok(from_user(&model, flag, &v)?)
+        Ok(model.checked_from_user(flag, &v)?)
     };
     let policy = policy(&args, &model)?;
     let tracking = match &policy {

@@ -80,19 +80,7 @@ fn beside(out: &Path, tag: &str, ext: &str) -> PathBuf {
 /// The start configuration in model units.
 fn start(text: &str, model: &Model) -> anyhow::Result<Vec<f64>> {
     let v = csv::parse_numbers(text).map_err(|e| anyhow::anyhow!("--q0: {e}"))?;
-    if v.len() != model.n() {
-        bail!(
-            "--q0 has {} values; the arm '{}' has {} joints ({}, q1 first)",
-            v.len(),
-            model.name,
-            model.n(),
-            model.joint_names().join(", ")
-        );
-    }
-    Ok(v.iter()
-        .zip(&model.joints)
-        .map(|(&x, j)| j.from_user(x))
-        .collect())
+    Ok(model.checked_from_user("--q0", &v)?)
 }
 
 /// Runs `drmap track`.

@@ -9,12 +9,7 @@ use rayon::prelude::*;
 
 /// The configuration of flat index `flat` in model units (rad or m).
 pub fn config(job: &Job, flat: u64) -> Vec<f64> {
-    job.slice
-        .user_config(flat)
-        .iter()
-        .zip(&job.model.joints)
-        .map(|(&v, joint)| joint.from_user(v))
-        .collect()
+    job.model.from_user(&job.slice.user_config(flat))
 }
 
 /// Every quantity of `job` at `q` (model units), in the job's order; NaN outside the joint

@@ -257,6 +257,38 @@ impl Model {
         })
     }
 
+    /// Joint positions (or rates) as users give them, degrees or metres, q1 first, in the
+    /// model's units, rad or m (values past the n-th are ignored: [`Model::checked_from_user`]
+    /// checks them first).
+    pub fn from_user(&self, values: &[f64]) -> Vec<f64> {
+        (values.iter().zip(&self.joints))
+            .map(|(&v, joint)| joint.from_user(v))
+            .collect()
+    }
+
+    /// [`Model::from_user`] of `values`, checked first: one finite number per joint; `what`
+    /// names them in the error (`--at`, `q`).
+    pub fn checked_from_user(&self, what: &str, values: &[f64]) -> Result<Vec<f64>> {
+        let n = self.n();
+        if values.len() != n {
+            return Err(Error::Argument(format!(
+                "{what} has {} values; the arm '{}' has {n} joints ({}, q1 first)",
+                values.len(),
+                self.name,
+                self.joint_names().join(", ")
+            )));
+        }
+        match values.iter().position(|v| !v.is_finite()) {
+            Some(k) => Err(Error::Argument(format!(
+                "{what}: q{} ({}) = {} is not a finite number",
+                k + 1,
+                self.joints[k].name,
+                values[k]
+            ))),
+            None => Ok(self.from_user(values)),
+        }
+    }
+
     /// Whether q (model units) lies within every joint's limits.
     pub fn within_limits(&self, q: &[f64]) -> bool {
         self.joints.iter().zip(q).all(|(j, &x)| match j.limits {
@@ -268,5 +300,54 @@ impl Model {
     /// The generic ranks of every index (as the loader sampled them).
     pub fn ranks(&self) -> &Ranks {
         &self.ranks
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_user_configuration_is_checked_then_converted_joint_by_joint() {
+        let panda = crate::testing::preset("panda");
+        let q = panda
+            .checked_from_user("--at", &[90.0, 0.0, -45.0, -90.0, 0.0, 180.0, 30.0])
+            .unwrap();
+        assert_eq!(q.len(), 7);
+        for (got, deg) in q.iter().zip([90.0f64, 0.0, -45.0, -90.0, 0.0, 180.0, 30.0]) {
+            assert!((got - deg * std::f64::consts::PI / 180.0).abs() < 1e-15);
+        }
+        let short = panda.checked_from_user("--at", &[0.0; 3]).unwrap_err();
+        assert!(
+            short
+                .to_string()
+                .starts_with("--at has 3 values; the arm 'panda' has 7 joints (panda_joint1"),
+            "{short}"
+        );
+        let mut nan = [0.0; 7];
+        nan[4] = f64::NAN;
+        let nan = panda.checked_from_user("q", &nan).unwrap_err();
+        assert_eq!(
+            nan.to_string(),
+            "q: q5 (panda_joint5) = NaN is not a finite number"
+        );
+        // a prismatic joint's metres stay metres
+        use rand::SeedableRng;
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        let chains = (0..20).map(|_| crate::testing::random_chain(&mut rng, 6, super::Task::Pose));
+        let mixed = chains
+            .into_iter()
+            .find(|m| {
+                m.joints
+                    .iter()
+                    .any(|j| j.kind == super::JointKind::Prismatic)
+            })
+            .expect("a random chain with a prismatic joint");
+        let q = mixed.from_user(&[10.0; 6]);
+        for (x, joint) in q.iter().zip(&mixed.joints) {
+            let expected = match joint.kind {
+                super::JointKind::Revolute => 10f64.to_radians(),
+                super::JointKind::Prismatic => 10.0,
+            };
+            assert_eq!(*x, expected);
+        }
     }
 }

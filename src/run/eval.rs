@@ -162,14 +162,6 @@ fn normalised(v: &[f64], model: &Model, shown: &str) -> Result<Vector3<f64>> {
     Ok(d / norm)
 }
 
-/// A row of positions in degrees or metres (q1 first) in the model's units, rad or m.
-fn model_units(model: &Model, row: &[f64]) -> Vec<f64> {
-    row.iter()
-        .zip(&model.joints)
-        .map(|(&v, joint)| joint.from_user(v))
-        .collect()
-}
-
 /// The values of the [`Columns`] at each configuration of `rows` (positions in degrees or
 /// metres, q1 first), in row order, computed in parallel over rows: NaN where an index is
 /// undefined, and `within_limits` as 1 or 0. A row whose configuration cannot be evaluated gives
@@ -183,7 +175,7 @@ pub fn evaluate(
 ) -> Vec<Result<Vec<f64>>> {
     rows.par_iter()
         .map(|row| {
-            let q = model_units(model, row);
+            let q = model.from_user(row);
             let ws = Workspace::new(model, &q)?;
             let ind = ws.indices(opts);
             let mut values: Vec<f64> = columns
@@ -230,7 +222,7 @@ pub fn gradients(
     Ok(rows
         .par_iter()
         .map(|row| {
-            let mut each = grad.all(&model_units(model, row)).into_iter();
+            let mut each = grad.all(&model.from_user(row)).into_iter();
             computed
                 .iter()
                 .flat_map(|&yes| {

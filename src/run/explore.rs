@@ -161,29 +161,11 @@ pub struct Point {
 /// `dir`, and the arm, its DRMEs and the hand's DME there.
 pub fn point(model: &Model, q: &[f64], opts: &IndexOptions, dir: &Vector3<f64>) -> Result<Point> {
     let n = model.n();
-    if q.len() != n {
-        return Err(Error::Argument(format!(
-            "q has {} values, the arm has {n} joints ({})",
-            q.len(),
-            model.joint_names().join(", ")
-        )));
-    }
-    if let Some(k) = q.iter().position(|v| !v.is_finite()) {
-        return Err(Error::Argument(format!(
-            "q{} = {} is not a finite number",
-            k + 1,
-            q[k]
-        )));
-    }
+    let qm = model.checked_from_user("q", q)?;
     let columns = Columns::of(model);
     let values = evaluate(model, &columns, &[q], opts, dir)
         .pop()
         .expect("one row")?;
-    let qm: Vec<f64> = q
-        .iter()
-        .zip(&model.joints)
-        .map(|(&v, joint)| joint.from_user(v))
-        .collect();
     let frames = Frames::new(model, &qm);
     let mut skeleton: Vec<[f64; 3]> = Vec::with_capacity(n + 2);
     if frames.origin(0).norm() > 1e-9 {

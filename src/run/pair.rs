@@ -85,11 +85,7 @@ mod tests {
                 assert!(joint.to_user(lo) > from - 1e-3 - 1e-9 && from - joint.to_user(lo) < 1e-3);
                 assert!(joint.to_user(hi) - to < 1e-3);
             }
-            let home: Vec<f64> = middle(&model)
-                .iter()
-                .zip(&model.joints)
-                .map(|(&v, j)| j.from_user(v))
-                .collect();
+            let home = model.from_user(&middle(&model));
             assert!(model.within_limits(&home));
         }
         let panda = crate::testing::preset("panda");

@@ -13,25 +13,11 @@ pub fn home(model: &Model, at: Option<&[f64]>, ignore_limits: bool) -> Result<Ve
     let Some(at) = at else {
         return Ok(middle(model));
     };
-    let n = model.n();
-    if at.len() != n {
-        return Err(Error::Argument(format!(
-            "--at: {} values given, the arm has {n} joints (q1…q{n}: {})",
-            at.len(),
-            model.joint_names().join(", ")
-        )));
-    }
-    for (k, (joint, &v)) in model.joints.iter().zip(at).enumerate() {
-        if !v.is_finite() {
-            return Err(Error::Argument(format!(
-                "--at: q{} ({}) = {v} is not a finite number",
-                k + 1,
-                joint.name
-            )));
-        }
+    let q = model.checked_from_user("--at", at)?;
+    for (k, ((joint, &v), x)) in model.joints.iter().zip(at).zip(q).enumerate() {
         if let Some([lo, hi]) = joint.limits
             && !ignore_limits
-            && !(lo..=hi).contains(&joint.from_user(v))
+            && !(lo..=hi).contains(&x)
         {
             return Err(Error::Argument(format!(
                 "--at: q{} ({}) = {v} {} is outside its limits {} … {} {} (give --ignore-limits \

@@ -56,25 +56,6 @@ pub fn stable_step(model: &Model, q: &[f64]) -> Option<f64> {
     (rate > 0.0).then(|| RK4_STABLE / rate)
 }
 
-/// Joint positions (or rates) as users give them, degrees or metres, q1 first, in the model's
-/// units; `what` names them in the error when there are not n of them.
-pub fn from_user(model: &Model, what: &str, values: &[f64]) -> Result<Vec<f64>> {
-    let n = model.n();
-    if values.len() != n {
-        return Err(Error::Argument(format!(
-            "{what} has {} values; the arm '{}' has {n} joints ({}, q1 first)",
-            values.len(),
-            model.name,
-            model.joint_names().join(", ")
-        )));
-    }
-    Ok(values
-        .iter()
-        .zip(&model.joints)
-        .map(|(&x, joint)| joint.from_user(x))
-        .collect())
-}
-
 /// The state at one instant.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
