@@ -48,6 +48,12 @@ pub fn eval<'py>(
         None => nalgebra::Vector3::z(),
     };
     let columns = Columns::of(model);
+    let evaluation = drmap::run::eval::Evaluation {
+        model,
+        columns: &columns,
+        opts: &opts,
+        dir,
+    };
     let total = rows.len() as u64;
     let mut watch = Watch::new(
         py,
@@ -61,10 +67,7 @@ pub fn eval<'py>(
         let mut values = Vec::with_capacity(rows.len());
         for (c, chunk) in rows.chunks(EVAL_CHUNK).enumerate() {
             let first = c * EVAL_CHUNK;
-            for (i, v) in drmap::run::eval::evaluate(model, &columns, chunk, &opts, &dir)
-                .into_iter()
-                .enumerate()
-            {
+            for (i, v) in evaluation.values(chunk).into_iter().enumerate() {
                 values.push(
                     v.map_err(|e| drmap::Error::Argument(format!("q row {}: {e}", first + i)))?,
                 );

@@ -4,8 +4,7 @@ use super::RobotArgs;
 use anyhow::{Context, bail};
 use drmap::export::csv::{self, ConfigTable};
 use drmap::indices::{IndexOptions, RankRule};
-use drmap::model::Model;
-use drmap::run::eval::{Columns, parse_dir};
+use drmap::run::eval::{Columns, Evaluation, parse_dir};
 use nalgebra::Vector3;
 use std::io::Write;
 use std::path::PathBuf;
@@ -113,11 +112,17 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     }
     let table = csv::read_configs(&args.configs, &model.joint_names())?;
     table.refuse_columns(&args.configs.display().to_string(), &columns.header())?;
-    let mut values = evaluate(backend, &model, &columns, &table, &opts, &dir)
+    let evaluation = Evaluation {
+        model: &model,
+        columns: &columns,
+        opts: &opts,
+        dir,
+    };
+    let mut values = evaluate(backend, &evaluation, &table)
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.configs.display()))?;
     if columns.gradient {
         let rows: Vec<&[f64]> = table.rows.iter().map(|r| r.q_deg.as_slice()).collect();
-        let gradients = drmap::run::eval::gradients(&model, &columns, &rows, &opts, &dir)?;
+        let gradients = evaluation.gradients(&rows)?;
         for (v, g) in values.iter_mut().zip(gradients) {
             v.extend(g);
         }
@@ -163,16 +168,14 @@ fn index_options(args: &EvalArgs, model: &drmap::model::Model) -> anyhow::Result
 /// The values of every row (the [`Columns`]), in row order.
 fn evaluate(
     backend: Backend,
-    model: &Model,
-    columns: &Columns,
+    evaluation: &Evaluation,
     table: &ConfigTable,
-    opts: &IndexOptions,
-    dir: &Vector3<f64>,
 ) -> anyhow::Result<Vec<Vec<f64>>> {
     match backend {
         Backend::Reference => {
             let rows: Vec<&[f64]> = table.rows.iter().map(|r| r.q_deg.as_slice()).collect();
-            drmap::run::eval::evaluate(model, columns, &rows, opts, dir)
+            evaluation
+                .values(&rows)
                 .into_iter()
                 .zip(&table.rows)
                 .map(|(values, row)| values.map_err(|e| anyhow::anyhow!("line {}: {e}", row.line)))

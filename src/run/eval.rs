@@ -1,6 +1,6 @@
 //! Every index of docs/indices.md at given configurations: the columns of `drmap eval` and of
 //! Python's `Arm.eval`, their options and their values (the literal f64 reference,
-//! [`crate::indices::Workspace`]), their gradients ([`gradients`]), and a job's quantities at
+//! [`crate::indices::Workspace`]), their gradients ([`Evaluation::gradients`]), and a job's quantities at
 //! explicit configurations by the planar closed form ([`planar_closed_form`]).
 
 use crate::error::{Error, Result};
@@ -162,84 +162,90 @@ fn normalised(v: &[f64], model: &Model, shown: &str) -> Result<Vector3<f64>> {
     Ok(d / norm)
 }
 
-/// The values of the [`Columns`] at each configuration of `rows` (positions in degrees or
-/// metres, q1 first), in row order, computed in parallel over rows: NaN where an index is
-/// undefined, and `within_limits` as 1 or 0. A row whose configuration cannot be evaluated gives
-/// its error.
-pub fn evaluate(
-    model: &Model,
-    columns: &Columns,
-    rows: &[&[f64]],
-    opts: &IndexOptions,
-    dir: &Vector3<f64>,
-) -> Vec<Result<Vec<f64>>> {
-    rows.par_iter()
-        .map(|row| {
-            let q = model.from_user(row);
-            let ws = Workspace::new(model, &q)?;
-            let ind = ws.indices(opts);
-            let mut values: Vec<f64> = columns
-                .quantities
-                .iter()
-                .map(|&qty| ws.value(&ind, qty, dir))
-                .collect();
-            if columns.limits {
-                values.push(if model.within_limits(&q) { 1.0 } else { 0.0 });
-            }
-            Ok(values)
-        })
-        .collect()
+/// What `eval` computes at each configuration: the [`Columns`] of an arm, with the index
+/// options and the reach direction (a unit vector) they are computed with.
+pub struct Evaluation<'a> {
+    /// The arm.
+    pub model: &'a Model,
+    /// Its columns.
+    pub columns: &'a Columns,
+    /// The DRMSI weights and scale, the rank rule, the hand's rows.
+    pub opts: &'a IndexOptions,
+    /// The direction of `reach_j(u)`.
+    pub dir: Vector3<f64>,
 }
 
-/// The gradient columns of every row of `rows` (positions in degrees or metres, q1 first):
-/// ∂NAME/∂qK of every index of `columns` and every joint, per degree (per metre for a
-/// prismatic joint), exact, by dual numbers through the closed form (docs/tracking.md#gradients).
-/// The generic rank rule only.
-pub fn gradients(
-    model: &Model,
-    columns: &Columns,
-    rows: &[&[f64]],
-    opts: &IndexOptions,
-    dir: &Vector3<f64>,
-) -> Result<Vec<Vec<f64>>> {
-    if !matches!(opts.rank, RankRule::Generic) {
-        return Err(Error::Argument(
-            "--gradient differentiates the generic rank rule's indices (leave out --rank numerical)"
-                .into(),
-        ));
+impl Evaluation<'_> {
+    /// The values of the columns at each configuration of `rows` (positions in degrees or
+    /// metres, q1 first), in row order, computed in parallel over rows: NaN where an index is
+    /// undefined, and `within_limits` as 1 or 0. A row whose configuration cannot be evaluated
+    /// gives its error.
+    pub fn values(&self, rows: &[&[f64]]) -> Vec<Result<Vec<f64>>> {
+        let (model, columns) = (self.model, self.columns);
+        rows.par_iter()
+            .map(|row| {
+                let q = model.from_user(row);
+                let ws = Workspace::new(model, &q)?;
+                let ind = ws.indices(self.opts);
+                let mut values: Vec<f64> = columns
+                    .quantities
+                    .iter()
+                    .map(|&qty| ws.value(&ind, qty, &self.dir))
+                    .collect();
+                if columns.limits {
+                    values.push(if model.within_limits(&q) { 1.0 } else { 0.0 });
+                }
+                Ok(values)
+            })
+            .collect()
     }
-    // What the closed form does not compute (the hand's minsv of a pose task's six rows) has NaN
-    // gradients.
-    let computed: Vec<bool> = columns
-        .quantities
-        .iter()
-        .map(|&q| crate::engine::cpu::spatial::computes(model, q, opts))
-        .collect();
-    let kept: Vec<Quantity> = (columns.quantities.iter().zip(&computed))
-        .filter_map(|(&q, &yes)| yes.then_some(q))
-        .collect();
-    let grad = Gradient::of(model, &kept, opts, (*dir).into())?;
-    Ok(rows
-        .par_iter()
-        .map(|row| {
-            let mut each = grad.all(&model.from_user(row)).into_iter();
-            computed
-                .iter()
-                .flat_map(|&yes| {
-                    let gradient = if yes { each.next() } else { None };
-                    match gradient {
-                        Some((_, g)) => g
-                            .into_iter()
-                            .zip(&model.joints)
-                            // ∂w/∂q_user = ∂w/∂q · ∂q/∂q_user
-                            .map(|(d, joint)| d * joint.from_user(1.0))
-                            .collect::<Vec<_>>(),
-                        None => vec![f64::NAN; model.n()],
-                    }
-                })
-                .collect()
-        })
-        .collect())
+
+    /// The gradient columns of every row of `rows` (positions in degrees or metres, q1 first):
+    /// ∂NAME/∂qK of every index of the columns and every joint, per degree (per metre for a
+    /// prismatic joint), exact, by dual numbers through the closed form
+    /// (docs/tracking.md#gradients). The generic rank rule only.
+    pub fn gradients(&self, rows: &[&[f64]]) -> Result<Vec<Vec<f64>>> {
+        let (model, columns, opts) = (self.model, self.columns, self.opts);
+        if !matches!(opts.rank, RankRule::Generic) {
+            return Err(Error::Argument(
+                "--gradient differentiates the generic rank rule's indices (leave out --rank \
+                 numerical)"
+                    .into(),
+            ));
+        }
+        // What the closed form does not compute (the hand's minsv of a pose task's six rows)
+        // has NaN gradients.
+        let computed: Vec<bool> = columns
+            .quantities
+            .iter()
+            .map(|&q| crate::engine::cpu::spatial::computes(model, q, opts))
+            .collect();
+        let kept: Vec<Quantity> = (columns.quantities.iter().zip(&computed))
+            .filter_map(|(&q, &yes)| yes.then_some(q))
+            .collect();
+        let grad = Gradient::of(model, &kept, opts, self.dir.into())?;
+        Ok(rows
+            .par_iter()
+            .map(|row| {
+                let mut each = grad.all(&model.from_user(row)).into_iter();
+                computed
+                    .iter()
+                    .flat_map(|&yes| {
+                        let gradient = if yes { each.next() } else { None };
+                        match gradient {
+                            Some((_, g)) => g
+                                .into_iter()
+                                .zip(&model.joints)
+                                // ∂w/∂q_user = ∂w/∂q · ∂q/∂q_user
+                                .map(|(d, joint)| d * joint.from_user(1.0))
+                                .collect::<Vec<_>>(),
+                            None => vec![f64::NAN; model.n()],
+                        }
+                    })
+                    .collect()
+            })
+            .collect())
+    }
 }
 
 /// Every quantity of `job` (a planar arm) at explicit configurations (rad), quantity-major,

@@ -10,7 +10,7 @@ use crate::export::map::MapMeta;
 use crate::geometry::Ellipsoid;
 use crate::indices::{IndexOptions, Kind, Workspace};
 use crate::model::Model;
-use crate::run::eval::{Columns, evaluate};
+use crate::run::eval::{Columns, Evaluation};
 use crate::run::map::compute_map;
 use crate::run::select::{BackendChoice, BackendSpec};
 use crate::values::{OwnedBlock, Precision};
@@ -163,9 +163,13 @@ pub fn point(model: &Model, q: &[f64], opts: &IndexOptions, dir: &Vector3<f64>) 
     let n = model.n();
     let qm = model.checked_from_user("q", q)?;
     let columns = Columns::of(model);
-    let values = evaluate(model, &columns, &[q], opts, dir)
-        .pop()
-        .expect("one row")?;
+    let evaluation = Evaluation {
+        model,
+        columns: &columns,
+        opts,
+        dir: *dir,
+    };
+    let values = evaluation.values(&[q]).pop().expect("one row")?;
     let frames = Frames::new(model, &qm);
     let mut skeleton: Vec<[f64; 3]> = Vec::with_capacity(n + 2);
     if frames.origin(0).norm() > 1e-9 {
@@ -268,10 +272,13 @@ mod tests {
         let dir = Vector3::z();
         let p = point(&model, &q, &opts, &dir).unwrap();
         let columns = Columns::of(&model);
-        let row = evaluate(&model, &columns, &[&q], &opts, &dir)
-            .pop()
-            .unwrap()
-            .unwrap();
+        let evaluation = Evaluation {
+            model: &model,
+            columns: &columns,
+            opts: &opts,
+            dir,
+        };
+        let row = evaluation.values(&[&q]).pop().unwrap().unwrap();
         assert_eq!(p.columns, columns.header());
         assert_eq!(p.values, row);
         // joint 1 at the origin, three link points, the hand: 4 links of 0.3 m

@@ -2,7 +2,7 @@
 //! (docs/tracking.md#gradients), by forward-mode dual numbers ([`Dual`]) through the spatial
 //! closed form of the map engine ([`spatial::evaluate`]) — the same code that computes maps,
 //! run on numbers that carry their derivatives. Planar arms go through it as chains too. Used by
-//! `eval --gradient` ([`super::eval::gradients`]) and by the trackers of
+//! `eval --gradient` ([`super::eval::Evaluation::gradients`]) and by the trackers of
 //! [`crate::analysis::track`].
 
 use super::dual::Dual;
