@@ -45,15 +45,30 @@ pub struct Walk {
     pub sites: HashMap<String, Site>,
 }
 
-/// What a body holds, through the `<frame>`s inside it: each element with its class and its
-/// parent's pose in the body's frame.
+/// An element of a body as the walk meets it: the class it takes, and where the `<frame>`s
+/// around it put its parent in the body's frame.
+struct Placed<'a> {
+    elem: &'a Elem,
+    class: &'a str,
+    at: Isometry3<f64>,
+}
+
+/// What a body or a site hangs from: the link (its body's key), and where the body's own frame
+/// sits in that link's frame.
+struct Parent<'a> {
+    link: &'a str,
+    frame: Isometry3<f64>,
+}
+
+/// What a body holds, through the `<frame>`s inside it.
 #[derive(Default)]
 struct Content<'a> {
-    joints: Vec<(&'a Elem, &'a str, Isometry3<f64>)>,
-    geoms: Vec<(&'a Elem, &'a str, Isometry3<f64>)>,
-    sites: Vec<(&'a Elem, &'a str, Isometry3<f64>)>,
+    joints: Vec<Placed<'a>>,
+    geoms: Vec<Placed<'a>>,
+    sites: Vec<Placed<'a>>,
+    /// An `<inertial>` takes no class.
     inertials: Vec<(&'a Elem, Isometry3<f64>)>,
-    bodies: Vec<(&'a Elem, &'a str, Isometry3<f64>)>,
+    bodies: Vec<Placed<'a>>,
 }
 
 /// One joint of a body as MuJoCo defines it, in the body's frame.
@@ -91,14 +106,18 @@ pub fn walk(root: &Elem, c: &Compiler, d: &Defaults) -> Result<Walk> {
     for world in root.all("worldbody") {
         let mut content = Content::default();
         w.content(world, &Isometry3::identity(), MAIN, &mut content)?;
-        if let Some((j, _, _)) = content.joints.first() {
+        if let Some(Placed { elem: j, .. }) = content.joints.first() {
             return Err(j.error(&j.what(), "a joint of the world body (it cannot move)"));
         }
-        for (site, class, at) in &content.sites {
-            w.site(site, class, at, WORLD, &Isometry3::identity())?;
+        let world = Parent {
+            link: WORLD,
+            frame: Isometry3::identity(),
+        };
+        for site in &content.sites {
+            w.site(site, &world)?;
         }
-        for (body, class, at) in &content.bodies {
-            w.body(body, class, at, WORLD, &Isometry3::identity())?;
+        for body in &content.bodies {
+            w.body(body, &world)?;
         }
     }
     Ok(w.out)
@@ -123,12 +142,17 @@ impl Walker<'_> {
         out: &mut Content<'a>,
     ) -> Result<()> {
         for child in &elem.children {
+            let placed = || Placed {
+                elem: child,
+                class,
+                at: *at,
+            };
             match child.tag.as_str() {
-                "joint" | "freejoint" => out.joints.push((child, class, *at)),
-                "geom" => out.geoms.push((child, class, *at)),
-                "site" => out.sites.push((child, class, *at)),
+                "joint" | "freejoint" => out.joints.push(placed()),
+                "geom" => out.geoms.push(placed()),
+                "site" => out.sites.push(placed()),
                 "inertial" => out.inertials.push((child, *at)),
-                "body" => out.bodies.push((child, class, *at)),
+                "body" => out.bodies.push(placed()),
                 "frame" => {
                     let inner = self.child_class(child, class)?;
                     let attrs = self.d.attrs(child, inner);
@@ -166,16 +190,9 @@ impl Walker<'_> {
         Ok(self.d.attrs(elem, class))
     }
 
-    /// Body `elem`, at `at` (its parent's frames) in the parent body's frame, whose link is
-    /// `parent` with the parent body's frame at `parent_frame` in it.
-    fn body(
-        &mut self,
-        elem: &Elem,
-        class: &str,
-        at: &Isometry3<f64>,
-        parent: &str,
-        parent_frame: &Isometry3<f64>,
-    ) -> Result<()> {
+    /// A body, placed in its parent body, which hangs from `parent`.
+    fn body(&mut self, body: &Placed, parent: &Parent) -> Result<()> {
+        let Placed { elem, class, at } = *body;
         let key = match elem.attr("name") {
             Some(name) => name.to_string(),
             None => format!("(body on line {} of {})", elem.line, elem.file),
@@ -195,18 +212,19 @@ impl Walker<'_> {
         let joints = content
             .joints
             .iter()
-            .map(|(j, class, at)| self.joint(j, class, at))
+            .map(|j| self.joint(j))
             .collect::<Result<Vec<_>>>()?;
-        let frame = self.joints(elem, &key, &joints, parent, &(parent_frame * placed));
+        let frame = self.joints(elem, &key, &joints, parent.link, &(parent.frame * placed));
         let inertia = self.inertia(&key, &content)?.transformed(&frame);
         self.out
             .links
             .insert(key.clone(), TreeLink { inertia, frame });
-        for (site, class, at) in &content.sites {
-            self.site(site, class, at, &key, &frame)?;
+        let this = Parent { link: &key, frame };
+        for site in &content.sites {
+            self.site(site, &this)?;
         }
-        for (body, class, at) in &content.bodies {
-            self.body(body, class, at, &key, &frame)?;
+        for body in &content.bodies {
+            self.body(body, &this)?;
         }
         Ok(())
     }
@@ -310,8 +328,9 @@ impl Walker<'_> {
         body
     }
 
-    /// One `<joint>` (or `<freejoint>`) of a body, at `at` in the body's frame.
-    fn joint(&mut self, elem: &Elem, class: &str, at: &Isometry3<f64>) -> Result<BodyJoint> {
+    /// One `<joint>` (or `<freejoint>`) of a body.
+    fn joint(&mut self, joint: &Placed) -> Result<BodyJoint> {
+        let Placed { elem, class, at } = *joint;
         let id = self.joint_count;
         self.joint_count += 1;
         let name = elem
@@ -414,24 +433,18 @@ impl Walker<'_> {
             return Ok(written.unwrap_or_else(Inertia::zero));
         }
         let mut total = Inertia::zero();
-        for (geom, class, at) in &content.geoms {
-            let attrs = self.attrs(geom, class)?;
+        for geom in &content.geoms {
+            let attrs = self.attrs(geom.elem, geom.class)?;
             if let Some(part) = inertia::geom(&attrs, self.c, key)? {
-                total = total.merged(&part.transformed(at));
+                total = total.merged(&part.transformed(&geom.at));
             }
         }
         Ok(total)
     }
 
-    /// Site `elem` at `at` in the frame of body `key`, whose frame is at `frame` in its link's.
-    fn site(
-        &mut self,
-        elem: &Elem,
-        class: &str,
-        at: &Isometry3<f64>,
-        key: &str,
-        frame: &Isometry3<f64>,
-    ) -> Result<()> {
+    /// A site, placed in its body, which hangs from `parent`.
+    fn site(&mut self, site: &Placed, parent: &Parent) -> Result<()> {
+        let Placed { elem, class, at } = *site;
         let Some(name) = elem.attr("name") else {
             return Ok(());
         };
@@ -461,8 +474,8 @@ impl Walker<'_> {
         self.out.sites.insert(
             name.to_string(),
             Site {
-                link: key.to_string(),
-                pose: frame * at * local,
+                link: parent.link.to_string(),
+                pose: parent.frame * at * local,
             },
         );
         Ok(())
