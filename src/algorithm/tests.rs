@@ -38,6 +38,14 @@ fn shifted(q: &[f64], k: usize, h: f64) -> Vec<f64> {
     q
 }
 
+/// ∂f/∂qₖ at q by the central difference of step h.
+fn central<T>(f: impl Fn(&[f64]) -> T, q: &[f64], k: usize, h: f64) -> T
+where
+    T: std::ops::Sub<Output = T> + std::ops::Div<f64, Output = T>,
+{
+    (f(&shifted(q, k, h)) - f(&shifted(q, k, -h))) / (2.0 * h)
+}
+
 /// Asserts that column `c` of the 3-row Jacobian `jac` is `fd`, its finite difference, within
 /// `tol`; `what` names the Jacobian in the message.
 fn assert_column(jac: &DMatrix<f64>, c: usize, fd: &Vector3<f64>, tol: f64, what: &str) {
@@ -110,9 +118,7 @@ fn jacobians_and_their_rates_match_finite_differences() {
         for j in 1..=n {
             let jac = link_jacobian(&model, &frames, j);
             for c in 0..n {
-                let d = (Frames::new(&model, &shifted(&q, c, h)).point(&model, j)
-                    - Frames::new(&model, &shifted(&q, c, -h)).point(&model, j))
-                    / (2.0 * h);
+                let d = central(|q| Frames::new(&model, q).point(&model, j), &q, c, h);
                 assert_column(&jac, c, &d, 1e-8, &format!("{} J{j}", model.name));
             }
             let fd = rate_along(&q, &qd, h, |qt| {
@@ -154,9 +160,7 @@ fn coriolis_matches_christoffel_symbols_of_m() {
         let qd = random_qd(&mut rng, n);
         let eps = 1e-6;
         let m_at = |q: &[f64]| crba(&model, &Frames::new(&model, q));
-        let dm: Vec<DMatrix<f64>> = (0..n)
-            .map(|c| (m_at(&shifted(&q, c, eps)) - m_at(&shifted(&q, c, -eps))) / (2.0 * eps))
-            .collect();
+        let dm: Vec<DMatrix<f64>> = (0..n).map(|c| central(m_at, &q, c, eps)).collect();
         let h = coriolis(&model, &Frames::new(&model, &q), &qd);
         let scale = 1.0 + h.amax();
         for k in 0..n {
@@ -180,14 +184,12 @@ fn coriolis_matches_christoffel_symbols_of_m() {
 fn gravity_is_the_gradient_of_potential_energy() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(15);
     for model in models() {
-        let n = model.n();
         let q = random_q(&mut rng, &model);
         let g = gravity(&model, &Frames::new(&model, &q));
-        let zero = vec![0.0; n];
-        for c in 0..n {
-            let d = (energy(&model, &shifted(&q, c, 1e-6), &zero)
-                - energy(&model, &shifted(&q, c, -1e-6), &zero))
-                / 2e-6;
+        let at_rest = vec![0.0; model.n()];
+        let potential = |q: &[f64]| energy(&model, q, &at_rest);
+        for c in 0..model.n() {
+            let d = central(potential, &q, c, 1e-6);
             assert!(
                 (d - g[c]).abs() < 1e-6 * (1.0 + g.amax()),
                 "{} g{c}: {d} {}",
