@@ -15,6 +15,13 @@ pub struct Dual<const K: usize> {
     pub du: [f64; K],
 }
 
+/// 0, a constant.
+impl<const K: usize> Default for Dual<K> {
+    fn default() -> Self {
+        Dual::constant(0.0)
+    }
+}
+
 impl<const K: usize> Dual<K> {
     /// A constant (every derivative 0).
     pub fn constant(re: f64) -> Self {

@@ -38,7 +38,7 @@ fn set_constant<L: Real<Scalar = f64>>(v: &mut JointValues<L>, k: usize, kind: J
 /// The joint values of q as duals whose K inputs are joints `first`, `first` + 1, … (the angle
 /// for cos and sin, the displacement of a prismatic joint); the other joints are constants.
 fn joint_values<const K: usize>(model: &Model, q: &[f64], first: usize) -> JointValues<Dual<K>> {
-    let mut v = JointValues::zero();
+    let mut v = JointValues::default();
     for (k, (joint, &x)) in model.joints.iter().zip(q).enumerate() {
         match (joint.kind, k.checked_sub(first).filter(|&i| i < K)) {
             (JointKind::Revolute, Some(i)) => (v.cos[k], v.sin[k]) = Dual::cos_sin(x, i),
@@ -81,7 +81,7 @@ fn differentiate(g: &Gradient, q: &[f64]) -> Vec<(f64, Vec<f64>)> {
 /// operations on f64, so this is the value [`differentiate`] gives, bit for bit.
 fn value_of(g: &Gradient, q: &[f64]) -> f64 {
     type P = <f64 as Wide>::Pack;
-    let mut v = JointValues::<P>::zero();
+    let mut v = JointValues::<P>::default();
     for (k, (joint, &x)) in g.model.joints.iter().zip(q).enumerate() {
         set_constant(&mut v, k, joint.kind, x);
     }

@@ -111,7 +111,7 @@ pub fn operations_per_configuration(job: &Job) -> Result<f64> {
 fn chain_operations(job: &Job) -> Result<f64> {
     let params = ChainParams::<Counted>::new(job)?;
     let user = job.slice.user_config(job.len() / 2);
-    let mut q = JointValues::<Counted>::zero();
+    let mut q = JointValues::<Counted>::default();
     for (i, joint) in job.model.joints.iter().enumerate() {
         let value = joint.from_user(user[i]);
         q.cos[i] = Counted(value.cos());

@@ -215,8 +215,8 @@ impl<T: Scalar, const W: usize> Lanes for Pack<T, W> {
 /// than 16, and 8 lanes of f64 slower than 16 (the kernel's long dependency chains, Newton's
 /// iterations among them, need independent lanes in flight more than registers).
 pub trait Wide: Scalar {
-    /// The pack.
-    type Pack: Lanes<Scalar = Self>;
+    /// The pack (its default is 0).
+    type Pack: Lanes<Scalar = Self> + Default;
 }
 
 impl Wide for f32 {

@@ -35,8 +35,9 @@ use crate::model::MAX_JOINTS;
 pub const MAX_ROWS: usize = 6;
 
 /// The joints' positions at one pack of configurations: cos and sin of a revolute joint's
-/// angle, the displacement (m) of a prismatic one (the other entries are not read).
-#[derive(Debug, Clone, Copy)]
+/// angle, the displacement (m) of a prismatic one (the other entries are not read). The
+/// default is every entry 0.
+#[derive(Debug, Clone, Copy, Default)]
 pub struct JointValues<L> {
     /// cos qᵢ.
     pub cos: [L; MAX_JOINTS],
@@ -44,18 +45,6 @@ pub struct JointValues<L> {
     pub sin: [L; MAX_JOINTS],
     /// qᵢ of a prismatic joint, m.
     pub disp: [L; MAX_JOINTS],
-}
-
-impl<L: Real> JointValues<L> {
-    /// Every entry 0.
-    pub fn zero() -> Self {
-        let z = zero::<L>();
-        JointValues {
-            cos: [z; MAX_JOINTS],
-            sin: [z; MAX_JOINTS],
-            disp: [z; MAX_JOINTS],
-        }
-    }
 }
 
 type V3<L> = [L; 3];

@@ -110,7 +110,7 @@ fn compute_tile_n<T: Wide, const N: usize>(
             let count = planes[0].len();
             let mut grid = GridIndex::new(slice, tile.start + first as u64);
             let width = <T::Pack as Lanes>::WIDTH;
-            let mut q = JointValues::<T::Pack>::zero();
+            let mut q = JointValues::<T::Pack>::default();
             // Each joint's share of the axes before the last (cos, sin, user-unit sum) in the
             // grid row of the current lane: computed at the chunk's first lane and wherever a
             // lane starts a row (the grid moves on in C order).
