@@ -2,7 +2,7 @@
 //! ([`fma_peak_f32`]), peak memory ([`peak_rss`]), and a least-squares fit of time against size
 //! ([`linear_fit`]).
 
-use crate::engine::cpu::lanes::{LANES, Pack};
+use crate::engine::cpu::lanes::{LANES, Pack, Real};
 use rayon::prelude::*;
 use std::time::Instant;
 

@@ -69,32 +69,10 @@ impl<T: Scalar, const W: usize> Default for Pack<T, W> {
 }
 
 impl<T: Scalar, const W: usize> Pack<T, W> {
-    /// Every lane `x`.
-    #[inline(always)]
-    pub fn splat(x: T) -> Self {
-        Pack([x; W])
-    }
-
     /// Element-wise map.
     #[inline(always)]
     pub fn map(self, f: impl Fn(T) -> T) -> Self {
         Pack(self.0.map(f))
-    }
-
-    /// Element-wise square root.
-    #[inline(always)]
-    pub fn sqrt(self) -> Self {
-        self.map(T::sqrt)
-    }
-
-    /// Element-wise self · a + b.
-    #[inline(always)]
-    pub fn mul_add(self, a: Self, b: Self) -> Self {
-        let mut out = self;
-        for l in 0..W {
-            out.0[l] = self.0[l].mul_add(a.0[l], b.0[l]);
-        }
-        out
     }
 
     /// NaN in the lanes where `a ≤ b`, `self` elsewhere.
@@ -162,19 +140,24 @@ pub trait Real:
     fn select_gt(a: Self, b: Self, yes: Self, no: Self) -> Self;
 }
 
+/// Lane by lane.
 impl<T: Scalar, const W: usize> Real for Pack<T, W> {
     type Scalar = T;
     #[inline(always)]
     fn splat(x: T) -> Self {
-        Pack::splat(x)
+        Pack([x; W])
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        Pack::sqrt(self)
+        self.map(T::sqrt)
     }
     #[inline(always)]
     fn mul_add(self, a: Self, b: Self) -> Self {
-        Pack::mul_add(self, a, b)
+        let mut out = self;
+        for l in 0..W {
+            out.0[l] = self.0[l].mul_add(a.0[l], b.0[l]);
+        }
+        out
     }
     #[inline(always)]
     fn select_gt(a: Self, b: Self, yes: Self, no: Self) -> Self {

@@ -11,7 +11,7 @@
 use super::common::{
     CHUNK, INVCOND_FLOOR2, Results, axpy, cholesky, chunks, dot, singular_tol, solve,
 };
-use super::lanes::{LANES, Pack, Scalar};
+use super::lanes::{LANES, Pack, Real, Scalar};
 use crate::engine::{GridIndex, Job, Kind, Needs, Tile, TrigTables};
 use crate::error::Result;
 use crate::indices::Ranks;
