@@ -26,7 +26,7 @@ pub struct Api {
     backends: Backends,
 }
 
-/// The body of `POST /api/map` and `POST /api/png`.
+/// The body of `POST /api/map` and `POST /api/png`; a field left out is `None` (empty).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MapRequest {
@@ -36,36 +36,28 @@ pub struct MapRequest {
     #[serde(default)]
     pub set: Vec<String>,
     /// The index [default: drmm].
-    #[serde(default)]
     pub index: Option<String>,
     /// Its link, for per-link indices.
-    #[serde(default)]
     pub link: Option<usize>,
     /// `f32` or `f64` [default: the server's].
-    #[serde(default)]
     pub precision: Option<String>,
     /// `auto`, `gpu`, `cpu`, `reference` [default: the server's].
-    #[serde(default)]
     pub backend: Option<String>,
     /// `position` or `pose` [default: the arm's].
-    #[serde(default)]
     pub task: Option<String>,
     /// The picture's colour map (`/api/png`).
-    #[serde(default)]
     pub colormap: Option<String>,
     /// Colour by log10 (`/api/png`).
-    #[serde(default)]
     pub log: Option<bool>,
 }
 
-/// The body of `POST /api/eval`.
+/// The body of `POST /api/eval`; a field left out is `None`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EvalRequest {
     /// The configuration, degrees or metres, q1 first.
     pub q: Vec<f64>,
     /// `position` or `pose` [default: the arm's].
-    #[serde(default)]
     pub task: Option<String>,
 }
 
