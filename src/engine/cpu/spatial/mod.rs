@@ -360,7 +360,7 @@ fn hand<L: Real, const N: usize>(
         (sh.mask, volume_kin) = gram_schmidt(&jac_hand, rows, p.task_rank, &mut sh.basis_kin, n);
         // manip_n, alone or as a factor of dynmanip_n.
         if rows == 3 && (hand_manip || hand_dynmanip) {
-            volume_kin = product(&jac3, p.rank_manip[last], n, n);
+            volume_kin = product(&jac3, p.rank_of(Kind::Manip, last), n, n);
         }
     }
     let three = rows == 3 || split;
@@ -371,7 +371,7 @@ fn hand<L: Real, const N: usize>(
                 res,
                 (Kind::Manip, last),
                 &jac3,
-                p.rank_manip[last],
+                p.rank_of(Kind::Manip, last),
                 wanted,
                 n,
             )
@@ -379,7 +379,7 @@ fn hand<L: Real, const N: usize>(
             volume_kin
         };
         if wanted && !split {
-            let [low, ratio, _] = spread(&jac3, p.rank_manip[last], volume_kin, n, n);
+            let [low, ratio, _] = spread(&jac3, p.rank_of(Kind::Manip, last), volume_kin, n, n);
             res.put_spread(Kind::Manip, last, (low, ratio));
         }
     }
@@ -399,7 +399,7 @@ fn hand<L: Real, const N: usize>(
         let wanted = three && needs.spread(Kind::Dynmanip, last);
         if split || wanted {
             let x3 = [0, 1, 2].map(|r| solve(&sh.chol, &sh.inv_diag, &jac3[r], n));
-            let rank = p.rank_dynmanip[last];
+            let rank = p.rank_of(Kind::Dynmanip, last);
             let value = unprojected(res, (Kind::Dynmanip, last), &x3, rank, wanted, n);
             if split {
                 volume_dyn = value;
@@ -532,7 +532,14 @@ fn link_step<L: Real, const N: usize>(
     let jac = point_jacobian(p, &s.axis, &s.origin, &s.point[jj], jj + 1, n);
     if bit(needs.manip) {
         let wanted = needs.spread(Kind::Manip, jj);
-        res.manip[jj] = unprojected(res, (Kind::Manip, jj), &jac, p.rank_manip[jj], wanted, n);
+        res.manip[jj] = unprojected(
+            res,
+            (Kind::Manip, jj),
+            &jac,
+            p.rank_of(Kind::Manip, jj),
+            wanted,
+            n,
+        );
     }
     // M⁻¹Jⱼᵀ, for dynmanip and for the floor of drmm's invcond (relative to ‖M⁻¹Jⱼᵀ‖_F).
     let drmm_spread = bit(needs.y_dyn) && needs.spread(Kind::Drmm, jj);
@@ -542,7 +549,8 @@ fn link_step<L: Real, const N: usize>(
         [[zero::<L>(); N]; 3]
     };
     if bit(needs.dynmanip) {
-        let (rank, wanted) = (p.rank_dynmanip[jj], needs.spread(Kind::Dynmanip, jj));
+        let rank = p.rank_of(Kind::Dynmanip, jj);
+        let wanted = needs.spread(Kind::Dynmanip, jj);
         res.dynmanip[jj] = unprojected(res, (Kind::Dynmanip, jj), &x_link, rank, wanted, n);
     }
     if bit(needs.y_dyn) {
@@ -553,17 +561,18 @@ fn link_step<L: Real, const N: usize>(
         }
         let drmm = dynamic_indices(p, &y_link, count, s.mask, jj, res, n);
         if drmm_spread {
-            let y = (&y_link, count, &x_link);
-            projected_spread(res, Kind::Drmm, jj, y, (p.rank_drmm[jj], drmm), s.mask, n);
+            let (y, rank) = ((&y_link, count, &x_link), p.rank_of(Kind::Drmm, jj));
+            projected_spread(res, Kind::Drmm, jj, y, (rank, drmm), s.mask, n);
         }
     }
     if bit(needs.y_kin) {
         let y_kin = jac.map(|x| project_out(&x, &s.basis_kin, rows, n));
-        let w = product(&y_kin, p.rank_rmm[jj], n, n);
+        let rank = p.rank_of(Kind::Rmm, jj);
+        let w = product(&y_kin, rank, n, n);
         res.rmm[jj] = w + s.mask;
         if needs.spread(Kind::Rmm, jj) {
             let y = (&y_kin, n, &jac);
-            projected_spread(res, Kind::Rmm, jj, y, (p.rank_rmm[jj], w), s.mask, n);
+            projected_spread(res, Kind::Rmm, jj, y, (rank, w), s.mask, n);
         }
     }
 }
@@ -622,7 +631,7 @@ fn dynamic_indices<L: Real, const N: usize>(
     res: &mut ChainResults<L>,
     n: usize,
 ) -> L {
-    let drmm = product(y_link, p.rank_drmm[jj], len, n);
+    let drmm = product(y_link, p.rank_of(Kind::Drmm, jj), len, n);
     res.drmm[jj] = drmm + mask;
     if p.needs.requested(Kind::Drmsi) != 0 {
         res.drmsi = c::<L>(p.drmsi_coef[jj]).mul_add(drmm, res.drmsi);

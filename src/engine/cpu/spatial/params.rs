@@ -3,6 +3,7 @@
 //! once per job in f64; and what the spatial closed form refuses ([`check`]).
 
 use super::MAX_ROWS;
+use crate::engine::cpu::common::family;
 use crate::engine::cpu::lanes::Scalar;
 use crate::engine::{Job, Needs};
 use crate::error::{Error, Result};
@@ -40,14 +41,9 @@ pub struct ChainParams<S> {
     pub share: [S; MAX_JOINTS],
     /// W_{l+1} m_l / W_l: the reduced mass of the parallel-axis term when body l joins.
     pub reduced: [S; MAX_JOINTS],
-    /// Generic rank of Λⱼ, by link − 1.
-    pub rank_drmm: [u32; MAX_JOINTS],
-    /// Generic rank of Λᵏⱼ.
-    pub rank_rmm: [u32; MAX_JOINTS],
-    /// Generic rank of Jⱼ (n − 1: the task Jacobian).
-    pub rank_manip: [u32; MAX_JOINTS],
-    /// Generic rank of Jⱼ M⁻¹.
-    pub rank_dynmanip: [u32; MAX_JOINTS],
+    /// Generic ranks by [`family`] (Λⱼ, Λᵏⱼ, Jⱼ, Jⱼ M⁻¹; at link n, the task Jacobian's), then
+    /// by link − 1: read by [`ChainParams::rank_of`].
+    pub ranks: [[u32; MAX_JOINTS]; 4],
     /// What each link needs.
     pub needs: Needs,
     /// Which rows of a pose task the hand's own indices take: 0 the task's, 1 the linear three,
@@ -73,6 +69,12 @@ fn aligning(axis: &Vector3<f64>) -> Rotation3<f64> {
 }
 
 impl<S: Scalar> ChainParams<S> {
+    /// Link jj + 1's generic rank of a product kind's family (`rank_of` in the shader).
+    #[inline(always)]
+    pub fn rank_of(&self, kind: Kind, jj: usize) -> u32 {
+        self.ranks[family(kind)][jj]
+    }
+
     /// The constants of a job.
     pub fn new(job: &Job) -> Result<ChainParams<S>> {
         let params = ChainParams::for_model(&job.model, &job.quantities, &job.opts, job.reach_dir)?;
@@ -103,10 +105,7 @@ impl<S: Scalar> ChainParams<S> {
             total: [zero; MAX_JOINTS],
             share: [zero; MAX_JOINTS],
             reduced: [zero; MAX_JOINTS],
-            rank_drmm: [0; MAX_JOINTS],
-            rank_rmm: [0; MAX_JOINTS],
-            rank_manip: [0; MAX_JOINTS],
-            rank_dynmanip: [0; MAX_JOINTS],
+            ranks: [[0; MAX_JOINTS]; 4],
             needs: Needs::new(n, quantities),
             hand_axes: opts.hand_axes.code(),
             drmsi_coef: [zero; MAX_JOINTS],
@@ -163,15 +162,13 @@ impl<S: Scalar> ChainParams<S> {
             outer = total;
         }
         let ranks = model.ranks().for_axes(opts.hand_axes);
-        let to_u32 = |v: &[usize], out: &mut [u32; MAX_JOINTS]| {
-            for (o, &r) in out.iter_mut().zip(v) {
+        // in the order of `family`
+        let by_family = [&ranks.drmm, &ranks.rmm, &ranks.manip, &ranks.dynmanip];
+        for (out, of_family) in p.ranks.iter_mut().zip(by_family) {
+            for (o, &r) in out.iter_mut().zip(of_family) {
                 *o = r as u32;
             }
-        };
-        to_u32(&ranks.drmm, &mut p.rank_drmm);
-        to_u32(&ranks.rmm, &mut p.rank_rmm);
-        to_u32(&ranks.manip, &mut p.rank_manip);
-        to_u32(&ranks.dynmanip, &mut p.rank_dynmanip);
+        }
         use std::f64::consts::PI;
         let s = opts.scale;
         for j in 1..n {
