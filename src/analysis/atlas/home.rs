@@ -59,16 +59,6 @@ impl Configuration {
     }
 }
 
-/// A configuration in user units as model units (rad or m).
-pub(super) fn model_q(model: &Model, q: &[f64]) -> Vec<f64> {
-    model
-        .joints
-        .iter()
-        .zip(q)
-        .map(|(j, &v)| j.from_user(v))
-        .collect()
-}
-
 /// A joint's value for reading: degrees to 0.01°, metres to 0.1 mm, without trailing zeros
 /// (`118`, `90.5`, `-166`); the JSON keeps every digit.
 fn fmt_value(joint: &Joint, v: f64) -> String {
@@ -109,7 +99,7 @@ mod tests {
         let panda = crate::testing::preset("panda");
         let middle_q = home(&panda, None, false).unwrap();
         assert_eq!(middle_q, middle(&panda));
-        assert!(panda.within_limits(&model_q(&panda, &middle_q)));
+        assert!(panda.within_limits(&panda.from_user(&middle_q)));
         let e = super::home(&panda, Some(&[0.0; 7]), false)
             .unwrap_err()
             .to_string();
@@ -121,6 +111,9 @@ mod tests {
         let e = super::home(&panda, Some(&[0.0; 3]), false)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("3 values given, the arm has 7 joints"), "{e}");
+        assert!(
+            e.contains("--at has 3 values; the arm 'panda' has 7 joints"),
+            "{e}"
+        );
     }
 }

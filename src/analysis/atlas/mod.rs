@@ -41,7 +41,6 @@ use crate::model::Model;
 use crate::run::map::describe_model;
 use crate::run::pair::cell_slice;
 use crate::run::{Backend, Job, Kind, Quantity};
-use home::model_q;
 use pages::{Home, map_links};
 use std::path::Path;
 use std::time::Instant;
@@ -197,7 +196,7 @@ pub fn atlas(
 
     progress(Step::Pictures);
     let t = Instant::now();
-    let home_singular = Workspace::new(model, &model_q(model, &home_q))?.hand_singular();
+    let home_singular = Workspace::new(model, &model.from_user(&home_q))?.hand_singular();
     let (figures, drme_scale) = pictures::pictures(model, opts, out, &home_q, &pages, &metas)?;
     let pictures_s = t.elapsed().as_secs_f64();
 

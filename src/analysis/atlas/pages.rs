@@ -1,7 +1,7 @@
 //! One page of the atlas per link that has a DRMM: its map over the pair of joints it depends
 //! on most ([`map_links`]), the map's peak, and what the summary says of it ([`LinkAtlas`]).
 
-use super::home::{Configuration, model_q, with_unit};
+use super::home::{Configuration, with_unit};
 use super::sensitivity::{LinkSensitivity, Sensitivities, choose_pair, drmms, hand_condition};
 use super::{AtlasOptions, Step};
 use crate::algorithm::Frames;
@@ -77,7 +77,7 @@ pub(super) struct Home {
 impl Home {
     /// The home `q` (user units) of `model`.
     pub fn new(model: &Model, q: Vec<f64>) -> Result<Home> {
-        let at = model_q(model, &q);
+        let at = model.from_user(&q);
         Ok(Home {
             drmm: drmms(model, &at)?,
             points: Frames::new(model, &at).points(model),
@@ -184,7 +184,7 @@ fn peak_at(model: &Model, job: &Job, pair: [usize; 2], names: &[String; 2], p: &
             with_unit(model, pair[1], p.at[1])
         ),
         config: Configuration::of(model, &q),
-        hand_condition: hand_condition(model, &model_q(model, &q)),
+        hand_condition: hand_condition(model, &model.from_user(&q)),
     }
 }
 

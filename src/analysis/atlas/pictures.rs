@@ -3,7 +3,7 @@
 //! ellipsoids at one round scale.
 
 use super::AtlasOptions;
-use super::home::{Configuration, axis_label, model_q, with_unit};
+use super::home::{Configuration, axis_label, with_unit};
 use super::pages::LinkAtlas;
 use crate::algorithm::Frames;
 use crate::analysis::report::{Pictures, nice_scale};
@@ -43,7 +43,7 @@ pub(super) fn pictures(
     let states = arm_states(model, home_q, pages);
     let ellipsoids: Vec<Vec<Drme>> = states
         .iter()
-        .map(|s| drmes(model, &model_q(model, &s.q), &links))
+        .map(|s| drmes(model, &model.from_user(&s.q), &links))
         .collect::<Result<_>>()?;
     let scale = drme_scale(model, &states, &ellipsoids);
     let mut pictures = Pictures::new(out);
@@ -95,7 +95,7 @@ fn drme_scale(model: &Model, states: &[ArmState], ellipsoids: &[Vec<Drme>]) -> f
         .fold(0.0, f64::max);
     let reach = states
         .iter()
-        .flat_map(|s| skeleton(model, &model_q(model, &s.q)))
+        .flat_map(|s| skeleton(model, &model.from_user(&s.q)))
         .map(|p| p.norm())
         .fold(0.0, f64::max);
     nice_scale(largest, 0.25 * reach.max(1e-3))
@@ -179,7 +179,7 @@ fn views(
         )
     };
     let img = render_views(
-        &skeleton(model, &model_q(model, &state.q)),
+        &skeleton(model, &model.from_user(&state.q)),
         &placed(ellipses, links, scale),
         &ViewOptions {
             title: state.title.clone(),

@@ -95,13 +95,7 @@ pub fn parse(text: &str, source: &str, model: &Model) -> Result<Samples> {
     let q = table
         .rows
         .iter()
-        .map(|row| {
-            row.q_deg
-                .iter()
-                .zip(&model.joints)
-                .map(|(&v, j)| j.from_user(v))
-                .collect()
-        })
+        .map(|row| model.from_user(&row.q_deg))
         .collect();
     Ok(Samples { t, q })
 }
