@@ -100,20 +100,20 @@ mod tests {
         let middle_q = home(&panda, None, false).unwrap();
         assert_eq!(middle_q, middle(&panda));
         assert!(panda.within_limits(&panda.from_user(&middle_q)));
-        let e = super::home(&panda, Some(&[0.0; 7]), false)
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("q4 (panda_joint4) = 0 deg is outside its limits"),
-            "{e}"
-        );
         assert!(super::home(&panda, Some(&[0.0; 7]), true).is_ok());
-        let e = super::home(&panda, Some(&[0.0; 3]), false)
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("--at has 3 values; the arm 'panda' has 7 joints"),
-            "{e}"
-        );
+        let refused: [(&[f64], &str); 3] = [
+            (&[0.0; 7], "q4 (panda_joint4) = 0 deg is outside its limits"),
+            (&[0.0; 3], "--at has 3 values; the arm 'panda' has 7 joints"),
+            (
+                &[0.0, 0.0, 0.0, -90.0, f64::NAN, 90.0, 0.0],
+                "q5 (panda_joint5) = NaN",
+            ),
+        ];
+        for (at, needle) in refused {
+            let e = super::home(&panda, Some(at), false)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(needle), "{e}");
+        }
     }
 }

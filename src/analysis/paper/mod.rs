@@ -62,20 +62,27 @@ pub struct PaperOptions {
     pub resolution: usize,
     /// q4 of Figs. 6–8, degrees (the paper's 130°).
     pub q4: f64,
-    /// Spacing along q2 of the Fig. 6 simulations, whole degrees (q2 = 1°, 1° + step, … ≤ 179°,
-    /// all on the 1° grid of Fig. 7).
-    pub sim_step: f64,
-    /// Duration of each Fig. 6 simulation, s.
-    pub duration: f64,
-    /// Integration step (RK4), s.
-    pub dt: f64,
-    /// Earlier instants (s, below `duration`) at which the Fig. 6 displacements are also taken,
-    /// to show how the correlation with the instantaneous (DRME)z fades as the arm moves.
-    pub horizons: Vec<f64>,
+    /// The simulations of Fig. 6.
+    pub pushes: Pushes,
     /// The q2 of the Fig. 8 drawings, degrees.
     pub arm_q2: Vec<f64>,
     /// The colour map of the heatmaps.
     pub colormap: Colormap,
+}
+
+/// The simulations of Fig. 6: where along q2 they start, how long they run and what they record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pushes {
+    /// Spacing along q2, whole degrees (q2 = 1°, 1° + step, … ≤ 179°, all on the 1° grid of
+    /// Fig. 7).
+    pub step: f64,
+    /// Duration of each, s.
+    pub duration: f64,
+    /// Integration step (RK4), s.
+    pub dt: f64,
+    /// Earlier instants (s, below `duration`) at which the displacements are also taken, to show
+    /// how the correlation with the instantaneous (DRME)z fades as the arm moves.
+    pub horizons: Vec<f64>,
 }
 
 impl Default for PaperOptions {
@@ -83,10 +90,12 @@ impl Default for PaperOptions {
         PaperOptions {
             resolution: 512,
             q4: 130.0,
-            sim_step: 2.0,
-            duration: 0.2,
-            dt: 1e-3,
-            horizons: vec![0.02, 0.05, 0.1],
+            pushes: Pushes {
+                step: 2.0,
+                duration: 0.2,
+                dt: 1e-3,
+                horizons: vec![0.02, 0.05, 0.1],
+            },
             arm_q2: vec![30.0, 60.0, 90.0, 118.0, 150.0],
             colormap: Colormap::Viridis,
         }
@@ -106,11 +115,23 @@ impl PaperOptions {
         if !(self.q4.is_finite() && self.q4 > 0.0 && self.q4 < 180.0) {
             return bad(format!("q4 = {}°: expected 0° < q4 < 180°", self.q4));
         }
-        if !(self.sim_step >= 1.0 && self.sim_step <= 178.0 && self.sim_step.fract() == 0.0) {
+        self.pushes.validate()?;
+        if self.arm_q2.is_empty() || self.arm_q2.iter().any(|q| !q.is_finite()) {
+            return bad("the Fig. 8 configurations need at least one finite q2".into());
+        }
+        Ok(())
+    }
+}
+
+impl Pushes {
+    /// Checks the settings, naming the one that is wrong.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::Argument(m));
+        if !(self.step >= 1.0 && self.step <= 178.0 && self.step.fract() == 0.0) {
             return bad(format!(
                 "simulation spacing {}°: expected a whole number of degrees, 1…178, so that \
                  every run sits on the 1° grid of Fig. 7",
-                self.sim_step
+                self.step
             ));
         }
         if !(self.duration.is_finite() && self.duration > 0.0) {
@@ -134,9 +155,6 @@ impl PaperOptions {
                 "horizon {h} s: expected dt ≤ horizon < the duration {} s",
                 self.duration
             ));
-        }
-        if self.arm_q2.is_empty() || self.arm_q2.iter().any(|q| !q.is_finite()) {
-            return bad("the Fig. 8 configurations need at least one finite q2".into());
         }
         Ok(())
     }
@@ -334,10 +352,33 @@ mod tests {
             ),
             (
                 PaperOptions {
-                    dt: 0.0,
+                    pushes: Pushes {
+                        dt: 0.0,
+                        ..ok.pushes.clone()
+                    },
                     ..ok.clone()
                 },
                 "dt",
+            ),
+            (
+                PaperOptions {
+                    pushes: Pushes {
+                        step: 2.5,
+                        ..ok.pushes.clone()
+                    },
+                    ..ok.clone()
+                },
+                "simulation spacing 2.5°",
+            ),
+            (
+                PaperOptions {
+                    pushes: Pushes {
+                        horizons: vec![0.05, 0.2],
+                        ..ok.pushes.clone()
+                    },
+                    ..ok.clone()
+                },
+                "horizon 0.2 s",
             ),
             (
                 PaperOptions {

@@ -180,7 +180,7 @@ fn fig6_pictures(
             &LinePlotOptions {
                 title: format!(
                     "Fig. 6: rise of link 2's tip in {} s of DRM push, q4 = {q4}°",
-                    opts.duration
+                    opts.pushes.duration
                 ),
                 x_label: "q2 [deg]".into(),
                 y_label: "Δz of link 2's tip [mm]".into(),
@@ -193,7 +193,7 @@ fn fig6_pictures(
         format!(
             "Fig. 6: z displacement of link 2's tip after {} s of `drm-push` (link 2, +z, hand \
              acceleration 0) from rest, against q2 at q4 = {q4}°, one run every {}°",
-            opts.duration, opts.sim_step
+            opts.pushes.duration, opts.pushes.step
         ),
     )?;
     let reach_values = &maps.reach_values;

@@ -3,7 +3,7 @@
 
 use super::maps::PaperMaps;
 use super::summary::{Horizon, PushSummary};
-use super::{PaperOptions, paper_config, pearson};
+use super::{PaperOptions, Pushes, paper_config, pearson};
 use crate::algorithm::Frames;
 use crate::analysis::simulate::{Policy, simulate};
 use crate::error::Result;
@@ -15,20 +15,20 @@ use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// Fig. 6, the pushes: one `drm-push` run from rest every `opts.sim_step` degrees of q2 at
-/// q4 = `opts.q4` (in parallel), the rise of link 2's tip after `opts.duration` and at each
-/// of `opts.horizons`, the hand's drift, and their correlation with Fig. 7's (DRME)z.
+/// Fig. 6, the pushes: one `drm-push` run from rest every `opts.pushes.step` degrees of q2 at
+/// q4 = `opts.q4` (in parallel), the rise of link 2's tip after `opts.pushes.duration` and at
+/// each of its `horizons`, the hand's drift, and their correlation with Fig. 7's (DRME)z.
 pub(super) fn fig6_pushes(opts: &PaperOptions, maps: &PaperMaps) -> Result<PushSummary> {
     let mut q2s = Vec::new();
     let mut q2 = 1.0;
     while q2 <= 179.0 + 1e-9 {
         q2s.push(q2);
-        q2 += opts.sim_step;
+        q2 += opts.pushes.step;
     }
     let robot = Robot::preset("paper")?.model()?;
-    let mut times = opts.horizons.clone();
+    let mut times = opts.pushes.horizons.clone();
     times.sort_by(f64::total_cmp);
-    times.push(opts.duration);
+    times.push(opts.pushes.duration);
     let runs: Vec<(Vec<f64>, f64)> = q2s
         .par_iter()
         .map(|&q2| push_run(&robot, q2, opts, &times))
@@ -63,8 +63,8 @@ pub(super) fn fig6_pushes(opts: &PaperOptions, maps: &PaperMaps) -> Result<PushS
         tip_dz,
         reach,
         hand_drift,
-        duration: opts.duration,
-        dt: opts.dt,
+        duration: opts.pushes.duration,
+        dt: opts.pushes.dt,
     })
 }
 
@@ -91,7 +91,8 @@ fn push_run(model: &Model, q2: f64, opts: &PaperOptions, times: &[f64]) -> Resul
         dir: Vector3::z(),
         hand_acc: DVector::zeros(3),
     };
-    let traj = simulate(model, &q0, &[0.0; 4], policy, opts.duration, opts.dt)?;
+    let Pushes { duration, dt, .. } = opts.pushes;
+    let traj = simulate(model, &q0, &[0.0; 4], policy, duration, dt)?;
     let start = Frames::new(model, &q0);
     let mut drift: f64 = 0.0;
     for s in &traj.samples {

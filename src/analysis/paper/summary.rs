@@ -48,7 +48,7 @@ pub struct PushSummary {
     pub pearson: f64,
     /// The largest hand drift over all runs and samples, m.
     pub max_hand_drift: f64,
-    /// The same comparison at the earlier instants of [`super::PaperOptions::horizons`], in time order.
+    /// The same comparison at the earlier instants of [`super::Pushes::horizons`], in time order.
     pub horizons: Vec<Horizon>,
     /// Simulated time, s.
     pub duration: f64,
