@@ -1,7 +1,7 @@
 //! `drmap bench`: throughput of every backend over growing maps, against the machine's limits.
 
 use super::select::PrecisionChoice;
-use drmap::analysis::bench::{BenchOptions, Report, Row, SPATIAL_SHAPES, Step, measure};
+use drmap::analysis::bench::{BenchOptions, Report, Row, SPATIAL_SHAPES, Shapes, Step, measure};
 use std::path::PathBuf;
 
 /// Arguments of `drmap bench`.
@@ -46,10 +46,12 @@ impl BenchArgs {
     fn options(&self) -> BenchOptions {
         BenchOptions {
             backends: self.backend.clone(),
-            sizes: self.size.clone(),
-            cube: self.cube,
             precisions: self.precision.iter().map(|&p| p.into()).collect(),
-            spatial: self.spatial.clone(),
+            shapes: Shapes {
+                sizes: self.size.clone(),
+                cube: self.cube,
+                spatial: self.spatial.clone(),
+            },
             reference_max: self.reference_max,
             reference_spatial: self.reference_spatial,
             adapter: self.adapter.clone(),

@@ -21,15 +21,10 @@ use std::time::Instant;
 pub struct BenchOptions {
     /// Backends to measure, by name (gpu, cpu, reference); empty: all that exist here.
     pub backends: Vec<String>,
-    /// Map sizes (samples per axis of the paper slice).
-    pub sizes: Vec<usize>,
-    /// Samples per axis of the 3-axis slice; 0 skips it.
-    pub cube: usize,
     /// Precisions of gpu and cpu.
     pub precisions: Vec<Precision>,
-    /// Spatial shapes by name, ARM-TASK-STEPS ([`SpatialShape::parse`]); `none` or empty names
-    /// are left out.
-    pub spatial: Vec<String>,
+    /// What every backend is measured on.
+    pub shapes: Shapes,
     /// The reference runs only planar maps of at most this many configurations.
     pub reference_max: u64,
     /// The reference measures each spatial shape on a sub-grid of about this many
@@ -39,6 +34,43 @@ pub struct BenchOptions {
     pub adapter: Option<String>,
     /// Where the maps are written while measuring (removed afterwards).
     pub scratch: PathBuf,
+}
+
+/// The shapes measured, in order: the paper maps, the 3-axis slice, the spatial shapes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shapes {
+    /// Map sizes (samples per axis of the paper slice).
+    pub sizes: Vec<usize>,
+    /// Samples per axis of the 3-axis slice; 0 skips it.
+    pub cube: usize,
+    /// Spatial shapes by name, ARM-TASK-STEPS ([`SpatialShape::parse`]); `none` or empty names
+    /// are left out.
+    pub spatial: Vec<String>,
+}
+
+impl Shapes {
+    /// Each shape's name, job and spatial shape (if it is one), in order, and the spatial shapes
+    /// alone.
+    fn jobs(&self) -> Result<(Vec<Shape>, Vec<SpatialShape>)> {
+        let mut shapes: Vec<Shape> = self
+            .sizes
+            .iter()
+            .map(|&s| Ok((format!("paper {s}²"), paper_job(s)?, None)))
+            .collect::<Result<_>>()?;
+        if self.cube > 0 {
+            shapes.push((format!("3-axis {}³", self.cube), cube_job(self.cube)?, None));
+        }
+        let spatial: Vec<SpatialShape> = self
+            .spatial
+            .iter()
+            .filter(|s| !s.is_empty() && s.as_str() != "none")
+            .map(|s| SpatialShape::parse(s.trim()))
+            .collect::<Result<_>>()?;
+        for shape in &spatial {
+            shapes.push((shape.name(), shape.job(shape.steps)?, Some(shape.clone())));
+        }
+        Ok((shapes, spatial))
+    }
 }
 
 impl BenchOptions {
@@ -262,7 +294,7 @@ pub fn measure(opts: &BenchOptions, progress: &mut dyn FnMut(Step)) -> Result<Re
         None
     };
     let mut backends = open_backends(opts, progress);
-    let (shapes, spatial) = shapes(opts)?;
+    let (shapes, spatial) = opts.shapes.jobs()?;
     let warm_up = warm_up(&mut backends, opts, &spatial, progress)?;
     let mut rows = Vec::new();
     for m in &mut backends {
@@ -322,29 +354,6 @@ fn open_backends(opts: &BenchOptions, progress: &mut dyn FnMut(Step)) -> Vec<Mea
     backends
 }
 
-/// The shapes to measure, in order (the paper maps, the cube, the spatial shapes), and the
-/// spatial shapes alone.
-fn shapes(opts: &BenchOptions) -> Result<(Vec<Shape>, Vec<SpatialShape>)> {
-    let mut shapes: Vec<Shape> = opts
-        .sizes
-        .iter()
-        .map(|&s| Ok((format!("paper {s}²"), paper_job(s)?, None)))
-        .collect::<Result<_>>()?;
-    if opts.cube > 0 {
-        shapes.push((format!("3-axis {}³", opts.cube), cube_job(opts.cube)?, None));
-    }
-    let spatial: Vec<SpatialShape> = opts
-        .spatial
-        .iter()
-        .filter(|s| !s.is_empty() && s.as_str() != "none")
-        .map(|s| SpatialShape::parse(s.trim()))
-        .collect::<Result<_>>()?;
-    for shape in &spatial {
-        shapes.push((shape.name(), shape.job(shape.steps)?, Some(shape.clone())));
-    }
-    Ok((shapes, spatial))
-}
-
 /// Small maps first, unmeasured, one of each shape (the GPU compiles a pipeline per shape):
 /// shader compiles and first dispatches are not throughput. Notes which backends refuse the
 /// spatial shapes.
@@ -355,7 +364,7 @@ fn warm_up(
     progress: &mut dyn FnMut(Step),
 ) -> Result<Vec<WarmUp>> {
     let mut small = vec![paper_job(16)?];
-    if opts.cube > 0 {
+    if opts.shapes.cube > 0 {
         small.push(cube_job(4)?);
     }
     let mut warm_up = Vec::new();

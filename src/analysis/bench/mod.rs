@@ -19,5 +19,5 @@ pub mod shapes;
 
 pub use count::{Counted, operations_per_configuration};
 pub use machine::{fma_peak_f32, linear_fit, peak_rss, reset_peak_rss};
-pub use measure::{BenchOptions, Fit, Report, Row, Step, WarmUp, measure};
+pub use measure::{BenchOptions, Fit, Report, Row, Shapes, Step, WarmUp, measure};
 pub use shapes::{SPATIAL_SHAPES, SpatialShape, cube_job, paper_job};
