@@ -115,6 +115,11 @@ def test_wrong_shapes_and_values_raise_value_error():
         PAPER.eval([[0, 90, 0, 0], [0, np.nan, 0, 0]])
     with pytest.raises(ValueError):  # ragged: numpy's own ValueError
         PAPER.eval([[0, 90, 0, 0], [0, 90]])
+    # a configuration that is not finite is refused, naming the joint
+    with pytest.raises(ValueError, match=r"^--q0: q2 \(.*\) = NaN is not a finite number$"):
+        PAPER.simulate([0, np.nan, 0, 0], duration=0.1, dt=0.01)
+    with pytest.raises(ValueError, match=r"^q: q3 \(.*\) = inf is not a finite number$"):
+        PAPER.kinematics([0, 90, np.inf, 0])
     with pytest.raises(ValueError, match="--weights has 2 values"):
         PAPER.eval([0, 90, 0, 0], weights=[1, 2])
     with pytest.raises(ValueError, match="rank 'exact'"):
