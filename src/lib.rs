@@ -2,7 +2,7 @@
 //!
 //! # The layers (ARCHITECTURE.md), from the ground up
 //!
-//! ground ([`error`], [`values`], [`slice`], [`interrupt`], [`ranks`], [`geometry`]) · [`model`] (the arm as data) ·
+//! ground ([`error`], [`values`], [`slice`](mod@slice), [`interrupt`], [`ranks`], [`geometry`]) · [`model`] (the arm as data) ·
 //! [`load`] (TOML, URDF, presets) · [`algorithm`] (kinematics, CRBA, RNEA, the model checks) ·
 //! [`indices`] (the f64 reference) · [`engine`] (jobs, tiles, the shaders and their CPU twins) ·
 //! [`export`] (files out) · [`run`] (a job end to end) · [`analysis`] (paper, atlas, track,

@@ -4,8 +4,8 @@
 //! - [`kinematics`]: every body's frame, joint axis and origin at q ([`Frames`]), and the
 //!   velocities and accelerations of a motion (q, q̇, q̈) ([`Motion`]);
 //! - [`jacobian`]: point, angular and task Jacobians, and the velocity-product term J̇q̇;
-//! - [`crba`]: the joint-space inertia matrix M(q) by the composite-rigid-body algorithm;
-//! - [`rnea`]: inverse dynamics by recursive Newton–Euler, and from it h(q, q̇) and g(q);
+//! - [`crba`](fn@crba): the joint-space inertia matrix M(q) by the composite-rigid-body algorithm;
+//! - [`rnea`](fn@rnea): inverse dynamics by recursive Newton–Euler, and from it h(q, q̇) and g(q);
 //! - [`forward`]: q̈ = M⁻¹(τ − h − g − Dq̇), the energy, and the RK4 step.
 //!
 //! Everything is expressed in the world (base) frame.

@@ -7,7 +7,7 @@ use nalgebra::{DVector, Vector3};
 
 /// The torques that give accelerations `qdd` at (q, q̇) (`frames` at q), with gravity scaled by
 /// `gravity_scale` (0 or 1), damping not included, each joint's armature accelerated with it (as
-/// in [`super::crba`]). Forward pass: [`Motion`], gravity as the
+/// in [`super::crba`](fn@super::crba)). Forward pass: [`Motion`], gravity as the
 /// base's upward acceleration; backward pass: the force and moment (about oᵢ) each joint
 /// transmits to the bodies beyond it.
 pub fn rnea(

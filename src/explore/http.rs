@@ -5,7 +5,7 @@
 //! (one hand-off between threads fewer on the way back: on a loaded machine each costs a wait for
 //! a core) and tells the connection's thread, which then closes it (`Connection: close`: one
 //! request per connection). A client that does not read its answer holds the computing thread
-//! for at most [`CLIENT_TIMEOUT`]. Whatever a client sends — a
+//! for at most `CLIENT_TIMEOUT`. Whatever a client sends — a
 //! malformed head, a body too long, nothing at all — ends with an answer or a closed socket in
 //! that client's own thread, and the server goes on serving.
 

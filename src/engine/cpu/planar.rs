@@ -37,7 +37,7 @@ pub struct Params<T> {
     pub n: usize,
     /// lᵢ.
     pub length: [T; MAX_LINKS],
-    /// The inertia of each link as the composite-body recursion of M reads it ([`crba`]): `arm[l]` = m_l com_l + W_{l+1} l_l, with W_{l+1} the mass of links l+1…n.
+    /// The inertia of each link as the composite-body recursion of M reads it (`crba`): `arm[l]` = m_l com_l + W_{l+1} l_l, with W_{l+1} the mass of links l+1…n.
     pub arm: [T; MAX_LINKS],
     /// `own[l]` = W_{l+1} l_l² + m_l com_l² + I_l.
     pub own: [T; MAX_LINKS],

@@ -2,7 +2,7 @@
 //! both precisions ([`ShaderText::source`] swaps its `const N` line and its `alias real` line),
 //! made of [`COMMON`] (`shaders/common.wgsl`, what both need) and its own file, and one pipeline
 //! per job shape ([`PipelineShape`]: the shader's `override` constants), compiled on first use
-//! and kept ([`Pipelines`]).
+//! and kept (`Pipelines`).
 
 use super::super::{Job, Kind, Needs, Precision, kind_index};
 use super::context::scoped;
@@ -36,7 +36,7 @@ pub const REAL_ALIAS_F64: &str = "alias real = f64;";
 /// One shader: its text and the line of it that says the number of links (or joints). Besides
 /// that line and [`REAL_ALIAS_F32`] nothing in the text varies; every loop of it runs over a
 /// range fixed by a constant or an override and changes its counter only in its update step
-/// (what [`Pipelines`] relies on to compile it without wgpu's loop bounding).
+/// (what `Pipelines` relies on to compile it without wgpu's loop bounding).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ShaderText {
     /// Where it lives, for messages (`shaders/planar.wgsl`).

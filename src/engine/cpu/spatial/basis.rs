@@ -1,6 +1,6 @@
 //! The hand's two orthonormal bases in the spatial twin: span(Jₙᵀ) by Gram–Schmidt
-//! ([`gram_schmidt`], [`project_out`]) and the null space of Jₙ by Householder reflections, with
-//! the R of M Z = Q R ([`null_space`], [`null_project`]) — the functions of the same names in
+//! (`gram_schmidt`, `project_out`) and the null space of Jₙ by Householder reflections, with
+//! the R of M Z = Q R (`null_space`, `null_project`) — the functions of the same names in
 //! `shaders/spatial.wgsl`.
 #![allow(clippy::needless_range_loop)] // index loops keep the code comparable to the shader
 

@@ -2,9 +2,9 @@
 //! of revolute and prismatic joints, the CPU twin of `shaders/spatial.wgsl`.
 //!
 //! [`evaluate`] is one pass per configuration, in the steps and with the names the shader
-//! uses: [`frames`] (forward kinematics in aligned joint frames), [`crba`] (the
-//! composite-rigid-body M), `cholesky`, [`hand`] (the orthonormal basis of span(Jₙᵀ), and the
-//! null space Z of Jₙ with the R of M Z = Q R), then [`link_step`] once per link. It is generic
+//! uses: `frames` (forward kinematics in aligned joint frames), `crba` (the
+//! composite-rigid-body M), `cholesky`, `hand` (the orthonormal basis of span(Jₙᵀ), and the
+//! null space Z of Jₙ with the R of M Z = Q R), then `link_step` once per link. It is generic
 //! over [`Real`]: a [`super::lanes::Pack`] of f32 or f64 lanes on the map engine, or a dual
 //! number, which carries exact derivatives through the same code. What it shares with the
 //! planar twin is in [`super::common`]; the chain's constants are [`ChainParams`]

@@ -129,7 +129,7 @@ fn orthogonalize<L: Real, const N: usize>(y: &[[L; N]; 3], len: usize, n: usize)
 
 /// σ_min and σ_min/σ_max of the `rank` largest singular values of the n×3 matrix Y with columns
 /// y (entries past `len` zero), given their product `w` ([`product`]), and λ₁ = σ_max²: λ₁ ≥ λ₂
-/// from [`orthogonalize`]; rank 2: σ₂ = w / σ₁, rank 3: σ₃ = w / (σ₁σ₂); rank 1: σ₁, and 1.
+/// from `orthogonalize`; rank 2: σ₂ = w / σ₁, rank 3: σ₃ = w / (σ₁σ₂); rank 1: σ₁, and 1.
 /// Called only where a minsv or invcond is requested, out of line: the map's instances do not
 /// grow by it.
 #[inline(never)]
