@@ -4,7 +4,7 @@ use super::RobotArgs;
 use anyhow::{Context, bail};
 use drmap::export::csv::{self, ConfigTable};
 use drmap::indices::{IndexOptions, RankRule};
-use drmap::run::eval::{Columns, Evaluation, parse_dir};
+use drmap::run::eval::{Columns, Evaluation, check_gradient, parse_dir};
 use nalgebra::Vector3;
 use std::io::Write;
 use std::path::PathBuf;
@@ -102,10 +102,9 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     }
     let mut columns = Columns::of(&model);
     columns.gradient = args.gradient;
-    if args.gradient && !matches!(opts.rank, RankRule::Generic) {
-        bail!(
-            "--gradient differentiates the generic rank rule's indices (leave out --rank numerical)"
-        );
+    if args.gradient {
+        // before the CSV is read
+        check_gradient(&opts)?;
     }
     if let Some(note) = columns.missing(&model) {
         eprintln!("{note}");

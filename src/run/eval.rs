@@ -1,7 +1,7 @@
 //! Every index of docs/indices.md at given configurations: the columns of `drmap eval` and of
 //! Python's `Arm.eval`, their options and their values (the literal f64 reference,
-//! [`crate::indices::Workspace`]), their gradients ([`Evaluation::gradients`]), and a job's quantities at
-//! explicit configurations by the planar closed form ([`planar_closed_form`]).
+//! [`crate::indices::Workspace`]), their gradients ([`Evaluation::gradients`]), and a job's
+//! quantities at explicit configurations by the planar closed form ([`planar_closed_form`]).
 
 use crate::error::{Error, Result};
 use crate::indices::{IndexOptions, Kind, Quantity, RankRule, Workspace};
@@ -206,13 +206,7 @@ impl Evaluation<'_> {
     /// (docs/tracking.md#gradients). The generic rank rule only.
     pub fn gradients(&self, rows: &[&[f64]]) -> Result<Vec<Vec<f64>>> {
         let (model, columns, opts) = (self.model, self.columns, self.opts);
-        if !matches!(opts.rank, RankRule::Generic) {
-            return Err(Error::Argument(
-                "--gradient differentiates the generic rank rule's indices (leave out --rank \
-                 numerical)"
-                    .into(),
-            ));
-        }
+        check_gradient(opts)?;
         // What the closed form does not compute (the hand's minsv of a pose task's six rows)
         // has NaN gradients.
         let computed: Vec<bool> = columns
@@ -245,6 +239,18 @@ impl Evaluation<'_> {
                     .collect()
             })
             .collect())
+    }
+}
+
+/// Refuses options whose indices have no gradient: `--gradient` differentiates the generic rank
+/// rule's.
+pub fn check_gradient(opts: &IndexOptions) -> Result<()> {
+    match opts.rank {
+        RankRule::Generic => Ok(()),
+        RankRule::Numerical { .. } => Err(Error::Argument(
+            "--gradient differentiates the generic rank rule's indices (leave out --rank numerical)"
+                .into(),
+        )),
     }
 }
 

@@ -77,8 +77,9 @@ fn differentiate(g: &Gradient, q: &[f64]) -> Vec<(f64, Vec<f64>)> {
 
 /// The first quantity's value at q through the closed form, on the f64 pack of the map
 /// engine (every lane the same configuration): the instance of
-/// [`MAX_JOINTS`](crate::model::MAX_JOINTS) joints that maps longer chains, not one of its own. A dual number's value is computed by the same
-/// operations on f64, so this is the value [`differentiate`] gives, bit for bit.
+/// [`MAX_JOINTS`](crate::model::MAX_JOINTS) joints that maps longer chains, not one of its own.
+/// A dual number's value is computed by the same operations on f64, so this is the value
+/// [`differentiate`] gives, bit for bit.
 fn value_of(g: &Gradient, q: &[f64]) -> f64 {
     type P = <f64 as Wide>::Pack;
     let mut v = JointValues::<P>::default();

@@ -41,8 +41,8 @@ pub struct ChainParams<S> {
     pub share: [S; MAX_JOINTS],
     /// W_{l+1} m_l / W_l: the reduced mass of the parallel-axis term when body l joins.
     pub reduced: [S; MAX_JOINTS],
-    /// Generic ranks by [`family`] (Λⱼ, Λᵏⱼ, Jⱼ, Jⱼ M⁻¹; at link n, the task Jacobian's), then
-    /// by link − 1: read by [`ChainParams::rank_of`].
+    /// Generic ranks by [`family`] (Λⱼ, Λᵏⱼ, Jⱼ, Jⱼ M⁻¹; at link n, the task Jacobian's),
+    /// then by link − 1: read by [`ChainParams::rank_of`].
     pub ranks: [[u32; MAX_JOINTS]; 4],
     /// What each link needs.
     pub needs: Needs,
